@@ -1,0 +1,148 @@
+//! Fixed-point lattices and the few conversions between them and f64.
+//!
+//! * positions: `i64` on a lattice of 2^-52 m (±2048 m range, 2.2e-16 m resolution);
+//! * forces: `i128` in units of 2^-64 N;
+//! * torques: `i128` in units of 2^-80 N·m.
+//!
+//! Integer sums are associative, so forces summed in any contact order give the same
+//! bits (determinism contract, rule 2). Every conversion here is either exact or a
+//! correctly rounded IEEE operation, so it gives the same bits on every platform.
+
+/// Bits of fraction in the position lattice.
+pub const POS_BITS: i32 = 52;
+/// Lattice steps per metre, 2^52.
+pub const POS_SCALE: f64 = 4_503_599_627_370_496.0;
+/// Metres per lattice step, 2^-52.
+pub const POS_UNIT: f64 = 1.0 / POS_SCALE;
+/// Largest |coordinate| a scene may use, m (leaves headroom below 2^11 m).
+pub const POS_LIMIT_M: f64 = 2000.0;
+/// Force units per newton, 2^64.
+pub const FORCE_SCALE: f64 = 18_446_744_073_709_551_616.0;
+/// Newtons per force unit, 2^-64.
+pub const FORCE_UNIT: f64 = 1.0 / FORCE_SCALE;
+/// Torque units per N·m, 2^80.
+pub const TORQUE_SCALE: f64 = 1_208_925_819_614_629_174_706_176.0;
+/// N·m per torque unit, 2^-80.
+pub const TORQUE_UNIT: f64 = 1.0 / TORQUE_SCALE;
+/// Largest force one contact may contribute, N (2^50). With at most 2^12 contacts
+/// on a particle the i128 sum cannot wrap.
+pub const FORCE_LIMIT: f64 = 1_125_899_906_842_624.0;
+/// Largest torque one contact may contribute, N·m (2^40).
+pub const TORQUE_LIMIT: f64 = 1_099_511_627_776.0;
+/// Largest displacement in one step, lattice steps (2^50 = 0.25 m).
+pub const STEP_LIMIT: f64 = 1_125_899_906_842_624.0;
+
+/// Square root through the pinned libm (correctly rounded on every platform).
+#[inline(always)]
+pub fn sqrt(x: f64) -> f64 {
+    libm::sqrt(x)
+}
+
+/// Metres → lattice steps, rounded to nearest. `None` outside ±[`POS_LIMIT_M`] or non-finite.
+pub fn metres_to_lattice(x: f64) -> Option<i64> {
+    if !(x.abs() <= POS_LIMIT_M) {
+        return None;
+    }
+    Some(libm::round(x * POS_SCALE) as i64)
+}
+
+/// Lattice steps → metres (exact for |steps| < 2^53, correctly rounded above).
+#[inline(always)]
+pub fn lattice_to_metres(steps: i64) -> f64 {
+    steps as f64 * POS_UNIT
+}
+
+/// Round a value with |x| < 2^51 to the nearest integer (ties to even), using only an
+/// IEEE add and subtract: identical on every platform and fast on all of them.
+#[inline(always)]
+pub fn round_small(x: f64) -> i64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
+    ((x + MAGIC) - MAGIC) as i64
+}
+
+/// Truncate a finite f64 with |x| < 2^126 towards zero into an i128.
+///
+/// Equal to `x as i128` for those inputs, written with integer operations on the bit
+/// pattern because the generic saturating conversion is a slow library call on most
+/// targets and this one sits in the contact loop.
+#[inline(always)]
+pub fn trunc_i128(x: f64) -> i128 {
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    if biased < 1023 {
+        return 0;
+    }
+    let mantissa = ((bits & ((1u64 << 52) - 1)) | (1u64 << 52)) as i128;
+    let shift = biased - 1075;
+    let magnitude = if shift >= 0 {
+        mantissa << shift
+    } else {
+        mantissa >> (-shift)
+    };
+    if bits >> 63 != 0 {
+        -magnitude
+    } else {
+        magnitude
+    }
+}
+
+/// A force in N → force units; `None` if non-finite or above [`FORCE_LIMIT`].
+#[inline(always)]
+pub fn force_to_fixed(f: f64) -> Option<i128> {
+    if f.abs() < FORCE_LIMIT {
+        Some(trunc_i128(f * FORCE_SCALE))
+    } else {
+        None
+    }
+}
+
+/// A torque in N·m → torque units; `None` if non-finite or above [`TORQUE_LIMIT`].
+#[inline(always)]
+pub fn torque_to_fixed(t: f64) -> Option<i128> {
+    if t.abs() < TORQUE_LIMIT {
+        Some(trunc_i128(t * TORQUE_SCALE))
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn trunc_i128_equals_cast(x in -1.0e37f64..1.0e37) {
+            prop_assert_eq!(trunc_i128(x), x as i128);
+        }
+
+        #[test]
+        fn trunc_i128_small(x in -1.0e3f64..1.0e3) {
+            prop_assert_eq!(trunc_i128(x), x as i128);
+        }
+
+        #[test]
+        fn round_small_is_nearest(x in -1.0e15f64..1.0e15) {
+            let r = round_small(x);
+            prop_assert!((r as f64 - x).abs() <= 0.5);
+        }
+    }
+
+    #[test]
+    fn lattice_round_trip() {
+        let x = 0.123_456_789;
+        let s = metres_to_lattice(x).unwrap();
+        assert!((lattice_to_metres(s) - x).abs() <= POS_UNIT);
+        assert_eq!(metres_to_lattice(f64::NAN), None);
+        assert_eq!(metres_to_lattice(3000.0), None);
+    }
+
+    #[test]
+    fn force_limits() {
+        assert_eq!(force_to_fixed(f64::NAN), None);
+        assert_eq!(force_to_fixed(f64::INFINITY), None);
+        assert_eq!(force_to_fixed(1.0), Some(1i128 << 64));
+        assert_eq!(force_to_fixed(-0.5), Some(-(1i128 << 63)));
+    }
+}

@@ -1,0 +1,139 @@
+//! Materials and the per-pair contact constants derived from them.
+//!
+//! Two parameterisations (DESIGN § Physics):
+//! * [`ContactModel::Effective`]: the seed paper's — one effective Young's modulus Y and
+//!   shear modulus G, restitution e_n and friction μ for every pair and every wall;
+//! * [`ContactModel::Mixed`]: per-material (E, ν) combined as LIGGGHTS does
+//!   (1/Y* = (1−ν₁²)/E₁ + (1−ν₂²)/E₂, 1/G* = 2(2−ν₁)(1+ν₁)/E₁ + 2(2−ν₂)(1+ν₂)/E₂),
+//!   with e_n and μ given per material pair.
+
+use alloc::vec::Vec;
+
+/// A particle or wall material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Density ρ_p, kg/m³ (unused for walls).
+    pub density: f64,
+    /// Young's modulus E, Pa (used by [`ContactModel::Mixed`] and the Rayleigh time).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio ν (used by [`ContactModel::Mixed`] and the Rayleigh time).
+    pub poisson_ratio: f64,
+}
+
+/// How pair constants are obtained.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ContactModel {
+    /// The same effective constants for every particle–particle and particle–wall pair.
+    Effective {
+        /// Effective Young's modulus Y, Pa.
+        youngs_modulus: f64,
+        /// Effective shear modulus G, Pa.
+        shear_modulus: f64,
+        /// Normal restitution coefficient e_n, in (0, 1].
+        restitution: f64,
+        /// Coulomb friction coefficient μ ≥ 0.
+        friction: f64,
+    },
+    /// Per-material (E, ν) mixed per pair; e_n and μ as symmetric n×n row-major tables
+    /// over the material indices.
+    Mixed {
+        /// e_n[a·n + b], each in (0, 1].
+        restitution: Vec<f64>,
+        /// μ[a·n + b], each ≥ 0.
+        friction: Vec<f64>,
+    },
+}
+
+/// Everything the contact law needs for one pair of materials, precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairLaw {
+    /// Effective Young's modulus Y*, Pa.
+    pub youngs: f64,
+    /// Effective shear modulus G*, Pa.
+    pub shear: f64,
+    /// 2√(5/6)·(−β) ≥ 0, so that γ = damping_factor·√(S m_r).
+    pub damping_factor: f64,
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Normal restitution e_n (kept for reports).
+    pub restitution: f64,
+}
+
+/// β = ln e_n / √(ln² e_n + π²) (≤ 0; 0 for e_n = 1).
+pub fn damping_beta(restitution: f64) -> f64 {
+    let l = libm::log(restitution);
+    l / libm::sqrt(l * l + core::f64::consts::PI * core::f64::consts::PI)
+}
+
+/// 1/Y* = (1−ν₁²)/E₁ + (1−ν₂²)/E₂ (Hertz's effective modulus), Pa.
+pub fn effective_youngs(a: &Material, b: &Material) -> f64 {
+    1.0 / ((1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus
+        + (1.0 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus)
+}
+
+/// 1/G* = 2(2−ν₁)(1+ν₁)/E₁ + 2(2−ν₂)(1+ν₂)/E₂ (Mindlin's effective shear modulus), Pa.
+pub fn effective_shear(a: &Material, b: &Material) -> f64 {
+    1.0 / (2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.youngs_modulus
+        + 2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.youngs_modulus)
+}
+
+impl PairLaw {
+    /// Build from effective constants.
+    pub fn new(youngs: f64, shear: f64, restitution: f64, friction: f64) -> Self {
+        let factor = 2.0 * libm::sqrt(5.0 / 6.0);
+        Self {
+            youngs,
+            shear,
+            damping_factor: -factor * damping_beta(restitution),
+            friction,
+            restitution,
+        }
+    }
+}
+
+impl ContactModel {
+    /// The law between materials `a` and `b` (indices into `materials`, already checked).
+    pub fn law(&self, materials: &[Material], a: usize, b: usize) -> PairLaw {
+        match self {
+            ContactModel::Effective {
+                youngs_modulus,
+                shear_modulus,
+                restitution,
+                friction,
+            } => PairLaw::new(*youngs_modulus, *shear_modulus, *restitution, *friction),
+            ContactModel::Mixed {
+                restitution,
+                friction,
+            } => {
+                let n = materials.len();
+                let (ma, mb) = (&materials[a], &materials[b]);
+                PairLaw::new(
+                    effective_youngs(ma, mb),
+                    effective_shear(ma, mb),
+                    restitution[a * n + b],
+                    friction[a * n + b],
+                )
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn beta_limits() {
+        assert_eq!(damping_beta(1.0), 0.0);
+        assert!(damping_beta(0.5) < 0.0);
+    }
+    #[test]
+    fn mixing_same_material() {
+        let m = Material {
+            density: 2500.0,
+            youngs_modulus: 1e9,
+            poisson_ratio: 0.25,
+        };
+        let y = effective_youngs(&m, &m);
+        assert!((y - 1e9 / (2.0 * (1.0 - 0.0625))).abs() < 1e-3);
+    }
+}

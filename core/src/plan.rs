@@ -1,0 +1,493 @@
+//! The Plan: a validated setup compiled into exactly what must be computed
+//! (DESIGN § Data flow). It decides what is modelled, derives the contact constants
+//! and the time-step bounds, and refuses what cannot run correctly.
+
+use crate::config::{Config, ParticleInit};
+use crate::error::ConfigError;
+use crate::fixed::POS_LIMIT_M;
+use crate::material::{ContactModel, PairLaw};
+use crate::walls::{FrequencySchedule, WallShape};
+use alloc::format;
+use alloc::vec::Vec;
+use core::f64::consts::PI;
+
+/// Fraction of the Hertz contact time the step may not exceed (≥ 10 steps a collision).
+pub const HERTZ_FRACTION: f64 = 0.1;
+/// Fraction of the Rayleigh time the step may not exceed (as LIGGGHTS warns at 20 %).
+pub const RAYLEIGH_FRACTION: f64 = 0.2;
+/// Poisson's ratio assumed for the Rayleigh time when only effective moduli are given.
+pub const EFFECTIVE_POISSON: f64 = 0.25;
+
+/// What the step computes. Everything off is skipped entirely.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Models {
+    /// Tangential springs and friction (some μ > 0).
+    pub tangential: bool,
+    /// Rotational integration (torques exist only with friction).
+    pub rotation: bool,
+    /// Wall surface velocities (some wall rotates).
+    pub wall_velocity: bool,
+    /// Orientation quaternions.
+    pub orientation: bool,
+}
+
+/// Time scales of the contact law, s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeScales {
+    /// Hertz contact duration 2.87 (m_r²/(R_e Y² v))^{1/5} at the impact velocity, for the
+    /// smallest, lightest, stiffest pair (particle–particle or particle–wall).
+    pub hertz: f64,
+    /// Rayleigh time π r √(ρ/G_s)/(0.1631 ν + 0.8766) of the smallest particle.
+    pub rayleigh: f64,
+    /// The largest step allowed, min(0.1 t_Hertz, 0.2 t_Rayleigh).
+    pub dt_max: f64,
+}
+
+/// A validated, compiled setup.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// The setup as given.
+    pub config: Config,
+    /// Pair laws between particle materials, `laws[a * n + b]`.
+    pub laws: Vec<PairLaw>,
+    /// Laws between wall w and particle material m, `wall_laws[w * n + m]`.
+    pub wall_laws: Vec<PairLaw>,
+    /// What is modelled.
+    pub models: Models,
+    /// Derived time scales.
+    pub times: TimeScales,
+    /// Smallest and largest particle radius, m.
+    pub radius_range: (f64, f64),
+    /// Verlet skin in use, m.
+    pub skin: f64,
+}
+
+fn finite_positive(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, x, "a finite number > 0"))
+    }
+}
+
+fn finite(field: &str, x: f64) -> Result<(), ConfigError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, x, "a finite number"))
+    }
+}
+
+fn restitution_ok(field: &str, e: f64) -> Result<(), ConfigError> {
+    if e > 0.0 && e <= 1.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, e, "0 < e_n <= 1"))
+    }
+}
+
+fn friction_ok(field: &str, mu: f64) -> Result<(), ConfigError> {
+    if mu.is_finite() && mu >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, mu, "a finite μ >= 0"))
+    }
+}
+
+fn schedule_ok(field: &str, s: &FrequencySchedule) -> Result<(), ConfigError> {
+    let f = s.peak_frequency();
+    if !(f.abs() <= 1000.0) {
+        return Err(ConfigError::new(
+            format!("{field}.frequency"),
+            f,
+            "|f| <= 1000 Hz",
+        ));
+    }
+    match *s {
+        FrequencySchedule::Constant(_) => Ok(()),
+        FrequencySchedule::Step { start, .. } => {
+            if start.is_finite() && start >= 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::new(
+                    format!("{field}.start"),
+                    start,
+                    "a finite time >= 0 s",
+                ))
+            }
+        }
+        FrequencySchedule::Ramp { start, end, .. } => {
+            if !(start.is_finite() && start >= 0.0) {
+                Err(ConfigError::new(
+                    format!("{field}.start"),
+                    start,
+                    "a finite time >= 0 s",
+                ))
+            } else if !(end.is_finite() && end > start) {
+                Err(ConfigError::new(
+                    format!("{field}.end"),
+                    end,
+                    format!("a finite time > start = {start} s"),
+                ))
+            } else {
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Hertz contact duration 2.87 (m_r²/(R_e Y² v))^{1/5}, s.
+pub fn hertz_contact_time(reduced_mass: f64, r_eff: f64, youngs: f64, impact_velocity: f64) -> f64 {
+    2.87 * libm::pow(
+        reduced_mass * reduced_mass / (r_eff * youngs * youngs * impact_velocity),
+        0.2,
+    )
+}
+
+/// Rayleigh time π r √(ρ/G_s)/(0.1631 ν + 0.8766), s.
+pub fn rayleigh_time(radius: f64, density: f64, shear_modulus: f64, poisson: f64) -> f64 {
+    PI * radius * libm::sqrt(density / shear_modulus) / (0.1631 * poisson + 0.8766)
+}
+
+/// Sphere mass (4/3) π r³ ρ, kg.
+pub fn sphere_mass(radius: f64, density: f64) -> f64 {
+    (4.0 / 3.0) * PI * radius * radius * radius * density
+}
+
+impl Plan {
+    /// Validate `config` for particles whose radii span `radius_range` and whose
+    /// materials are `particle_materials` (indices), then compile it.
+    pub fn new(
+        config: Config,
+        radius_range: (f64, f64),
+        particle_materials: &[u16],
+    ) -> Result<Plan, ConfigError> {
+        let c = &config;
+        finite_positive("dt", c.dt)?;
+        for (k, g) in c.gravity.to_array().iter().enumerate() {
+            finite(&format!("gravity[{k}]"), *g)?;
+        }
+        for (k, o) in c.origin.to_array().iter().enumerate() {
+            if !(o.abs() <= POS_LIMIT_M) {
+                return Err(ConfigError::new(
+                    format!("origin[{k}]"),
+                    o,
+                    format!("|x| <= {POS_LIMIT_M} m"),
+                ));
+            }
+        }
+        finite_positive("impact_velocity", c.impact_velocity)?;
+        if !(c.skin.is_finite() && c.skin >= 0.0) {
+            return Err(ConfigError::new(
+                "skin",
+                c.skin,
+                "a finite length >= 0 m (0: default)",
+            ));
+        }
+        let n = c.materials.len();
+        if n == 0 || n > 64 {
+            return Err(ConfigError::new(
+                "materials",
+                format!("{n} entries"),
+                "1 to 64 materials",
+            ));
+        }
+        for (k, m) in c.materials.iter().enumerate() {
+            finite_positive(&format!("materials[{k}].density"), m.density)?;
+            finite_positive(&format!("materials[{k}].youngs_modulus"), m.youngs_modulus)?;
+            if !(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
+                return Err(ConfigError::new(
+                    format!("materials[{k}].poisson_ratio"),
+                    m.poisson_ratio,
+                    "-1 < ν < 0.5",
+                ));
+            }
+        }
+        match &c.contact {
+            ContactModel::Effective {
+                youngs_modulus,
+                shear_modulus,
+                restitution,
+                friction,
+            } => {
+                finite_positive("contact.youngs_modulus", *youngs_modulus)?;
+                finite_positive("contact.shear_modulus", *shear_modulus)?;
+                restitution_ok("contact.restitution", *restitution)?;
+                friction_ok("contact.friction", *friction)?;
+            }
+            ContactModel::Mixed {
+                restitution,
+                friction,
+            } => {
+                for (name, table) in [("restitution", restitution), ("friction", friction)] {
+                    if table.len() != n * n {
+                        return Err(ConfigError::new(
+                            format!("contact.{name}"),
+                            format!("{} entries", table.len()),
+                            format!("{} entries (materials²)", n * n),
+                        ));
+                    }
+                    for a in 0..n {
+                        for b in 0..n {
+                            if table[a * n + b] != table[b * n + a] {
+                                return Err(ConfigError::new(
+                                    format!("contact.{name}[{a}][{b}]"),
+                                    table[a * n + b],
+                                    format!(
+                                        "equal to contact.{name}[{b}][{a}] = {}",
+                                        table[b * n + a]
+                                    ),
+                                ));
+                            }
+                        }
+                    }
+                }
+                for (k, e) in restitution.iter().enumerate() {
+                    restitution_ok(&format!("contact.restitution[{}][{}]", k / n, k % n), *e)?;
+                }
+                for (k, mu) in friction.iter().enumerate() {
+                    friction_ok(&format!("contact.friction[{}][{}]", k / n, k % n), *mu)?;
+                }
+            }
+        }
+        let (r_min, r_max) = radius_range;
+        finite_positive("particles.radius (smallest)", r_min)?;
+        if !(r_max.is_finite() && r_max >= r_min && r_max <= 1.0) {
+            return Err(ConfigError::new(
+                "particles.radius (largest)",
+                r_max,
+                format!("a finite radius in [{r_min}, 1] m"),
+            ));
+        }
+        for (k, &m) in particle_materials.iter().enumerate() {
+            if m as usize >= n {
+                return Err(ConfigError::new(
+                    format!("particles[{k}].material"),
+                    m,
+                    format!("an index below {n}"),
+                ));
+            }
+        }
+        let mut cylinder_radius = f64::INFINITY;
+        for (w, wall) in c.walls.iter().enumerate() {
+            if wall.material as usize >= n {
+                return Err(ConfigError::new(
+                    format!("walls[{w}].material"),
+                    wall.material,
+                    format!("an index below {n}"),
+                ));
+            }
+            if let WallShape::Cylinder(cyl) = &wall.shape {
+                finite_positive(&format!("walls[{w}].radius"), cyl.radius)?;
+                if cyl.radius <= r_max {
+                    return Err(ConfigError::new(
+                        format!("walls[{w}].radius"),
+                        cyl.radius,
+                        format!("> the largest particle radius {r_max} m"),
+                    ));
+                }
+                if cyl.radius < cylinder_radius {
+                    cylinder_radius = cyl.radius;
+                }
+            }
+        }
+        for (w, wall) in c.walls.iter().enumerate() {
+            match &wall.shape {
+                WallShape::Cylinder(_) => {}
+                WallShape::Bottom(b) => {
+                    finite(&format!("walls[{w}].height"), b.height)?;
+                    let d = b.orifice_diameter;
+                    if !(d.is_finite() && d >= 0.0 && d < 2.0 * cylinder_radius) {
+                        return Err(ConfigError::new(
+                            format!("walls[{w}].orifice_diameter"),
+                            d,
+                            format!("0 <= D < 2 R_c = {} m", 2.0 * cylinder_radius),
+                        ));
+                    }
+                    let [ox, oy] = b.orifice_offset;
+                    finite(&format!("walls[{w}].orifice_offset[0]"), ox)?;
+                    finite(&format!("walls[{w}].orifice_offset[1]"), oy)?;
+                    let reach = libm::sqrt(ox * ox + oy * oy) + 0.5 * d;
+                    if !(reach <= cylinder_radius) {
+                        return Err(ConfigError::new(
+                            format!("walls[{w}].orifice_offset"),
+                            format!("[{ox}, {oy}]"),
+                            format!("|offset| + D/2 <= R_c = {cylinder_radius} m"),
+                        ));
+                    }
+                }
+                WallShape::Plane(p) => {
+                    for k in 0..3 {
+                        finite(&format!("walls[{w}].point[{k}]"), p.point[k])?;
+                        finite(&format!("walls[{w}].normal[{k}]"), p.normal[k])?;
+                    }
+                    let [nx, ny, nz] = p.normal;
+                    let len = libm::sqrt(nx * nx + ny * ny + nz * nz);
+                    if !((len - 1.0).abs() < 1e-9) {
+                        return Err(ConfigError::new(
+                            format!("walls[{w}].normal"),
+                            format!("[{nx}, {ny}, {nz}] (length {len})"),
+                            "a unit vector (length 1 ± 1e-9)",
+                        ));
+                    }
+                    if wall.rotation.is_some() && !(nx == 0.0 && ny == 0.0) {
+                        return Err(ConfigError::new(
+                            format!("walls[{w}].rotation"),
+                            "set on a non-horizontal plane",
+                            "rotation only for cylinders, bottoms and planes with normal ±z",
+                        ));
+                    }
+                }
+            }
+            if let Some(s) = &wall.rotation {
+                schedule_ok(&format!("walls[{w}].rotation"), s)?;
+            }
+        }
+
+        let mut laws = Vec::with_capacity(n * n);
+        for a in 0..n {
+            for b in 0..n {
+                laws.push(c.contact.law(&c.materials, a, b));
+            }
+        }
+        let mut wall_laws = Vec::with_capacity(c.walls.len() * n);
+        for wall in &c.walls {
+            for m in 0..n {
+                wall_laws.push(c.contact.law(&c.materials, wall.material as usize, m));
+            }
+        }
+        let tangential = laws
+            .iter()
+            .chain(wall_laws.iter())
+            .any(|l| l.friction > 0.0);
+        let models = Models {
+            tangential,
+            rotation: tangential,
+            wall_velocity: c.walls.iter().any(|w| w.rotation.is_some()),
+            orientation: c.track_orientation,
+        };
+
+        // Time scales for the worst case among the materials present.
+        let mut present: Vec<usize> = particle_materials.iter().map(|&m| m as usize).collect();
+        present.sort_unstable();
+        present.dedup();
+        if present.is_empty() {
+            present.push(0);
+        }
+        let mut hertz = f64::INFINITY;
+        let mut rayleigh = f64::INFINITY;
+        let v = c.impact_velocity;
+        for &a in &present {
+            let ma = sphere_mass(r_min, c.materials[a].density);
+            for &b in &present {
+                let mb = sphere_mass(r_min, c.materials[b].density);
+                let law = &laws[a * n + b];
+                let t = hertz_contact_time(ma * mb / (ma + mb), 0.5 * r_min, law.youngs, v);
+                if t < hertz {
+                    hertz = t;
+                }
+            }
+            for w in 0..c.walls.len() {
+                let law = &wall_laws[w * n + a];
+                let t = hertz_contact_time(ma, r_min, law.youngs, v);
+                if t < hertz {
+                    hertz = t;
+                }
+            }
+            let mat = &c.materials[a];
+            let (shear, nu) = match &c.contact {
+                ContactModel::Effective { youngs_modulus, .. } => (
+                    youngs_modulus * (1.0 - EFFECTIVE_POISSON),
+                    EFFECTIVE_POISSON,
+                ),
+                ContactModel::Mixed { .. } => (
+                    mat.youngs_modulus / (2.0 * (1.0 + mat.poisson_ratio)),
+                    mat.poisson_ratio,
+                ),
+            };
+            let t = rayleigh_time(r_min, mat.density, shear, nu);
+            if t < rayleigh {
+                rayleigh = t;
+            }
+        }
+        let hertz_bound = HERTZ_FRACTION * hertz;
+        let rayleigh_bound = RAYLEIGH_FRACTION * rayleigh;
+        let dt_max = if hertz_bound < rayleigh_bound {
+            hertz_bound
+        } else {
+            rayleigh_bound
+        };
+        if c.dt > dt_max {
+            return Err(ConfigError::new(
+                "dt",
+                format!("{:e} s", c.dt),
+                format!(
+                    "dt <= {dt_max:.3e} s = min(0.1 t_Hertz = {hertz_bound:.3e} s, 0.2 t_Rayleigh = {rayleigh_bound:.3e} s) \
+                     at impact velocity {v} m/s; a safe choice is dt = {:.2e} s",
+                    0.5 * dt_max
+                ),
+            ));
+        }
+        let skin = if c.skin > 0.0 { c.skin } else { 0.4 * r_min };
+        Ok(Plan {
+            config,
+            laws,
+            wall_laws,
+            models,
+            times: TimeScales {
+                hertz,
+                rayleigh,
+                dt_max,
+            },
+            radius_range,
+            skin,
+        })
+    }
+
+    /// Validate against a concrete particle list (radii, materials) and compile.
+    pub fn for_particles(config: Config, particles: &[ParticleInit]) -> Result<Plan, ConfigError> {
+        let mut r_min = f64::INFINITY;
+        let mut r_max = 0.0f64;
+        for p in particles {
+            if !(p.radius.is_finite() && p.radius > 0.0) {
+                return Err(ConfigError::new(
+                    format!("particles[id={}].radius", p.id),
+                    p.radius,
+                    "a finite radius > 0 m",
+                ));
+            }
+            if p.radius < r_min {
+                r_min = p.radius;
+            }
+            if p.radius > r_max {
+                r_max = p.radius;
+            }
+        }
+        if particles.is_empty() {
+            return Err(ConfigError::new(
+                "particles",
+                "0 particles",
+                "at least one particle",
+            ));
+        }
+        let mats: Vec<u16> = particles.iter().map(|p| p.material).collect();
+        Plan::new(config, (r_min, r_max), &mats)
+    }
+
+    /// Number of materials.
+    pub fn material_count(&self) -> usize {
+        self.config.materials.len()
+    }
+
+    /// Bytes of particle state per particle in the world (for memory estimates).
+    pub fn bytes_per_particle(&self) -> usize {
+        let base = 8 * 3 + 16 * 3 * 4 + 8 * 3 * 2 + 8 * 8 + 4 + 2;
+        let springs = if self.models.tangential {
+            core::mem::size_of::<crate::history::SpringList>()
+        } else {
+            0
+        };
+        let quat = if self.models.orientation { 32 } else { 0 };
+        base + springs + quat
+    }
+}

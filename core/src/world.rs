@@ -1,0 +1,708 @@
+//! The World: particle state in structure-of-arrays form, walls, contact history and
+//! the neighbour list. [`World::step`] is the serial reference — the one definition of
+//! the physics.
+//!
+//! State representation (all of it integers except the contact springs):
+//! * position: i64 on the 2^-52 m lattice;
+//! * momentum: i128 in units of (2^-64 N)·(Δt/2), so each half kick adds the integer
+//!   force exactly and pairwise forces, being exact negatives, conserve momentum exactly;
+//! * angular momentum: i128 in units of (2^-80 N·m)·(Δt/2), at half steps (leap-frog);
+//! * orientation: unit quaternion (only when the plan tracks it);
+//! * springs: f64 tangential displacement per contact, keyed by identity.
+//!
+//! Velocities and angular velocities are f64 values derived from the momenta.
+
+use crate::config::ParticleInit;
+use crate::contact::{hertz_mindlin_force, ContactForce, ContactPoint};
+use crate::error::{ConfigError, StepError};
+use crate::fixed::{
+    force_to_fixed, lattice_to_metres, metres_to_lattice, round_small, sqrt, torque_to_fixed,
+    trunc_i128, FORCE_SCALE, FORCE_UNIT, POS_SCALE, POS_UNIT, STEP_LIMIT, TORQUE_UNIT,
+};
+use crate::grid::{apply_swaps, permutation_swaps, NeighbourList};
+use crate::hash::StateHasher;
+use crate::history::{drop_stale, spring_for, SpringList, WALL_KEY};
+use crate::plan::{sphere_mass, Plan};
+use crate::walls::{Kinematics, Wall};
+use alloc::format;
+use alloc::vec::Vec;
+use glam::{DQuat, DVec3};
+
+/// Per-particle arrays (structure of arrays). Index = storage slot, which changes when
+/// the neighbour list re-sorts storage by cell; `id` is the identity.
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Stable identities.
+    pub id: Vec<u32>,
+    /// Material indices.
+    pub material: Vec<u16>,
+    /// Radii, m.
+    pub radius: Vec<f64>,
+    /// Masses, kg.
+    pub mass: Vec<f64>,
+    /// Positions on the lattice.
+    pub pos: Vec<[i64; 3]>,
+    /// Momenta, (2^-64 N)(Δt/2) units.
+    pub mom: Vec<[i128; 3]>,
+    /// Angular momenta (half steps), (2^-80 N·m)(Δt/2) units.
+    pub ang: Vec<[i128; 3]>,
+    /// Orientation quaternions (empty unless tracked).
+    pub quat: Vec<DQuat>,
+    /// Tangential springs owned by each particle (empty unless friction is modelled).
+    pub springs: Vec<SpringList>,
+    /// Gravity on each particle, force units.
+    grav: Vec<[i128; 3]>,
+    /// Velocity per momentum unit, (m/s)/unit.
+    vel_per_mom: Vec<f64>,
+    /// Angular velocity per angular-momentum unit.
+    omega_per_ang: Vec<f64>,
+    /// Velocity at the last half step (derived), m/s.
+    vel: Vec<DVec3>,
+    /// Angular velocity at the last half step (derived), rad/s.
+    omega: Vec<DVec3>,
+    /// Force accumulators, force units.
+    force: Vec<[i128; 3]>,
+    /// Torque accumulators, torque units.
+    torque: Vec<[i128; 3]>,
+    /// Positions at the last neighbour build.
+    pos_at_build: Vec<[i64; 3]>,
+}
+
+/// A DEM world: the serial reference.
+#[derive(Clone, Debug)]
+pub struct World {
+    plan: Plan,
+    p: Particles,
+    walls: Vec<Wall>,
+    frames: Vec<Kinematics>,
+    origin: [i64; 3],
+    grid: NeighbourList,
+    needs_build: bool,
+    steps: u64,
+    contacts: usize,
+    // Scratch kept between builds so the step does not allocate in steady state.
+    visited: Vec<bool>,
+    swaps: Vec<(u32, u32)>,
+}
+
+#[inline(always)]
+fn rel_metres(a: &[i64; 3], b: &[i64; 3]) -> DVec3 {
+    DVec3::new(
+        a[0].wrapping_sub(b[0]) as f64 * POS_UNIT,
+        a[1].wrapping_sub(b[1]) as f64 * POS_UNIT,
+        a[2].wrapping_sub(b[2]) as f64 * POS_UNIT,
+    )
+}
+
+#[inline(always)]
+fn fixed3(v: DVec3, to_fixed: fn(f64) -> Option<i128>) -> Option<[i128; 3]> {
+    Some([to_fixed(v.x)?, to_fixed(v.y)?, to_fixed(v.z)?])
+}
+
+#[inline(always)]
+fn add3(acc: &mut [i128; 3], v: &[i128; 3]) {
+    acc[0] = acc[0].wrapping_add(v[0]);
+    acc[1] = acc[1].wrapping_add(v[1]);
+    acc[2] = acc[2].wrapping_add(v[2]);
+}
+
+#[inline(always)]
+fn sub3(acc: &mut [i128; 3], v: &[i128; 3]) {
+    acc[0] = acc[0].wrapping_sub(v[0]);
+    acc[1] = acc[1].wrapping_sub(v[1]);
+    acc[2] = acc[2].wrapping_sub(v[2]);
+}
+
+#[inline(always)]
+fn to_f64_3(v: &[i128; 3], scale: f64) -> DVec3 {
+    DVec3::new(
+        v[0] as f64 * scale,
+        v[1] as f64 * scale,
+        v[2] as f64 * scale,
+    )
+}
+
+/// Geometry of a particle pair: normal from j to i, overlap and centre distance.
+#[inline(always)]
+pub fn pair_overlap(pi: &[i64; 3], pj: &[i64; 3], ri: f64, rj: f64) -> Option<(DVec3, f64)> {
+    let rsum = ri + rj;
+    let d = rel_metres(pi, pj);
+    if d.x.abs() >= rsum || d.y.abs() >= rsum || d.z.abs() >= rsum {
+        return None;
+    }
+    let d2 = d.dot(d);
+    if !(d2 < rsum * rsum) {
+        return None;
+    }
+    let dist = sqrt(d2);
+    let n = if dist > 0.0 {
+        d * (1.0 / dist)
+    } else {
+        DVec3::Z
+    };
+    Some((n, rsum - dist))
+}
+
+impl World {
+    /// Create a world from a plan and particles (validated here).
+    pub fn new(plan: Plan, particles: &[ParticleInit]) -> Result<World, ConfigError> {
+        let origin_m = plan.config.origin;
+        let origin = [
+            metres_to_lattice(origin_m.x).expect("validated by the plan"),
+            metres_to_lattice(origin_m.y).expect("validated by the plan"),
+            metres_to_lattice(origin_m.z).expect("validated by the plan"),
+        ];
+        let walls = plan.config.walls.clone();
+        let mut w = World {
+            frames: alloc::vec![Kinematics::REST; walls.len()],
+            walls,
+            plan,
+            p: Particles::default(),
+            origin,
+            grid: NeighbourList::default(),
+            needs_build: true,
+            steps: 0,
+            contacts: 0,
+            visited: Vec::new(),
+            swaps: Vec::new(),
+        };
+        let mut ids: Vec<u32> = particles.iter().map(|p| p.id).collect();
+        ids.sort_unstable();
+        if let Some(d) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(ConfigError::new("particles.id", d[0], "unique ids"));
+        }
+        for init in particles {
+            w.push_particle(init)?;
+        }
+        w.update_frames();
+        w.rebuild();
+        w.compute_forces().map_err(|e| {
+            ConfigError::new(
+                "particles",
+                format!("initial forces: {e}"),
+                "a start without blow-up",
+            )
+        })?;
+        // Leap-frog start: ω at t = Δt/2 from the initial torque.
+        if w.plan.models.rotation {
+            for k in 0..w.p.id.len() {
+                let t = w.p.torque[k];
+                add3(&mut w.p.ang[k], &t);
+                w.p.omega[k] = to_f64_3(&w.p.ang[k], w.p.omega_per_ang[k]);
+            }
+        }
+        Ok(w)
+    }
+
+    fn push_particle(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
+        let field = |name: &str| format!("particles[id={}].{name}", init.id);
+        let n_mat = self.plan.material_count();
+        if init.material as usize >= n_mat {
+            return Err(ConfigError::new(
+                field("material"),
+                init.material,
+                format!("an index below {n_mat}"),
+            ));
+        }
+        let (r_min, r_max) = self.plan.radius_range;
+        if !(init.radius >= r_min && init.radius <= r_max) {
+            return Err(ConfigError::new(
+                field("radius"),
+                init.radius,
+                format!("within the plan's radius range [{r_min}, {r_max}] m"),
+            ));
+        }
+        if init.id >= WALL_KEY {
+            return Err(ConfigError::new(
+                field("id"),
+                init.id,
+                format!("an id below {WALL_KEY}"),
+            ));
+        }
+        let mut pos = [0i64; 3];
+        for k in 0..3 {
+            let x = init.position[k];
+            pos[k] = metres_to_lattice(x).ok_or_else(|| {
+                ConfigError::new(
+                    field(&format!("position[{k}]")),
+                    x,
+                    "a finite |x| <= 2000 m",
+                )
+            })?;
+            if !init.velocity[k].is_finite() || init.velocity[k].abs() > 1e4 {
+                return Err(ConfigError::new(
+                    field(&format!("velocity[{k}]")),
+                    init.velocity[k],
+                    "a finite |v| <= 1e4 m/s",
+                ));
+            }
+            if !init.angular_velocity[k].is_finite() || init.angular_velocity[k].abs() > 1e7 {
+                return Err(ConfigError::new(
+                    field(&format!("angular_velocity[{k}]")),
+                    init.angular_velocity[k],
+                    "a finite |ω| <= 1e7 rad/s",
+                ));
+            }
+        }
+        let density = self.plan.config.materials[init.material as usize].density;
+        let mass = sphere_mass(init.radius, density);
+        let inertia = 0.4 * mass * init.radius * init.radius;
+        let half_dt = 0.5 * self.plan.config.dt;
+        let mom_unit = FORCE_UNIT * half_dt; // kg·m/s per momentum unit
+        let ang_unit = TORQUE_UNIT * half_dt; // kg·m²/s per angular-momentum unit
+        let p = &mut self.p;
+        p.id.push(init.id);
+        p.material.push(init.material);
+        p.radius.push(init.radius);
+        p.mass.push(mass);
+        p.pos.push(pos);
+        let mom = init.velocity * mass / mom_unit;
+        p.mom.push([
+            trunc_i128(libm::round(mom.x)),
+            trunc_i128(libm::round(mom.y)),
+            trunc_i128(libm::round(mom.z)),
+        ]);
+        let ang = init.angular_velocity * inertia / ang_unit;
+        p.ang.push([
+            trunc_i128(libm::round(ang.x)),
+            trunc_i128(libm::round(ang.y)),
+            trunc_i128(libm::round(ang.z)),
+        ]);
+        if self.plan.models.orientation {
+            p.quat.push(DQuat::IDENTITY);
+        }
+        if self.plan.models.tangential {
+            p.springs.push(SpringList::new());
+        }
+        let g = self.plan.config.gravity * mass;
+        p.grav.push([
+            trunc_i128(libm::round(g.x * FORCE_SCALE)),
+            trunc_i128(libm::round(g.y * FORCE_SCALE)),
+            trunc_i128(libm::round(g.z * FORCE_SCALE)),
+        ]);
+        p.vel_per_mom.push(mom_unit / mass);
+        p.omega_per_ang.push(ang_unit / inertia);
+        let k = p.id.len() - 1;
+        p.vel.push(to_f64_3(&p.mom[k], p.vel_per_mom[k]));
+        p.omega.push(to_f64_3(&p.ang[k], p.omega_per_ang[k]));
+        p.force.push([0; 3]);
+        p.torque.push([0; 3]);
+        p.pos_at_build.push(pos);
+        self.needs_build = true;
+        Ok(())
+    }
+
+    /// The plan this world runs.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.p.id.len()
+    }
+    /// Whether the world has no particles.
+    pub fn is_empty(&self) -> bool {
+        self.p.id.is_empty()
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Simulated time t = steps·Δt, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.plan.config.dt
+    }
+    /// The particle arrays (read-only).
+    pub fn particles(&self) -> &Particles {
+        &self.p
+    }
+    /// Contacts (pair and wall) found in the last force evaluation.
+    pub fn contact_count(&self) -> usize {
+        self.contacts
+    }
+    /// Neighbour-list builds so far.
+    pub fn neighbour_builds(&self) -> u64 {
+        self.grid.builds
+    }
+    /// Candidate pairs in the current neighbour list.
+    pub fn candidate_pairs(&self) -> &[[u32; 2]] {
+        &self.grid.pairs
+    }
+    /// Walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+    /// Close or open the plug of every bottom wall.
+    pub fn set_plugged(&mut self, plugged: bool) {
+        for w in &mut self.walls {
+            if let crate::walls::WallShape::Bottom(b) = &mut w.shape {
+                b.plugged = plugged;
+            }
+        }
+    }
+    /// Storage index of the particle with `id` (linear search).
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.p.id.iter().position(|&x| x == id)
+    }
+    /// Centre of the particle at storage index k, m.
+    pub fn position(&self, k: usize) -> DVec3 {
+        let x = self.p.pos[k];
+        DVec3::new(
+            lattice_to_metres(x[0]),
+            lattice_to_metres(x[1]),
+            lattice_to_metres(x[2]),
+        )
+    }
+    /// Velocity at the current (integer) time, m/s.
+    pub fn velocity(&self, k: usize) -> DVec3 {
+        to_f64_3(&self.p.mom[k], self.p.vel_per_mom[k])
+    }
+    /// Angular velocity at the current half step t + Δt/2 (leap-frog), rad/s.
+    pub fn angular_velocity(&self, k: usize) -> DVec3 {
+        to_f64_3(&self.p.ang[k], self.p.omega_per_ang[k])
+    }
+    /// Orientation (identity when not tracked).
+    pub fn orientation(&self, k: usize) -> DQuat {
+        self.p.quat.get(k).copied().unwrap_or(DQuat::IDENTITY)
+    }
+    /// Total momentum in exact integer units of (2^-64 N)(Δt/2).
+    pub fn momentum_fixed(&self) -> [i128; 3] {
+        let mut s = [0i128; 3];
+        for m in &self.p.mom {
+            add3(&mut s, m);
+        }
+        s
+    }
+    /// Force on particle k in the last evaluation (without gravity), N.
+    pub fn contact_force(&self, k: usize) -> DVec3 {
+        to_f64_3(&self.p.force[k], FORCE_UNIT)
+    }
+    /// Silo axis point on the lattice.
+    pub fn origin_lattice(&self) -> [i64; 3] {
+        self.origin
+    }
+
+    fn update_frames(&mut self) {
+        let t = self.time();
+        for (f, w) in self.frames.iter_mut().zip(&self.walls) {
+            *f = Kinematics::at(w.rotation.as_ref(), t);
+        }
+    }
+
+    /// Re-sort storage by cell and rebuild the candidate list.
+    fn rebuild(&mut self) {
+        let (_, r_max) = self.plan.radius_range;
+        let skin = self.plan.skin;
+        let cell = libm::ceil((2.0 * r_max + skin) * POS_SCALE) as i64;
+        let order = self.grid.sort(&self.p.pos, cell);
+        permutation_swaps(order, &mut self.visited, &mut self.swaps);
+        let s = &self.swaps;
+        let p = &mut self.p;
+        apply_swaps(&mut p.id, s);
+        apply_swaps(&mut p.material, s);
+        apply_swaps(&mut p.radius, s);
+        apply_swaps(&mut p.mass, s);
+        apply_swaps(&mut p.pos, s);
+        apply_swaps(&mut p.mom, s);
+        apply_swaps(&mut p.ang, s);
+        if !p.quat.is_empty() {
+            apply_swaps(&mut p.quat, s);
+        }
+        if !p.springs.is_empty() {
+            apply_swaps(&mut p.springs, s);
+        }
+        apply_swaps(&mut p.grav, s);
+        apply_swaps(&mut p.vel_per_mom, s);
+        apply_swaps(&mut p.omega_per_ang, s);
+        apply_swaps(&mut p.vel, s);
+        apply_swaps(&mut p.omega, s);
+        apply_swaps(&mut p.force, s);
+        apply_swaps(&mut p.torque, s);
+        p.pos_at_build.copy_from_slice(&p.pos);
+        self.grid.build_pairs(&p.pos, &p.radius, skin);
+        self.needs_build = false;
+    }
+
+    /// Advance one step Δt: velocity Verlet for translation, Fincham's leap-frog for
+    /// rotation. On error the world is left mid-step and must not be stepped again.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let dt = self.plan.config.dt;
+        let drift_scale = dt * POS_SCALE; // lattice steps per (m/s)
+        let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
+        let half_skin2 = half_skin * half_skin;
+        let mut rebuild = self.needs_build;
+        {
+            let p = &mut self.p;
+            for k in 0..p.id.len() {
+                let mom = &mut p.mom[k];
+                add3(mom, &p.force[k]);
+                add3(mom, &p.grav[k]);
+                let v = to_f64_3(mom, p.vel_per_mom[k]);
+                p.vel[k] = v;
+                let d = v * drift_scale;
+                if !(d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT) {
+                    return Err(StepError::RunawayParticle { id: p.id[k] });
+                }
+                let x = &mut p.pos[k];
+                x[0] = x[0].wrapping_add(round_small(d.x));
+                x[1] = x[1].wrapping_add(round_small(d.y));
+                x[2] = x[2].wrapping_add(round_small(d.z));
+                let b = &p.pos_at_build[k];
+                let m = DVec3::new(
+                    x[0].wrapping_sub(b[0]) as f64,
+                    x[1].wrapping_sub(b[1]) as f64,
+                    x[2].wrapping_sub(b[2]) as f64,
+                );
+                if m.dot(m) >= half_skin2 {
+                    rebuild = true;
+                }
+            }
+            if self.plan.models.orientation {
+                for k in 0..p.id.len() {
+                    p.quat[k] = fincham_orientation(p.quat[k], p.omega[k], dt);
+                }
+            }
+        }
+        self.steps += 1;
+        self.update_frames();
+        if rebuild {
+            self.rebuild();
+        }
+        self.compute_forces()?;
+        let stamp = self.steps as u32;
+        let rotation = self.plan.models.rotation;
+        let tangential = self.plan.models.tangential;
+        let p = &mut self.p;
+        for k in 0..p.id.len() {
+            let mom = &mut p.mom[k];
+            add3(mom, &p.force[k]);
+            add3(mom, &p.grav[k]);
+            if rotation {
+                let t = p.torque[k];
+                let two_t = [
+                    t[0].wrapping_shl(1),
+                    t[1].wrapping_shl(1),
+                    t[2].wrapping_shl(1),
+                ];
+                add3(&mut p.ang[k], &two_t);
+                p.omega[k] = to_f64_3(&p.ang[k], p.omega_per_ang[k]);
+            }
+            if tangential {
+                drop_stale(&mut p.springs[k], stamp);
+            }
+        }
+        Ok(())
+    }
+
+    /// Advance `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<(), StepError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Zero the accumulators and add every pair and wall contact.
+    fn compute_forces(&mut self) -> Result<(), StepError> {
+        let dt = self.plan.config.dt;
+        let stamp = self.steps as u32;
+        let tangential = self.plan.models.tangential;
+        let nm = self.plan.material_count();
+        let laws = &self.plan.laws;
+        let wall_laws = &self.plan.wall_laws;
+        let p = &mut self.p;
+        for f in p.force.iter_mut() {
+            *f = [0; 3];
+        }
+        for t in p.torque.iter_mut() {
+            *t = [0; 3];
+        }
+        let mut contacts = 0usize;
+        let mut error: Option<StepError> = None;
+        for &[a, b] in &self.grid.pairs {
+            let (a, b) = (a as usize, b as usize);
+            // Canonical orientation: the lower id is i, so both sides get the same bits.
+            let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let Some((n, overlap)) = pair_overlap(&p.pos[i], &p.pos[j], ri, rj) else {
+                continue;
+            };
+            contacts += 1;
+            let ai = ri - 0.5 * overlap;
+            let aj = rj - 0.5 * overlap;
+            let (mi, mj) = (p.mass[i], p.mass[j]);
+            let c = ContactPoint {
+                normal: n,
+                overlap,
+                relative_velocity: p.vel[i]
+                    - p.vel[j]
+                    - (p.omega[i] * ai + p.omega[j] * aj).cross(n),
+                r_eff: ri * rj / (ri + rj),
+                reduced_mass: mi * mj / (mi + mj),
+            };
+            let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
+            let f: ContactForce = if tangential {
+                let Some(s) = spring_for(&mut p.springs[i], p.id[j], stamp) else {
+                    error.get_or_insert(StepError::TooManyContacts { id: p.id[i] });
+                    continue;
+                };
+                hertz_mindlin_force(law, &c, Some(&mut s.xi), dt)
+            } else {
+                hertz_mindlin_force(law, &c, None, dt)
+            };
+            let Some(fi) = fixed3(f.normal + f.tangential, force_to_fixed) else {
+                error.get_or_insert(StepError::ForceOutOfRange {
+                    id: p.id[i],
+                    partner: p.id[j],
+                });
+                continue;
+            };
+            add3(&mut p.force[i], &fi);
+            sub3(&mut p.force[j], &fi);
+            if tangential {
+                // τ_i = b_i × F with b_i = −a_i n̂; τ_j = b_j × (−F) with b_j = +a_j n̂.
+                let c = n.cross(f.tangential);
+                let (Some(ti), Some(tj)) = (
+                    fixed3(c * -ai, torque_to_fixed),
+                    fixed3(c * -aj, torque_to_fixed),
+                ) else {
+                    error.get_or_insert(StepError::ForceOutOfRange {
+                        id: p.id[i],
+                        partner: p.id[j],
+                    });
+                    continue;
+                };
+                add3(&mut p.torque[i], &ti);
+                add3(&mut p.torque[j], &tj);
+            }
+        }
+        let wall_velocity = self.plan.models.wall_velocity;
+        for k in 0..p.id.len() {
+            let rel = rel_metres(&p.pos[k], &self.origin);
+            let r = p.radius[k];
+            for (w, wall) in self.walls.iter().enumerate() {
+                let frame = &self.frames[w];
+                let Some(wc) = wall.touch(rel, r, frame) else {
+                    continue;
+                };
+                contacts += 1;
+                let n = wc.normal;
+                let a = r - 0.5 * wc.overlap;
+                let v_wall = if wall_velocity && wall.rotation.is_some() {
+                    Wall::surface_velocity(frame, rel - n * a)
+                } else {
+                    DVec3::ZERO
+                };
+                let c = ContactPoint {
+                    normal: n,
+                    overlap: wc.overlap,
+                    relative_velocity: p.vel[k] - v_wall - (p.omega[k] * a).cross(n),
+                    r_eff: r,
+                    reduced_mass: p.mass[k],
+                };
+                let law = &wall_laws[w * nm + p.material[k] as usize];
+                let key = WALL_KEY + w as u32;
+                let f = if tangential {
+                    let Some(s) = spring_for(&mut p.springs[k], key, stamp) else {
+                        error.get_or_insert(StepError::TooManyContacts { id: p.id[k] });
+                        continue;
+                    };
+                    hertz_mindlin_force(law, &c, Some(&mut s.xi), dt)
+                } else {
+                    hertz_mindlin_force(law, &c, None, dt)
+                };
+                let Some(fk) = fixed3(f.normal + f.tangential, force_to_fixed) else {
+                    error.get_or_insert(StepError::ForceOutOfRange {
+                        id: p.id[k],
+                        partner: key,
+                    });
+                    continue;
+                };
+                add3(&mut p.force[k], &fk);
+                if tangential {
+                    let Some(tk) = fixed3(n.cross(f.tangential) * -a, torque_to_fixed) else {
+                        error.get_or_insert(StepError::ForceOutOfRange {
+                            id: p.id[k],
+                            partner: key,
+                        });
+                        continue;
+                    };
+                    add3(&mut p.torque[k], &tk);
+                }
+            }
+        }
+        self.contacts = contacts;
+        match error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Fingerprint of the state: raw bits of positions, momenta, angular momenta,
+    /// orientations and springs, visited in id order (springs sorted by key), so it
+    /// does not depend on storage order. Derived values (velocities) are not hashed.
+    pub fn state_hash(&self) -> u64 {
+        let p = &self.p;
+        let mut order: Vec<usize> = (0..p.id.len()).collect();
+        order.sort_unstable_by_key(|&k| p.id[k]);
+        let mut h = StateHasher::new();
+        h.word(self.steps);
+        h.word(p.id.len() as u64);
+        let mut springs: Vec<(u32, [u64; 3])> = Vec::new();
+        for k in order {
+            h.word(p.id[k] as u64);
+            for c in 0..3 {
+                h.word(p.pos[k][c] as u64);
+            }
+            for c in 0..3 {
+                h.i128(p.mom[k][c]);
+            }
+            for c in 0..3 {
+                h.i128(p.ang[k][c]);
+            }
+            if let Some(q) = p.quat.get(k) {
+                for x in q.to_array() {
+                    h.f64(x);
+                }
+            }
+            if let Some(list) = p.springs.get(k) {
+                springs.clear();
+                springs.extend(list.iter().map(|s| {
+                    (
+                        s.key,
+                        [s.xi.x.to_bits(), s.xi.y.to_bits(), s.xi.z.to_bits()],
+                    )
+                }));
+                springs.sort_unstable_by_key(|s| s.0);
+                h.word(springs.len() as u64);
+                for (key, xi) in &springs {
+                    h.word(*key as u64);
+                    for x in xi {
+                        h.word(*x);
+                    }
+                }
+            }
+        }
+        h.finish()
+    }
+
+    /// Silo-axis-relative position of particle k, m.
+    pub fn relative_position(&self, k: usize) -> DVec3 {
+        rel_metres(&self.p.pos[k], &self.origin)
+    }
+    /// Current wall frames (rotation angle and rate), one per wall.
+    pub fn wall_frames(&self) -> &[Kinematics] {
+        &self.frames
+    }
+}
+
+/// Fincham's leap-frog for the orientation: q(t+Δt) = q(t) + Δt·q̇(t+Δt/2), with
+/// q̇ = ½ (0, ω) ⊗ q, ω = ω(t+Δt/2) and q(t+Δt/2) = q(t) + (Δt/2)·½ (0, ω) ⊗ q(t);
+/// renormalised.
+pub fn fincham_orientation(q: DQuat, omega: DVec3, dt: f64) -> DQuat {
+    let w = DQuat::from_xyzw(omega.x, omega.y, omega.z, 0.0);
+    let half = q + (w * q) * (0.25 * dt);
+    let next = q + (w * half) * (0.5 * dt);
+    let len = sqrt(next.dot(next));
+    next * (1.0 / len)
+}

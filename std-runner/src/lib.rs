@@ -1,0 +1,3 @@
+//! silodem: the runner library (validation scenarios for now; scenes, runs and analysis follow).
+
+pub mod validate;

@@ -1,0 +1,81 @@
+//! First determinism properties of the kernel (the full suite — golden hashes, other
+//! platforms, checkpoints — builds on these): the same scene gives the same state hash,
+//! and the storage order of the particles does not change a bit.
+
+use glam::DVec3;
+use silodem::validate::{paper_config, random_gas, PAPER_RADIUS};
+use silodem_core::{
+    BottomPlate, Cylinder, FrequencySchedule, ParticleInit, Plan, Wall, WallShape, World,
+};
+
+fn small_silo(particles: &[ParticleInit]) -> World {
+    let walls = vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.03 })),
+        Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.015,
+                orifice_offset: [0.004, 0.0],
+                plugged: false,
+            }),
+            rotation: Some(FrequencySchedule::Ramp {
+                start: 0.0,
+                end: 0.002,
+                frequency: 2.0,
+            }),
+            material: 0,
+        },
+    ];
+    let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
+    c.track_orientation = true;
+    let plan = Plan::for_particles(c, particles).unwrap();
+    World::new(plan, particles).unwrap()
+}
+
+fn gas() -> Vec<ParticleInit> {
+    random_gas(150, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 3)
+        .into_iter()
+        .map(|p| ParticleInit {
+            position: p.position - DVec3::new(0.02, 0.02, 0.0),
+            ..p
+        })
+        .filter(|p| p.position.truncate().length() < 0.03 - p.radius)
+        .collect()
+}
+
+#[test]
+fn same_scene_same_hash() {
+    let parts = gas();
+    let mut a = small_silo(&parts);
+    let mut b = small_silo(&parts);
+    a.run(1000).unwrap();
+    b.run(1000).unwrap();
+    assert_eq!(a.state_hash(), b.state_hash());
+    a.step().unwrap();
+    assert_ne!(a.state_hash(), b.state_hash());
+}
+
+#[test]
+fn storage_order_does_not_matter() {
+    let parts = gas();
+    assert!(parts.len() > 60);
+    let mut reversed = parts.clone();
+    reversed.reverse();
+    let mut shuffled = parts.clone();
+    let n = shuffled.len();
+    for k in 0..n {
+        shuffled.swap(k, (k * 7919 + 13) % n);
+    }
+    let mut worlds: Vec<World> = [parts, reversed, shuffled]
+        .iter()
+        .map(|p| small_silo(p))
+        .collect();
+    for _ in 0..10 {
+        for w in &mut worlds {
+            w.run(100).unwrap();
+        }
+        let h = worlds[0].state_hash();
+        assert!(worlds.iter().all(|w| w.state_hash() == h));
+    }
+    assert!(worlds[0].contact_count() > 0);
+}

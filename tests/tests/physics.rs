@@ -1,0 +1,71 @@
+//! Physics validation against analytic results (issue: the kernel's "tests that must pass").
+//! Each test runs the same scenario as `silodem validate` and asserts its tolerance.
+
+use silodem::validate::{self, Check};
+
+fn assert_checks(checks: &[Check]) {
+    let table = validate::markdown(checks);
+    for c in checks {
+        assert!(
+            c.measured.is_finite(),
+            "{} measured non-finite\n{table}",
+            c.name
+        );
+        assert!(c.passed(), "{} outside tolerance\n{table}", c.name);
+    }
+}
+
+#[test]
+fn head_on_restitution_and_hertz_contact_time() {
+    let checks = validate::collisions();
+    assert_eq!(checks.len(), 15);
+    assert_checks(&checks);
+}
+
+#[test]
+fn static_overlap_on_the_bottom() {
+    assert_checks(&[validate::static_overlap()]);
+}
+
+#[test]
+fn sliding_turns_to_rolling_at_five_sevenths() {
+    assert_checks(&validate::sliding_to_rolling());
+}
+
+#[test]
+fn sphere_on_spinning_plate_circles_at_two_sevenths() {
+    assert_checks(&validate::spinning_plate());
+}
+
+#[test]
+fn elastic_frictionless_gas_conserves_energy() {
+    assert_checks(&[validate::energy_conservation(100_000)]);
+}
+
+#[test]
+fn momentum_is_conserved_exactly_in_integers() {
+    let (steps, bad) = validate::momentum_conservation(20_000);
+    assert_eq!(steps, 20_000);
+    assert_eq!(bad, 0, "integer momentum changed on {bad} steps");
+}
+
+#[test]
+fn sphere_bounces_off_the_orifice_rim() {
+    let (got, want) = validate::rim_bounce();
+    // It comes back up (no fall-through) and is deflected towards the hole's centre
+    // (no phantom horizontal face over the hole, which would send it straight up).
+    assert!(got.z > 0.0, "fell through: {got:?}");
+    assert!(
+        got.x < -0.5,
+        "no sideways deflection (phantom face?): {got:?}"
+    );
+    assert_checks(&validate::rim_checks());
+    let _ = want;
+}
+
+#[test]
+fn sphere_falls_through_a_wide_orifice_untouched() {
+    let (contacts, vz) = validate::falls_through_hole();
+    assert_eq!(contacts, 0);
+    assert!(vz < 0.0);
+}

@@ -1,1 +1,74 @@
-//! Benchmarks live in `benches/`; this library is intentionally empty.
+//! Scenes shared by the benchmarks: a packed silo of the seed paper's particles.
+
+use glam::DVec3;
+use silodem_core::{
+    BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material, ParticleInit, Plan,
+    Wall, WallShape, World,
+};
+
+/// The seed paper's silo (R_c = 9.5 cm, d = 5.8 mm, Y = 3 GPa, G = Y/30, e_n = 0.9,
+/// μ = 0.5, dt = 1e-6 s, bottom rotating at `f` Hz) packed with `n` spheres on a cubic
+/// lattice at 0.1 µm overlap (six contacts each, about a random packing's coordination), at rest.
+pub fn packed_silo(n: usize, f: f64, orifice: f64) -> World {
+    let r = 0.0029;
+    let rc = 0.095;
+    let spacing = 2.0 * r - 1e-7;
+    let mut particles = Vec::with_capacity(n);
+    let cells = (rc / spacing) as i64 + 1;
+    let mut layer = 0;
+    'fill: loop {
+        for i in -cells..=cells {
+            for j in -cells..=cells {
+                let x = i as f64 * spacing;
+                let y = j as f64 * spacing;
+                if (x * x + y * y).sqrt() > rc - r * 1.01 {
+                    continue;
+                }
+                let z = r - 5e-8 + layer as f64 * spacing;
+                particles.push(ParticleInit::at_rest(
+                    particles.len() as u32,
+                    r,
+                    DVec3::new(x, y, z),
+                ));
+                if particles.len() == n {
+                    break 'fill;
+                }
+            }
+        }
+        layer += 1;
+    }
+    let config = Config {
+        dt: 1e-6,
+        gravity: DVec3::new(0.0, 0.0, -9.81),
+        materials: vec![Material {
+            density: 2655.0,
+            youngs_modulus: 3e9,
+            poisson_ratio: 0.25,
+        }],
+        contact: ContactModel::Effective {
+            youngs_modulus: 3e9,
+            shear_modulus: 1e8,
+            restitution: 0.9,
+            friction: 0.5,
+        },
+        walls: vec![
+            Wall::fixed(WallShape::Cylinder(Cylinder { radius: rc })),
+            Wall {
+                shape: WallShape::Bottom(BottomPlate {
+                    height: 0.0,
+                    orifice_diameter: orifice,
+                    orifice_offset: [0.0, 0.0],
+                    plugged: orifice == 0.0,
+                }),
+                rotation: Some(FrequencySchedule::Constant(f)),
+                material: 0,
+            },
+        ],
+        origin: DVec3::ZERO,
+        impact_velocity: 2.8,
+        skin: 0.0,
+        track_orientation: false,
+    };
+    let plan = Plan::for_particles(config, &particles).expect("benchmark scene is valid");
+    World::new(plan, &particles).expect("benchmark scene is valid")
+}

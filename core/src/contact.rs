@@ -120,8 +120,11 @@ pub fn hertz_mindlin_force(
         };
     };
     let vt = c.relative_velocity - n * vn;
-    let kt = mindlin_tangential_stiffness(law.shear, sqrt_rd);
-    let gt = damping_coefficient(law.damping_factor, kt, c.reduced_mass);
+    // k_t = 8 G √(R_e δ) = k_n · 6G/Y and γ_t = 2√(5/6)(−β)√(S_t m_r) = γ_n · √(4G/Y):
+    // the same quantities as `mindlin_tangential_stiffness` and `damping_coefficient`,
+    // without a second square root.
+    let kt = kn * law.stiffness_ratio;
+    let gt = gn * law.damping_ratio;
     let spring_now = rotate_spring_to_plane(*xi, n) + vt * dt;
     let trial = -(spring_now * kt) - vt * gt;
     let (ft, slid) = coulomb_truncate(trial, law.friction, fn_scalar.abs());

@@ -24,11 +24,11 @@ pub const FORCE_UNIT: f64 = 1.0 / FORCE_SCALE;
 pub const TORQUE_SCALE: f64 = 1_208_925_819_614_629_174_706_176.0;
 /// N·m per torque unit, 2^-80.
 pub const TORQUE_UNIT: f64 = 1.0 / TORQUE_SCALE;
-/// Largest force one contact may contribute, N (2^50). With at most 2^12 contacts
-/// on a particle the i128 sum cannot wrap.
-pub const FORCE_LIMIT: f64 = 1_125_899_906_842_624.0;
-/// Largest torque one contact may contribute, N·m (2^40).
-pub const TORQUE_LIMIT: f64 = 1_099_511_627_776.0;
+/// Largest force one contact may contribute, N (2^39 ≈ 5.5e11 N). With at most 2^24
+/// contacts on a particle the i128 sum cannot wrap.
+pub const FORCE_LIMIT: f64 = 549_755_813_888.0;
+/// Largest torque one contact may contribute, N·m (2^31 ≈ 2.1e9 N·m).
+pub const TORQUE_LIMIT: f64 = 2_147_483_648.0;
 /// Largest displacement in one step, lattice steps (2^50 = 0.25 m).
 pub const STEP_LIMIT: f64 = 1_125_899_906_842_624.0;
 
@@ -86,24 +86,61 @@ pub fn trunc_i128(x: f64) -> i128 {
     }
 }
 
-/// A force in N → force units; `None` if non-finite or above [`FORCE_LIMIT`].
+/// trunc(x · 2^(HI + LO)) as i128 for |x| < 2^(63 − HI), branch-free, from two
+/// hardware f64 → i64 truncations: hi = trunc(x·2^HI); the remainder x·2^HI − hi is
+/// exact (it is the fractional part), has the sign of x, and trunc(remainder·2^LO)
+/// supplies the low bits. Equal to `trunc_i128(x * 2^(HI+LO))` (tested).
+#[inline(always)]
+///
+/// # Safety contract
+/// Callers must check |x| < 2^(63 − HI) and x finite first (both callers here do).
+fn split_trunc_i128<const HI: i32, const LO: i32>(x: f64) -> i128 {
+    let hi_scale = pow2(HI);
+    let lo_scale = pow2(LO);
+    let y = x * hi_scale;
+    debug_assert!(y.abs() < 9.2e18);
+    // SAFETY: callers guarantee |x| < 2^(63 − HI), so |y| < 2^63 and the remainder times
+    // 2^LO is below 2^LO ≤ 2^62: both truncations are in range (no NaN, no overflow),
+    // where the unchecked conversion is the plain IEEE truncation.
+    let hi: i64 = unsafe { y.to_int_unchecked() };
+    let lo: i64 = unsafe { ((y - hi as f64) * lo_scale).to_int_unchecked() };
+    ((hi as i128) << LO) + lo as i128
+}
+
+/// 2^k as an f64 for |k| < 1023 (exact; evaluated at compile time for constants).
+#[inline(always)]
+const fn pow2(k: i32) -> f64 {
+    f64::from_bits(((1023 + k) as u64) << 52)
+}
+
+/// A force in N → force units (2^-64 N); `None` if non-finite or above [`FORCE_LIMIT`].
 #[inline(always)]
 pub fn force_to_fixed(f: f64) -> Option<i128> {
     if f.abs() < FORCE_LIMIT {
-        Some(trunc_i128(f * FORCE_SCALE))
+        Some(split_trunc_i128::<24, 40>(f))
     } else {
         None
     }
 }
 
-/// A torque in N·m → torque units; `None` if non-finite or above [`TORQUE_LIMIT`].
+/// A torque in N·m → torque units (2^-80 N·m); `None` if non-finite or above [`TORQUE_LIMIT`].
 #[inline(always)]
 pub fn torque_to_fixed(t: f64) -> Option<i128> {
     if t.abs() < TORQUE_LIMIT {
-        Some(trunc_i128(t * TORQUE_SCALE))
+        Some(split_trunc_i128::<32, 48>(t))
     } else {
         None
     }
+}
+
+/// i128 → f64 from its two 64-bit halves: (hi as f64)·2^64 + (lo as f64). Two correctly
+/// rounded conversions and one add: not always the nearest f64 (within 1 ulp), but the
+/// same bits on every platform, and far cheaper than the generic library conversion.
+#[inline(always)]
+pub fn i128_to_f64(x: i128) -> f64 {
+    let hi = (x >> 64) as i64;
+    let lo = x as u64;
+    hi as f64 * 18_446_744_073_709_551_616.0 + lo as f64
 }
 
 #[cfg(test)]
@@ -126,6 +163,30 @@ mod tests {
         fn round_small_is_nearest(x in -1.0e15f64..1.0e15) {
             let r = round_small(x);
             prop_assert!((r as f64 - x).abs() <= 0.5);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn split_force_conversion_is_exact_truncation(x in -5.4e11f64..5.4e11) {
+            prop_assert_eq!(force_to_fixed(x), Some(trunc_i128(x * FORCE_SCALE)));
+        }
+
+        #[test]
+        fn split_force_conversion_small(x in -1.0e-9f64..1.0e-9) {
+            prop_assert_eq!(force_to_fixed(x), Some(trunc_i128(x * FORCE_SCALE)));
+        }
+
+        #[test]
+        fn split_torque_conversion_is_exact_truncation(x in -2.1e9f64..2.1e9) {
+            prop_assert_eq!(torque_to_fixed(x), Some(trunc_i128(x * TORQUE_SCALE)));
+        }
+
+        #[test]
+        fn i128_to_f64_within_an_ulp(x in any::<i128>()) {
+            let exact = x as f64;
+            let fast = i128_to_f64(x);
+            prop_assert!((fast - exact).abs() <= exact.abs() * f64::EPSILON);
         }
     }
 

@@ -57,6 +57,10 @@ pub struct PairLaw {
     pub friction: f64,
     /// Normal restitution e_n (kept for reports).
     pub restitution: f64,
+    /// k_t/k_n = 6 G/Y (the same √(R_e δ) in both), so k_t is one multiply.
+    pub stiffness_ratio: f64,
+    /// γ_t/γ_n = √(S_t/S_n) = √(4 G/Y), so γ_t needs no second square root.
+    pub damping_ratio: f64,
 }
 
 /// β = ln e_n / √(ln² e_n + π²) (≤ 0; 0 for e_n = 1).
@@ -87,6 +91,8 @@ impl PairLaw {
             damping_factor: -factor * damping_beta(restitution),
             friction,
             restitution,
+            stiffness_ratio: 6.0 * shear / youngs,
+            damping_ratio: libm::sqrt(4.0 * shear / youngs),
         }
     }
 }

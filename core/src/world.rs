@@ -16,8 +16,9 @@ use crate::config::ParticleInit;
 use crate::contact::{hertz_mindlin_force, ContactForce, ContactPoint};
 use crate::error::{ConfigError, StepError};
 use crate::fixed::{
-    force_to_fixed, lattice_to_metres, metres_to_lattice, round_small, sqrt, torque_to_fixed,
-    trunc_i128, FORCE_SCALE, FORCE_UNIT, POS_SCALE, POS_UNIT, STEP_LIMIT, TORQUE_UNIT,
+    force_to_fixed, i128_to_f64, lattice_to_metres, metres_to_lattice, round_small, sqrt,
+    torque_to_fixed, trunc_i128, FORCE_SCALE, FORCE_UNIT, POS_SCALE, POS_UNIT, STEP_LIMIT,
+    TORQUE_UNIT,
 };
 use crate::grid::{apply_swaps, permutation_swaps, NeighbourList};
 use crate::hash::StateHasher;
@@ -116,9 +117,9 @@ fn sub3(acc: &mut [i128; 3], v: &[i128; 3]) {
 #[inline(always)]
 fn to_f64_3(v: &[i128; 3], scale: f64) -> DVec3 {
     DVec3::new(
-        v[0] as f64 * scale,
-        v[1] as f64 * scale,
-        v[2] as f64 * scale,
+        i128_to_f64(v[0]) * scale,
+        i128_to_f64(v[1]) * scale,
+        i128_to_f64(v[2]) * scale,
     )
 }
 
@@ -562,10 +563,19 @@ impl World {
             if tangential {
                 // τ_i = b_i × F with b_i = −a_i n̂; τ_j = b_j × (−F) with b_j = +a_j n̂.
                 let c = n.cross(f.tangential);
-                let (Some(ti), Some(tj)) = (
-                    fixed3(c * -ai, torque_to_fixed),
-                    fixed3(c * -aj, torque_to_fixed),
-                ) else {
+                let Some(ti) = fixed3(c * -ai, torque_to_fixed) else {
+                    error.get_or_insert(StepError::ForceOutOfRange {
+                        id: p.id[i],
+                        partner: p.id[j],
+                    });
+                    continue;
+                };
+                // Equal lever arms (equal radii) give the same torque: convert once.
+                let tj = if aj == ai {
+                    ti
+                } else if let Some(tj) = fixed3(c * -aj, torque_to_fixed) {
+                    tj
+                } else {
                     error.get_or_insert(StepError::ForceOutOfRange {
                         id: p.id[i],
                         partner: p.id[j],

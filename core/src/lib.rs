@@ -42,6 +42,7 @@
 
 extern crate alloc;
 
+pub mod checkpoint;
 pub mod config;
 pub mod contact;
 pub mod diagnostics;

@@ -94,7 +94,7 @@ fn friction_ok(field: &str, mu: f64) -> Result<(), ConfigError> {
     }
 }
 
-fn schedule_ok(field: &str, s: &FrequencySchedule) -> Result<(), ConfigError> {
+pub(crate) fn schedule_ok(field: &str, s: &FrequencySchedule) -> Result<(), ConfigError> {
     let f = s.peak_frequency();
     if !(f.abs() <= 1000.0) {
         return Err(ConfigError::new(

@@ -144,9 +144,193 @@ pub fn pair_overlap(pi: &[i64; 3], pj: &[i64; 3], ri: f64, rj: f64) -> Option<(D
     Some((n, rsum - dist))
 }
 
+/// Constants derived from a particle's radius and material (never stored in checkpoints).
+struct Derived {
+    mass: f64,
+    mom_unit: f64,
+    ang_unit: f64,
+    vel_per_mom: f64,
+    omega_per_ang: f64,
+    grav: [i128; 3],
+}
+
+impl Derived {
+    fn of(plan: &Plan, radius: f64, material: u16) -> Derived {
+        let density = plan.config.materials[material as usize].density;
+        let mass = sphere_mass(radius, density);
+        let inertia = 0.4 * mass * radius * radius;
+        let half_dt = 0.5 * plan.config.dt;
+        let mom_unit = FORCE_UNIT * half_dt; // kg·m/s per momentum unit
+        let ang_unit = TORQUE_UNIT * half_dt; // kg·m²/s per angular-momentum unit
+        let g = plan.config.gravity * mass;
+        Derived {
+            mass,
+            mom_unit,
+            ang_unit,
+            vel_per_mom: mom_unit / mass,
+            omega_per_ang: ang_unit / inertia,
+            grav: [
+                trunc_i128(libm::round(g.x * FORCE_SCALE)),
+                trunc_i128(libm::round(g.y * FORCE_SCALE)),
+                trunc_i128(libm::round(g.z * FORCE_SCALE)),
+            ],
+        }
+    }
+}
+
+/// The stored state of one particle (what a checkpoint holds).
+#[derive(Clone, Debug)]
+pub(crate) struct RawParticle {
+    pub id: u32,
+    pub material: u16,
+    pub radius: f64,
+    pub pos: [i64; 3],
+    pub mom: [i128; 3],
+    pub ang: [i128; 3],
+    pub force: [i128; 3],
+    pub torque: [i128; 3],
+    pub quat: DQuat,
+    pub springs: SpringList,
+}
+
+/// Apply `$body` to every per-particle array of `$p` (bound as `$v`), so that operations
+/// that must touch all of them (re-sorting, removal) cannot forget one.
+macro_rules! each_array {
+    ($p:expr, $v:ident => $body:expr) => {{
+        {
+            let $v = &mut $p.id;
+            $body;
+        }
+        {
+            let $v = &mut $p.material;
+            $body;
+        }
+        {
+            let $v = &mut $p.radius;
+            $body;
+        }
+        {
+            let $v = &mut $p.mass;
+            $body;
+        }
+        {
+            let $v = &mut $p.pos;
+            $body;
+        }
+        {
+            let $v = &mut $p.mom;
+            $body;
+        }
+        {
+            let $v = &mut $p.ang;
+            $body;
+        }
+        {
+            let $v = &mut $p.quat;
+            $body;
+        }
+        {
+            let $v = &mut $p.springs;
+            $body;
+        }
+        {
+            let $v = &mut $p.grav;
+            $body;
+        }
+        {
+            let $v = &mut $p.vel_per_mom;
+            $body;
+        }
+        {
+            let $v = &mut $p.omega_per_ang;
+            $body;
+        }
+        {
+            let $v = &mut $p.vel;
+            $body;
+        }
+        {
+            let $v = &mut $p.omega;
+            $body;
+        }
+        {
+            let $v = &mut $p.force;
+            $body;
+        }
+        {
+            let $v = &mut $p.torque;
+            $body;
+        }
+        {
+            let $v = &mut $p.pos_at_build;
+            $body;
+        }
+    }};
+}
+
+/// A particle taken out of the world by [`World::remove_where`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Removed {
+    /// Its id.
+    pub id: u32,
+    /// Its mass, kg.
+    pub mass: f64,
+    /// Its radius, m.
+    pub radius: f64,
+    /// Its centre, m.
+    pub position: DVec3,
+    /// Its velocity, m/s.
+    pub velocity: DVec3,
+}
+
 impl World {
-    /// Create a world from a plan and particles (validated here).
-    pub fn new(plan: Plan, particles: &[ParticleInit]) -> Result<World, ConfigError> {
+    /// Append one particle's stored state and its derived values.
+    pub(crate) fn push_raw(&mut self, r: RawParticle) {
+        let d = Derived::of(&self.plan, r.radius, r.material);
+        let p = &mut self.p;
+        p.id.push(r.id);
+        p.material.push(r.material);
+        p.radius.push(r.radius);
+        p.mass.push(d.mass);
+        p.pos.push(r.pos);
+        p.mom.push(r.mom);
+        p.ang.push(r.ang);
+        if self.plan.models.orientation {
+            p.quat.push(r.quat);
+        }
+        if self.plan.models.tangential {
+            p.springs.push(r.springs);
+        }
+        p.grav.push(d.grav);
+        p.vel_per_mom.push(d.vel_per_mom);
+        p.omega_per_ang.push(d.omega_per_ang);
+        p.vel.push(to_f64_3(&r.mom, d.vel_per_mom));
+        p.omega.push(to_f64_3(&r.ang, d.omega_per_ang));
+        p.force.push(r.force);
+        p.torque.push(r.torque);
+        p.pos_at_build.push(r.pos);
+        self.needs_build = true;
+    }
+
+    /// The stored state of the particle at storage index k.
+    pub(crate) fn raw(&self, k: usize) -> RawParticle {
+        let p = &self.p;
+        RawParticle {
+            id: p.id[k],
+            material: p.material[k],
+            radius: p.radius[k],
+            pos: p.pos[k],
+            mom: p.mom[k],
+            ang: p.ang[k],
+            force: p.force[k],
+            torque: p.torque[k],
+            quat: p.quat.get(k).copied().unwrap_or(DQuat::IDENTITY),
+            springs: p.springs.get(k).cloned().unwrap_or_default(),
+        }
+    }
+
+    /// An empty world for `plan` (particles added by the caller).
+    pub(crate) fn empty(plan: Plan) -> World {
         let origin_m = plan.config.origin;
         let origin = [
             metres_to_lattice(origin_m.x).expect("validated by the plan"),
@@ -154,7 +338,7 @@ impl World {
             metres_to_lattice(origin_m.z).expect("validated by the plan"),
         ];
         let walls = plan.config.walls.clone();
-        let mut w = World {
+        World {
             frames: alloc::vec![Kinematics::REST; walls.len()],
             walls,
             plan,
@@ -166,7 +350,93 @@ impl World {
             contacts: 0,
             visited: Vec::new(),
             swaps: Vec::new(),
-        };
+        }
+    }
+
+    /// Set the step counter (checkpoint restore) and refresh what depends on time.
+    pub(crate) fn set_steps(&mut self, steps: u64) {
+        self.steps = steps;
+        self.update_frames();
+    }
+
+    /// Mutable walls (checkpoint restore).
+    pub(crate) fn walls_mut(&mut self) -> &mut Vec<Wall> {
+        &mut self.walls
+    }
+
+    /// Remove every particle for which `pred(world, storage index)` holds; each removed
+    /// particle is appended to `out`. Springs other particles hold with it are dropped at
+    /// the next step (they are no longer touched). Forces a neighbour rebuild.
+    pub fn remove_where(
+        &mut self,
+        mut pred: impl FnMut(&World, usize) -> bool,
+        out: &mut Vec<Removed>,
+    ) {
+        let mut k = 0;
+        while k < self.len() {
+            if pred(self, k) {
+                out.push(Removed {
+                    id: self.p.id[k],
+                    mass: self.p.mass[k],
+                    radius: self.p.radius[k],
+                    position: self.position(k),
+                    velocity: self.velocity(k),
+                });
+                each_array!(self.p, v => if !v.is_empty() { v.swap_remove(k); });
+                self.needs_build = true;
+            } else {
+                k += 1;
+            }
+        }
+    }
+
+    /// Add a particle (validated like the initial ones; its id must be new). Its force
+    /// at the current time is taken as zero until the next step computes it.
+    pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
+        if self.p.id.contains(&init.id) {
+            return Err(ConfigError::new(
+                "particles.id",
+                init.id,
+                "an id not in use",
+            ));
+        }
+        self.push_particle(init)
+    }
+
+    /// Set (or clear) the rotation schedule of wall `index` from now on.
+    pub fn set_wall_rotation(
+        &mut self,
+        index: usize,
+        rotation: Option<crate::walls::FrequencySchedule>,
+    ) -> Result<(), ConfigError> {
+        if index >= self.walls.len() {
+            return Err(ConfigError::new(
+                "wall index",
+                index,
+                format!("below {}", self.walls.len()),
+            ));
+        }
+        if let Some(s) = &rotation {
+            crate::plan::schedule_ok(&format!("walls[{index}].rotation"), s)?;
+            if let crate::walls::WallShape::Plane(pl) = &self.walls[index].shape {
+                if !(pl.normal[0] == 0.0 && pl.normal[1] == 0.0) {
+                    return Err(ConfigError::new(
+                        format!("walls[{index}].rotation"),
+                        "set on a non-horizontal plane",
+                        "rotation only for cylinders, bottoms and planes with normal ±z",
+                    ));
+                }
+            }
+        }
+        self.walls[index].rotation = rotation;
+        self.plan.models.wall_velocity = self.walls.iter().any(|w| w.rotation.is_some());
+        self.update_frames();
+        Ok(())
+    }
+
+    /// Create a world from a plan and particles (validated here).
+    pub fn new(plan: Plan, particles: &[ParticleInit]) -> Result<World, ConfigError> {
+        let mut w = World::empty(plan);
         let mut ids: Vec<u32> = particles.iter().map(|p| p.id).collect();
         ids.sort_unstable();
         if let Some(d) = ids.windows(2).find(|w| w[0] == w[1]) {
@@ -245,50 +515,29 @@ impl World {
                 ));
             }
         }
-        let density = self.plan.config.materials[init.material as usize].density;
-        let mass = sphere_mass(init.radius, density);
-        let inertia = 0.4 * mass * init.radius * init.radius;
-        let half_dt = 0.5 * self.plan.config.dt;
-        let mom_unit = FORCE_UNIT * half_dt; // kg·m/s per momentum unit
-        let ang_unit = TORQUE_UNIT * half_dt; // kg·m²/s per angular-momentum unit
-        let p = &mut self.p;
-        p.id.push(init.id);
-        p.material.push(init.material);
-        p.radius.push(init.radius);
-        p.mass.push(mass);
-        p.pos.push(pos);
-        let mom = init.velocity * mass / mom_unit;
-        p.mom.push([
-            trunc_i128(libm::round(mom.x)),
-            trunc_i128(libm::round(mom.y)),
-            trunc_i128(libm::round(mom.z)),
-        ]);
-        let ang = init.angular_velocity * inertia / ang_unit;
-        p.ang.push([
-            trunc_i128(libm::round(ang.x)),
-            trunc_i128(libm::round(ang.y)),
-            trunc_i128(libm::round(ang.z)),
-        ]);
-        if self.plan.models.orientation {
-            p.quat.push(DQuat::IDENTITY);
-        }
-        if self.plan.models.tangential {
-            p.springs.push(SpringList::new());
-        }
-        let g = self.plan.config.gravity * mass;
-        p.grav.push([
-            trunc_i128(libm::round(g.x * FORCE_SCALE)),
-            trunc_i128(libm::round(g.y * FORCE_SCALE)),
-            trunc_i128(libm::round(g.z * FORCE_SCALE)),
-        ]);
-        p.vel_per_mom.push(mom_unit / mass);
-        p.omega_per_ang.push(ang_unit / inertia);
-        let k = p.id.len() - 1;
-        p.vel.push(to_f64_3(&p.mom[k], p.vel_per_mom[k]));
-        p.omega.push(to_f64_3(&p.ang[k], p.omega_per_ang[k]));
-        p.force.push([0; 3]);
-        p.torque.push([0; 3]);
-        p.pos_at_build.push(pos);
+        let d = Derived::of(&self.plan, init.radius, init.material);
+        let inertia = 0.4 * d.mass * init.radius * init.radius;
+        let mom = init.velocity * d.mass / d.mom_unit;
+        let ang = init.angular_velocity * inertia / d.ang_unit;
+        let round3 = |v: DVec3| {
+            [
+                trunc_i128(libm::round(v.x)),
+                trunc_i128(libm::round(v.y)),
+                trunc_i128(libm::round(v.z)),
+            ]
+        };
+        self.push_raw(RawParticle {
+            id: init.id,
+            material: init.material,
+            radius: init.radius,
+            pos,
+            mom: round3(mom),
+            ang: round3(ang),
+            force: [0; 3],
+            torque: [0; 3],
+            quat: DQuat::IDENTITY,
+            springs: SpringList::new(),
+        });
         self.needs_build = true;
         Ok(())
     }
@@ -399,26 +648,7 @@ impl World {
         permutation_swaps(order, &mut self.visited, &mut self.swaps);
         let s = &self.swaps;
         let p = &mut self.p;
-        apply_swaps(&mut p.id, s);
-        apply_swaps(&mut p.material, s);
-        apply_swaps(&mut p.radius, s);
-        apply_swaps(&mut p.mass, s);
-        apply_swaps(&mut p.pos, s);
-        apply_swaps(&mut p.mom, s);
-        apply_swaps(&mut p.ang, s);
-        if !p.quat.is_empty() {
-            apply_swaps(&mut p.quat, s);
-        }
-        if !p.springs.is_empty() {
-            apply_swaps(&mut p.springs, s);
-        }
-        apply_swaps(&mut p.grav, s);
-        apply_swaps(&mut p.vel_per_mom, s);
-        apply_swaps(&mut p.omega_per_ang, s);
-        apply_swaps(&mut p.vel, s);
-        apply_swaps(&mut p.omega, s);
-        apply_swaps(&mut p.force, s);
-        apply_swaps(&mut p.torque, s);
+        each_array!(p, v => if !v.is_empty() { apply_swaps(v, s) });
         p.pos_at_build.copy_from_slice(&p.pos);
         self.grid.build_pairs(&p.pos, &p.radius, skin);
         self.needs_build = false;

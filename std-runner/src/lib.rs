@@ -1,3 +1,10 @@
-//! silodem: the runner library (validation scenarios for now; scenes, runs and analysis follow).
+//! silodem: the runner library — scene files, runs (fill, discharge, outputs,
+//! checkpoints), flow-rate analysis, plots and the kernel's validation scenarios.
 
+pub mod dump;
+pub mod flow;
+pub mod plot;
+pub mod report;
+pub mod run;
+pub mod scene;
 pub mod validate;

@@ -1,0 +1,447 @@
+//! Checkpoints: a versioned little-endian binary image of a world's state with a
+//! checksum, and an opaque "extra" section for the caller (the runner stores its own
+//! state there, so one file — written atomically by the caller — holds everything).
+//!
+//! Layout (all little-endian):
+//! `magic "SILODEMK" | version u32 | config fingerprint u64 | steps u64 | walls u32 |
+//! per wall: plugged u8, rotation tag u8, 3 × f64 | flags u8 (bit0 orientation, bit1
+//! springs) | particles u64 | per particle: id u32, material u16, radius f64, pos 3×i64,
+//! mom 3×i128, ang 3×i128, force 3×i128, torque 3×i128, [quat 4×f64], [springs: n u8,
+//! n × (key u32, stamp u32, ξ 3×f64)] | extra length u64 | extra bytes | checksum u64`.
+//!
+//! Only stored state is written; everything derived (masses, velocities, gravity) is
+//! recomputed on restore with the same formulas, so a restored run continues with the
+//! same bits. Forces and torques are stored because the next half kick uses them.
+
+use crate::config::Config;
+use crate::hash::StateHasher;
+use crate::history::{Spring, SpringList, MAX_SPRINGS};
+use crate::material::ContactModel;
+use crate::plan::Plan;
+use crate::walls::{FrequencySchedule, WallShape};
+use crate::world::{RawParticle, World};
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
+use glam::{DQuat, DVec3};
+
+/// File magic.
+pub const MAGIC: &[u8; 8] = b"SILODEMK";
+/// Format version written by this build.
+pub const VERSION: u32 = 1;
+
+/// Why a checkpoint could not be restored.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CheckpointError {
+    /// Not a silodem checkpoint.
+    BadMagic,
+    /// Written by an incompatible version.
+    UnsupportedVersion(u32),
+    /// Ends early.
+    Truncated,
+    /// The checksum does not match: the file is corrupted.
+    ChecksumMismatch {
+        /// Stored value.
+        stored: u64,
+        /// Computed value.
+        computed: u64,
+    },
+    /// Written for a different scene (physics parameters differ).
+    SceneMismatch,
+    /// A field holds an impossible value.
+    Invalid(String),
+}
+
+impl fmt::Display for CheckpointError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CheckpointError::BadMagic => write!(f, "not a silodem checkpoint (bad magic)"),
+            CheckpointError::UnsupportedVersion(v) => write!(
+                f,
+                "checkpoint format version {v} is not supported (this build reads version {VERSION})"
+            ),
+            CheckpointError::Truncated => write!(f, "checkpoint is truncated"),
+            CheckpointError::ChecksumMismatch { stored, computed } => write!(
+                f,
+                "checkpoint is corrupted: checksum {stored:016x} stored, {computed:016x} computed"
+            ),
+            CheckpointError::SceneMismatch => write!(
+                f,
+                "checkpoint was written for a different scene (physics parameters differ)"
+            ),
+            CheckpointError::Invalid(what) => write!(f, "checkpoint holds an invalid value: {what}"),
+        }
+    }
+}
+
+/// Checksum of a byte string (the state hasher over little-endian 8-byte words).
+pub fn checksum(bytes: &[u8]) -> u64 {
+    let mut h = StateHasher::new();
+    let mut chunks = bytes.chunks_exact(8);
+    for c in &mut chunks {
+        h.word(u64::from_le_bytes(c.try_into().expect("8 bytes")));
+    }
+    let mut tail = [0u8; 8];
+    let rest = chunks.remainder();
+    tail[..rest.len()].copy_from_slice(rest);
+    h.word(u64::from_le_bytes(tail));
+    h.word(bytes.len() as u64);
+    h.finish()
+}
+
+/// Fingerprint of everything in a config that fixes the physics (not the runtime wall
+/// state — plug and rotation — which the checkpoint stores itself).
+pub fn config_fingerprint(c: &Config) -> u64 {
+    let mut h = StateHasher::new();
+    h.f64(c.dt);
+    for x in c.gravity.to_array() {
+        h.f64(x);
+    }
+    for x in c.origin.to_array() {
+        h.f64(x);
+    }
+    h.f64(c.impact_velocity);
+    h.f64(c.skin);
+    h.word(c.track_orientation as u64);
+    h.word(c.materials.len() as u64);
+    for m in &c.materials {
+        h.f64(m.density);
+        h.f64(m.youngs_modulus);
+        h.f64(m.poisson_ratio);
+    }
+    match &c.contact {
+        ContactModel::Effective {
+            youngs_modulus,
+            shear_modulus,
+            restitution,
+            friction,
+        } => {
+            h.word(1);
+            for x in [youngs_modulus, shear_modulus, restitution, friction] {
+                h.f64(*x);
+            }
+        }
+        ContactModel::Mixed {
+            restitution,
+            friction,
+        } => {
+            h.word(2);
+            for x in restitution.iter().chain(friction.iter()) {
+                h.f64(*x);
+            }
+        }
+    }
+    h.word(c.walls.len() as u64);
+    for w in &c.walls {
+        h.word(w.material as u64);
+        match &w.shape {
+            WallShape::Cylinder(cy) => {
+                h.word(1);
+                h.f64(cy.radius);
+            }
+            WallShape::Bottom(b) => {
+                h.word(2);
+                h.f64(b.height);
+                h.f64(b.orifice_diameter);
+                h.f64(b.orifice_offset[0]);
+                h.f64(b.orifice_offset[1]);
+            }
+            WallShape::Plane(p) => {
+                h.word(3);
+                for x in p.point.iter().chain(p.normal.iter()) {
+                    h.f64(*x);
+                }
+            }
+        }
+    }
+    h.finish()
+}
+
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn u8(&mut self, x: u8) {
+        self.0.push(x);
+    }
+    fn u16(&mut self, x: u16) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn u32(&mut self, x: u32) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn u64(&mut self, x: u64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn i64(&mut self, x: i64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn i128(&mut self, x: i128) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn f64(&mut self, x: f64) {
+        self.u64(x.to_bits());
+    }
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], CheckpointError> {
+        let end = self.at.checked_add(n).ok_or(CheckpointError::Truncated)?;
+        let s = self
+            .bytes
+            .get(self.at..end)
+            .ok_or(CheckpointError::Truncated)?;
+        self.at = end;
+        Ok(s)
+    }
+    fn arr<const N: usize>(&mut self) -> Result<[u8; N], CheckpointError> {
+        Ok(self.take(N)?.try_into().expect("length checked"))
+    }
+    fn u8(&mut self) -> Result<u8, CheckpointError> {
+        Ok(self.arr::<1>()?[0])
+    }
+    fn u16(&mut self) -> Result<u16, CheckpointError> {
+        Ok(u16::from_le_bytes(self.arr()?))
+    }
+    fn u32(&mut self) -> Result<u32, CheckpointError> {
+        Ok(u32::from_le_bytes(self.arr()?))
+    }
+    fn u64(&mut self) -> Result<u64, CheckpointError> {
+        Ok(u64::from_le_bytes(self.arr()?))
+    }
+    fn i64(&mut self) -> Result<i64, CheckpointError> {
+        Ok(i64::from_le_bytes(self.arr()?))
+    }
+    fn i128(&mut self) -> Result<i128, CheckpointError> {
+        Ok(i128::from_le_bytes(self.arr()?))
+    }
+    fn f64(&mut self) -> Result<f64, CheckpointError> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+}
+
+fn invalid(what: impl fmt::Display) -> CheckpointError {
+    CheckpointError::Invalid(alloc::format!("{what}"))
+}
+
+impl World {
+    /// Serialise the state, with the caller's `extra` bytes, into a checkpoint image.
+    pub fn checkpoint(&self, extra: &[u8]) -> Vec<u8> {
+        let mut w = Writer(Vec::with_capacity(64 + self.len() * 300 + extra.len()));
+        w.0.extend_from_slice(MAGIC);
+        w.u32(VERSION);
+        w.u64(config_fingerprint(&self.plan().config));
+        w.u64(self.steps());
+        w.u32(self.walls().len() as u32);
+        for wall in self.walls() {
+            let plugged = matches!(wall.shape, WallShape::Bottom(b) if b.plugged);
+            w.u8(plugged as u8);
+            let (tag, a, b, c) = match wall.rotation {
+                None => (0, 0.0, 0.0, 0.0),
+                Some(FrequencySchedule::Constant(f)) => (1, f, 0.0, 0.0),
+                Some(FrequencySchedule::Step { start, frequency }) => (2, start, frequency, 0.0),
+                Some(FrequencySchedule::Ramp {
+                    start,
+                    end,
+                    frequency,
+                }) => (3, start, end, frequency),
+            };
+            w.u8(tag);
+            w.f64(a);
+            w.f64(b);
+            w.f64(c);
+        }
+        let models = self.plan().models;
+        w.u8(models.orientation as u8 | ((models.tangential as u8) << 1));
+        w.u64(self.len() as u64);
+        for k in 0..self.len() {
+            let r = self.raw(k);
+            w.u32(r.id);
+            w.u16(r.material);
+            w.f64(r.radius);
+            for x in r.pos {
+                w.i64(x);
+            }
+            for v in [r.mom, r.ang, r.force, r.torque] {
+                for x in v {
+                    w.i128(x);
+                }
+            }
+            if models.orientation {
+                for x in r.quat.to_array() {
+                    w.f64(x);
+                }
+            }
+            if models.tangential {
+                w.u8(r.springs.len() as u8);
+                for s in &r.springs {
+                    w.u32(s.key);
+                    w.u32(s.stamp);
+                    w.f64(s.xi.x);
+                    w.f64(s.xi.y);
+                    w.f64(s.xi.z);
+                }
+            }
+        }
+        w.u64(extra.len() as u64);
+        w.0.extend_from_slice(extra);
+        let sum = checksum(&w.0);
+        w.u64(sum);
+        w.0
+    }
+
+    /// Rebuild a world from a checkpoint image written for the same scene (`plan`).
+    /// Returns the world and the caller's extra bytes. Never panics on bad input.
+    pub fn restore(plan: Plan, bytes: &[u8]) -> Result<(World, Vec<u8>), CheckpointError> {
+        if bytes.len() < 8 || &bytes[..8] != MAGIC {
+            return Err(CheckpointError::BadMagic);
+        }
+        if bytes.len() < 12 {
+            return Err(CheckpointError::Truncated);
+        }
+        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        if version != VERSION {
+            return Err(CheckpointError::UnsupportedVersion(version));
+        }
+        if bytes.len() < 20 {
+            return Err(CheckpointError::Truncated);
+        }
+        let (body, tail) = bytes.split_at(bytes.len() - 8);
+        let stored = u64::from_le_bytes(tail.try_into().expect("8 bytes"));
+        let computed = checksum(body);
+        if stored != computed {
+            return Err(CheckpointError::ChecksumMismatch { stored, computed });
+        }
+        let mut r = Reader {
+            bytes: body,
+            at: 12,
+        };
+        if r.u64()? != config_fingerprint(&plan.config) {
+            return Err(CheckpointError::SceneMismatch);
+        }
+        let steps = r.u64()?;
+        let n_walls = r.u32()? as usize;
+        if n_walls != plan.config.walls.len() {
+            return Err(CheckpointError::SceneMismatch);
+        }
+        let models = plan.models;
+        let (r_min, r_max) = plan.radius_range;
+        let n_mat = plan.material_count();
+        let mut world = World::empty(plan);
+        for wi in 0..n_walls {
+            let plugged = r.u8()?;
+            let tag = r.u8()?;
+            let (a, b, c) = (r.f64()?, r.f64()?, r.f64()?);
+            let rotation = match tag {
+                0 => None,
+                1 => Some(FrequencySchedule::Constant(a)),
+                2 => Some(FrequencySchedule::Step {
+                    start: a,
+                    frequency: b,
+                }),
+                3 => Some(FrequencySchedule::Ramp {
+                    start: a,
+                    end: b,
+                    frequency: c,
+                }),
+                t => return Err(invalid(alloc::format!("wall {wi} rotation tag {t}"))),
+            };
+            if let WallShape::Bottom(bp) = &mut world.walls_mut()[wi].shape {
+                bp.plugged = plugged != 0;
+            } else if plugged != 0 {
+                return Err(invalid(alloc::format!(
+                    "wall {wi} is not a bottom but is plugged"
+                )));
+            }
+            world
+                .set_wall_rotation(wi, rotation)
+                .map_err(|e| invalid(alloc::format!("{e}")))?;
+        }
+        let flags = r.u8()?;
+        if flags != (models.orientation as u8 | ((models.tangential as u8) << 1)) {
+            return Err(CheckpointError::SceneMismatch);
+        }
+        let n = r.u64()?;
+        // Each particle takes at least 222 bytes: refuse absurd counts before allocating.
+        if n > (body.len() / 200) as u64 {
+            return Err(CheckpointError::Truncated);
+        }
+        let mut seen: Vec<u32> = Vec::with_capacity(n as usize);
+        for _ in 0..n {
+            let id = r.u32()?;
+            let material = r.u16()?;
+            let radius = r.f64()?;
+            if material as usize >= n_mat {
+                return Err(invalid(alloc::format!("particle {id} material {material}")));
+            }
+            if !(radius >= r_min && radius <= r_max) {
+                return Err(invalid(alloc::format!("particle {id} radius {radius}")));
+            }
+            let pos = [r.i64()?, r.i64()?, r.i64()?];
+            let mut v4 = [[0i128; 3]; 4];
+            for v in v4.iter_mut() {
+                for x in v.iter_mut() {
+                    *x = r.i128()?;
+                }
+            }
+            let quat = if models.orientation {
+                let q = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+                if !q.iter().all(|x| x.is_finite()) {
+                    return Err(invalid(alloc::format!("particle {id} orientation")));
+                }
+                DQuat::from_array(q)
+            } else {
+                DQuat::IDENTITY
+            };
+            let mut springs = SpringList::new();
+            if models.tangential {
+                let count = r.u8()? as usize;
+                if count > MAX_SPRINGS {
+                    return Err(invalid(alloc::format!("particle {id} has {count} springs")));
+                }
+                for _ in 0..count {
+                    let key = r.u32()?;
+                    let stamp = r.u32()?;
+                    let xi = DVec3::new(r.f64()?, r.f64()?, r.f64()?);
+                    if !xi.is_finite() {
+                        return Err(invalid(alloc::format!("particle {id} spring")));
+                    }
+                    springs
+                        .push(Spring { key, stamp, xi })
+                        .map_err(|_| invalid("spring list overflow"))?;
+                }
+            }
+            seen.push(id);
+            world.push_raw(RawParticle {
+                id,
+                material,
+                radius,
+                pos,
+                mom: v4[0],
+                ang: v4[1],
+                force: v4[2],
+                torque: v4[3],
+                quat,
+                springs,
+            });
+        }
+        seen.sort_unstable();
+        if seen.windows(2).any(|w| w[0] == w[1]) {
+            return Err(invalid("duplicate particle ids"));
+        }
+        let extra_len = r.u64()?;
+        if extra_len > body.len() as u64 {
+            return Err(CheckpointError::Truncated);
+        }
+        let extra = r.take(extra_len as usize)?.to_vec();
+        if r.at != body.len() {
+            return Err(invalid("trailing bytes"));
+        }
+        world.set_steps(steps);
+        Ok((world, extra))
+    }
+}

@@ -1,0 +1,847 @@
+//! Scene files (TOML): everything a run needs, parsed, validated and compiled into the
+//! kernel's `Config` and particle list. A bad scene is an error naming the field, the
+//! value, the allowed range and (where it can be found) the line.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use silodem_core::{
+    BottomPlate, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Material,
+    ParticleInit, Plane, Wall, WallShape,
+};
+use std::fmt;
+use std::path::Path;
+
+/// The embedded default scene: a small silo that runs in under two minutes.
+pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+/// The seed paper's exact parameters (N = 30144).
+pub const PAPER_SCENE: &str = include_str!("../scenes/paper.toml");
+/// A tiny silo for tests and smoke runs (a few hundred particles).
+pub const TINY_SCENE: &str = include_str!("../scenes/tiny.toml");
+
+/// The presets by name.
+pub fn preset(name: &str) -> Option<&'static str> {
+    match name {
+        "default" => Some(DEFAULT_SCENE),
+        "paper" => Some(PAPER_SCENE),
+        "tiny" => Some(TINY_SCENE),
+        _ => None,
+    }
+}
+
+/// A whole scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Name used in outputs.
+    pub name: String,
+    /// Seed of every random choice (insertion positions, polydisperse radii).
+    #[serde(default)]
+    pub seed: u64,
+    /// Time integration.
+    pub time: TimeSpec,
+    /// Gravitational acceleration (downwards, along −z), m/s².
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    /// Materials; particles and walls refer to them by index.
+    pub materials: Vec<MaterialSpec>,
+    /// Contact law parameters.
+    pub contact: ContactSpec,
+    /// The silo.
+    pub silo: SiloSpec,
+    /// Rotation of the bottom.
+    #[serde(default)]
+    pub rotation: RotationSpec,
+    /// Extra static planes.
+    #[serde(default)]
+    pub planes: Vec<PlaneSpec>,
+    /// The particles.
+    pub particles: ParticleSpec,
+    /// Fill and settle.
+    pub fill: FillSpec,
+    /// Discharge.
+    pub discharge: DischargeSpec,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+
+/// `[time]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Time step, s.
+    pub dt: f64,
+    /// Largest impact speed expected, m/s (sets the Hertz time; default √(2 g h) + 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub impact_velocity: Option<f64>,
+    /// Verlet skin, m (default 0.4 × the smallest radius).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin: Option<f64>,
+}
+
+/// `[[materials]]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Label.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Young's modulus E, Pa (for `model = "mixed"` and the Rayleigh time).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio ν.
+    #[serde(default = "default_poisson")]
+    pub poisson_ratio: f64,
+}
+
+fn default_poisson() -> f64 {
+    0.25
+}
+
+/// `[contact]`: the paper's effective constants, or per-material mixing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ContactSpec {
+    /// One effective Y, G, e_n, μ for all pairs and walls.
+    Effective {
+        /// Effective Young's modulus Y, Pa.
+        youngs_modulus: f64,
+        /// Effective shear modulus G, Pa.
+        shear_modulus: f64,
+        /// e_n in (0, 1].
+        restitution: f64,
+        /// μ ≥ 0.
+        friction: f64,
+    },
+    /// LIGGGHTS-style mixing of the materials' (E, ν); e_n and μ as n×n tables.
+    Mixed {
+        /// e_n per material pair.
+        restitution: Vec<Vec<f64>>,
+        /// μ per material pair.
+        friction: Vec<Vec<f64>>,
+    },
+}
+
+/// `[silo]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SiloSpec {
+    /// Inner radius R_c, m.
+    pub radius: f64,
+    /// Height h, m (insertion goes up to here, higher if the particles need it).
+    pub height: f64,
+    /// Orifice diameter D, m.
+    pub orifice_diameter: f64,
+    /// Orifice centre offset from the axis, m (turns with the bottom).
+    #[serde(default)]
+    pub orifice_offset: [f64; 2],
+    /// Material index of the walls.
+    #[serde(default)]
+    pub wall_material: u16,
+}
+
+/// `[rotation]` of the bottom.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotationSpec {
+    /// Frequency f, Hz (0: static bottom).
+    #[serde(default)]
+    pub frequency: f64,
+    /// Reach f in this time from the opening (0: a step), s.
+    #[serde(default)]
+    pub ramp_time: f64,
+    /// Rotate during the fill too (from t = 0).
+    #[serde(default)]
+    pub during_fill: bool,
+}
+
+impl Default for RotationSpec {
+    fn default() -> Self {
+        Self {
+            frequency: 0.0,
+            ramp_time: 0.0,
+            during_fill: false,
+        }
+    }
+}
+
+/// `[[planes]]`: a static one-sided plane.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    /// A point of the plane, m.
+    pub point: [f64; 3],
+    /// Unit normal into the free side.
+    pub normal: [f64; 3],
+    /// Material index.
+    #[serde(default)]
+    pub material: u16,
+}
+
+/// `[particles]`: a fill recipe (count and size distribution) or an explicit list.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Number of particles to insert (ignored when `list` or `csv` gives them).
+    #[serde(default)]
+    pub count: usize,
+    /// Material index.
+    #[serde(default)]
+    pub material: u16,
+    /// Diameter d for a monodisperse fill, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter: Option<f64>,
+    /// Smallest diameter of a polydisperse fill (uniform in [min, max]), m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter_min: Option<f64>,
+    /// Largest diameter of a polydisperse fill, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter_max: Option<f64>,
+    /// Explicit particles (then no insertion).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub list: Vec<ParticleEntry>,
+    /// Explicit particles from a CSV file with header
+    /// `id,radius,x,y,z,vx,vy,vz,wx,wy,wz` (relative to the scene file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub csv: Option<String>,
+}
+
+/// One explicit particle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleEntry {
+    /// Identity.
+    pub id: u32,
+    /// Radius, m.
+    pub radius: f64,
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Material index (default: `particles.material`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<u16>,
+}
+
+/// `[fill]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FillSpec {
+    /// Settled when the mean kinetic energy per particle is below this, J.
+    pub settle_kinetic_energy: f64,
+    /// Give up settling (and open anyway, reported) after this simulated time, s.
+    pub max_time: f64,
+    /// How often the kinetic energy is checked, s.
+    #[serde(default = "default_check")]
+    pub check_interval: f64,
+}
+
+fn default_check() -> f64 {
+    0.01
+}
+
+/// `[discharge]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DischargeSpec {
+    /// Simulated time after the opening, s.
+    pub duration: f64,
+    /// A particle is removed (counted) when its centre is this far below the bottom, m.
+    pub removal_depth: f64,
+    /// Put removed particles back at the top (steady state).
+    #[serde(default)]
+    pub recycle: bool,
+    /// No particle out for this long is a clog, s.
+    #[serde(default = "default_clog")]
+    pub clog_time: f64,
+    /// Stop at the first clog that lasts `clog_time`.
+    #[serde(default = "default_true")]
+    pub stop_at_clog: bool,
+    /// Exclude this much time after the opening from Q (start-up transient), s.
+    #[serde(default)]
+    pub skip_initial: f64,
+    /// Without recycling, stop measuring Q once fewer than this fraction remain.
+    #[serde(default = "default_remaining")]
+    pub min_remaining_fraction: f64,
+}
+
+fn default_clog() -> f64 {
+    1.0
+}
+fn default_true() -> bool {
+    true
+}
+fn default_remaining() -> f64 {
+    0.1
+}
+
+/// `[output]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// M(t) sampling interval, s.
+    #[serde(default = "default_sample")]
+    pub sample_interval: f64,
+    /// Particle dumps every this much simulated time, s (0: none).
+    #[serde(default)]
+    pub dump_interval: f64,
+    /// Dump formats: "csv" and/or "vtu".
+    #[serde(default = "default_formats")]
+    pub dump_formats: Vec<String>,
+    /// Checkpoint every this much simulated time, s (0: only at the end).
+    #[serde(default = "default_checkpoint")]
+    pub checkpoint_interval: f64,
+    /// Write PNG plots.
+    #[serde(default = "default_true")]
+    pub plots: bool,
+}
+
+fn default_sample() -> f64 {
+    0.01
+}
+fn default_formats() -> Vec<String> {
+    vec!["csv".into()]
+}
+fn default_checkpoint() -> f64 {
+    0.5
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            sample_interval: default_sample(),
+            dump_interval: 0.0,
+            dump_formats: default_formats(),
+            checkpoint_interval: default_checkpoint(),
+            plots: true,
+        }
+    }
+}
+
+/// A scene error: the message, and the line of the scene file where known.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    /// What is wrong (field, value, allowed range).
+    pub message: String,
+    /// 1-based line in the scene file.
+    pub line: Option<usize>,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(l) => write!(f, "line {l}: {}", self.message),
+            None => write!(f, "{}", self.message),
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// Line (1-based) of `key` inside the `occurrence`-th table named `table` ("" for the
+/// top level; array tables `[[name]]` count their occurrences) of a TOML text.
+pub fn locate(source: &str, table: &str, occurrence: usize, key: &str) -> Option<usize> {
+    let mut current = String::new();
+    let mut seen: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let mut index = 0;
+    for (k, raw) in source.lines().enumerate() {
+        let line = raw.trim();
+        if line.starts_with('[') {
+            current = line
+                .trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .to_string();
+            let n = seen.entry(current.clone()).or_insert(0);
+            index = *n;
+            *n += 1;
+            continue;
+        }
+        if current == table && index == occurrence {
+            if let Some(rest) = line.strip_prefix(key) {
+                if rest.trim_start().starts_with('=') {
+                    return Some(k + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Line of a field named as in error messages — `contact.friction`,
+/// `materials[1].density`, the kernel's `walls[1].orifice_diameter` (the scene's
+/// `[silo]`) or `dt` (the scene's `[time]`).
+pub fn locate_field(source: &str, field: &str) -> Option<usize> {
+    let field = match field.strip_prefix("walls[") {
+        Some(rest) => format!("silo.{}", rest.split_once("].").map_or(rest, |(_, k)| k)),
+        None if matches!(field, "dt" | "impact_velocity" | "skin") => format!("time.{field}"),
+        None => field.to_string(),
+    };
+    let (table, key) = field.rsplit_once('.').unwrap_or(("", &field));
+    let key = key.split('[').next().unwrap_or(key);
+    let (name, occurrence) = match table.split_once('[') {
+        Some((n, rest)) => (n, rest.trim_end_matches(']').parse().unwrap_or(0)),
+        None => (table, 0),
+    };
+    locate(source, name, occurrence, key).or_else(|| locate(source, "", 0, key))
+}
+
+fn check(
+    ok: bool,
+    field: &str,
+    value: impl fmt::Display,
+    allowed: &str,
+) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, value, allowed))
+    }
+}
+
+impl Scene {
+    /// Parse a TOML text (syntax and types; ranges are checked by [`Scene::compile`]).
+    pub fn parse(text: &str) -> Result<Scene, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError {
+            line: e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1),
+            message: e.message().to_string(),
+        })
+    }
+
+    /// Read and parse a scene file, or a preset name.
+    pub fn load(path_or_preset: &str) -> Result<(Scene, String), SceneError> {
+        if let Some(text) = preset(path_or_preset) {
+            return Ok((Scene::parse(text)?, text.to_string()));
+        }
+        let text = std::fs::read_to_string(path_or_preset).map_err(|e| SceneError {
+            message: format!(
+                "cannot read scene file {path_or_preset}: {e} (presets: default, paper, tiny)"
+            ),
+            line: None,
+        })?;
+        let mut scene = Scene::parse(&text)?;
+        // A CSV particle list is relative to the scene file.
+        if let Some(csv) = &scene.particles.csv {
+            let base = Path::new(path_or_preset).parent().unwrap_or(Path::new("."));
+            scene.particles.csv = Some(base.join(csv).to_string_lossy().into_owned());
+        }
+        Ok((scene, text))
+    }
+
+    /// Serialise back to TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scene always serialises")
+    }
+
+    /// The smallest and largest radius the scene can contain, m.
+    pub fn radius_range(&self) -> Result<(f64, f64), ConfigError> {
+        let p = &self.particles;
+        if !p.list.is_empty() || p.csv.is_some() {
+            let parts = self.explicit_particles()?;
+            let lo = parts.iter().map(|p| p.radius).fold(f64::INFINITY, f64::min);
+            let hi = parts.iter().map(|p| p.radius).fold(0.0, f64::max);
+            return Ok((lo, hi));
+        }
+        match (p.diameter, p.diameter_min, p.diameter_max) {
+            (Some(d), None, None) => {
+                check(
+                    d.is_finite() && d > 0.0,
+                    "particles.diameter",
+                    d,
+                    "a finite diameter > 0 m",
+                )?;
+                Ok((0.5 * d, 0.5 * d))
+            }
+            (None, Some(a), Some(b)) => {
+                check(
+                    a.is_finite() && a > 0.0,
+                    "particles.diameter_min",
+                    a,
+                    "a finite diameter > 0 m",
+                )?;
+                check(
+                    b.is_finite() && b >= a,
+                    "particles.diameter_max",
+                    b,
+                    "a finite diameter >= diameter_min",
+                )?;
+                Ok((0.5 * a, 0.5 * b))
+            }
+            _ => Err(ConfigError::new(
+                "particles",
+                "no size given",
+                "either `diameter`, or both `diameter_min` and `diameter_max`, or a `list`/`csv`",
+            )),
+        }
+    }
+
+    /// Explicit particles from `list` and `csv`.
+    pub fn explicit_particles(&self) -> Result<Vec<ParticleInit>, ConfigError> {
+        let p = &self.particles;
+        let mut out: Vec<ParticleInit> = p
+            .list
+            .iter()
+            .map(|e| ParticleInit {
+                id: e.id,
+                material: e.material.unwrap_or(p.material),
+                radius: e.radius,
+                position: DVec3::from_array(e.position),
+                velocity: DVec3::from_array(e.velocity),
+                angular_velocity: DVec3::from_array(e.angular_velocity),
+            })
+            .collect();
+        if let Some(path) = &p.csv {
+            out.extend(read_particle_csv(path, p.material)?);
+        }
+        Ok(out)
+    }
+
+    /// Validate the scene's own fields (the kernel's Plan checks the physics).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let s = &self.silo;
+        check(
+            s.radius.is_finite() && s.radius > 0.0,
+            "silo.radius",
+            s.radius,
+            "a finite radius > 0 m",
+        )?;
+        check(
+            s.height.is_finite() && s.height > 0.0,
+            "silo.height",
+            s.height,
+            "a finite height > 0 m",
+        )?;
+        check(
+            s.orifice_diameter.is_finite()
+                && s.orifice_diameter > 0.0
+                && s.orifice_diameter < 2.0 * s.radius,
+            "silo.orifice_diameter",
+            s.orifice_diameter,
+            &format!("0 < D < 2 R_c = {} m", 2.0 * s.radius),
+        )?;
+        let r = &self.rotation;
+        check(
+            r.frequency.is_finite() && r.frequency.abs() <= 100.0,
+            "rotation.frequency",
+            r.frequency,
+            "|f| <= 100 Hz",
+        )?;
+        check(
+            r.ramp_time.is_finite() && r.ramp_time >= 0.0,
+            "rotation.ramp_time",
+            r.ramp_time,
+            "a finite time >= 0 s",
+        )?;
+        check(
+            self.gravity.is_finite() && self.gravity >= 0.0,
+            "gravity",
+            self.gravity,
+            "a finite acceleration >= 0 m/s² (pointing down)",
+        )?;
+        let p = &self.particles;
+        if p.list.is_empty() && p.csv.is_none() {
+            check(
+                p.count >= 1 && p.count <= 10_000_000,
+                "particles.count",
+                p.count,
+                "1 to 10000000 particles",
+            )?;
+        }
+        let f = &self.fill;
+        check(
+            f.settle_kinetic_energy.is_finite() && f.settle_kinetic_energy > 0.0,
+            "fill.settle_kinetic_energy",
+            f.settle_kinetic_energy,
+            "a finite energy > 0 J",
+        )?;
+        check(
+            f.max_time.is_finite() && f.max_time >= 0.0,
+            "fill.max_time",
+            f.max_time,
+            "a finite time >= 0 s",
+        )?;
+        check(
+            f.check_interval.is_finite() && f.check_interval > 0.0,
+            "fill.check_interval",
+            f.check_interval,
+            "a finite time > 0 s",
+        )?;
+        let d = &self.discharge;
+        check(
+            d.duration.is_finite() && d.duration >= 0.0,
+            "discharge.duration",
+            d.duration,
+            "a finite time >= 0 s",
+        )?;
+        check(
+            d.removal_depth.is_finite() && d.removal_depth > 0.0,
+            "discharge.removal_depth",
+            d.removal_depth,
+            "a finite depth > 0 m",
+        )?;
+        check(
+            d.clog_time.is_finite() && d.clog_time > 0.0,
+            "discharge.clog_time",
+            d.clog_time,
+            "a finite time > 0 s",
+        )?;
+        check(
+            d.skip_initial.is_finite() && d.skip_initial >= 0.0,
+            "discharge.skip_initial",
+            d.skip_initial,
+            "a finite time >= 0 s",
+        )?;
+        check(
+            (0.0..1.0).contains(&d.min_remaining_fraction),
+            "discharge.min_remaining_fraction",
+            d.min_remaining_fraction,
+            "0 <= fraction < 1",
+        )?;
+        let o = &self.output;
+        check(
+            o.sample_interval.is_finite() && o.sample_interval > 0.0,
+            "output.sample_interval",
+            o.sample_interval,
+            "a finite interval > 0 s",
+        )?;
+        check(
+            o.dump_interval.is_finite() && o.dump_interval >= 0.0,
+            "output.dump_interval",
+            o.dump_interval,
+            "a finite interval >= 0 s (0: no dumps)",
+        )?;
+        check(
+            o.checkpoint_interval.is_finite() && o.checkpoint_interval >= 0.0,
+            "output.checkpoint_interval",
+            o.checkpoint_interval,
+            "a finite interval >= 0 s (0: only at the end)",
+        )?;
+        for (k, fmt) in o.dump_formats.iter().enumerate() {
+            check(
+                fmt == "csv" || fmt == "vtu",
+                &format!("output.dump_formats[{k}]"),
+                format!("\"{fmt}\""),
+                "\"csv\" or \"vtu\"",
+            )?;
+        }
+        if let Some(v) = self.time.impact_velocity {
+            check(
+                v.is_finite() && v > 0.0,
+                "time.impact_velocity",
+                v,
+                "a finite speed > 0 m/s",
+            )?;
+        }
+        if let Some(v) = self.time.skin {
+            check(
+                v.is_finite() && v > 0.0,
+                "time.skin",
+                v,
+                "a finite length > 0 m",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The kernel's setup for this scene (plug closed, rotation as during the fill).
+    pub fn config(&self) -> Result<Config, ConfigError> {
+        let materials: Vec<Material> = self
+            .materials
+            .iter()
+            .map(|m| Material {
+                density: m.density,
+                youngs_modulus: m.youngs_modulus,
+                poisson_ratio: m.poisson_ratio,
+            })
+            .collect();
+        let n = materials.len();
+        let contact = match &self.contact {
+            ContactSpec::Effective {
+                youngs_modulus,
+                shear_modulus,
+                restitution,
+                friction,
+            } => ContactModel::Effective {
+                youngs_modulus: *youngs_modulus,
+                shear_modulus: *shear_modulus,
+                restitution: *restitution,
+                friction: *friction,
+            },
+            ContactSpec::Mixed {
+                restitution,
+                friction,
+            } => {
+                for (name, t) in [("restitution", restitution), ("friction", friction)] {
+                    check(
+                        t.len() == n && t.iter().all(|row| row.len() == n),
+                        &format!("contact.{name}"),
+                        format!("a {}-row table", t.len()),
+                        &format!("a {n}×{n} table (one row and column per material)"),
+                    )?;
+                }
+                ContactModel::Mixed {
+                    restitution: restitution.iter().flatten().copied().collect(),
+                    friction: friction.iter().flatten().copied().collect(),
+                }
+            }
+        };
+        let s = &self.silo;
+        let mut walls = vec![
+            Wall {
+                shape: WallShape::Cylinder(Cylinder { radius: s.radius }),
+                rotation: None,
+                material: s.wall_material,
+            },
+            Wall {
+                shape: WallShape::Bottom(BottomPlate {
+                    height: 0.0,
+                    orifice_diameter: s.orifice_diameter,
+                    orifice_offset: s.orifice_offset,
+                    plugged: true,
+                }),
+                rotation: if self.rotation.during_fill && self.rotation.frequency != 0.0 {
+                    Some(self.schedule_from(0.0))
+                } else {
+                    None
+                },
+                material: s.wall_material,
+            },
+        ];
+        for p in &self.planes {
+            walls.push(Wall {
+                shape: WallShape::Plane(Plane {
+                    point: p.point,
+                    normal: p.normal,
+                }),
+                rotation: None,
+                material: p.material,
+            });
+        }
+        let fill_height = self.fill_height()?;
+        let impact = self
+            .time
+            .impact_velocity
+            .unwrap_or_else(|| (2.0 * self.gravity * fill_height).sqrt() + 1.0);
+        Ok(Config {
+            dt: self.time.dt,
+            gravity: DVec3::new(0.0, 0.0, -self.gravity),
+            materials,
+            contact,
+            walls,
+            origin: DVec3::ZERO,
+            impact_velocity: impact,
+            skin: self.time.skin.unwrap_or(0.0),
+            track_orientation: false,
+        })
+    }
+
+    /// The bottom's schedule when the rotation starts at `t0`.
+    pub fn schedule_from(&self, t0: f64) -> FrequencySchedule {
+        let r = &self.rotation;
+        if r.ramp_time > 0.0 {
+            FrequencySchedule::Ramp {
+                start: t0,
+                end: t0 + r.ramp_time,
+                frequency: r.frequency,
+            }
+        } else {
+            FrequencySchedule::Step {
+                start: t0,
+                frequency: r.frequency,
+            }
+        }
+    }
+
+    /// Height the insertion region needs: the particles at a loose volume fraction of
+    /// 0.3 over the silo's cross-section (at least `silo.height`), m.
+    pub fn fill_height(&self) -> Result<f64, ConfigError> {
+        let p = &self.particles;
+        if !p.list.is_empty() || p.csv.is_some() {
+            return Ok(self.silo.height);
+        }
+        let (lo, hi) = self.radius_range()?;
+        let mean_r3 = (lo + hi) * (lo * lo + hi * hi) / 4.0; // ⟨r³⟩ for r uniform in [lo, hi]
+        let volume = p.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * mean_r3;
+        let area = std::f64::consts::PI * (self.silo.radius - hi) * (self.silo.radius - hi);
+        Ok((volume / (0.3 * area) + 2.0 * hi).max(self.silo.height))
+    }
+
+    /// Full validation with the line of the offending field.
+    pub fn compile_checked(&self, source: &str) -> Result<Config, SceneError> {
+        let located = |e: ConfigError| SceneError {
+            line: locate_field(source, &e.field),
+            message: e.to_string(),
+        };
+        self.validate().map_err(located)?;
+        self.radius_range().map_err(located)?;
+        self.config().map_err(located)
+    }
+}
+
+/// Read `id,radius,x,y,z,vx,vy,vz,wx,wy,wz` rows (header required).
+pub fn read_particle_csv(path: &str, material: u16) -> Result<Vec<ParticleInit>, ConfigError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::new("particles.csv", path, format!("a readable file ({e})")))?;
+    let mut lines = text.lines().enumerate();
+    let header = lines
+        .next()
+        .map(|(_, l)| l.trim().to_string())
+        .unwrap_or_default();
+    let expected = "id,radius,x,y,z,vx,vy,vz,wx,wy,wz";
+    if header.replace(' ', "") != expected {
+        return Err(ConfigError::new(
+            format!("particles.csv ({path}) header"),
+            header,
+            format!("exactly `{expected}`"),
+        ));
+    }
+    let mut out = Vec::new();
+    for (k, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cols.len() != 11 {
+            return Err(ConfigError::new(
+                format!("particles.csv ({path}) line {}", k + 1),
+                format!("{} columns", cols.len()),
+                "11 columns",
+            ));
+        }
+        let num = |i: usize| -> Result<f64, ConfigError> {
+            cols[i].parse::<f64>().map_err(|_| {
+                ConfigError::new(
+                    format!("particles.csv ({path}) line {} column {}", k + 1, i + 1),
+                    cols[i],
+                    "a number",
+                )
+            })
+        };
+        let id = cols[0].parse::<u32>().map_err(|_| {
+            ConfigError::new(
+                format!("particles.csv ({path}) line {} id", k + 1),
+                cols[0],
+                "an integer id",
+            )
+        })?;
+        out.push(ParticleInit {
+            id,
+            material,
+            radius: num(1)?,
+            position: DVec3::new(num(2)?, num(3)?, num(4)?),
+            velocity: DVec3::new(num(5)?, num(6)?, num(7)?),
+            angular_velocity: DVec3::new(num(8)?, num(9)?, num(10)?),
+        });
+    }
+    Ok(out)
+}

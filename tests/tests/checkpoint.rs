@@ -1,0 +1,121 @@
+//! Checkpoints: restarting after k steps gives the uninterrupted hash at step n, and a
+//! corrupted, truncated, wrong-version or wrong-scene image is a clear error, never a
+//! panic or a silently different run.
+
+use glam::DVec3;
+use silodem::validate::{paper_config, random_gas, PAPER_RADIUS};
+use silodem_core::checkpoint::CheckpointError;
+use silodem_core::{
+    BottomPlate, Cylinder, FrequencySchedule, ParticleInit, Plan, Wall, WallShape, World,
+};
+
+fn plan_and_particles(track_orientation: bool) -> (Plan, Vec<ParticleInit>) {
+    let walls = vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.03 })),
+        Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.015,
+                orifice_offset: [0.003, 0.0],
+                plugged: true,
+            }),
+            rotation: Some(FrequencySchedule::Constant(2.0)),
+            material: 0,
+        },
+    ];
+    let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
+    c.track_orientation = track_orientation;
+    let parts: Vec<ParticleInit> = random_gas(120, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 5)
+        .into_iter()
+        .map(|p| ParticleInit {
+            position: p.position - DVec3::new(0.02, 0.02, 0.0),
+            ..p
+        })
+        .filter(|p| p.position.truncate().length() < 0.03 - p.radius)
+        .collect();
+    (Plan::for_particles(c, &parts).unwrap(), parts)
+}
+
+#[test]
+fn restart_after_k_steps_gives_the_uninterrupted_hash() {
+    for orientation in [false, true] {
+        let (plan, parts) = plan_and_particles(orientation);
+        let n = 1200;
+        let mut reference = World::new(plan.clone(), &parts).unwrap();
+        reference.run(400).unwrap();
+        reference.set_plugged(false);
+        reference.run(n - 400).unwrap();
+        for k in [1, 250, 400, 777] {
+            let mut w = World::new(plan.clone(), &parts).unwrap();
+            w.run(k.min(400)).unwrap();
+            if k > 400 {
+                w.set_plugged(false);
+                w.run(k - 400).unwrap();
+            }
+            let image = w.checkpoint(b"runner state");
+            let (mut r, extra) = World::restore(plan.clone(), &image).unwrap();
+            assert_eq!(extra, b"runner state");
+            assert_eq!(
+                r.state_hash(),
+                w.state_hash(),
+                "restored state differs at k = {k}"
+            );
+            if k < 400 {
+                r.run(400 - k).unwrap();
+                r.set_plugged(false);
+                r.run(n - 400).unwrap();
+            } else {
+                r.run(n - k).unwrap();
+            }
+            assert_eq!(r.state_hash(), reference.state_hash(), "k = {k}");
+        }
+    }
+}
+
+#[test]
+fn damaged_images_are_clear_errors() {
+    let (plan, parts) = plan_and_particles(false);
+    let mut w = World::new(plan.clone(), &parts).unwrap();
+    w.run(50).unwrap();
+    let image = w.checkpoint(&[]);
+
+    let mut flipped = image.clone();
+    flipped[100] ^= 0x10;
+    assert!(matches!(
+        World::restore(plan.clone(), &flipped),
+        Err(CheckpointError::ChecksumMismatch { .. })
+    ));
+
+    for cut in [0, 5, 11, 19, 200, image.len() - 1] {
+        let e = World::restore(plan.clone(), &image[..cut]).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                CheckpointError::Truncated
+                    | CheckpointError::BadMagic
+                    | CheckpointError::ChecksumMismatch { .. }
+            ),
+            "cut {cut}: {e}"
+        );
+    }
+
+    let mut version = image.clone();
+    version[8] = 99;
+    let e = World::restore(plan.clone(), &version).unwrap_err();
+    assert_eq!(e, CheckpointError::UnsupportedVersion(99));
+    assert!(e.to_string().contains("version 99"));
+
+    assert_eq!(
+        World::restore(plan.clone(), b"not a checkpoint at all").unwrap_err(),
+        CheckpointError::BadMagic
+    );
+
+    // Same particles, different physics: refused.
+    let mut other = plan.config.clone();
+    other.dt = 1.0e-6;
+    let other = Plan::for_particles(other, &parts).unwrap();
+    assert_eq!(
+        World::restore(other, &image).unwrap_err(),
+        CheckpointError::SceneMismatch
+    );
+}

@@ -1,0 +1,250 @@
+//! `silodem run` end to end on tiny silos: scene format, errors, fill/settle/discharge,
+//! clogging with and without rotation, resume, run-to-run identity.
+
+use silodem::run::{Run, RunOptions, Summary};
+use silodem::scene::{Scene, DEFAULT_SCENE, PAPER_SCENE, TINY_SCENE};
+use std::path::PathBuf;
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("silodem-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run_scene(scene: &Scene, name: &str, max_steps: Option<u64>) -> (Summary, PathBuf) {
+    let text = scene.to_toml();
+    let dir = out_dir(name);
+    let mut run = Run::start(Scene::parse(&text).unwrap(), &text, &dir).unwrap();
+    let s = run
+        .advance(&RunOptions {
+            quiet: true,
+            stop: None,
+            max_steps,
+        })
+        .unwrap();
+    (s, dir)
+}
+
+fn tiny() -> Scene {
+    Scene::parse(TINY_SCENE).unwrap()
+}
+
+#[test]
+fn presets_round_trip_through_toml() {
+    for text in [TINY_SCENE, DEFAULT_SCENE, PAPER_SCENE] {
+        let scene = Scene::parse(text).unwrap();
+        let again = Scene::parse(&scene.to_toml()).unwrap();
+        assert_eq!(scene, again);
+    }
+    let paper = Scene::parse(PAPER_SCENE).unwrap();
+    assert_eq!(paper.particles.count, 30144);
+    assert_eq!(paper.time.dt, 1e-6);
+}
+
+fn error_of(text: &str) -> String {
+    let scene = match Scene::parse(text) {
+        Ok(s) => s,
+        Err(e) => return e.to_string(),
+    };
+    match silodem::run::plan_scene(&scene, text) {
+        Ok(_) => panic!("accepted an invalid scene"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn each_class_of_invalid_field_gives_its_error() {
+    // (text to replace, replacement, whether the message names its line, what it must say)
+    let cases: &[(&str, &str, bool, &[&str])] = &[
+        (
+            "restitution = 0.9",
+            "restitution = 1.5",
+            true,
+            &["contact.restitution = 1.5", "0 < e_n <= 1"],
+        ),
+        (
+            "friction = 0.5",
+            "friction = -1",
+            true,
+            &["contact.friction = -1", "μ >= 0"],
+        ),
+        (
+            "dt = 5e-5",
+            "dt = 1e-3",
+            true,
+            &["invalid dt = 1e-3 s", "a safe choice is dt"],
+        ),
+        (
+            "orifice_diameter = 0.0348",
+            "orifice_diameter = 0.07",
+            true,
+            &["silo.orifice_diameter = 0.07", "D < 2 R_c"],
+        ),
+        (
+            "count = 360",
+            "count = 0",
+            true,
+            &["particles.count = 0", "1 to 10000000"],
+        ),
+        (
+            "density = 2655.0",
+            "density = -3",
+            true,
+            &["materials[0].density = -3", "> 0"],
+        ),
+        (
+            "clog_time = 0.5",
+            "clog_time = 0",
+            true,
+            &["discharge.clog_time = 0", "> 0 s"],
+        ),
+        (
+            "sample_interval = 0.01",
+            "dump_formats = [\"xyz\"]",
+            true,
+            &["output.dump_formats[0] = \"xyz\"", "\"csv\" or \"vtu\""],
+        ),
+        (
+            "diameter = 0.0058",
+            "diameter_min = 0.004",
+            false,
+            &["particles", "diameter_max"],
+        ),
+        (
+            "frequency = 0.0",
+            "speed = 3",
+            true,
+            &["unknown field `speed`"],
+        ),
+        ("count = 360", "count = \"many\"", true, &["invalid type"]),
+    ];
+    for (from, to, has_line, needles) in cases {
+        let line = TINY_SCENE
+            .lines()
+            .position(|l| l.starts_with(from))
+            .expect("case text in the tiny scene")
+            + 1;
+        let text = TINY_SCENE.replacen(from, to, 1);
+        let msg = error_of(&text);
+        if *has_line {
+            assert!(
+                msg.starts_with(&format!("line {line}: ")),
+                "{to:?}: {msg:?} does not name line {line}"
+            );
+        }
+        for n in *needles {
+            assert!(msg.contains(n), "{to:?}: {msg:?} lacks {n:?}");
+        }
+    }
+}
+
+#[test]
+fn tiny_silo_fills_settles_and_discharges() {
+    let (s, dir) = run_scene(&tiny(), "tiny", None);
+    let fill = s.fill.unwrap();
+    assert!(fill.settled, "{fill:?}");
+    assert!(fill.mean_kinetic_energy_j < fill.threshold_j);
+    let q = s.flow_rate_kg_per_s.unwrap();
+    assert!(q > 0.0);
+    assert!(s.flow_rate_ci95_kg_per_s.unwrap() > 0.0);
+    assert!(!s.clogged);
+    assert!(s.discharged_count > 100);
+    assert!(s.particle_steps_per_second > 0.0);
+    for f in [
+        "summary.json",
+        "discharge.csv",
+        "checkpoint.bin",
+        "scene.toml",
+        "plots/discharge.png",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "flow_rate_kg_per_s",
+        "flow_rate_ci95_kg_per_s",
+        "clogged",
+        "particle_steps_per_second",
+        "state_hash",
+    ] {
+        assert!(json.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(json["state_hash"].as_str().unwrap(), s.state_hash);
+    let csv = std::fs::read_to_string(dir.join("discharge.csv")).unwrap();
+    let last: Vec<&str> = csv.lines().last().unwrap().split(',').collect();
+    assert_eq!(last.len(), 4);
+    assert!(
+        (last[2].parse::<f64>().unwrap() - s.discharged_mass_kg).abs()
+            <= 0.01 * s.discharged_mass_kg + 1e-3
+    );
+}
+
+fn narrow(f: f64) -> Scene {
+    let mut s = tiny();
+    s.silo.orifice_diameter = 2.2 * 0.0058;
+    s.rotation.frequency = f;
+    s.discharge.duration = 14.0;
+    s.discharge.clog_time = 1.0;
+    s.discharge.stop_at_clog = f == 0.0;
+    s.output.checkpoint_interval = 0.0;
+    s.output.plots = false;
+    s
+}
+
+#[test]
+fn narrow_orifice_clogs_without_rotation() {
+    let (s, _) = run_scene(&narrow(0.0), "narrow-static", None);
+    assert!(s.clogged, "{s:?}");
+    assert_eq!(s.end_reason.as_deref(), Some("clogged"));
+    assert!(s.discharged_count < 36, "{} out", s.discharged_count);
+}
+
+#[test]
+fn narrow_orifice_keeps_flowing_under_rotation() {
+    let (s, _) = run_scene(&narrow(1.0), "narrow-rotating", None);
+    assert!(!s.clogged, "{s:?}");
+    assert!(
+        s.discharged_count as usize * 2 >= s.particles,
+        "only {} of {} out",
+        s.discharged_count,
+        s.particles
+    );
+}
+
+#[test]
+fn resume_after_an_interruption_reproduces_the_uninterrupted_hash() {
+    let mut scene = tiny();
+    scene.rotation.frequency = 1.0;
+    scene.discharge.duration = 0.5;
+    scene.output.plots = false;
+    let (whole, _) = run_scene(&scene, "whole", None);
+    assert!(whole.finished);
+    for (k, stop) in [2_000u64, 9_000, 13_000].into_iter().enumerate() {
+        let (part, dir) = run_scene(&scene, &format!("part{k}"), Some(stop));
+        assert!(!part.finished);
+        let mut run = Run::resume(&dir).unwrap();
+        let done = run
+            .advance(&RunOptions {
+                quiet: true,
+                stop: None,
+                max_steps: None,
+            })
+            .unwrap();
+        assert!(done.finished);
+        assert_eq!(done.state_hash, whole.state_hash, "stopped at step {stop}");
+        assert_eq!(done.discharged_count, whole.discharged_count);
+        assert_eq!(done.flow_rate_kg_per_s, whole.flow_rate_kg_per_s);
+    }
+}
+
+#[test]
+fn the_same_scene_twice_gives_the_same_hash() {
+    let mut scene = tiny();
+    scene.discharge.duration = 0.3;
+    scene.output.plots = false;
+    let (a, _) = run_scene(&scene, "twice-a", None);
+    let (b, _) = run_scene(&scene, "twice-b", None);
+    assert_eq!(a.state_hash, b.state_hash);
+    assert_eq!(a.discharged_count, b.discharged_count);
+}

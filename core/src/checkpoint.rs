@@ -257,9 +257,8 @@ impl World {
         }
         let models = self.plan().models;
         w.u8(models.orientation as u8 | ((models.tangential as u8) << 1));
-        w.u64(self.len() as u64);
-        for k in 0..self.len() {
-            let r = self.raw(k);
+        w.u64(self.owned_count() as u64);
+        for r in self.states() {
             w.u32(r.id);
             w.u16(r.material);
             w.f64(r.radius);

@@ -41,6 +41,9 @@ impl World {
             NeumaierSum::default(),
         );
         for k in 0..self.len() {
+            if self.is_ghost(k) {
+                continue;
+            }
             let m = p.mass[k];
             let v = self.velocity(k);
             kt.add(0.5 * m * v.dot(v));
@@ -84,11 +87,12 @@ impl World {
 
     /// Mean kinetic energy per particle (translational + rotational), J.
     pub fn mean_kinetic_energy(&self) -> f64 {
-        if self.is_empty() {
+        let n = self.owned_count();
+        if n == 0 {
             return 0.0;
         }
         let e = self.energies();
-        (e.translational + e.rotational) / self.len() as f64
+        (e.translational + e.rotational) / n as f64
     }
 
     /// Largest pair or wall overlap relative to the smaller radius involved.

@@ -67,6 +67,9 @@ pub struct Particles {
     torque: Vec<[i128; 3]>,
     /// Positions at the last neighbour build.
     pos_at_build: Vec<[i64; 3]>,
+    /// Ghosts: copies of particles owned by another domain (not integrated, no wall
+    /// forces, excluded from the hash; their state is replaced by the owner's).
+    pub ghost: Vec<bool>,
 }
 
 /// A DEM world: the serial reference.
@@ -178,18 +181,29 @@ impl Derived {
     }
 }
 
-/// The stored state of one particle (what a checkpoint holds).
-#[derive(Clone, Debug)]
-pub(crate) struct RawParticle {
+/// The stored state of one particle: what a checkpoint holds and what domains of a
+/// decomposition send each other (everything else is derived from it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawParticle {
+    /// Identity.
     pub id: u32,
+    /// Material index.
     pub material: u16,
+    /// Radius, m.
     pub radius: f64,
+    /// Position on the lattice.
     pub pos: [i64; 3],
+    /// Momentum, (2^-64 N)(Δt/2) units.
     pub mom: [i128; 3],
+    /// Angular momentum (half step), (2^-80 N·m)(Δt/2) units.
     pub ang: [i128; 3],
+    /// Force of the last evaluation, force units (the next half kick uses it).
     pub force: [i128; 3],
+    /// Torque of the last evaluation, torque units.
     pub torque: [i128; 3],
+    /// Orientation (identity when not tracked).
     pub quat: DQuat,
+    /// Tangential springs this particle owns.
     pub springs: SpringList,
 }
 
@@ -265,6 +279,10 @@ macro_rules! each_array {
             let $v = &mut $p.pos_at_build;
             $body;
         }
+        {
+            let $v = &mut $p.ghost;
+            $body;
+        }
     }};
 }
 
@@ -309,11 +327,12 @@ impl World {
         p.force.push(r.force);
         p.torque.push(r.torque);
         p.pos_at_build.push(r.pos);
+        p.ghost.push(false);
         self.needs_build = true;
     }
 
     /// The stored state of the particle at storage index k.
-    pub(crate) fn raw(&self, k: usize) -> RawParticle {
+    pub fn raw(&self, k: usize) -> RawParticle {
         let p = &self.p;
         RawParticle {
             id: p.id[k],
@@ -618,8 +637,10 @@ impl World {
     /// Total momentum in exact integer units of (2^-64 N)(Δt/2).
     pub fn momentum_fixed(&self) -> [i128; 3] {
         let mut s = [0i128; 3];
-        for m in &self.p.mom {
-            add3(&mut s, m);
+        for (m, g) in self.p.mom.iter().zip(&self.p.ghost) {
+            if !g {
+                add3(&mut s, m);
+            }
         }
         s
     }
@@ -656,55 +677,85 @@ impl World {
 
     /// Advance one step Δt: velocity Verlet for translation, Fincham's leap-frog for
     /// rotation. On error the world is left mid-step and must not be stepped again.
+    ///
+    /// The step is three phases, public so that a domain decomposition can exchange
+    /// ghosts between them: [`World::step_begin`], [`World::step_forces`],
+    /// [`World::step_end`].
     pub fn step(&mut self) -> Result<(), StepError> {
+        let moved = self.step_begin()?;
+        self.step_forces(moved)?;
+        self.step_end();
+        Ok(())
+    }
+
+    /// Phase 1: half kick with the last forces and drift, for owned particles. Returns
+    /// whether a particle has moved half a skin since the last neighbour build.
+    pub fn step_begin(&mut self) -> Result<bool, StepError> {
         let dt = self.plan.config.dt;
         let drift_scale = dt * POS_SCALE; // lattice steps per (m/s)
         let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
         let half_skin2 = half_skin * half_skin;
-        let mut rebuild = self.needs_build;
-        {
-            let p = &mut self.p;
-            for k in 0..p.id.len() {
-                let mom = &mut p.mom[k];
-                add3(mom, &p.force[k]);
-                add3(mom, &p.grav[k]);
-                let v = to_f64_3(mom, p.vel_per_mom[k]);
-                p.vel[k] = v;
-                let d = v * drift_scale;
-                if !(d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT) {
-                    return Err(StepError::RunawayParticle { id: p.id[k] });
-                }
-                let x = &mut p.pos[k];
-                x[0] = x[0].wrapping_add(round_small(d.x));
-                x[1] = x[1].wrapping_add(round_small(d.y));
-                x[2] = x[2].wrapping_add(round_small(d.z));
-                let b = &p.pos_at_build[k];
-                let m = DVec3::new(
-                    x[0].wrapping_sub(b[0]) as f64,
-                    x[1].wrapping_sub(b[1]) as f64,
-                    x[2].wrapping_sub(b[2]) as f64,
-                );
-                if m.dot(m) >= half_skin2 {
-                    rebuild = true;
-                }
+        let mut moved = false;
+        let p = &mut self.p;
+        for k in 0..p.id.len() {
+            if p.ghost[k] {
+                continue;
             }
-            if self.plan.models.orientation {
-                for k in 0..p.id.len() {
+            let mom = &mut p.mom[k];
+            add3(mom, &p.force[k]);
+            add3(mom, &p.grav[k]);
+            let v = to_f64_3(mom, p.vel_per_mom[k]);
+            p.vel[k] = v;
+            let d = v * drift_scale;
+            if !(d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT) {
+                return Err(StepError::RunawayParticle { id: p.id[k] });
+            }
+            let x = &mut p.pos[k];
+            x[0] = x[0].wrapping_add(round_small(d.x));
+            x[1] = x[1].wrapping_add(round_small(d.y));
+            x[2] = x[2].wrapping_add(round_small(d.z));
+            let b = &p.pos_at_build[k];
+            let m = DVec3::new(
+                x[0].wrapping_sub(b[0]) as f64,
+                x[1].wrapping_sub(b[1]) as f64,
+                x[2].wrapping_sub(b[2]) as f64,
+            );
+            if m.dot(m) >= half_skin2 {
+                moved = true;
+            }
+        }
+        if self.plan.models.orientation {
+            for k in 0..p.id.len() {
+                if !p.ghost[k] {
                     p.quat[k] = fincham_orientation(p.quat[k], p.omega[k], dt);
                 }
             }
         }
+        Ok(moved)
+    }
+
+    /// Phase 2: advance the clock, rebuild the neighbour list if `moved` (or the
+    /// particle set changed), and evaluate every contact.
+    pub fn step_forces(&mut self, moved: bool) -> Result<(), StepError> {
         self.steps += 1;
         self.update_frames();
-        if rebuild {
+        if moved || self.needs_build {
             self.rebuild();
         }
-        self.compute_forces()?;
+        self.compute_forces()
+    }
+
+    /// Phase 3: second half kick, angular leap-frog and stale-spring removal, for owned
+    /// particles.
+    pub fn step_end(&mut self) {
         let stamp = self.steps as u32;
         let rotation = self.plan.models.rotation;
         let tangential = self.plan.models.tangential;
         let p = &mut self.p;
         for k in 0..p.id.len() {
+            if p.ghost[k] {
+                continue;
+            }
             let mom = &mut p.mom[k];
             add3(mom, &p.force[k]);
             add3(mom, &p.grav[k]);
@@ -722,7 +773,6 @@ impl World {
                 drop_stale(&mut p.springs[k], stamp);
             }
         }
-        Ok(())
     }
 
     /// Advance `n` steps.
@@ -752,6 +802,9 @@ impl World {
         let mut error: Option<StepError> = None;
         for &[a, b] in &self.grid.pairs {
             let (a, b) = (a as usize, b as usize);
+            if p.ghost[a] && p.ghost[b] {
+                continue;
+            }
             // Canonical orientation: the lower id is i, so both sides get the same bits.
             let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
             let (ri, rj) = (p.radius[i], p.radius[j]);
@@ -818,6 +871,9 @@ impl World {
         }
         let wall_velocity = self.plan.models.wall_velocity;
         for k in 0..p.id.len() {
+            if p.ghost[k] {
+                continue;
+            }
             let rel = rel_metres(&p.pos[k], &self.origin);
             let r = p.radius[k];
             for (w, wall) in self.walls.iter().enumerate() {
@@ -882,48 +938,83 @@ impl World {
     /// orientations and springs, visited in id order (springs sorted by key), so it
     /// does not depend on storage order. Derived values (velocities) are not hashed.
     pub fn state_hash(&self) -> u64 {
-        let p = &self.p;
-        let mut order: Vec<usize> = (0..p.id.len()).collect();
-        order.sort_unstable_by_key(|&k| p.id[k]);
-        let mut h = StateHasher::new();
-        h.word(self.steps);
-        h.word(p.id.len() as u64);
-        let mut springs: Vec<(u32, [u64; 3])> = Vec::new();
-        for k in order {
-            h.word(p.id[k] as u64);
-            for c in 0..3 {
-                h.word(p.pos[k][c] as u64);
-            }
-            for c in 0..3 {
-                h.i128(p.mom[k][c]);
-            }
-            for c in 0..3 {
-                h.i128(p.ang[k][c]);
-            }
-            if let Some(q) = p.quat.get(k) {
-                for x in q.to_array() {
-                    h.f64(x);
-                }
-            }
-            if let Some(list) = p.springs.get(k) {
-                springs.clear();
-                springs.extend(list.iter().map(|s| {
-                    (
-                        s.key,
-                        [s.xi.x.to_bits(), s.xi.y.to_bits(), s.xi.z.to_bits()],
-                    )
-                }));
-                springs.sort_unstable_by_key(|s| s.0);
-                h.word(springs.len() as u64);
-                for (key, xi) in &springs {
-                    h.word(*key as u64);
-                    for x in xi {
-                        h.word(*x);
-                    }
-                }
-            }
+        let mut owned = self.states();
+        hash_states(self.steps, &mut owned, &self.plan.models)
+    }
+
+    /// The stored states of the owned (non-ghost) particles, in storage order.
+    pub fn states(&self) -> Vec<RawParticle> {
+        (0..self.len())
+            .filter(|&k| !self.p.ghost[k])
+            .map(|k| self.raw(k))
+            .collect()
+    }
+
+    /// Number of owned (non-ghost) particles.
+    pub fn owned_count(&self) -> usize {
+        self.p.ghost.iter().filter(|g| !**g).count()
+    }
+
+    /// A world holding `owned` particles and `ghosts` (copies of particles another
+    /// domain owns), at step `steps`, with the walls' runtime state (plug, rotation) of
+    /// `walls`. Nothing is computed: the stored forces are those of the last step.
+    pub fn from_states(
+        plan: Plan,
+        steps: u64,
+        walls: &[Wall],
+        owned: &[RawParticle],
+        ghosts: &[RawParticle],
+    ) -> World {
+        let mut w = World::empty(plan);
+        w.walls = walls.to_vec();
+        w.plan.models.wall_velocity = w.walls.iter().any(|x| x.rotation.is_some());
+        for r in owned {
+            w.push_raw(r.clone());
         }
-        h.finish()
+        for r in ghosts {
+            w.push_raw(r.clone());
+            let last = w.p.ghost.len() - 1;
+            w.p.ghost[last] = true;
+        }
+        w.set_steps(steps);
+        w.rebuild();
+        w
+    }
+
+    /// Storage slots of the particles with these ids (`None` for ids not present).
+    pub fn slots_of(&self, ids: &[u32]) -> Vec<Option<usize>> {
+        let mut by_id: Vec<(u32, usize)> = self.p.id.iter().copied().zip(0..).collect();
+        by_id.sort_unstable();
+        ids.iter()
+            .map(|id| {
+                by_id
+                    .binary_search_by_key(id, |e| e.0)
+                    .ok()
+                    .map(|k| by_id[k].1)
+            })
+            .collect()
+    }
+
+    /// Replace the state of the ghost at `slot` with its owner's (`state.id` must match).
+    pub fn set_ghost_state(&mut self, slot: usize, state: &RawParticle) {
+        debug_assert!(self.p.ghost[slot] && self.p.id[slot] == state.id);
+        let p = &mut self.p;
+        p.pos[slot] = state.pos;
+        p.mom[slot] = state.mom;
+        p.ang[slot] = state.ang;
+        p.vel[slot] = to_f64_3(&state.mom, p.vel_per_mom[slot]);
+        p.omega[slot] = to_f64_3(&state.ang, p.omega_per_ang[slot]);
+        if let Some(q) = p.quat.get_mut(slot) {
+            *q = state.quat;
+        }
+        if let Some(sp) = p.springs.get_mut(slot) {
+            *sp = state.springs.clone();
+        }
+    }
+
+    /// Whether storage slot k holds a ghost.
+    pub fn is_ghost(&self, k: usize) -> bool {
+        self.p.ghost[k]
     }
 
     /// Silo-axis-relative position of particle k, m.
@@ -934,6 +1025,51 @@ impl World {
     pub fn wall_frames(&self) -> &[Kinematics] {
         &self.frames
     }
+}
+
+/// The state hash of a set of particle states at step `steps` (see
+/// [`World::state_hash`]); sorts `states` by id.
+pub fn hash_states(steps: u64, states: &mut [RawParticle], models: &crate::plan::Models) -> u64 {
+    states.sort_unstable_by_key(|r| r.id);
+    let mut h = StateHasher::new();
+    h.word(steps);
+    h.word(states.len() as u64);
+    let mut springs: Vec<(u32, [u64; 3])> = Vec::new();
+    for r in states.iter() {
+        h.word(r.id as u64);
+        for c in 0..3 {
+            h.word(r.pos[c] as u64);
+        }
+        for c in 0..3 {
+            h.i128(r.mom[c]);
+        }
+        for c in 0..3 {
+            h.i128(r.ang[c]);
+        }
+        if models.orientation {
+            for x in r.quat.to_array() {
+                h.f64(x);
+            }
+        }
+        if models.tangential {
+            springs.clear();
+            springs.extend(r.springs.iter().map(|s| {
+                (
+                    s.key,
+                    [s.xi.x.to_bits(), s.xi.y.to_bits(), s.xi.z.to_bits()],
+                )
+            }));
+            springs.sort_unstable_by_key(|s| s.0);
+            h.word(springs.len() as u64);
+            for (key, xi) in &springs {
+                h.word(*key as u64);
+                for x in xi {
+                    h.word(*x);
+                }
+            }
+        }
+    }
+    h.finish()
 }
 
 /// Fincham's leap-frog for the orientation: q(t+Δt) = q(t) + Δt·q̇(t+Δt/2), with

@@ -3,6 +3,8 @@
 
 pub mod dump;
 pub mod flow;
+pub mod fpenv;
+pub mod parallel;
 pub mod plot;
 pub mod report;
 pub mod run;

@@ -336,7 +336,19 @@ impl Run {
         })?;
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let scene_path = dir.join("scene.toml");
-        write_atomically(&scene_path, source.as_bytes()).map_err(io(&scene_path))?;
+        match &scene.particles.csv {
+            // The run folder must be self-contained for `resume`: copy the particle list
+            // next to the scene and point the saved scene at the copy.
+            Some(csv) => {
+                let copy = dir.join("particles_input.csv");
+                std::fs::copy(csv, &copy).map_err(io(&copy))?;
+                let mut saved = scene.clone();
+                saved.particles.csv = Some("particles_input.csv".into());
+                write_atomically(&scene_path, saved.to_toml().as_bytes())
+                    .map_err(io(&scene_path))?;
+            }
+            None => write_atomically(&scene_path, source.as_bytes()).map_err(io(&scene_path))?,
+        }
         let state = RunState {
             phase: Phase::Fill,
             initial_count: world.len(),
@@ -600,7 +612,7 @@ impl Run {
 
     /// Step until the run is done or stopped; write checkpoints, dumps and outputs.
     pub fn advance(&mut self, opts: &RunOptions) -> Result<Summary, RunError> {
-        // FPENV-CHECK
+        crate::fpenv::check_float_environment().map_err(RunError::Io)?;
         let started = Instant::now();
         let steps_at_start = self.world.steps();
         let mut particle_steps = 0.0f64;
@@ -614,7 +626,11 @@ impl Run {
             );
             b
         };
-        let fill_end = self.scene.fill.max_time;
+        let fill_end = self
+            .scene
+            .fill
+            .opening_time
+            .unwrap_or(self.scene.fill.max_time);
         let duration = self.scene.discharge.duration;
         let depth = self.scene.discharge.removal_depth;
         let fall_time = (2.0 * self.scene.fill_height().unwrap_or(self.scene.silo.height)
@@ -643,6 +659,12 @@ impl Run {
             self.world.step().map_err(RunError::Step)?;
             let t = self.world.time();
             match self.state.phase {
+                Phase::Fill if self.scene.fill.opening_time.is_some() => {
+                    if t >= self.scene.fill.opening_time.unwrap_or(0.0) {
+                        let ke = self.world.mean_kinetic_energy();
+                        self.open(ke < self.scene.fill.settle_kinetic_energy, ke)?;
+                    }
+                }
                 Phase::Fill => {
                     let check_at = self.state.next_check as f64 * self.scene.fill.check_interval;
                     if t >= check_at {
@@ -769,7 +791,7 @@ pub fn describe_plan(scene: &Scene, plan: &Plan) -> String {
         scene.explicit_particles().map_or(0, |v| v.len())
     };
     let (r_lo, r_hi) = plan.radius_range;
-    let sim = scene.fill.max_time + scene.discharge.duration;
+    let sim = scene.fill.opening_time.unwrap_or(scene.fill.max_time) + scene.discharge.duration;
     let steps = (sim / c.dt).ceil();
     let yes = |b: bool| if b { "yes" } else { "no" };
     let mut s = String::new();

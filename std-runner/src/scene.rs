@@ -243,6 +243,9 @@ pub struct FillSpec {
     /// How often the kinetic energy is checked, s.
     #[serde(default = "default_check")]
     pub check_interval: f64,
+    /// Open at exactly this simulated time instead of when settled, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub opening_time: Option<f64>,
 }
 
 fn default_check() -> f64 {

@@ -140,7 +140,10 @@ fn each_class_of_invalid_field_gives_its_error() {
 
 #[test]
 fn tiny_silo_fills_settles_and_discharges() {
-    let (s, dir) = run_scene(&tiny(), "tiny", None);
+    let mut scene = tiny();
+    scene.output.dump_interval = 1.0;
+    scene.output.dump_formats = vec!["csv".into(), "vtu".into()];
+    let (s, dir) = run_scene(&scene, "tiny", None);
     let fill = s.fill.unwrap();
     assert!(fill.settled, "{fill:?}");
     assert!(fill.mean_kinetic_energy_j < fill.threshold_j);
@@ -171,6 +174,18 @@ fn tiny_silo_fills_settles_and_discharges() {
         assert!(json.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(json["state_hash"].as_str().unwrap(), s.state_hash);
+    // Dumps at t = 0, 1, 2 s: CSV rows and VTU points match the particles then present,
+    // and the CSV reads back as a scene's particle list.
+    let first = std::fs::read_to_string(dir.join("particles_000000.csv")).unwrap();
+    assert_eq!(first.lines().count(), 1 + s.particles);
+    let vtu = std::fs::read_to_string(dir.join("particles_000000.vtu")).unwrap();
+    assert!(vtu.contains(&format!("NumberOfPoints=\"{}\"", s.particles)));
+    let last = std::fs::read_to_string(dir.join("particles_000002.csv")).unwrap();
+    assert!(last.lines().count() < first.lines().count());
+    let back =
+        silodem::scene::read_particle_csv(dir.join("particles_000000.csv").to_str().unwrap(), 0)
+            .unwrap();
+    assert_eq!(back.len(), s.particles);
     let csv = std::fs::read_to_string(dir.join("discharge.csv")).unwrap();
     let last: Vec<&str> = csv.lines().last().unwrap().split(',').collect();
     assert_eq!(last.len(), 4);
@@ -247,4 +262,43 @@ fn the_same_scene_twice_gives_the_same_hash() {
     let (b, _) = run_scene(&scene, "twice-b", None);
     assert_eq!(a.state_hash, b.state_hash);
     assert_eq!(a.discharged_count, b.discharged_count);
+}
+
+#[test]
+fn explicit_particles_from_a_list_and_a_csv_with_a_fixed_opening_time() {
+    // Two spheres given explicitly (inline), two more from a CSV next to the scene.
+    let dir = out_dir("explicit-src");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("more.csv"),
+        "id,radius,x,y,z,vx,vy,vz,wx,wy,wz\n10,0.0029,0.0,0.0,0.05,0,0,0,0,0,0\n11,0.0029,0.01,0.0,0.02,0,0,-0.5,0,0,0\n",
+    )
+    .unwrap();
+    let mut text = TINY_SCENE.replacen(
+        "count = 360",
+        "list = [ { id = 1, radius = 0.0029, position = [0.0, 0.0, 0.0029] },\n         { id = 2, radius = 0.0029, position = [0.0, 0.008, 0.03], velocity = [0.0, 0.0, -1.0] } ]\ncsv = \"more.csv\"",
+        1,
+    );
+    text = text.replacen("max_time = 0.6", "max_time = 0.6\nopening_time = 0.1", 1);
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, &text).unwrap();
+    let (scene, source) = Scene::load(path.to_str().unwrap()).unwrap();
+    let out = out_dir("explicit-out");
+    let mut run = Run::start(scene, &source, &out).unwrap();
+    assert_eq!(run.world.len(), 4);
+    let s = run
+        .advance(&RunOptions {
+            quiet: true,
+            stop: None,
+            max_steps: None,
+        })
+        .unwrap();
+    let fill = s.fill.unwrap();
+    assert!((fill.opening_time_s - 0.1).abs() < 1e-4, "{fill:?}");
+    // The run folder is self-contained: it resumes (here: nothing left to do).
+    let again = Run::resume(&out).unwrap();
+    assert_eq!(format!("{:016x}", again.world.state_hash()), s.state_hash);
+    // Four spheres over a 6 d orifice at the centre: they all fall out.
+    assert_eq!(s.discharged_count, 4, "{s:?}");
+    assert_eq!(s.end_reason.as_deref(), Some("empty"));
 }

@@ -1,0 +1,440 @@
+//! Domain decomposition: the silo is cut into slabs along z, each advanced by its own
+//! thread, with results bit-identical to the serial [`World::step`].
+//!
+//! Why it is exact: every pair is computed from bit-identical copies with the lower id
+//! first, forces are integers (order-free sums), and each particle is integrated only
+//! by the domain that owns it. A pair across a slab boundary is computed on both sides;
+//! each side keeps the force on its own particle. Ghosts (copies of the neighbours'
+//! particles near the boundary) carry their springs, so both sides apply the same
+//! Coulomb law to the same history.
+//!
+//! The decomposition is refreshed — particles migrate with their contact history and
+//! the slab boundaries move to balance the particle counts — whenever any particle has
+//! moved half a Verlet skin since the last refresh (the same criterion as a neighbour
+//! rebuild), or particles were removed or inserted. Between refreshes each step sends
+//! only the ghosts' new states. All communication goes through the [`Comm`] trait;
+//! [`ThreadComm`] implements it for threads of one process, and an MPI implementation
+//! can run the same per-rank code ([`rank_step`]) as separate processes.
+
+use silodem_core::fixed::POS_SCALE;
+use silodem_core::world::{hash_states, RawParticle, Removed};
+use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Wall, World};
+use std::sync::{Barrier, Mutex};
+use std::time::{Duration, Instant};
+
+/// The collective operations a decomposition needs, seen from one rank.
+pub trait Comm: Sync {
+    /// Number of ranks.
+    fn size(&self) -> usize;
+    /// Logical OR of `flag` over all ranks.
+    fn any(&self, rank: usize, flag: bool) -> bool;
+    /// Send `outgoing[to]` to each rank; return what the other ranks sent to this one.
+    fn exchange(&self, rank: usize, outgoing: Vec<Vec<RawParticle>>) -> Vec<RawParticle>;
+    /// Every rank's `mine`, in rank order (migration and rebalancing).
+    fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>>;
+    /// Sum of `x` over ranks, added in rank order (diagnostics).
+    fn sum(&self, rank: usize, x: f64) -> f64;
+}
+
+/// [`Comm`] for threads sharing memory: mailboxes behind mutexes and a barrier.
+pub struct ThreadComm {
+    n: usize,
+    barrier: Barrier,
+    flags: Mutex<Vec<bool>>,
+    values: Mutex<Vec<f64>>,
+    mail: Vec<Mutex<Vec<RawParticle>>>,
+    gathered: Mutex<Vec<Vec<RawParticle>>>,
+}
+
+impl ThreadComm {
+    /// Communication among `n` threads.
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            barrier: Barrier::new(n),
+            flags: Mutex::new(vec![false; n]),
+            values: Mutex::new(vec![0.0; n]),
+            mail: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
+            gathered: Mutex::new(vec![Vec::new(); n]),
+        }
+    }
+}
+
+impl Comm for ThreadComm {
+    fn size(&self) -> usize {
+        self.n
+    }
+    fn any(&self, rank: usize, flag: bool) -> bool {
+        self.flags.lock().expect("comm lock")[rank] = flag;
+        self.barrier.wait();
+        let any = self.flags.lock().expect("comm lock").iter().any(|f| *f);
+        self.barrier.wait();
+        any
+    }
+    fn exchange(&self, rank: usize, outgoing: Vec<Vec<RawParticle>>) -> Vec<RawParticle> {
+        for (to, msgs) in outgoing.into_iter().enumerate() {
+            if to != rank && !msgs.is_empty() {
+                self.mail[to].lock().expect("comm lock").extend(msgs);
+            }
+        }
+        self.barrier.wait();
+        let mine = std::mem::take(&mut *self.mail[rank].lock().expect("comm lock"));
+        self.barrier.wait();
+        mine
+    }
+    fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>> {
+        self.gathered.lock().expect("comm lock")[rank] = mine;
+        self.barrier.wait();
+        let all = self.gathered.lock().expect("comm lock").clone();
+        self.barrier.wait();
+        if rank == 0 {
+            for v in self.gathered.lock().expect("comm lock").iter_mut() {
+                v.clear();
+            }
+        }
+        self.barrier.wait();
+        all
+    }
+    fn sum(&self, rank: usize, x: f64) -> f64 {
+        self.values.lock().expect("comm lock")[rank] = x;
+        self.barrier.wait();
+        let s = self
+            .values
+            .lock()
+            .expect("comm lock")
+            .iter()
+            .fold(0.0, |a, b| a + b);
+        self.barrier.wait();
+        s
+    }
+}
+
+/// One rank's part: its world (owned particles and ghosts) and who needs what.
+pub struct Domain {
+    /// Owned particles and ghosts.
+    pub world: World,
+    /// `send[to]`: storage slots of owned particles that are ghosts on rank `to`.
+    send: Vec<Vec<usize>>,
+    /// (id, slot) of this rank's ghosts, sorted by id.
+    ghost_slots: Vec<(u32, usize)>,
+}
+
+/// Width of the ghost layer, lattice steps: every candidate partner of an owned particle
+/// until the next refresh lies within it (2 r_max + skin, plus a little).
+pub fn ghost_width(plan: &Plan) -> i64 {
+    ((2.0 * plan.radius_range.1 + plan.skin) * 1.001 * POS_SCALE).ceil() as i64
+}
+
+/// Cut `all` (any order) into `n` slabs of (nearly) equal counts along z, ties broken by
+/// id, and give each slab the ghosts within `width` of its owned particles. The result
+/// depends only on the states, so every rank computes the same decomposition.
+pub fn decompose(
+    all: &[RawParticle],
+    n: usize,
+    width: i64,
+) -> Vec<(Vec<RawParticle>, Vec<RawParticle>)> {
+    let mut order: Vec<usize> = (0..all.len()).collect();
+    order.sort_unstable_by_key(|&k| (all[k].pos[2], all[k].id));
+    let mut rank_of = vec![0usize; all.len()];
+    for (pos, &k) in order.iter().enumerate() {
+        rank_of[k] = (pos * n / all.len().max(1)).min(n - 1);
+    }
+    let mut out: Vec<(Vec<RawParticle>, Vec<RawParticle>)> =
+        (0..n).map(|_| (Vec::new(), Vec::new())).collect();
+    let mut lo = vec![i64::MAX; n];
+    let mut hi = vec![i64::MIN; n];
+    for (k, p) in all.iter().enumerate() {
+        let r = rank_of[k];
+        lo[r] = lo[r].min(p.pos[2]);
+        hi[r] = hi[r].max(p.pos[2]);
+        out[r].0.push(p.clone());
+    }
+    for (k, p) in all.iter().enumerate() {
+        for r in 0..n {
+            if r != rank_of[k]
+                && lo[r] <= hi[r]
+                && p.pos[2] >= lo[r].saturating_sub(width)
+                && p.pos[2] <= hi[r].saturating_add(width)
+            {
+                out[r].1.push(p.clone());
+            }
+        }
+    }
+    out
+}
+
+impl Domain {
+    /// Rank `rank`'s domain of the decomposition of `all`.
+    pub fn build(
+        plan: &Plan,
+        steps: u64,
+        walls: &[Wall],
+        all: &[RawParticle],
+        rank: usize,
+        n: usize,
+    ) -> Domain {
+        let width = ghost_width(plan);
+        let parts = decompose(all, n, width);
+        let (owned, ghosts) = &parts[rank];
+        let world = World::from_states(plan.clone(), steps, walls, owned, ghosts);
+        // Which of my owned particles are ghosts elsewhere.
+        let mut send = vec![Vec::new(); n];
+        for (r, (_, g)) in parts.iter().enumerate() {
+            if r == rank {
+                continue;
+            }
+            let ids: Vec<u32> = g.iter().map(|p| p.id).collect();
+            send[r] = world
+                .slots_of(&ids)
+                .into_iter()
+                .flatten()
+                .filter(|&s| !world.is_ghost(s))
+                .collect();
+        }
+        let ghost_ids: Vec<u32> = ghosts.iter().map(|p| p.id).collect();
+        let mut ghost_slots: Vec<(u32, usize)> = ghost_ids
+            .iter()
+            .zip(world.slots_of(&ghost_ids))
+            .filter_map(|(id, s)| s.map(|s| (*id, s)))
+            .collect();
+        ghost_slots.sort_unstable();
+        Domain {
+            world,
+            send,
+            ghost_slots,
+        }
+    }
+}
+
+/// Per-rank timing of the last steps.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RankTimes {
+    /// Time in kicks, drift and forces.
+    pub compute: Duration,
+    /// Time in communication (exchange, collectives, refreshes).
+    pub exchange: Duration,
+}
+
+/// One step of one rank. Every rank must call it for the same step; `pending` tells
+/// that particles were removed or inserted since the last step.
+pub fn rank_step(
+    rank: usize,
+    dom: &mut Domain,
+    comm: &dyn Comm,
+    pending: bool,
+    times: &mut RankTimes,
+) -> Result<bool, StepError> {
+    let t0 = Instant::now();
+    let begin = dom.world.step_begin();
+    let t1 = Instant::now();
+    if comm.any(rank, begin.is_err()) {
+        return begin
+            .map(|_| false)
+            .and(Err(StepError::RunawayParticle { id: u32::MAX }));
+    }
+    let moved = begin.unwrap_or(false);
+    let refresh = comm.any(rank, moved || pending);
+    if refresh {
+        let all: Vec<RawParticle> = comm.all_gather(rank, dom.world.states()).concat();
+        let plan = dom.world.plan().clone();
+        let walls = dom.world.walls().to_vec();
+        *dom = Domain::build(&plan, dom.world.steps(), &walls, &all, rank, comm.size());
+    } else {
+        let outgoing: Vec<Vec<RawParticle>> = dom
+            .send
+            .iter()
+            .map(|slots| slots.iter().map(|&s| dom.world.raw(s)).collect())
+            .collect();
+        for st in comm.exchange(rank, outgoing) {
+            if let Ok(k) = dom.ghost_slots.binary_search_by_key(&st.id, |e| e.0) {
+                dom.world.set_ghost_state(dom.ghost_slots[k].1, &st);
+            }
+        }
+    }
+    let t2 = Instant::now();
+    dom.world.step_forces(false)?;
+    dom.world.step_end();
+    let t3 = Instant::now();
+    times.compute += (t1 - t0) + (t3 - t2);
+    times.exchange += t2 - t1;
+    Ok(refresh)
+}
+
+/// A decomposed world advanced by one thread per domain.
+pub struct Decomposed {
+    domains: Vec<Domain>,
+    comm: ThreadComm,
+    pending: bool,
+    /// Accumulated timing per rank.
+    pub times: Vec<RankTimes>,
+    /// Refreshes (migration + rebalancing) so far.
+    pub refreshes: u64,
+}
+
+impl Decomposed {
+    /// Split a serial world into `n` domains.
+    pub fn new(world: &World, n: usize) -> Decomposed {
+        let n = n.max(1);
+        let all = world.states();
+        let domains = (0..n)
+            .map(|r| Domain::build(world.plan(), world.steps(), world.walls(), &all, r, n))
+            .collect();
+        Decomposed {
+            domains,
+            comm: ThreadComm::new(n),
+            pending: false,
+            times: vec![RankTimes::default(); n],
+            refreshes: 0,
+        }
+    }
+
+    /// Number of domains.
+    pub fn domain_count(&self) -> usize {
+        self.domains.len()
+    }
+
+    /// Advance one step on all domains in parallel.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let pending = std::mem::take(&mut self.pending);
+        let comm = &self.comm;
+        let mut results: Vec<Result<bool, StepError>> = Vec::with_capacity(self.domains.len());
+        std::thread::scope(|s| {
+            let mut handles = Vec::new();
+            let mut iter = self
+                .domains
+                .iter_mut()
+                .zip(self.times.iter_mut())
+                .enumerate();
+            let (_, (first, first_times)) = iter.next().expect("at least one domain");
+            for (rank, (dom, times)) in iter {
+                handles.push(s.spawn(move || rank_step(rank, dom, comm, pending, times)));
+            }
+            results.push(rank_step(0, first, comm, pending, first_times));
+            for h in handles {
+                results.push(h.join().expect("domain thread panicked"));
+            }
+        });
+        let mut refreshed = false;
+        for r in results {
+            refreshed |= r?;
+        }
+        if refreshed {
+            self.refreshes += 1;
+        }
+        Ok(())
+    }
+
+    /// The owned states of all domains.
+    pub fn states(&self) -> Vec<RawParticle> {
+        self.domains.iter().flat_map(|d| d.world.states()).collect()
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.domains[0].world.steps()
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.domains[0].world.time()
+    }
+
+    /// Particles (owned, over all domains).
+    pub fn len(&self) -> usize {
+        self.domains.iter().map(|d| d.world.owned_count()).sum()
+    }
+
+    /// Whether no particle is left.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Owned particles per domain (the load balance).
+    pub fn balance(&self) -> Vec<usize> {
+        self.domains.iter().map(|d| d.world.owned_count()).collect()
+    }
+
+    /// The same state hash the serial world would give.
+    pub fn state_hash(&self) -> u64 {
+        let mut all = self.states();
+        hash_states(self.steps(), &mut all, &self.domains[0].world.plan().models)
+    }
+
+    /// A serial world with every owned particle (for checkpoints, dumps, diagnostics).
+    pub fn gather(&self) -> World {
+        let w = &self.domains[0].world;
+        World::from_states(w.plan().clone(), w.steps(), w.walls(), &self.states(), &[])
+    }
+
+    /// Remove owned particles for which `pred` holds (see [`World::remove_where`]).
+    pub fn remove_where(
+        &mut self,
+        mut pred: impl FnMut(&World, usize) -> bool,
+        out: &mut Vec<Removed>,
+    ) {
+        let before = out.len();
+        for d in &mut self.domains {
+            d.world
+                .remove_where(|w, k| !w.is_ghost(k) && pred(w, k), out);
+        }
+        if out.len() > before {
+            self.pending = true;
+        }
+    }
+
+    /// Insert a particle (it joins a domain at the next step's refresh).
+    pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
+        if self
+            .domains
+            .iter()
+            .any(|d| d.world.slots_of(&[init.id])[0].is_some())
+        {
+            return Err(ConfigError::new(
+                "particles.id",
+                init.id,
+                "an id not in use",
+            ));
+        }
+        self.domains[0].world.insert(init)?;
+        self.pending = true;
+        Ok(())
+    }
+
+    /// Plug or unplug the bottom on every domain.
+    pub fn set_plugged(&mut self, plugged: bool) {
+        for d in &mut self.domains {
+            d.world.set_plugged(plugged);
+        }
+    }
+
+    /// Set a wall's rotation on every domain.
+    pub fn set_wall_rotation(
+        &mut self,
+        index: usize,
+        rotation: Option<FrequencySchedule>,
+    ) -> Result<(), ConfigError> {
+        for d in &mut self.domains {
+            d.world.set_wall_rotation(index, rotation)?;
+        }
+        Ok(())
+    }
+
+    /// Mean kinetic energy per particle over all domains, J.
+    pub fn mean_kinetic_energy(&self) -> f64 {
+        let n = self.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let total: f64 = self
+            .domains
+            .iter()
+            .map(|d| d.world.mean_kinetic_energy() * d.world.owned_count() as f64)
+            .fold(0.0, |a, b| a + b);
+        total / n as f64
+    }
+
+    /// The world of domain r (read-only).
+    pub fn domain_world(&self, r: usize) -> &World {
+        &self.domains[r].world
+    }
+}

@@ -1,0 +1,130 @@
+//! The domain decomposition equals the serial reference bit for bit, after every step,
+//! for 1, 2, 3, 4 and 7 domains — through a fill and a discharge with a rotating
+//! bottom, particles leaving through the orifice, migrating across slab boundaries and
+//! the boundaries moving to rebalance. Checkpoints cross between the two freely.
+
+use glam::DVec3;
+use silodem::parallel::Decomposed;
+use silodem::validate::{paper_config, random_gas, PAPER_RADIUS};
+use silodem_core::{
+    BottomPlate, Cylinder, FrequencySchedule, ParticleInit, Plan, Wall, WallShape, World,
+};
+
+fn silo() -> World {
+    let walls = vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.025 })),
+        Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.03,
+                orifice_offset: [0.002, 0.0],
+                plugged: true,
+            }),
+            rotation: Some(FrequencySchedule::Constant(2.0)),
+            material: 0,
+        },
+    ];
+    // Softer than the paper so a few thousand steps cover a fill and a discharge.
+    let mut c = paper_config(2e-5, 0.9, 0.5, walls, 9.81, 2.0);
+    c.contact = silodem_core::ContactModel::Effective {
+        youngs_modulus: 3e6,
+        shear_modulus: 1e5,
+        restitution: 0.9,
+        friction: 0.5,
+    };
+    c.materials[0].youngs_modulus = 3e6;
+    c.track_orientation = true;
+    let parts: Vec<ParticleInit> = random_gas(400, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.05, 0.3, 9)
+        .into_iter()
+        .map(|p| ParticleInit {
+            position: p.position - DVec3::new(0.025, 0.025, 0.0),
+            ..p
+        })
+        .filter(|p| p.position.truncate().length() < 0.025 - p.radius)
+        .collect();
+    let plan = Plan::for_particles(c, &parts).unwrap();
+    World::new(plan, &parts).unwrap()
+}
+
+const FILL: u64 = 800;
+const TOTAL: u64 = 5000;
+
+fn remove_below(w: &World, k: usize) -> bool {
+    w.relative_position(k).z < -0.01
+}
+
+#[test]
+fn decomposition_equals_serial_after_every_step() {
+    let mut serial = silo();
+    let start = serial.clone();
+    let counts = [1usize, 2, 3, 4, 7];
+    let mut par: Vec<Decomposed> = counts.iter().map(|&n| Decomposed::new(&start, n)).collect();
+    let mut removed_s = Vec::new();
+    let mut removed_p = Vec::new();
+    let mut total_removed = 0;
+    for step in 0..TOTAL {
+        if step == FILL {
+            serial.set_plugged(false);
+            for p in &mut par {
+                p.set_plugged(false);
+            }
+        }
+        serial.step().unwrap();
+        removed_s.clear();
+        serial.remove_where(remove_below, &mut removed_s);
+        total_removed += removed_s.len();
+        let h = serial.state_hash();
+        for (p, n) in par.iter_mut().zip(counts) {
+            p.step().unwrap();
+            removed_p.clear();
+            p.remove_where(remove_below, &mut removed_p);
+            assert_eq!(removed_p.len(), removed_s.len(), "{n} domains, step {step}");
+            assert_eq!(
+                p.state_hash(),
+                h,
+                "{n} domains differ from serial at step {step}"
+            );
+        }
+    }
+    assert!(
+        total_removed > 20,
+        "only {total_removed} particles left through the orifice"
+    );
+    for (p, n) in par.iter().zip(counts) {
+        if n > 1 {
+            assert!(
+                p.refreshes > 10,
+                "{n} domains: only {} refreshes",
+                p.refreshes
+            );
+            let b = p.balance();
+            let (lo, hi) = (*b.iter().min().unwrap(), *b.iter().max().unwrap());
+            assert!(hi - lo <= 1, "{n} domains unbalanced: {b:?}");
+        }
+    }
+}
+
+#[test]
+fn checkpoints_cross_between_parallel_and_serial() {
+    let start = silo();
+    let mut reference = start.clone();
+    reference.run(1200).unwrap();
+    // Parallel run → checkpoint → serial restart.
+    let mut par = Decomposed::new(&start, 3);
+    for _ in 0..500 {
+        par.step().unwrap();
+    }
+    let image = par.gather().checkpoint(b"");
+    let (mut serial, _) = World::restore(start.plan().clone(), &image).unwrap();
+    serial.run(700).unwrap();
+    assert_eq!(serial.state_hash(), reference.state_hash());
+    // Serial run → checkpoint → parallel restart.
+    let mut s = start.clone();
+    s.run(400).unwrap();
+    let (restored, _) = World::restore(start.plan().clone(), &s.checkpoint(b"")).unwrap();
+    let mut par = Decomposed::new(&restored, 4);
+    for _ in 0..800 {
+        par.step().unwrap();
+    }
+    assert_eq!(par.state_hash(), reference.state_hash());
+}

@@ -1,4 +1,6 @@
-//! Criterion benchmarks of the contact kernel and of whole steps.
+//! Criterion benchmarks: the pair kernel, the neighbour build and whole steps of the
+//! packed paper silo (3 000 and 30 000 spheres, bottom rotating at 1 Hz).
+//! `cargo bench -p silodem-benches --bench step`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
@@ -21,5 +23,35 @@ fn pair_kernel(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, pair_kernel);
+fn whole_steps(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step");
+    group.sample_size(10);
+    for n in [3_000usize, 30_000] {
+        let mut world = silodem_benches::packed_silo(n, 1.0, 0.0);
+        world.run(50).unwrap();
+        group.bench_function(format!("packed_silo_{n}"), |b| {
+            b.iter(|| world.step().unwrap())
+        });
+    }
+    group.finish();
+}
+
+fn neighbour_build(c: &mut Criterion) {
+    let mut group = c.benchmark_group("neighbours");
+    group.sample_size(10);
+    let world = silodem_benches::packed_silo(30_000, 1.0, 0.0);
+    group.bench_function("rebuild_30000", |b| {
+        b.iter_batched(
+            || world.clone(),
+            |mut w| {
+                w.force_rebuild();
+                w
+            },
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    group.finish();
+}
+
+criterion_group!(benches, pair_kernel, whole_steps, neighbour_build);
 criterion_main!(benches);

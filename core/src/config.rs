@@ -23,7 +23,7 @@ pub struct Config {
     /// Largest relative impact speed expected, m/s: sets the Hertz contact time and
     /// so the time-step bound (faster impacts are shorter).
     pub impact_velocity: f64,
-    /// Verlet skin, m (0: the default, 0.2 × the smallest radius... see [`crate::Plan`]).
+    /// Verlet skin, m (0: the default, 0.4 × the smallest radius; see [`crate::Plan`]).
     pub skin: f64,
     /// Integrate orientation quaternions (only needed when orientation is observed).
     pub track_orientation: bool,

@@ -29,6 +29,11 @@ use alloc::format;
 use alloc::vec::Vec;
 use glam::{DQuat, DVec3};
 
+/// [`Particles::flags`] bit: a ghost.
+pub const GHOST: u8 = 1;
+/// [`Particles::flags`] bit: retired (removed, awaiting the decomposition's refresh).
+pub const RETIRED: u8 = 2;
+
 /// Per-particle arrays (structure of arrays). Index = storage slot, which changes when
 /// the neighbour list re-sorts storage by cell; `id` is the identity.
 #[derive(Clone, Debug, Default)]
@@ -67,9 +72,12 @@ pub struct Particles {
     torque: Vec<[i128; 3]>,
     /// Positions at the last neighbour build.
     pos_at_build: Vec<[i64; 3]>,
-    /// Ghosts: copies of particles owned by another domain (not integrated, no wall
-    /// forces, excluded from the hash; their state is replaced by the owner's).
-    pub ghost: Vec<bool>,
+    /// Per-particle role flags ([`GHOST`], [`RETIRED`]); 0 for an ordinary particle.
+    /// Ghosts are copies of particles owned by another domain (not integrated, no wall
+    /// forces, excluded from the hash; their state is replaced by the owner's). Retired
+    /// particles take no part in anything (a decomposition retires removed particles
+    /// until its next refresh instead of reshuffling storage).
+    pub flags: Vec<u8>,
 }
 
 /// A DEM world: the serial reference.
@@ -280,10 +288,27 @@ macro_rules! each_array {
             $body;
         }
         {
-            let $v = &mut $p.ghost;
+            let $v = &mut $p.flags;
             $body;
         }
     }};
+}
+
+/// What a ghost copy needs from its owner each step (springs travel beside it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GhostUpdate {
+    /// Identity.
+    pub id: u32,
+    /// How many springs follow for this particle.
+    pub springs: u8,
+    /// Position.
+    pub pos: [i64; 3],
+    /// Momentum after the first half kick.
+    pub mom: [i128; 3],
+    /// Angular momentum.
+    pub ang: [i128; 3],
+    /// Orientation.
+    pub quat: DQuat,
 }
 
 /// A particle taken out of the world by [`World::remove_where`].
@@ -327,7 +352,7 @@ impl World {
         p.force.push(r.force);
         p.torque.push(r.torque);
         p.pos_at_build.push(r.pos);
-        p.ghost.push(false);
+        p.flags.push(0);
         self.needs_build = true;
     }
 
@@ -637,8 +662,8 @@ impl World {
     /// Total momentum in exact integer units of (2^-64 N)(Δt/2).
     pub fn momentum_fixed(&self) -> [i128; 3] {
         let mut s = [0i128; 3];
-        for (m, g) in self.p.mom.iter().zip(&self.p.ghost) {
-            if !g {
+        for (m, f) in self.p.mom.iter().zip(&self.p.flags) {
+            if *f == 0 {
                 add3(&mut s, m);
             }
         }
@@ -658,6 +683,12 @@ impl World {
         for (f, w) in self.frames.iter_mut().zip(&self.walls) {
             *f = Kinematics::at(w.rotation.as_ref(), t);
         }
+    }
+
+    /// Re-sort storage by cell and rebuild the candidate list now (never changes the
+    /// trajectory; for benchmarks and tools).
+    pub fn force_rebuild(&mut self) {
+        self.rebuild();
     }
 
     /// Re-sort storage by cell and rebuild the candidate list.
@@ -698,7 +729,7 @@ impl World {
         let mut moved = false;
         let p = &mut self.p;
         for k in 0..p.id.len() {
-            if p.ghost[k] {
+            if p.flags[k] != 0 {
                 continue;
             }
             let mom = &mut p.mom[k];
@@ -726,7 +757,7 @@ impl World {
         }
         if self.plan.models.orientation {
             for k in 0..p.id.len() {
-                if !p.ghost[k] {
+                if p.flags[k] == 0 {
                     p.quat[k] = fincham_orientation(p.quat[k], p.omega[k], dt);
                 }
             }
@@ -753,7 +784,7 @@ impl World {
         let tangential = self.plan.models.tangential;
         let p = &mut self.p;
         for k in 0..p.id.len() {
-            if p.ghost[k] {
+            if p.flags[k] != 0 {
                 continue;
             }
             let mom = &mut p.mom[k];
@@ -802,7 +833,8 @@ impl World {
         let mut error: Option<StepError> = None;
         for &[a, b] in &self.grid.pairs {
             let (a, b) = (a as usize, b as usize);
-            if p.ghost[a] && p.ghost[b] {
+            let (fa, fb) = (p.flags[a], p.flags[b]);
+            if (fa & fb & GHOST) != 0 || ((fa | fb) & RETIRED) != 0 {
                 continue;
             }
             // Canonical orientation: the lower id is i, so both sides get the same bits.
@@ -871,7 +903,7 @@ impl World {
         }
         let wall_velocity = self.plan.models.wall_velocity;
         for k in 0..p.id.len() {
-            if p.ghost[k] {
+            if p.flags[k] != 0 {
                 continue;
             }
             let rel = rel_metres(&p.pos[k], &self.origin);
@@ -942,17 +974,18 @@ impl World {
         hash_states(self.steps, &mut owned, &self.plan.models)
     }
 
-    /// The stored states of the owned (non-ghost) particles, in storage order.
+    /// The stored states of the owned (neither ghost nor retired) particles, in storage
+    /// order.
     pub fn states(&self) -> Vec<RawParticle> {
         (0..self.len())
-            .filter(|&k| !self.p.ghost[k])
+            .filter(|&k| self.p.flags[k] == 0)
             .map(|k| self.raw(k))
             .collect()
     }
 
-    /// Number of owned (non-ghost) particles.
+    /// Number of owned (neither ghost nor retired) particles.
     pub fn owned_count(&self) -> usize {
-        self.p.ghost.iter().filter(|g| !**g).count()
+        self.p.flags.iter().filter(|f| **f == 0).count()
     }
 
     /// A world holding `owned` particles and `ghosts` (copies of particles another
@@ -973,8 +1006,8 @@ impl World {
         }
         for r in ghosts {
             w.push_raw(r.clone());
-            let last = w.p.ghost.len() - 1;
-            w.p.ghost[last] = true;
+            let last = w.p.flags.len() - 1;
+            w.p.flags[last] = GHOST;
         }
         w.set_steps(steps);
         w.rebuild();
@@ -995,9 +1028,53 @@ impl World {
             .collect()
     }
 
+    /// The moving part of the state of slot k — what a ghost copy needs each step —
+    /// with its springs appended to `springs` (returns how many).
+    pub fn ghost_update(&self, k: usize, springs: &mut Vec<crate::history::Spring>) -> GhostUpdate {
+        let p = &self.p;
+        let list = p.springs.get(k);
+        if let Some(l) = list {
+            springs.extend(l.iter().copied());
+        }
+        GhostUpdate {
+            id: p.id[k],
+            springs: list.map_or(0, |l| l.len() as u8),
+            pos: p.pos[k],
+            mom: p.mom[k],
+            ang: p.ang[k],
+            quat: p.quat.get(k).copied().unwrap_or(DQuat::IDENTITY),
+        }
+    }
+
+    /// Apply an owner's [`GhostUpdate`] (with its `springs`) to the ghost at `slot`.
+    pub fn apply_ghost_update(
+        &mut self,
+        slot: usize,
+        u: &GhostUpdate,
+        springs: &[crate::history::Spring],
+    ) {
+        debug_assert!(self.p.flags[slot] & GHOST != 0 && self.p.id[slot] == u.id);
+        let p = &mut self.p;
+        p.pos[slot] = u.pos;
+        p.mom[slot] = u.mom;
+        p.ang[slot] = u.ang;
+        p.vel[slot] = to_f64_3(&u.mom, p.vel_per_mom[slot]);
+        p.omega[slot] = to_f64_3(&u.ang, p.omega_per_ang[slot]);
+        if let Some(q) = p.quat.get_mut(slot) {
+            *q = u.quat;
+        }
+        if let Some(list) = p.springs.get_mut(slot) {
+            list.clear();
+            for s in springs {
+                // Capacity is the owner's: the copy cannot overflow.
+                let _ = list.push(*s);
+            }
+        }
+    }
+
     /// Replace the state of the ghost at `slot` with its owner's (`state.id` must match).
     pub fn set_ghost_state(&mut self, slot: usize, state: &RawParticle) {
-        debug_assert!(self.p.ghost[slot] && self.p.id[slot] == state.id);
+        debug_assert!(self.p.flags[slot] == GHOST && self.p.id[slot] == state.id);
         let p = &mut self.p;
         p.pos[slot] = state.pos;
         p.mom[slot] = state.mom;
@@ -1012,9 +1089,15 @@ impl World {
         }
     }
 
-    /// Whether storage slot k holds a ghost.
+    /// Whether storage slot k holds a ghost or a retired particle (not owned here).
     pub fn is_ghost(&self, k: usize) -> bool {
-        self.p.ghost[k]
+        self.p.flags[k] != 0
+    }
+
+    /// Retire the particle at `slot`: it stays in storage (slots and the neighbour list
+    /// stay valid) but takes no part in anything from now on.
+    pub fn retire(&mut self, slot: usize) {
+        self.p.flags[slot] |= RETIRED;
     }
 
     /// Silo-axis-relative position of particle k, m.

@@ -2,6 +2,7 @@
 //! checkpoints), flow-rate analysis, plots and the kernel's validation scenarios.
 
 pub mod dump;
+pub mod engine;
 pub mod flow;
 pub mod fpenv;
 pub mod parallel;

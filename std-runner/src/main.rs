@@ -35,6 +35,10 @@ enum Command {
         /// Stop (resumably) after this many steps.
         #[arg(long)]
         max_steps: Option<u64>,
+        /// Domains (threads) of the decomposition; results are identical for any count.
+        /// Default: the cores, but at least 5000 particles per domain.
+        #[arg(long)]
+        domains: Option<usize>,
     },
     /// Continue an interrupted run from its folder.
     Resume {
@@ -46,6 +50,9 @@ enum Command {
         /// Stop (resumably) after this many more steps.
         #[arg(long)]
         max_steps: Option<u64>,
+        /// Domains (threads); results are identical for any count.
+        #[arg(long)]
+        domains: Option<usize>,
     },
     /// Print a preset scene (default, paper, tiny) as TOML.
     Scene {
@@ -79,6 +86,13 @@ fn install_ctrl_c() {
     });
 }
 
+/// The default domain count: the cores, but at least 5000 particles per domain (below
+/// that the per-step synchronisation costs more than the second core gives).
+fn default_domains(particles: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    cores.min(particles / 5000).max(1)
+}
+
 fn report(summary: &silodem::run::Summary, dir: &std::path::Path) {
     let q = summary
         .flow_rate_kg_per_s
@@ -110,6 +124,7 @@ fn main() -> ExitCode {
             out,
             quiet,
             max_steps,
+            domains,
         } => {
             let (parsed, source) = match Scene::load(&scene) {
                 Ok(s) => s,
@@ -126,6 +141,7 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
+            run.set_domains(domains.unwrap_or_else(|| default_domains(run.engine.len())));
             let opts = RunOptions {
                 quiet: quiet || !std::io::stderr().is_terminal(),
                 stop: Some(&STOP),
@@ -146,6 +162,7 @@ fn main() -> ExitCode {
             dir,
             quiet,
             max_steps,
+            domains,
         } => {
             install_ctrl_c();
             let mut run = match Run::resume(&dir) {
@@ -155,6 +172,7 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
+            run.set_domains(domains.unwrap_or_else(|| default_domains(run.engine.len())));
             let opts = RunOptions {
                 quiet: quiet || !std::io::stderr().is_terminal(),
                 stop: Some(&STOP),

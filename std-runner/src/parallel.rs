@@ -17,32 +17,84 @@
 //! can run the same per-rank code ([`rank_step`]) as separate processes.
 
 use silodem_core::fixed::POS_SCALE;
-use silodem_core::world::{hash_states, RawParticle, Removed};
+use silodem_core::history::Spring;
+use silodem_core::world::{hash_states, GhostUpdate, RawParticle, Removed};
 use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Wall, World};
-use std::sync::{Barrier, Mutex};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// The collective operations a decomposition needs, seen from one rank.
 pub trait Comm: Sync {
     /// Number of ranks.
     fn size(&self) -> usize;
-    /// Logical OR of `flag` over all ranks.
-    fn any(&self, rank: usize, flag: bool) -> bool;
-    /// Send `outgoing[to]` to each rank; return what the other ranks sent to this one.
-    fn exchange(&self, rank: usize, outgoing: Vec<Vec<RawParticle>>) -> Vec<RawParticle>;
+    /// Bitwise OR of `flags` over all ranks.
+    fn any(&self, rank: usize, flags: u8) -> u8;
+    /// Send `outgoing[to]` to each rank; fill `incoming` with what the other ranks sent
+    /// to this one (buffers are reused between steps).
+    fn exchange(&self, rank: usize, outgoing: &mut [GhostBatch], incoming: &mut Vec<GhostBatch>);
     /// Every rank's `mine`, in rank order (migration and rebalancing).
     fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>>;
     /// Sum of `x` over ranks, added in rank order (diagnostics).
     fn sum(&self, rank: usize, x: f64) -> f64;
 }
 
+/// Ghost updates for one rank: the states and, in the same order, their springs.
+#[derive(Clone, Debug, Default)]
+pub struct GhostBatch {
+    /// One entry per ghost.
+    pub updates: Vec<GhostUpdate>,
+    /// `updates[i].springs` springs per entry, concatenated.
+    pub springs: Vec<Spring>,
+}
+
+/// A barrier that spins briefly before yielding: a step of a small scene lasts a fraction
+/// of a millisecond, and a sleeping barrier's wake-up alone would eat much of it.
+struct SpinBarrier {
+    n: usize,
+    count: AtomicUsize,
+    generation: AtomicUsize,
+    /// Spins before yielding: none when there are more threads than cores.
+    spin_limit: u32,
+}
+
+impl SpinBarrier {
+    fn new(n: usize) -> Self {
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        Self {
+            n,
+            count: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+            spin_limit: if n <= cores { 20_000 } else { 0 },
+        }
+    }
+
+    fn wait(&self) {
+        let generation = self.generation.load(Ordering::Acquire);
+        if self.count.fetch_add(1, Ordering::AcqRel) + 1 == self.n {
+            self.count.store(0, Ordering::Relaxed);
+            self.generation.fetch_add(1, Ordering::Release);
+            return;
+        }
+        let mut spins = 0u32;
+        while self.generation.load(Ordering::Acquire) == generation {
+            if spins < self.spin_limit {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+}
+
 /// [`Comm`] for threads sharing memory: mailboxes behind mutexes and a barrier.
 pub struct ThreadComm {
     n: usize,
-    barrier: Barrier,
-    flags: Mutex<Vec<bool>>,
+    barrier: SpinBarrier,
+    flags: Mutex<Vec<u8>>,
     values: Mutex<Vec<f64>>,
-    mail: Vec<Mutex<Vec<RawParticle>>>,
+    mail: Vec<Mutex<Vec<GhostBatch>>>,
     gathered: Mutex<Vec<Vec<RawParticle>>>,
 }
 
@@ -51,8 +103,8 @@ impl ThreadComm {
     pub fn new(n: usize) -> Self {
         Self {
             n,
-            barrier: Barrier::new(n),
-            flags: Mutex::new(vec![false; n]),
+            barrier: SpinBarrier::new(n),
+            flags: Mutex::new(vec![0; n]),
             values: Mutex::new(vec![0.0; n]),
             mail: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             gathered: Mutex::new(vec![Vec::new(); n]),
@@ -64,23 +116,31 @@ impl Comm for ThreadComm {
     fn size(&self) -> usize {
         self.n
     }
-    fn any(&self, rank: usize, flag: bool) -> bool {
-        self.flags.lock().expect("comm lock")[rank] = flag;
+    fn any(&self, rank: usize, flags: u8) -> u8 {
+        self.flags.lock().expect("comm lock")[rank] = flags;
         self.barrier.wait();
-        let any = self.flags.lock().expect("comm lock").iter().any(|f| *f);
+        let any = self
+            .flags
+            .lock()
+            .expect("comm lock")
+            .iter()
+            .fold(0, |a, f| a | f);
         self.barrier.wait();
         any
     }
-    fn exchange(&self, rank: usize, outgoing: Vec<Vec<RawParticle>>) -> Vec<RawParticle> {
-        for (to, msgs) in outgoing.into_iter().enumerate() {
-            if to != rank && !msgs.is_empty() {
-                self.mail[to].lock().expect("comm lock").extend(msgs);
+    fn exchange(&self, rank: usize, outgoing: &mut [GhostBatch], incoming: &mut Vec<GhostBatch>) {
+        for (to, batch) in outgoing.iter_mut().enumerate() {
+            if to != rank && !batch.updates.is_empty() {
+                self.mail[to]
+                    .lock()
+                    .expect("comm lock")
+                    .push(std::mem::take(batch));
             }
         }
         self.barrier.wait();
-        let mine = std::mem::take(&mut *self.mail[rank].lock().expect("comm lock"));
+        incoming.clear();
+        incoming.append(&mut self.mail[rank].lock().expect("comm lock"));
         self.barrier.wait();
-        mine
     }
     fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>> {
         self.gathered.lock().expect("comm lock")[rank] = mine;
@@ -117,6 +177,9 @@ pub struct Domain {
     send: Vec<Vec<usize>>,
     /// (id, slot) of this rank's ghosts, sorted by id.
     ghost_slots: Vec<(u32, usize)>,
+    /// Reused message buffers.
+    outbox: Vec<GhostBatch>,
+    inbox: Vec<GhostBatch>,
 }
 
 /// Width of the ghost layer, lattice steps: every candidate partner of an owned particle
@@ -202,6 +265,8 @@ impl Domain {
             world,
             send,
             ghost_slots,
+            outbox: Vec::new(),
+            inbox: Vec::new(),
         }
     }
 }
@@ -225,31 +290,54 @@ pub fn rank_step(
     times: &mut RankTimes,
 ) -> Result<bool, StepError> {
     let t0 = Instant::now();
+    const FAILED: u8 = 1;
+    const REFRESH: u8 = 2;
     let begin = dom.world.step_begin();
     let t1 = Instant::now();
-    if comm.any(rank, begin.is_err()) {
-        return begin
-            .map(|_| false)
-            .and(Err(StepError::RunawayParticle { id: u32::MAX }));
+    let mine = match begin {
+        Err(_) => FAILED,
+        Ok(moved) if moved || pending => REFRESH,
+        Ok(_) => 0,
+    };
+    let flags = comm.any(rank, mine);
+    if flags & FAILED != 0 {
+        // Every rank stops here; the failing one reports its own error.
+        begin?;
+        return Err(StepError::RunawayParticle { id: u32::MAX });
     }
-    let moved = begin.unwrap_or(false);
-    let refresh = comm.any(rank, moved || pending);
+    let refresh = flags & REFRESH != 0;
     if refresh {
         let all: Vec<RawParticle> = comm.all_gather(rank, dom.world.states()).concat();
         let plan = dom.world.plan().clone();
         let walls = dom.world.walls().to_vec();
         *dom = Domain::build(&plan, dom.world.steps(), &walls, &all, rank, comm.size());
     } else {
-        let outgoing: Vec<Vec<RawParticle>> = dom
-            .send
-            .iter()
-            .map(|slots| slots.iter().map(|&s| dom.world.raw(s)).collect())
-            .collect();
-        for st in comm.exchange(rank, outgoing) {
-            if let Ok(k) = dom.ghost_slots.binary_search_by_key(&st.id, |e| e.0) {
-                dom.world.set_ghost_state(dom.ghost_slots[k].1, &st);
+        let mut outgoing: Vec<GhostBatch> = std::mem::take(&mut dom.outbox);
+        outgoing.resize_with(dom.send.len(), GhostBatch::default);
+        for (batch, slots) in outgoing.iter_mut().zip(&dom.send) {
+            batch.updates.clear();
+            batch.springs.clear();
+            for &s in slots {
+                let u = dom.world.ghost_update(s, &mut batch.springs);
+                batch.updates.push(u);
             }
         }
+        let mut incoming = std::mem::take(&mut dom.inbox);
+        comm.exchange(rank, &mut outgoing, &mut incoming);
+        for batch in &incoming {
+            let mut at = 0;
+            for u in &batch.updates {
+                let n = u.springs as usize;
+                if let Ok(k) = dom.ghost_slots.binary_search_by_key(&u.id, |e| e.0) {
+                    let slot = dom.ghost_slots[k].1;
+                    dom.world
+                        .apply_ghost_update(slot, u, &batch.springs[at..at + n]);
+                }
+                at += n;
+            }
+        }
+        dom.outbox = outgoing;
+        dom.inbox = incoming;
     }
     let t2 = Instant::now();
     dom.world.step_forces(false)?;
@@ -314,10 +402,16 @@ impl Decomposed {
                 results.push(h.join().expect("domain thread panicked"));
             }
         });
-        let mut refreshed = false;
-        for r in results {
-            refreshed |= r?;
+        // Ranks that did not fail themselves report a placeholder (id u32::MAX): prefer
+        // the failing rank's own error.
+        if let Some(e) = results
+            .iter()
+            .filter_map(|r| r.as_ref().err())
+            .min_by_key(|e| matches!(e, StepError::RunawayParticle { id: u32::MAX }))
+        {
+            return Err(*e);
         }
+        let refreshed = results.into_iter().any(|r| r.unwrap_or(false));
         if refreshed {
             self.refreshes += 1;
         }
@@ -366,19 +460,39 @@ impl Decomposed {
         World::from_states(w.plan().clone(), w.steps(), w.walls(), &self.states(), &[])
     }
 
-    /// Remove owned particles for which `pred` holds (see [`World::remove_where`]).
+    /// Remove owned particles for which `pred` holds (as [`World::remove_where`]). They
+    /// are retired in place — on their owner and as ghosts elsewhere — so storage, slots
+    /// and neighbour lists stay valid; the next refresh drops them.
     pub fn remove_where(
         &mut self,
         mut pred: impl FnMut(&World, usize) -> bool,
         out: &mut Vec<Removed>,
     ) {
-        let before = out.len();
+        let mut ids = Vec::new();
         for d in &mut self.domains {
-            d.world
-                .remove_where(|w, k| !w.is_ghost(k) && pred(w, k), out);
+            let w = &mut d.world;
+            for k in 0..w.len() {
+                if !w.is_ghost(k) && pred(w, k) {
+                    let p = w.particles();
+                    out.push(Removed {
+                        id: p.id[k],
+                        mass: p.mass[k],
+                        radius: p.radius[k],
+                        position: w.position(k),
+                        velocity: w.velocity(k),
+                    });
+                    ids.push(p.id[k]);
+                    w.retire(k);
+                }
+            }
         }
-        if out.len() > before {
-            self.pending = true;
+        for d in &mut self.domains {
+            for id in &ids {
+                if let Ok(k) = d.ghost_slots.binary_search_by_key(id, |e| e.0) {
+                    let slot = d.ghost_slots[k].1;
+                    d.world.retire(slot);
+                }
+            }
         }
     }
 

@@ -139,6 +139,8 @@ pub struct Summary {
     pub finished: bool,
     /// Final state hash (hex).
     pub state_hash: String,
+    /// Domains of the last session and their particle counts at the end.
+    pub domains: Vec<usize>,
 }
 
 /// Options of a run.
@@ -308,8 +310,8 @@ pub struct Run {
     pub scene: Scene,
     /// Output folder.
     pub dir: PathBuf,
-    /// The kernel world.
-    pub world: World,
+    /// The engine (serial or decomposed).
+    pub engine: crate::engine::Engine,
     /// Runner state.
     pub state: RunState,
 }
@@ -368,7 +370,7 @@ impl Run {
         Ok(Run {
             scene,
             dir: dir.to_path_buf(),
-            world,
+            engine: crate::engine::Engine::Serial(world),
             state,
         })
     }
@@ -391,14 +393,24 @@ impl Run {
         Ok(Run {
             scene,
             dir: dir.to_path_buf(),
-            world,
+            engine: crate::engine::Engine::Serial(world),
             state,
         })
     }
 
+    /// Run on `n` domains from now on (1: serial). Results do not change.
+    pub fn set_domains(&mut self, n: usize) {
+        let placeholder = crate::engine::Engine::Serial(self.engine.empty_like());
+        let world = match std::mem::replace(&mut self.engine, placeholder) {
+            crate::engine::Engine::Serial(w) => w,
+            crate::engine::Engine::Parallel(d) => d.gather(),
+        };
+        self.engine = crate::engine::Engine::new(world, n);
+    }
+
     fn write_checkpoint(&self) -> Result<(), RunError> {
         let extra = serde_json::to_vec(&self.state).expect("run state serialises");
-        let image = self.world.checkpoint(&extra);
+        let image = self.engine.checkpoint(&extra);
         let path = self.dir.join("checkpoint.bin");
         write_atomically(&path, &image).map_err(io(&path))
     }
@@ -406,10 +418,11 @@ impl Run {
     fn write_dump(&self, index: u64) -> Result<(), RunError> {
         for fmt in &self.scene.output.dump_formats {
             let path = self.dir.join(format!("particles_{index:06}.{fmt}"));
+            let world = self.engine.snapshot();
             let text = if fmt == "vtu" {
-                particles_vtu(&self.world)
+                particles_vtu(&world)
             } else {
-                particles_csv(&self.world)
+                particles_csv(&world)
             };
             write_atomically(&path, text.as_bytes()).map_err(io(&path))?;
         }
@@ -425,16 +438,17 @@ impl Run {
     /// drained down to its dead zones: some centre within D/2 + r of the orifice axis
     /// and less than three diameters above the bottom.
     pub fn particles_over_orifice(&self) -> bool {
-        let frame = self.world.wall_frames()[BOTTOM_WALL];
+        let world = self.engine.snapshot();
+        let frame = world.wall_frames()[BOTTOM_WALL];
         let [ox, oy] = self.scene.silo.orifice_offset;
         let centre = (
             frame.cos * ox - frame.sin * oy,
             frame.sin * ox + frame.cos * oy,
         );
         let half = 0.5 * self.scene.silo.orifice_diameter;
-        (0..self.world.len()).any(|k| {
-            let x = self.world.relative_position(k);
-            let r = self.world.particles().radius[k];
+        (0..world.len()).any(|k| {
+            let x = world.relative_position(k);
+            let r = world.particles().radius[k];
             let (dx, dy) = (x.x - centre.0, x.y - centre.1);
             (dx * dx + dy * dy).sqrt() < half + r && x.z > -r && x.z < 6.0 * r
         })
@@ -445,9 +459,9 @@ impl Run {
         let opened = self
             .state
             .fill
-            .map_or(self.world.time(), |f| f.opening_time_s);
+            .map_or(self.engine.time(), |f| f.opening_time_s);
         let from = opened + self.scene.discharge.skip_initial;
-        let to = self.state.measure_until.unwrap_or(self.world.time());
+        let to = self.state.measure_until.unwrap_or(self.engine.time());
         let mut q = measure(
             &self.state.exits,
             opened,
@@ -461,7 +475,7 @@ impl Run {
             &self.state.exits,
             opened,
             opened,
-            self.world.time(),
+            self.engine.time(),
             self.scene.discharge.clog_time,
             1,
         )
@@ -478,10 +492,10 @@ impl Run {
             scene: self.scene.name.clone(),
             software_version: env!("CARGO_PKG_VERSION").to_string(),
             particles: self.state.initial_count,
-            particles_remaining: self.world.len(),
-            steps: self.world.steps(),
+            particles_remaining: self.engine.len(),
+            steps: self.engine.steps(),
             dt: self.scene.time.dt,
-            simulated_time_s: self.world.time(),
+            simulated_time_s: self.engine.time(),
             wall_time_s: wall,
             particle_steps_per_second: if wall > 0.0 {
                 particle_steps / wall
@@ -504,7 +518,8 @@ impl Run {
             recycled_count: self.state.recycled,
             end_reason: self.state.end_reason.clone(),
             finished: self.state.phase == Phase::Done,
-            state_hash: format!("{:016x}", self.world.state_hash()),
+            state_hash: format!("{:016x}", self.engine.state_hash()),
+            domains: self.engine.balance(),
         }
     }
 
@@ -535,8 +550,9 @@ impl Run {
 
     /// Put a removed particle back at the top at a free position (recycling).
     fn reinsert(&mut self, id: u32, radius: f64) -> Result<(), RunError> {
-        let top = (0..self.world.len())
-            .map(|k| self.world.position(k).z + self.world.particles().radius[k])
+        let world = self.engine.snapshot().into_owned();
+        let top = (0..world.len())
+            .map(|k| world.position(k).z + world.particles().radius[k])
             .fold(0.0f64, f64::max);
         let rc = self.scene.silo.radius;
         let n = self.state.recycled;
@@ -554,9 +570,8 @@ impl Run {
                 rho * phi.sin(),
                 top + radius * (1.0 + 4.0 * w),
             );
-            let free = (0..self.world.len()).all(|j| {
-                (self.world.position(j) - x).length() >= self.world.particles().radius[j] + radius
-            });
+            let free = (0..world.len())
+                .all(|j| (world.position(j) - x).length() >= world.particles().radius[j] + radius);
             if free {
                 let init = ParticleInit {
                     id,
@@ -566,7 +581,7 @@ impl Run {
                     velocity: DVec3::ZERO,
                     angular_velocity: DVec3::ZERO,
                 };
-                self.world
+                self.engine
                     .insert(&init)
                     .map_err(|e| RunError::Io(format!("recycling particle {id}: {e}")))?;
                 self.state.recycled += 1;
@@ -580,12 +595,12 @@ impl Run {
 
     /// Open the orifice now: remove the plug and start the rotation.
     fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
-        let t = self.world.time();
-        self.world.set_plugged(false);
+        let t = self.engine.time();
+        self.engine.set_plugged(false);
         let r = &self.scene.rotation;
         if r.frequency != 0.0 && !r.during_fill {
             let schedule = self.scene.schedule_from(t);
-            self.world
+            self.engine
                 .set_wall_rotation(BOTTOM_WALL, Some(schedule))
                 .map_err(|e| {
                     RunError::Scene(SceneError {
@@ -614,7 +629,7 @@ impl Run {
     pub fn advance(&mut self, opts: &RunOptions) -> Result<Summary, RunError> {
         crate::fpenv::check_float_environment().map_err(RunError::Io)?;
         let started = Instant::now();
-        let steps_at_start = self.world.steps();
+        let steps_at_start = self.engine.steps();
         let mut particle_steps = 0.0f64;
         let bar = if opts.quiet {
             ProgressBar::hidden()
@@ -651,17 +666,17 @@ impl Run {
             }
             if opts
                 .max_steps
-                .is_some_and(|m| self.world.steps() - steps_at_start >= m)
+                .is_some_and(|m| self.engine.steps() - steps_at_start >= m)
             {
                 break true;
             }
-            particle_steps += self.world.len() as f64;
-            self.world.step().map_err(RunError::Step)?;
-            let t = self.world.time();
+            particle_steps += self.engine.len() as f64;
+            self.engine.step().map_err(RunError::Step)?;
+            let t = self.engine.time();
             match self.state.phase {
                 Phase::Fill if self.scene.fill.opening_time.is_some() => {
                     if t >= self.scene.fill.opening_time.unwrap_or(0.0) {
-                        let ke = self.world.mean_kinetic_energy();
+                        let ke = self.engine.mean_kinetic_energy();
                         self.open(ke < self.scene.fill.settle_kinetic_energy, ke)?;
                     }
                 }
@@ -669,7 +684,7 @@ impl Run {
                     let check_at = self.state.next_check as f64 * self.scene.fill.check_interval;
                     if t >= check_at {
                         self.state.next_check += 1;
-                        let ke = self.world.mean_kinetic_energy();
+                        let ke = self.engine.mean_kinetic_energy();
                         let settled = t >= fall_time && ke < self.scene.fill.settle_kinetic_energy;
                         if settled || t >= fill_end {
                             self.open(settled, ke)?;
@@ -678,7 +693,7 @@ impl Run {
                 }
                 Phase::Discharge => {
                     removed.clear();
-                    self.world
+                    self.engine
                         .remove_where(|w, k| w.relative_position(k).z < -depth, &mut removed);
                     for r in &removed {
                         self.state.exits.push(Exit {
@@ -691,7 +706,7 @@ impl Run {
                             self.reinsert(r.id, r.radius)?;
                         }
                     } else if self.state.measure_until.is_none()
-                        && (self.world.len() as f64)
+                        && (self.engine.len() as f64)
                             < self.scene.discharge.min_remaining_fraction
                                 * self.state.initial_count as f64
                     {
@@ -711,7 +726,7 @@ impl Run {
                     let last_exit = self.state.exits.last().map_or(opened, |e| e.time);
                     let reason = if t >= opened + duration {
                         Some("duration")
-                    } else if self.world.is_empty() {
+                    } else if self.engine.is_empty() {
                         Some("empty")
                     } else if self.scene.discharge.stop_at_clog
                         && t - last_exit >= self.scene.discharge.clog_time

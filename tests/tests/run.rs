@@ -285,7 +285,7 @@ fn explicit_particles_from_a_list_and_a_csv_with_a_fixed_opening_time() {
     let (scene, source) = Scene::load(path.to_str().unwrap()).unwrap();
     let out = out_dir("explicit-out");
     let mut run = Run::start(scene, &source, &out).unwrap();
-    assert_eq!(run.world.len(), 4);
+    assert_eq!(run.engine.len(), 4);
     let s = run
         .advance(&RunOptions {
             quiet: true,
@@ -297,7 +297,7 @@ fn explicit_particles_from_a_list_and_a_csv_with_a_fixed_opening_time() {
     assert!((fill.opening_time_s - 0.1).abs() < 1e-4, "{fill:?}");
     // The run folder is self-contained: it resumes (here: nothing left to do).
     let again = Run::resume(&out).unwrap();
-    assert_eq!(format!("{:016x}", again.world.state_hash()), s.state_hash);
+    assert_eq!(format!("{:016x}", again.engine.state_hash()), s.state_hash);
     // Four spheres over a 6 d orifice at the centre: they all fall out.
     assert_eq!(s.discharged_count, 4, "{s:?}");
     assert_eq!(s.end_reason.as_deref(), Some("empty"));

@@ -1,0 +1,136 @@
+//! The cross-platform reference scene: one small silo that both the Cortex-M4F program
+//! (`embedded/src/main.rs`, run under QEMU) and the host test
+//! (`tests/tests/cross_platform.rs`, via `silodem_tests::embedded_scene`) build from this
+//! one file, so the two platforms run the same scene by construction.
+//!
+//! Only `silodem-core`, its public dependency `glam` and `alloc` are used (no `std`).
+//! Every number is made with integer arithmetic or IEEE-exact f64 operations, so the
+//! particle list itself is bit-identical on both platforms.
+//!
+//! 100 spheres (radii 0.8–1 × 2.9 mm) on a jittered 5 × 5 × 4 lattice fall onto a bottom
+//! plate with an off-centre orifice that spins up (Ramp to 5 Hz over 2 ms), inside a
+//! cylinder of radius 2.5 cm; friction on and orientations tracked, so the run exercises pair and wall
+//! contacts, the rim, tangential springs, the rotating-wall frame (libm `sincos`) and the
+//! quaternion integration.
+
+use alloc::vec::Vec;
+use glam::DVec3;
+use silodem_core::{
+    BottomPlate, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Material,
+    ParticleInit, Plan, Wall, WallShape, World,
+};
+
+/// Steps at which the state hash is compared (the last one is the end of the run).
+pub const CHECKPOINTS: [u64; 3] = [0, 1000, 3000];
+
+/// Largest particle radius, m (the seed paper's d = 5.8 mm).
+const RADIUS: f64 = 0.0029;
+
+/// splitmix64: integer-only, so the same on every platform.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi): a 53-bit integer scaled by 2^-53 (exact), then one multiply
+    /// and one add (correctly rounded IEEE operations).
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let unit = (self.next() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0);
+        lo + (hi - lo) * unit
+    }
+}
+
+/// The setup: paper material, cylinder of radius 2 cm, rotating bottom with an orifice.
+pub fn config() -> Config {
+    let walls = alloc::vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.025 })),
+        Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.015,
+                orifice_offset: [0.006, 0.0],
+                plugged: false,
+            }),
+            rotation: Some(FrequencySchedule::Ramp {
+                start: 0.0,
+                end: 0.002,
+                frequency: 5.0,
+            }),
+            material: 0,
+        },
+    ];
+    Config {
+        dt: 1.5e-6,
+        gravity: DVec3::new(0.0, 0.0, -9.81),
+        materials: alloc::vec![Material {
+            density: 2655.0,
+            youngs_modulus: 3.0e9,
+            poisson_ratio: 0.25,
+        }],
+        contact: ContactModel::Effective {
+            youngs_modulus: 3.0e9,
+            shear_modulus: 1.0e8,
+            restitution: 0.6,
+            friction: 0.5,
+        },
+        walls,
+        origin: DVec3::ZERO,
+        impact_velocity: 3.0,
+        skin: 0.0,
+        track_orientation: true,
+    }
+}
+
+/// 100 spheres on a 5 × 5 × 4 lattice of pitch 6.2 mm, jittered by up to ±0.1 mm, the
+/// lowest layer 0.2 mm above the plate, with random velocities (±1 m/s, plus 1 m/s
+/// downwards) and spins (±50 rad/s).
+pub fn particles() -> Vec<ParticleInit> {
+    let mut rng = SplitMix(0x5110_dee0);
+    let pitch = 0.0062;
+    let jitter = 0.0001;
+    let mut out = Vec::with_capacity(100);
+    for k in 0..4u32 {
+        for j in 0..5u32 {
+            for i in 0..5u32 {
+                let id = (k * 5 + j) * 5 + i;
+                let radius = rng.uniform(0.8 * RADIUS, RADIUS);
+                let position = DVec3::new(
+                    (i as f64 - 2.0) * pitch + rng.uniform(-jitter, jitter),
+                    (j as f64 - 2.0) * pitch + rng.uniform(-jitter, jitter),
+                    RADIUS + 0.0002 + k as f64 * pitch + rng.uniform(0.0, jitter),
+                );
+                let velocity = DVec3::new(
+                    rng.uniform(-1.0, 1.0),
+                    rng.uniform(-1.0, 1.0),
+                    rng.uniform(-2.0, 0.0),
+                );
+                let angular_velocity = DVec3::new(
+                    rng.uniform(-50.0, 50.0),
+                    rng.uniform(-50.0, 50.0),
+                    rng.uniform(-50.0, 50.0),
+                );
+                out.push(ParticleInit {
+                    id,
+                    material: 0,
+                    radius,
+                    position,
+                    velocity,
+                    angular_velocity,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The world at step 0.
+pub fn world() -> Result<World, ConfigError> {
+    let particles = particles();
+    let plan = Plan::for_particles(config(), &particles)?;
+    World::new(plan, &particles)
+}

@@ -1,0 +1,143 @@
+//! The run's simulation engine: the serial world or its domain decomposition, behind
+//! one interface (both give the same bits; see `parallel`).
+
+use crate::parallel::Decomposed;
+use silodem_core::world::Removed;
+use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, World};
+use std::borrow::Cow;
+
+/// Serial or decomposed. (One engine per run, so the size difference between the
+/// variants does not matter.)
+#[allow(clippy::large_enum_variant)]
+pub enum Engine {
+    /// One world, one thread.
+    Serial(World),
+    /// Slabs along z, one thread each.
+    Parallel(Decomposed),
+}
+
+impl Engine {
+    /// `world` run with `domains` domains (1: serial).
+    pub fn new(world: World, domains: usize) -> Engine {
+        if domains > 1 {
+            Engine::Parallel(Decomposed::new(&world, domains))
+        } else {
+            Engine::Serial(world)
+        }
+    }
+    /// One step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        match self {
+            Engine::Serial(w) => w.step(),
+            Engine::Parallel(d) => d.step(),
+        }
+    }
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        match self {
+            Engine::Serial(w) => w.time(),
+            Engine::Parallel(d) => d.time(),
+        }
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        match self {
+            Engine::Serial(w) => w.steps(),
+            Engine::Parallel(d) => d.steps(),
+        }
+    }
+    /// Particles.
+    pub fn len(&self) -> usize {
+        match self {
+            Engine::Serial(w) => w.len(),
+            Engine::Parallel(d) => d.len(),
+        }
+    }
+    /// Whether no particle is left.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Mean kinetic energy per particle, J.
+    pub fn mean_kinetic_energy(&self) -> f64 {
+        match self {
+            Engine::Serial(w) => w.mean_kinetic_energy(),
+            Engine::Parallel(d) => d.mean_kinetic_energy(),
+        }
+    }
+    /// Remove particles (appended to `out` sorted by id, so totals add up in the same
+    /// order whatever the storage or decomposition).
+    pub fn remove_where(
+        &mut self,
+        pred: impl FnMut(&World, usize) -> bool,
+        out: &mut Vec<Removed>,
+    ) {
+        let from = out.len();
+        match self {
+            Engine::Serial(w) => w.remove_where(pred, out),
+            Engine::Parallel(d) => d.remove_where(pred, out),
+        }
+        out[from..].sort_unstable_by_key(|r| r.id);
+    }
+    /// Add a particle.
+    pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
+        match self {
+            Engine::Serial(w) => w.insert(init),
+            Engine::Parallel(d) => d.insert(init),
+        }
+    }
+    /// Plug or unplug the bottom.
+    pub fn set_plugged(&mut self, plugged: bool) {
+        match self {
+            Engine::Serial(w) => w.set_plugged(plugged),
+            Engine::Parallel(d) => d.set_plugged(plugged),
+        }
+    }
+    /// Set a wall's rotation.
+    pub fn set_wall_rotation(
+        &mut self,
+        index: usize,
+        r: Option<FrequencySchedule>,
+    ) -> Result<(), ConfigError> {
+        match self {
+            Engine::Serial(w) => w.set_wall_rotation(index, r),
+            Engine::Parallel(d) => d.set_wall_rotation(index, r),
+        }
+    }
+    /// The state hash (the same for both).
+    pub fn state_hash(&self) -> u64 {
+        match self {
+            Engine::Serial(w) => w.state_hash(),
+            Engine::Parallel(d) => d.state_hash(),
+        }
+    }
+    /// A checkpoint image (always the serial format: restarts with any domain count).
+    pub fn checkpoint(&self, extra: &[u8]) -> Vec<u8> {
+        match self {
+            Engine::Serial(w) => w.checkpoint(extra),
+            Engine::Parallel(d) => d.gather().checkpoint(extra),
+        }
+    }
+    /// The whole state as one world, for reading (a gather when decomposed).
+    pub fn snapshot(&self) -> Cow<'_, World> {
+        match self {
+            Engine::Serial(w) => Cow::Borrowed(w),
+            Engine::Parallel(d) => Cow::Owned(d.gather()),
+        }
+    }
+    /// A world with the same plan, clock and walls but no particles.
+    pub fn empty_like(&self) -> World {
+        let w = match self {
+            Engine::Serial(w) => w,
+            Engine::Parallel(d) => d.domain_world(0),
+        };
+        World::from_states(w.plan().clone(), w.steps(), w.walls(), &[], &[])
+    }
+
+    /// Owned particles per domain.
+    pub fn balance(&self) -> Vec<usize> {
+        match self {
+            Engine::Serial(w) => vec![w.len()],
+            Engine::Parallel(d) => d.balance(),
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! x86_64 vs Cortex-M4F: the cross-platform reference scene (`embedded/src/scene.rs`, the
+//! same file on both sides) must give the same state hash at every checkpoint on the host
+//! and on a Cortex-M4F emulated by QEMU (board `mps2-an386`, `-cpu cortex-m4`), where f64
+//! is soft-float and libm takes its software paths.
+//!
+//! The test (i) computes the hashes here, (ii) builds `embedded/` with
+//! `cargo build --release` (its own workspace and `.cargo/config.toml`, target
+//! thumbv7em-none-eabihf; the host's RUSTFLAGS and CARGO_* build settings are removed so
+//! they cannot leak into the ARM build), (iii) runs the ELF under
+//! `timeout 120 qemu-system-arm … -semihosting-config enable=on,target=native`, parses the
+//! hashes it prints over semihosting and compares.
+//!
+//! Without `qemu-system-arm` or the thumbv7em-none-eabihf standard library it prints a line
+//! starting with `SKIPPED:` (to the process's stderr, past the test harness's capture)
+//! and returns; `.ci/run` installs both so that in CI it really runs.
+
+use silodem_tests::{embedded_scene, golden};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::Instant;
+
+const TARGET: &str = "thumbv7em-none-eabihf";
+
+/// A line on the real stderr (not captured by libtest, so it shows in every log).
+fn loud(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+fn embedded_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../embedded")
+}
+
+/// A command with the host's build settings removed: any RUSTFLAGS (a host
+/// `-C target-cpu=native` would not even compile for ARM), and the CARGO_* variables
+/// that select a target, target dir, profile or flags, or describe the outer package.
+fn clean_command(program: &str) -> Command {
+    let mut cmd = Command::new(program);
+    for (key, _) in std::env::vars_os() {
+        let Some(key) = key.to_str() else { continue };
+        let drop = matches!(
+            key,
+            "RUSTFLAGS"
+                | "RUSTDOCFLAGS"
+                | "CARGO_ENCODED_RUSTFLAGS"
+                | "CARGO_ENCODED_RUSTDOCFLAGS"
+                | "CARGO_TARGET_DIR"
+                | "CARGO_INCREMENTAL"
+        ) || [
+            "CARGO_BUILD_",
+            "CARGO_TARGET_",
+            "CARGO_PROFILE_",
+            "CARGO_PKG_",
+            "CARGO_BIN_",
+            "CARGO_CRATE_",
+            "CARGO_MANIFEST_",
+            "CARGO_CFG_",
+            "CARGO_PRIMARY_",
+        ]
+        .iter()
+        .any(|p| key.starts_with(p));
+        if drop {
+            cmd.env_remove(key);
+        }
+    }
+    cmd
+}
+
+fn output_text(out: &Output) -> String {
+    format!(
+        "status {}\n--- stdout\n{}\n--- stderr\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// Why the check cannot run here, if it cannot.
+fn missing_tools() -> Option<String> {
+    let qemu = Command::new("qemu-system-arm").arg("--version").output();
+    if !matches!(&qemu, Ok(o) if o.status.success()) {
+        return Some("qemu-system-arm is not installed (apt-get install qemu-system-arm)".into());
+    }
+    let sysroot = clean_command("rustc")
+        .args(["--print", "sysroot"])
+        .current_dir(embedded_dir())
+        .output();
+    let installed = match &sysroot {
+        Ok(o) if o.status.success() => {
+            let root = String::from_utf8_lossy(&o.stdout).trim().to_string();
+            Path::new(&root)
+                .join("lib/rustlib")
+                .join(TARGET)
+                .join("lib")
+                .is_dir()
+        }
+        _ => false,
+    };
+    if !installed {
+        return Some(format!(
+            "the {TARGET} standard library is not installed (rustup target add {TARGET})"
+        ));
+    }
+    None
+}
+
+/// Parse `silodem-embedded hash <steps> <hex>` lines; require the final `done` line.
+fn parse_hashes(stdout: &str) -> Result<Vec<(u64, u64)>, String> {
+    let mut out = Vec::new();
+    let mut done = false;
+    for line in stdout.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["silodem-embedded", "hash", steps, hex] => {
+                let steps = steps.parse().map_err(|e| format!("{line:?}: {e}"))?;
+                let hash = u64::from_str_radix(hex, 16).map_err(|e| format!("{line:?}: {e}"))?;
+                out.push((steps, hash));
+            }
+            ["silodem-embedded", "done"] => done = true,
+            _ => {}
+        }
+    }
+    if done {
+        Ok(out)
+    } else {
+        Err("no `silodem-embedded done` line".into())
+    }
+}
+
+#[test]
+fn parse_accepts_only_complete_output() {
+    let good = "silodem-embedded hash 0 00000000000000ff\nsilodem-embedded done\n";
+    assert_eq!(parse_hashes(good), Ok(vec![(0, 255)]));
+    assert!(parse_hashes("silodem-embedded hash 0 00000000000000ff\n").is_err());
+    assert!(parse_hashes("silodem-embedded hash x 00\nsilodem-embedded done\n").is_err());
+}
+
+#[test]
+fn x86_64_and_cortex_m4f_give_the_same_state_hashes() {
+    // (i) the host.
+    let mut world = embedded_scene::world().expect("reference scene is valid");
+    let (host, _) = golden::checkpoint_hashes(&mut world, &embedded_scene::CHECKPOINTS);
+
+    if let Some(why) = missing_tools() {
+        loud(&format!(
+            "SKIPPED: x86_64 vs Cortex-M4F reproducibility not checked: {why}"
+        ));
+        return;
+    }
+
+    // (ii) the ARM build.
+    let dir = embedded_dir();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let t0 = Instant::now();
+    let build = clean_command(&cargo)
+        .args(["build", "--release"])
+        .current_dir(&dir)
+        .output()
+        .expect("cargo runs");
+    assert!(
+        build.status.success(),
+        "cargo build --release in embedded/ failed\n{}",
+        output_text(&build)
+    );
+    let build_s = t0.elapsed().as_secs_f64();
+    let elf = dir
+        .join("target")
+        .join(TARGET)
+        .join("release/silodem-embedded");
+    assert!(elf.is_file(), "no ELF at {}", elf.display());
+
+    // (iii) QEMU.
+    let t1 = Instant::now();
+    let run = Command::new("timeout")
+        .arg("120")
+        .args([
+            "qemu-system-arm",
+            "-machine",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+        ])
+        .args([
+            "-nographic",
+            "-semihosting-config",
+            "enable=on,target=native",
+        ])
+        .arg("-kernel")
+        .arg(&elf)
+        .output()
+        .expect("timeout and qemu-system-arm run");
+    let qemu_s = t1.elapsed().as_secs_f64();
+    assert!(
+        run.status.success(),
+        "QEMU run failed (124: timed out after 120 s)\n{}",
+        output_text(&run)
+    );
+    let target = parse_hashes(&String::from_utf8_lossy(&run.stdout))
+        .unwrap_or_else(|e| panic!("unreadable QEMU output: {e}\n{}", output_text(&run)));
+    assert_eq!(
+        target, host,
+        "Cortex-M4F (QEMU) hashes differ from x86_64 (left: QEMU, right: host)"
+    );
+    loud(&format!(
+        "cross-platform: x86_64 and Cortex-M4F (QEMU mps2-an386) agree at steps {:?}, \
+         last hash {:016x} (ARM build {build_s:.1} s, QEMU run {qemu_s:.1} s)",
+        embedded_scene::CHECKPOINTS,
+        host.last().unwrap().1
+    ));
+}

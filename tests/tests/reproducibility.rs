@@ -1,0 +1,218 @@
+//! Reproducibility properties (issue "Prove bitwise reproducibility"), by proptest:
+//!
+//! * the storage order of the particles does not matter: any permutation of the input
+//!   list gives the same state hash after 1000 steps (the hash visits particles by id,
+//!   and forces are integer sums, so nothing may depend on where a particle is stored);
+//! * a shift of the whole scene — particle positions and `Config::origin`, to which the
+//!   walls are relative — by a whole number of lattice steps (up to ±1000 m per axis)
+//!   leaves the relative state unchanged bit for bit: positions relative to the origin
+//!   on the lattice, momenta, angular momenta, orientations and springs;
+//! * the Verlet skin — so how often, and with how many candidates, the neighbour list is
+//!   built — does not change the state hash (the list is not part of the state).
+//!
+//! Case counts are small so the file runs in a few seconds in the test profile.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use silodem_core::fixed::POS_UNIT;
+use silodem_core::{Config, ParticleInit, World};
+use silodem_tests::golden;
+use std::sync::OnceLock;
+
+/// The scenes the properties run on: the golden collision box, the small silo (any
+/// seed: friction, rotating bottom with a rim, orientations) and the discharge.
+fn parts(scene: usize, seed: u64) -> (Config, Vec<ParticleInit>) {
+    match scene {
+        0 => golden::collision_box_parts(),
+        1 => (golden::silo_config(), golden::silo_particles(seed)),
+        _ => golden::discharge_parts(),
+    }
+}
+
+/// A scene and a permutation of its particle list.
+fn scene_and_permutation() -> impl Strategy<Value = (usize, u64, Vec<usize>)> {
+    (0usize..3, 0u64..1000).prop_flat_map(|(scene, seed)| {
+        let n = parts(scene, seed).1.len();
+        (
+            Just(scene),
+            Just(seed),
+            Just((0..n).collect::<Vec<usize>>()).prop_shuffle(),
+        )
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn storage_order_does_not_change_the_state_hash(
+        (scene, seed, perm) in scene_and_permutation()
+    ) {
+        let (config, particles) = parts(scene, seed);
+        let permuted: Vec<ParticleInit> = perm.iter().map(|&k| particles[k]).collect();
+        let mut a = golden::build(config.clone(), &particles);
+        let mut b = golden::build(config, &permuted);
+        prop_assert_eq!(a.state_hash(), b.state_hash());
+        let mut contact_steps = 0;
+        for _ in 0..1000 {
+            a.step().unwrap();
+            b.step().unwrap();
+            contact_steps += a.contact_count();
+        }
+        prop_assert!(contact_steps > 0, "no contacts: the property would be vacuous");
+        prop_assert_eq!(a.state_hash(), b.state_hash());
+        prop_assert_eq!(a.contact_count(), b.contact_count());
+    }
+}
+
+/// 2^-40 m: base positions are rounded to multiples of it, so that adding a shift that is
+/// a multiple of 2^-20 m gives an exact f64 for |x| < 2048 m (53-bit significand), and
+/// both land exactly on the 2^-52 m lattice.
+const SNAP: f64 = 1.0 / (1u64 << 40) as f64;
+/// Shift unit, 2^-20 m = 2^32 lattice steps.
+const SHIFT_UNIT: f64 = 1.0 / (1u64 << 20) as f64;
+/// Largest shift per axis, in shift units: 1000 m.
+const MAX_SHIFT: i64 = 1000 << 20;
+/// Steps run before comparing.
+const SHIFT_STEPS: u64 = 3000;
+
+/// The silo of the golden table (friction, rotating bottom with an off-centre orifice,
+/// orientations), positions snapped to the 2^-40 m grid, shifted by `shift` units of
+/// 2^-20 m together with its origin.
+fn shifted_silo(shift: [i64; 3]) -> World {
+    let s = DVec3::new(
+        shift[0] as f64 * SHIFT_UNIT,
+        shift[1] as f64 * SHIFT_UNIT,
+        shift[2] as f64 * SHIFT_UNIT,
+    );
+    let snap = |x: f64| (x / SNAP).round() * SNAP;
+    let particles: Vec<ParticleInit> = golden::silo_particles(5)
+        .into_iter()
+        .map(|p| {
+            let base = DVec3::new(snap(p.position.x), snap(p.position.y), snap(p.position.z));
+            let shifted = base + s;
+            // The harness's own promise: the shifted coordinate is exact.
+            assert_eq!(shifted - s, base, "shift is not exact in f64");
+            ParticleInit {
+                position: shifted,
+                ..p
+            }
+        })
+        .collect();
+    let mut config = golden::silo_config();
+    config.origin += s;
+    let world = golden::build(config, &particles);
+    let lattice_per_unit = (SHIFT_UNIT / POS_UNIT) as i64;
+    let origin = world.origin_lattice();
+    for c in 0..3 {
+        assert_eq!(
+            origin[c],
+            shift[c] * lattice_per_unit,
+            "origin not shifted exactly"
+        );
+    }
+    world
+}
+
+/// Per-particle state relative to the origin, in id order, as raw bits.
+type Relative = (
+    u32,
+    [i64; 3],
+    [i128; 3],
+    [i128; 3],
+    [u64; 4],
+    Vec<(u32, u32, [u64; 3])>,
+);
+
+fn relative_state(w: &World) -> Vec<Relative> {
+    let p = w.particles();
+    let o = w.origin_lattice();
+    let mut out: Vec<Relative> = (0..w.len())
+        .map(|k| {
+            let pos = [p.pos[k][0] - o[0], p.pos[k][1] - o[1], p.pos[k][2] - o[2]];
+            let q = p.quat[k].to_array().map(f64::to_bits);
+            let mut springs: Vec<(u32, u32, [u64; 3])> = p.springs[k]
+                .iter()
+                .map(|s| (s.key, s.stamp, s.xi.to_array().map(f64::to_bits)))
+                .collect();
+            springs.sort_unstable();
+            (p.id[k], pos, p.mom[k], p.ang[k], q, springs)
+        })
+        .collect();
+    out.sort_unstable_by_key(|r| r.0);
+    out
+}
+
+/// The unshifted reference, run once for all cases.
+fn reference() -> &'static (Vec<Relative>, u64, usize, u64) {
+    static REF: OnceLock<(Vec<Relative>, u64, usize, u64)> = OnceLock::new();
+    REF.get_or_init(|| {
+        let mut w = shifted_silo([0, 0, 0]);
+        let mut contact_steps = 0u64;
+        for _ in 0..SHIFT_STEPS {
+            w.step().unwrap();
+            contact_steps += w.contact_count() as u64;
+        }
+        assert!(
+            contact_steps > 2000,
+            "reference scene too quiet: {contact_steps} contact-steps"
+        );
+        (
+            relative_state(&w),
+            w.neighbour_builds(),
+            w.contact_count(),
+            contact_steps,
+        )
+    })
+}
+
+fn shift_component() -> impl Strategy<Value = i64> {
+    prop_oneof![
+        1 => Just(MAX_SHIFT),
+        1 => Just(-MAX_SHIFT),
+        4 => -MAX_SHIFT..=MAX_SHIFT,
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn lattice_shift_leaves_the_relative_state_unchanged(
+        shift in [shift_component(), shift_component(), shift_component()]
+    ) {
+        let (want, builds, contacts, contact_steps) = reference();
+        let mut w = shifted_silo(shift);
+        let mut steps_with_contacts = 0u64;
+        for _ in 0..SHIFT_STEPS {
+            w.step().unwrap();
+            steps_with_contacts += w.contact_count() as u64;
+        }
+        prop_assert_eq!(steps_with_contacts, *contact_steps);
+        prop_assert_eq!(w.contact_count(), *contacts);
+        prop_assert_eq!(w.neighbour_builds(), *builds);
+        let got = relative_state(&w);
+        prop_assert_eq!(got.len(), want.len());
+        for (g, r) in got.iter().zip(want) {
+            prop_assert_eq!(g, r, "particle {} differs after a shift of {:?} × 2^-20 m", r.0, shift);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    #[test]
+    fn verlet_skin_does_not_change_the_state_hash(
+        scene in 0usize..3,
+        seed in 0u64..1000,
+        skin in 1.0e-5f64..0.02,
+    ) {
+        let (config, particles) = parts(scene, seed);
+        let mut a = golden::build(config.clone(), &particles);
+        let mut b = golden::build(Config { skin, ..config }, &particles);
+        a.run(1000).unwrap();
+        b.run(1000).unwrap();
+        prop_assert_eq!(a.state_hash(), b.state_hash());
+    }
+}

@@ -92,6 +92,8 @@ pub struct World {
     needs_build: bool,
     steps: u64,
     contacts: usize,
+    /// Contact forces of the last evaluation, when recording is on (coarse-graining).
+    records: Option<Vec<ContactRecord>>,
     // Scratch kept between builds so the step does not allocate in steady state.
     visited: Vec<bool>,
     swaps: Vec<(u32, u32)>,
@@ -311,6 +313,22 @@ pub struct GhostUpdate {
     pub quat: DQuat,
 }
 
+/// One contact of the last force evaluation (recorded only when asked for, see
+/// [`World::record_contacts`]): what the contact stress of a coarse-graining needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    /// The particle the force acts on (the lower id of a pair).
+    pub i: u32,
+    /// The partner: a particle id, or `history::WALL_KEY + wall index`.
+    pub j: u32,
+    /// Force on i, N (j gets its negative).
+    pub force: DVec3,
+    /// Centre of i relative to the silo axis point, m.
+    pub centre_i: DVec3,
+    /// Centre of j (particle) or the contact point (wall), relative to the axis point, m.
+    pub other: DVec3,
+}
+
 /// A particle taken out of the world by [`World::remove_where`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Removed {
@@ -392,6 +410,7 @@ impl World {
             needs_build: true,
             steps: 0,
             contacts: 0,
+            records: None,
             visited: Vec::new(),
             swaps: Vec::new(),
         }
@@ -685,6 +704,16 @@ impl World {
         }
     }
 
+    /// Record every contact's force from the next evaluation on (`true`) or stop.
+    pub fn record_contacts(&mut self, on: bool) {
+        self.records = if on { Some(Vec::new()) } else { None };
+    }
+
+    /// The contacts of the last evaluation (empty unless recording).
+    pub fn contact_records(&self) -> &[ContactRecord] {
+        self.records.as_deref().unwrap_or(&[])
+    }
+
     /// Re-sort storage by cell and rebuild the candidate list now (never changes the
     /// trajectory; for benchmarks and tools).
     pub fn force_rebuild(&mut self) {
@@ -831,6 +860,11 @@ impl World {
         }
         let mut contacts = 0usize;
         let mut error: Option<StepError> = None;
+        let origin = self.origin;
+        let mut records = self.records.take();
+        if let Some(r) = records.as_mut() {
+            r.clear();
+        }
         for &[a, b] in &self.grid.pairs {
             let (a, b) = (a as usize, b as usize);
             let (fa, fb) = (p.flags[a], p.flags[b]);
@@ -874,6 +908,18 @@ impl World {
                 continue;
             };
             add3(&mut p.force[i], &fi);
+            if let Some(r) = records.as_mut() {
+                // Owned-ghost pairs are recorded by both domains; the owner of i keeps it.
+                if p.flags[i] == 0 {
+                    r.push(ContactRecord {
+                        i: p.id[i],
+                        j: p.id[j],
+                        force: f.normal + f.tangential,
+                        centre_i: rel_metres(&p.pos[i], &origin),
+                        other: rel_metres(&p.pos[j], &origin),
+                    });
+                }
+            }
             sub3(&mut p.force[j], &fi);
             if tangential {
                 // τ_i = b_i × F with b_i = −a_i n̂; τ_j = b_j × (−F) with b_j = +a_j n̂.
@@ -947,6 +993,15 @@ impl World {
                     continue;
                 };
                 add3(&mut p.force[k], &fk);
+                if let Some(r) = records.as_mut() {
+                    r.push(ContactRecord {
+                        i: p.id[k],
+                        j: key,
+                        force: f.normal + f.tangential,
+                        centre_i: rel,
+                        other: rel - n * a,
+                    });
+                }
                 if tangential {
                     let Some(tk) = fixed3(n.cross(f.tangential) * -a, torque_to_fixed) else {
                         error.get_or_insert(StepError::ForceOutOfRange {
@@ -960,6 +1015,7 @@ impl World {
             }
         }
         self.contacts = contacts;
+        self.records = records;
         match error {
             Some(e) => Err(e),
             None => Ok(()),

@@ -5,7 +5,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
 use silodem_core::contact::{hertz_mindlin_force, ContactPoint};
-use silodem_core::PairLaw;
+use silodem_core::{Accumulation, PairLaw};
 use std::hint::black_box;
 
 fn pair_kernel(c: &mut Criterion) {
@@ -27,11 +27,16 @@ fn whole_steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
     group.sample_size(10);
     for n in [3_000usize, 30_000] {
-        let mut world = silodem_benches::packed_silo(n, 1.0, 0.0);
-        world.run(50).unwrap();
-        group.bench_function(format!("packed_silo_{n}"), |b| {
-            b.iter(|| world.step().unwrap())
-        });
+        for (name, mode) in [
+            ("fixed", Accumulation::Fixed),
+            ("float", Accumulation::Float),
+        ] {
+            let mut world = silodem_benches::packed_silo_mode(n, 1.0, 0.0, mode);
+            world.run(50).unwrap();
+            group.bench_function(format!("packed_silo_{n}_{name}"), |b| {
+                b.iter(|| world.step().unwrap())
+            });
+        }
     }
     group.finish();
 }

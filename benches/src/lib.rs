@@ -2,14 +2,19 @@
 
 use glam::DVec3;
 use silodem_core::{
-    BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material, ParticleInit, Plan,
-    Wall, WallShape, World,
+    Accumulation, BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material,
+    ParticleInit, Plan, Wall, WallShape, World,
 };
 
 /// The seed paper's silo (R_c = 9.5 cm, d = 5.8 mm, Y = 3 GPa, G = Y/30, e_n = 0.9,
 /// μ = 0.5, dt = 1e-6 s, bottom rotating at `f` Hz) packed with `n` spheres on a cubic
 /// lattice at 0.1 µm overlap (six contacts each, about a random packing's coordination), at rest.
 pub fn packed_silo(n: usize, f: f64, orifice: f64) -> World {
+    packed_silo_mode(n, f, orifice, Accumulation::Fixed)
+}
+
+/// [`packed_silo`] with a chosen force accumulation (to measure what determinism costs).
+pub fn packed_silo_mode(n: usize, f: f64, orifice: f64, mode: Accumulation) -> World {
     let r = 0.0029;
     let rc = 0.095;
     let spacing = 2.0 * r - 1e-7;
@@ -69,6 +74,8 @@ pub fn packed_silo(n: usize, f: f64, orifice: f64) -> World {
         skin: 0.0,
         track_orientation: false,
     };
-    let plan = Plan::for_particles(config, &particles).expect("benchmark scene is valid");
+    let plan = Plan::for_particles(config, &particles)
+        .expect("benchmark scene is valid")
+        .with_accumulation(mode);
     World::new(plan, &particles).expect("benchmark scene is valid")
 }

@@ -256,7 +256,9 @@ impl World {
             w.f64(c);
         }
         let models = self.plan().models;
-        w.u8(models.orientation as u8 | ((models.tangential as u8) << 1));
+        w.u8(models.orientation as u8
+            | ((models.tangential as u8) << 1)
+            | (self.float_mode() as u8) << 2);
         w.u64(self.owned_count() as u64);
         for r in self.states() {
             w.u32(r.id);
@@ -361,7 +363,10 @@ impl World {
                 .map_err(|e| invalid(alloc::format!("{e}")))?;
         }
         let flags = r.u8()?;
-        if flags != (models.orientation as u8 | ((models.tangential as u8) << 1)) {
+        let float = world.plan().accumulation == crate::plan::Accumulation::Float;
+        if flags
+            != (models.orientation as u8 | ((models.tangential as u8) << 1) | (float as u8) << 2)
+        {
             return Err(CheckpointError::SceneMismatch);
         }
         let n = r.u64()?;

@@ -61,6 +61,6 @@ pub use config::{Config, ParticleInit};
 pub use diagnostics::Energies;
 pub use error::{ConfigError, StepError};
 pub use material::{ContactModel, Material, PairLaw};
-pub use plan::{Models, Plan, TimeScales};
+pub use plan::{Accumulation, Models, Plan, TimeScales};
 pub use walls::{BottomPlate, Cylinder, FrequencySchedule, Plane, Wall, WallShape};
 pub use world::World;

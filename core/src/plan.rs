@@ -60,6 +60,21 @@ pub struct Plan {
     pub radius_range: (f64, f64),
     /// Verlet skin in use, m.
     pub skin: f64,
+    /// How forces are summed (the deterministic default, or the fast mode that exists
+    /// to measure what determinism costs).
+    pub accumulation: Accumulation,
+}
+
+/// How contact forces and torques are summed per particle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Accumulation {
+    /// Integer fixed point: the sum does not depend on the order contacts are visited.
+    #[default]
+    Fixed,
+    /// Plain f64 sums in visiting order, converted once per particle: cheaper, but the
+    /// bits depend on storage order and decomposition. For measuring the cost of
+    /// determinism only.
+    Float,
 }
 
 fn finite_positive(field: &str, x: f64) -> Result<(), ConfigError> {
@@ -441,6 +456,7 @@ impl Plan {
             },
             radius_range,
             skin,
+            accumulation: Accumulation::Fixed,
         })
     }
 
@@ -472,6 +488,12 @@ impl Plan {
         }
         let mats: Vec<u16> = particles.iter().map(|p| p.material).collect();
         Plan::new(config, (r_min, r_max), &mats)
+    }
+
+    /// The same plan with another accumulation mode.
+    pub fn with_accumulation(mut self, accumulation: Accumulation) -> Plan {
+        self.accumulation = accumulation;
+        self
     }
 
     /// Number of materials.

@@ -94,6 +94,9 @@ pub struct World {
     contacts: usize,
     /// Contact forces of the last evaluation, when recording is on (coarse-graining).
     records: Option<Vec<ContactRecord>>,
+    /// f64 sums of the fast accumulation mode (empty in the default fixed mode).
+    float_force: Vec<DVec3>,
+    float_torque: Vec<DVec3>,
     // Scratch kept between builds so the step does not allocate in steady state.
     visited: Vec<bool>,
     swaps: Vec<(u32, u32)>,
@@ -411,6 +414,8 @@ impl World {
             steps: 0,
             contacts: 0,
             records: None,
+            float_force: Vec::new(),
+            float_torque: Vec::new(),
             visited: Vec::new(),
             swaps: Vec::new(),
         }
@@ -704,6 +709,11 @@ impl World {
         }
     }
 
+    /// Whether forces are summed in the fast (order-dependent) float mode.
+    pub fn float_mode(&self) -> bool {
+        self.plan.accumulation == crate::plan::Accumulation::Float
+    }
+
     /// Record every contact's force from the next evaluation on (`true`) or stop.
     pub fn record_contacts(&mut self, on: bool) {
         self.records = if on { Some(Vec::new()) } else { None };
@@ -865,6 +875,13 @@ impl World {
         if let Some(r) = records.as_mut() {
             r.clear();
         }
+        let float = self.plan.accumulation == crate::plan::Accumulation::Float;
+        if float {
+            self.float_force.clear();
+            self.float_force.resize(p.id.len(), DVec3::ZERO);
+            self.float_torque.clear();
+            self.float_torque.resize(p.id.len(), DVec3::ZERO);
+        }
         for &[a, b] in &self.grid.pairs {
             let (a, b) = (a as usize, b as usize);
             let (fa, fb) = (p.flags[a], p.flags[b]);
@@ -900,14 +917,6 @@ impl World {
             } else {
                 hertz_mindlin_force(law, &c, None, dt)
             };
-            let Some(fi) = fixed3(f.normal + f.tangential, force_to_fixed) else {
-                error.get_or_insert(StepError::ForceOutOfRange {
-                    id: p.id[i],
-                    partner: p.id[j],
-                });
-                continue;
-            };
-            add3(&mut p.force[i], &fi);
             if let Some(r) = records.as_mut() {
                 // Owned-ghost pairs are recorded by both domains; the owner of i keeps it.
                 if p.flags[i] == 0 {
@@ -920,6 +929,25 @@ impl World {
                     });
                 }
             }
+            if float {
+                let ft = f.normal + f.tangential;
+                self.float_force[i] += ft;
+                self.float_force[j] -= ft;
+                if tangential {
+                    let c = n.cross(f.tangential);
+                    self.float_torque[i] += c * -ai;
+                    self.float_torque[j] += c * -aj;
+                }
+                continue;
+            }
+            let Some(fi) = fixed3(f.normal + f.tangential, force_to_fixed) else {
+                error.get_or_insert(StepError::ForceOutOfRange {
+                    id: p.id[i],
+                    partner: p.id[j],
+                });
+                continue;
+            };
+            add3(&mut p.force[i], &fi);
             sub3(&mut p.force[j], &fi);
             if tangential {
                 // τ_i = b_i × F with b_i = −a_i n̂; τ_j = b_j × (−F) with b_j = +a_j n̂.
@@ -985,14 +1013,6 @@ impl World {
                 } else {
                     hertz_mindlin_force(law, &c, None, dt)
                 };
-                let Some(fk) = fixed3(f.normal + f.tangential, force_to_fixed) else {
-                    error.get_or_insert(StepError::ForceOutOfRange {
-                        id: p.id[k],
-                        partner: key,
-                    });
-                    continue;
-                };
-                add3(&mut p.force[k], &fk);
                 if let Some(r) = records.as_mut() {
                     r.push(ContactRecord {
                         i: p.id[k],
@@ -1002,6 +1022,21 @@ impl World {
                         other: rel - n * a,
                     });
                 }
+                if float {
+                    self.float_force[k] += f.normal + f.tangential;
+                    if tangential {
+                        self.float_torque[k] += n.cross(f.tangential) * -a;
+                    }
+                    continue;
+                }
+                let Some(fk) = fixed3(f.normal + f.tangential, force_to_fixed) else {
+                    error.get_or_insert(StepError::ForceOutOfRange {
+                        id: p.id[k],
+                        partner: key,
+                    });
+                    continue;
+                };
+                add3(&mut p.force[k], &fk);
                 if tangential {
                     let Some(tk) = fixed3(n.cross(f.tangential) * -a, torque_to_fixed) else {
                         error.get_or_insert(StepError::ForceOutOfRange {
@@ -1011,6 +1046,25 @@ impl World {
                         continue;
                     };
                     add3(&mut p.torque[k], &tk);
+                }
+            }
+        }
+        if float {
+            for k in 0..p.id.len() {
+                match (
+                    fixed3(self.float_force[k], force_to_fixed),
+                    fixed3(self.float_torque[k], torque_to_fixed),
+                ) {
+                    (Some(f), Some(t)) => {
+                        p.force[k] = f;
+                        p.torque[k] = t;
+                    }
+                    _ => {
+                        error.get_or_insert(StepError::ForceOutOfRange {
+                            id: p.id[k],
+                            partner: p.id[k],
+                        });
+                    }
                 }
             }
         }

@@ -1,0 +1,73 @@
+//! Contact detection: the cell grid + Verlet list finds exactly the contacts an O(N²)
+//! search finds, for arbitrary configurations (mixed radii, shared centres, cell
+//! boundaries, far from the origin), also after a few steps of fast motion.
+#![no_main]
+
+mod common;
+
+use common::Bytes;
+use glam::DVec3;
+use libfuzzer_sys::fuzz_target;
+use silodem::validate::paper_config;
+use silodem_core::world::pair_overlap;
+use silodem_core::{ParticleInit, Plan, World};
+use std::collections::BTreeSet;
+
+fn contacts(w: &World, brute: bool) -> BTreeSet<(u32, u32)> {
+    let p = w.particles();
+    let mut out = BTreeSet::new();
+    let mut add = |a: usize, b: usize| {
+        if pair_overlap(&p.pos[a], &p.pos[b], p.radius[a], p.radius[b]).is_some() {
+            out.insert((p.id[a].min(p.id[b]), p.id[a].max(p.id[b])));
+        }
+    };
+    if brute {
+        for a in 0..w.len() {
+            for b in a + 1..w.len() {
+                add(a, b);
+            }
+        }
+    } else {
+        for &[a, b] in w.candidate_pairs() {
+            add(a as usize, b as usize);
+        }
+    }
+    out
+}
+
+fuzz_target!(|data: &[u8]| {
+    let mut b = Bytes(data);
+    let offset = [0.0, 1000.0, -1500.0][b.u8() as usize % 3];
+    let n = 2 + b.u8() as usize % 62;
+    let mut parts = Vec::new();
+    for k in 0..n {
+        if b.is_empty() {
+            break;
+        }
+        let r = b.unit(0.0005, 0.003);
+        let x = DVec3::new(b.unit(0.0, 0.03), b.unit(0.0, 0.03), b.unit(0.0, 0.03));
+        let v = DVec3::new(b.unit(-3.0, 3.0), b.unit(-3.0, 3.0), b.unit(-3.0, 3.0));
+        parts.push(ParticleInit {
+            velocity: v,
+            ..ParticleInit::at_rest(k as u32, r, x + DVec3::splat(offset))
+        });
+    }
+    if parts.len() < 2 {
+        return;
+    }
+    let mut c = paper_config(1e-7, 0.9, 0.5, vec![], 0.0, 6.0);
+    c.origin = DVec3::splat(offset);
+    let Ok(plan) = Plan::for_particles(c, &parts) else {
+        return;
+    };
+    let Ok(mut w) = World::new(plan, &parts) else {
+        return;
+    };
+    assert_eq!(contacts(&w, false), contacts(&w, true));
+    for _ in 0..5 {
+        if w.run(20).is_err() {
+            return;
+        }
+        assert_eq!(contacts(&w, false), contacts(&w, true));
+    }
+});

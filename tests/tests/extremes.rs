@@ -1,0 +1,289 @@
+//! Numerical stability at the extremes: each case either runs stably (finite state, the
+//! physics still recognisable) or is refused with a clear error — never a NaN, never a
+//! panic, never an endless loop.
+
+use glam::DVec3;
+use silodem::validate::{box_walls, floor, paper_config, random_gas, PAPER_RADIUS};
+use silodem_core::{
+    BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, ParticleInit, Plan, StepError,
+    Wall, WallShape, World,
+};
+
+const R: f64 = PAPER_RADIUS;
+
+fn with_material(mut c: Config, y: f64, e: f64, mu: f64) -> Config {
+    c.materials[0].youngs_modulus = y;
+    c.contact = ContactModel::Effective {
+        youngs_modulus: y,
+        shear_modulus: y / 30.0,
+        restitution: e,
+        friction: mu,
+    };
+    c
+}
+
+fn finite(w: &World) -> bool {
+    (0..w.len()).all(|k| {
+        w.position(k).is_finite() && w.velocity(k).is_finite() && w.angular_velocity(k).is_finite()
+    })
+}
+
+/// dt = the plan's bound for this material, times `fraction`.
+fn world_at(config: Config, parts: &[ParticleInit], fraction: f64) -> World {
+    let probe = Plan::for_particles(
+        Config {
+            dt: 1e-12,
+            ..config.clone()
+        },
+        parts,
+    )
+    .unwrap();
+    let dt = probe.times.dt_max * fraction;
+    World::new(
+        Plan::for_particles(Config { dt, ..config }, parts).unwrap(),
+        parts,
+    )
+    .unwrap()
+}
+
+/// Restitution of a head-on collision at relative speed v.
+fn restitution(y: f64, e: f64, v: f64, fraction: f64) -> f64 {
+    let a = ParticleInit {
+        velocity: DVec3::new(0.5 * v, 0.0, 0.0),
+        ..ParticleInit::at_rest(0, R, DVec3::new(-1.01 * R, 0.0, 0.0))
+    };
+    let b = ParticleInit {
+        velocity: DVec3::new(-0.5 * v, 0.0, 0.0),
+        ..ParticleInit::at_rest(1, R, DVec3::new(1.01 * R, 0.0, 0.0))
+    };
+    let c = with_material(paper_config(1.0, e, 0.5, vec![], 0.0, v), y, e, 0.5);
+    let mut w = world_at(c, &[a, b], fraction);
+    let mut touched = false;
+    for _ in 0..10_000_000 {
+        w.step().unwrap();
+        assert!(finite(&w));
+        if w.contact_count() > 0 {
+            touched = true;
+        } else if touched {
+            break;
+        }
+    }
+    assert!(touched);
+    let (i, j) = (w.index_of(0).unwrap(), w.index_of(1).unwrap());
+    (w.velocity(j).x - w.velocity(i).x) / v
+}
+
+#[test]
+fn time_step_at_the_stability_bound() {
+    // At dt = min(0.1 t_H, 0.2 t_R) a collision is still resolved in ~10 steps.
+    let e = restitution(3e9, 0.9, 1.0, 1.0);
+    eprintln!("dt at the bound: e = {e:.5} (e_n = 0.9)");
+    assert!((e - 0.9).abs() < 0.05, "e = {e}");
+    // A falling pile at the bound stays finite.
+    let parts = random_gas(60, 0.8 * R, R, 0.03, 1.0, 4);
+    let c = paper_config(1.0, 0.5, 0.5, box_walls(0.03), 9.81, 2.0);
+    let mut w = world_at(c, &parts, 1.0);
+    w.run(20_000).unwrap();
+    assert!(finite(&w));
+}
+
+#[test]
+fn youngs_modulus_from_1e5_to_1e11() {
+    for y in [1e5, 1e7, 1e9, 1e11] {
+        let e = restitution(y, 0.9, 1.0, 0.5);
+        eprintln!("Y = {y:e} Pa: e = {e:.6} (e_n = 0.9)");
+        assert!((e - 0.9).abs() < 0.02, "Y = {y}: e = {e}");
+    }
+}
+
+#[test]
+fn restitution_near_one_and_very_small() {
+    let e = restitution(3e9, 0.999_999, 1.0, 0.2);
+    eprintln!("e_n = 0.999999: e = {e:.7}");
+    assert!((e - 0.999_999).abs() < 0.002, "{e}");
+    let e = restitution(3e9, 0.05, 1.0, 0.2);
+    eprintln!("e_n = 0.05: e = {e:.5}");
+    assert!((e - 0.05).abs() < 0.01, "{e}");
+}
+
+#[test]
+fn friction_zero_and_ten() {
+    for mu in [0.0, 10.0] {
+        let m = silodem_core::plan::sphere_mass(R, 2655.0);
+        let delta = (3.0 * m * 9.81 / (4.0 * 3e9 * R.sqrt())).powf(2.0 / 3.0);
+        let p = ParticleInit {
+            velocity: DVec3::new(1.0, 0.0, 0.0),
+            ..ParticleInit::at_rest(0, R, DVec3::new(0.0, 0.0, R - delta))
+        };
+        let mut w = World::new(
+            Plan::for_particles(
+                paper_config(2e-6, 0.5, mu, vec![floor(None)], 9.81, 1.0),
+                &[p],
+            )
+            .unwrap(),
+            &[p],
+        )
+        .unwrap();
+        w.run(20_000).unwrap();
+        assert!(finite(&w));
+        let v = w.velocity(0).x;
+        if mu == 0.0 {
+            assert!((v - 1.0).abs() < 1e-9, "frictionless sphere slowed to {v}");
+        } else {
+            // Sticks almost at once and rolls at 5/7 v0.
+            assert!((v - 5.0 / 7.0).abs() < 0.01, "μ = 10: v = {v}");
+        }
+    }
+}
+
+#[test]
+fn particles_created_half_a_radius_into_each_other_or_at_the_same_centre() {
+    for gap in [1.5 * R, 0.0] {
+        let a = ParticleInit::at_rest(0, R, DVec3::ZERO);
+        let b = ParticleInit::at_rest(1, R, DVec3::new(0.0, 0.0, gap));
+        let c = paper_config(1e-7, 0.9, 0.5, vec![], 0.0, 5.0);
+        let plan = Plan::for_particles(c, &[a, b]).unwrap();
+        match World::new(plan, &[a, b]) {
+            Err(e) => assert!(e.to_string().contains("initial forces"), "{e}"),
+            Ok(mut w) => {
+                let mut outcome: Result<(), StepError> = Ok(());
+                for _ in 0..20_000 {
+                    outcome = w.step();
+                    if outcome.is_err() {
+                        break;
+                    }
+                }
+                match outcome {
+                    Ok(()) => {
+                        assert!(finite(&w));
+                        // They pushed each other apart (along z when the centres coincided).
+                        let d = (w.position(1) - w.position(0)).length();
+                        assert!(d > 2.0 * R, "still overlapping: {d}");
+                    }
+                    Err(e) => assert!(!e.to_string().is_empty()),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_silo_a_kilometre_from_the_origin() {
+    let origin = DVec3::new(1000.0, -1000.0, 1000.0);
+    let walls = vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.02 })),
+        Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.015,
+                orifice_offset: [0.0, 0.0],
+                plugged: false,
+            }),
+            rotation: Some(FrequencySchedule::Constant(1.0)),
+            material: 0,
+        },
+    ];
+    let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
+    c.origin = origin;
+    let parts: Vec<ParticleInit> = random_gas(80, 0.8 * R, R, 0.028, 0.3, 2)
+        .into_iter()
+        .map(|p| ParticleInit {
+            position: p.position - DVec3::new(0.014, 0.014, 0.0) + origin,
+            ..p
+        })
+        .filter(|p| (p.position - origin).truncate().length() < 0.02 - p.radius)
+        .collect();
+    let mut w = World::new(Plan::for_particles(c, &parts).unwrap(), &parts).unwrap();
+    let mut contacts = 0;
+    for _ in 0..40 {
+        w.run(1000).unwrap();
+        contacts = contacts.max(w.contact_count());
+    }
+    assert!(finite(&w));
+    assert!(contacts > 0);
+}
+
+#[test]
+fn a_resting_packing_for_a_million_steps_does_not_drift() {
+    // 4 × 4 × 3 equal soft spheres filling a box of side 8 r: once settled nothing can
+    // move, and 1e6 further steps must not make anything creep.
+    let mut parts = Vec::new();
+    for k in 0..48u32 {
+        let (i, j, l) = (k % 4, (k / 4) % 4, k / 16);
+        let at = DVec3::new(
+            R + 2.0 * R * i as f64,
+            R + 2.0 * R * j as f64,
+            R + 2.0 * R * l as f64,
+        );
+        parts.push(ParticleInit::at_rest(k, R, at));
+    }
+    let c = with_material(
+        paper_config(1.0, 0.3, 0.5, box_walls(8.0 * R), 9.81, 1.0),
+        3e6,
+        0.3,
+        0.5,
+    );
+    let mut w = world_at(c, &parts, 0.5);
+    let settle = (0.3 / w.plan().config.dt) as u64;
+    w.run(settle).unwrap();
+    let before: Vec<DVec3> = (0..w.len()).map(|k| w.position(k)).collect();
+    let ids: Vec<u32> = w.particles().id.clone();
+    w.run(1_000_000).unwrap();
+    assert!(finite(&w));
+    let mut worst: f64 = 0.0;
+    for (k, id) in ids.iter().enumerate() {
+        let now = w.position(w.index_of(*id).unwrap());
+        worst = worst.max((now - before[k]).length());
+    }
+    eprintln!(
+        "resting packing: largest displacement over 1e6 steps {worst:e} m, mean KE {:e} J",
+        w.mean_kinetic_energy()
+    );
+    assert!(
+        worst < 1e-9,
+        "a resting particle moved {worst} m in 1e6 steps"
+    );
+    assert!(
+        w.mean_kinetic_energy() < 1e-15,
+        "KE {}",
+        w.mean_kinetic_energy()
+    );
+}
+
+#[test]
+fn bottom_spinning_at_ten_hertz() {
+    let walls = vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.03 })),
+        Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.0,
+                orifice_offset: [0.0, 0.0],
+                plugged: true,
+            }),
+            rotation: Some(FrequencySchedule::Constant(10.0)),
+            material: 0,
+        },
+    ];
+    let parts: Vec<ParticleInit> = random_gas(60, 0.8 * R, R, 0.04, 0.0, 5)
+        .into_iter()
+        .map(|p| ParticleInit {
+            position: p.position - DVec3::new(0.02, 0.02, 0.0),
+            ..p
+        })
+        .filter(|p| p.position.truncate().length() < 0.03 - p.radius)
+        .collect();
+    let c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 3.0);
+    let mut w = World::new(Plan::for_particles(c, &parts).unwrap(), &parts).unwrap();
+    w.run(100_000).unwrap();
+    assert!(finite(&w));
+    // The spheres are swept round: net angular momentum about z in the plate's sense.
+    let lz: f64 = (0..w.len())
+        .map(|k| {
+            let x = w.relative_position(k);
+            let v = w.velocity(k);
+            x.x * v.y - x.y * v.x
+        })
+        .sum();
+    assert!(lz > 0.0, "L_z = {lz}");
+}

@@ -741,7 +741,7 @@ impl World {
         let p = &mut self.p;
         each_array!(p, v => if !v.is_empty() { apply_swaps(v, s) });
         p.pos_at_build.copy_from_slice(&p.pos);
-        self.grid.build_pairs(&p.pos, &p.radius, skin);
+        self.grid.build_pairs(&p.pos, &p.radius, &p.mass, skin);
         self.needs_build = false;
     }
 
@@ -882,7 +882,7 @@ impl World {
             self.float_torque.clear();
             self.float_torque.resize(p.id.len(), DVec3::ZERO);
         }
-        for &[a, b] in &self.grid.pairs {
+        for (&[a, b], &[r_eff, reduced_mass]) in self.grid.pairs.iter().zip(&self.grid.constants) {
             let (a, b) = (a as usize, b as usize);
             let (fa, fb) = (p.flags[a], p.flags[b]);
             if (fa & fb & GHOST) != 0 || ((fa | fb) & RETIRED) != 0 {
@@ -897,15 +897,14 @@ impl World {
             contacts += 1;
             let ai = ri - 0.5 * overlap;
             let aj = rj - 0.5 * overlap;
-            let (mi, mj) = (p.mass[i], p.mass[j]);
             let c = ContactPoint {
                 normal: n,
                 overlap,
                 relative_velocity: p.vel[i]
                     - p.vel[j]
                     - (p.omega[i] * ai + p.omega[j] * aj).cross(n),
-                r_eff: ri * rj / (ri + rj),
-                reduced_mass: mi * mj / (mi + mj),
+                r_eff,
+                reduced_mass,
             };
             let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
             let f: ContactForce = if tangential {

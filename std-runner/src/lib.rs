@@ -3,6 +3,7 @@
 
 pub mod dump;
 pub mod engine;
+pub mod fit;
 pub mod flow;
 pub mod fpenv;
 pub mod parallel;
@@ -10,4 +11,6 @@ pub mod plot;
 pub mod report;
 pub mod run;
 pub mod scene;
+pub mod sweep;
+pub mod sweep_report;
 pub mod validate;

@@ -1,0 +1,303 @@
+//! `silodem sweep SWEEP.toml`: a grid of runs over any scene fields (orifice, rotation,
+//! seed, ...), several at once, each in its own folder, resumable: a finished run is
+//! never redone, an interrupted one continues from its checkpoint, and a killed sweep
+//! loses no finished run. The results table is rebuilt from the run folders.
+//!
+//! ```toml
+//! name = "scaled"
+//! base = "default"                 # a preset or a scene file (relative to this file)
+//! parallel = 2                     # runs at once (default: the cores)
+//! [grid]
+//! "silo.orifice_diameter" = [0.0116, 0.0174]
+//! "rotation.frequency" = [0.0, 1.0]
+//! seed = [1, 2]
+//! ```
+
+use crate::run::{Run, RunError, RunOptions, Summary};
+use crate::scene::{Scene, SceneError};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// A sweep file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Name of the sweep.
+    pub name: String,
+    /// Base scene: a preset name or a path relative to the sweep file.
+    pub base: String,
+    /// Runs at once (default: the cores).
+    #[serde(default)]
+    pub parallel: Option<usize>,
+    /// Scene fields (dotted paths) and the values each takes; the runs are their product.
+    pub grid: BTreeMap<String, Vec<toml::Value>>,
+}
+
+/// One run of the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// Folder name (from the values, stable across restarts).
+    pub name: String,
+    /// (field, value) pairs.
+    pub values: Vec<(String, toml::Value)>,
+    /// The scene TOML of this run.
+    pub scene_toml: String,
+}
+
+/// What a sweep call did.
+#[derive(Clone, Debug, Default)]
+pub struct SweepReport {
+    /// Runs started from scratch or resumed, and finished now.
+    pub ran: Vec<String>,
+    /// Runs already finished before (not redone).
+    pub skipped: Vec<String>,
+    /// Runs left unfinished (stopped).
+    pub unfinished: Vec<String>,
+}
+
+fn err(msg: impl std::fmt::Display) -> RunError {
+    RunError::Scene(SceneError {
+        message: msg.to_string(),
+        line: None,
+    })
+}
+
+fn set_path(value: &mut toml::Value, path: &str, v: toml::Value) -> Result<(), RunError> {
+    let mut cur = value;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (k, part) in parts.iter().enumerate() {
+        let table = cur
+            .as_table_mut()
+            .ok_or_else(|| err(format!("grid field {path}: {part} is not inside a table")))?;
+        if k + 1 == parts.len() {
+            table.insert(part.to_string(), v);
+            return Ok(());
+        }
+        cur = table
+            .get_mut(*part)
+            .ok_or_else(|| err(format!("grid field {path}: the scene has no table {part}")))?;
+    }
+    Ok(())
+}
+
+fn short(path: &str) -> String {
+    match path {
+        "silo.orifice_diameter" => "D".into(),
+        "rotation.frequency" => "f".into(),
+        other => other.rsplit('.').next().unwrap_or(other).to_string(),
+    }
+}
+
+/// The jobs of a sweep: the product of the grid's values applied to the base scene,
+/// each validated like a scene file.
+pub fn jobs(spec: &SweepSpec, sweep_dir: &Path) -> Result<Vec<Job>, RunError> {
+    let base_text = match crate::scene::preset(&spec.base) {
+        Some(t) => t.to_string(),
+        None => std::fs::read_to_string(sweep_dir.join(&spec.base))
+            .map_err(|e| err(format!("base scene {}: {e}", spec.base)))?,
+    };
+    let base: toml::Value =
+        toml::from_str(&base_text).map_err(|e| err(format!("base scene: {e}")))?;
+    let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for (field, values) in &spec.grid {
+        if values.is_empty() {
+            return Err(err(format!("grid field {field} has no values")));
+        }
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push((field.clone(), v.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+    let mut out = Vec::new();
+    for values in combos {
+        let mut scene = base.clone();
+        for (f, v) in &values {
+            set_path(&mut scene, f, v.clone())?;
+        }
+        let text = toml::to_string(&scene).map_err(|e| err(e.to_string()))?;
+        let parsed = Scene::parse(&text).map_err(RunError::Scene)?;
+        crate::run::plan_scene(&parsed, &text).map_err(RunError::Scene)?;
+        let name = values
+            .iter()
+            .map(|(f, v)| format!("{}={}", short(f), v.to_string().trim_matches('"')))
+            .collect::<Vec<_>>()
+            .join("_");
+        out.push(Job {
+            name: if name.is_empty() { "base".into() } else { name },
+            values,
+            scene_toml: text,
+        });
+    }
+    Ok(out)
+}
+
+fn finished(dir: &Path) -> Option<Summary> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    let s: Summary = serde_json::from_str(&text).ok()?;
+    s.finished.then_some(s)
+}
+
+/// Options of a sweep.
+#[derive(Default)]
+pub struct SweepOptions<'a> {
+    /// Runs at once (overrides the file).
+    pub parallel: Option<usize>,
+    /// Stop cleanly when set (runs in progress checkpoint and stay resumable).
+    pub stop: Option<&'a AtomicBool>,
+    /// Called with each run's name when it finishes.
+    pub on_finished: Option<&'a (dyn Fn(&str) + Sync)>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// Run (or continue) a sweep into `out`; then write `results.csv`.
+pub fn run_sweep(
+    spec: &SweepSpec,
+    sweep_dir: &Path,
+    out: &Path,
+    opts: &SweepOptions,
+) -> Result<SweepReport, RunError> {
+    let jobs = jobs(spec, sweep_dir)?;
+    std::fs::create_dir_all(out.join("runs"))
+        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
+    let report = Mutex::new(SweepReport::default());
+    let todo: Vec<(Job, PathBuf)> = jobs
+        .iter()
+        .filter_map(|j| {
+            let dir = out.join("runs").join(&j.name);
+            if finished(&dir).is_some() {
+                report.lock().expect("report").skipped.push(j.name.clone());
+                None
+            } else {
+                Some((j.clone(), dir))
+            }
+        })
+        .collect();
+    let workers = opts
+        .parallel
+        .or(spec.parallel)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let next = AtomicUsize::new(0);
+    let bar = if opts.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::with_draw_target(
+            Some(jobs.len() as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        )
+    };
+    bar.set_position((jobs.len() - todo.len()) as u64);
+    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..workers.min(todo.len().max(1)) {
+            s.spawn(|| loop {
+                if opts.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                    break;
+                }
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                let Some((job, dir)) = todo.get(k) else { break };
+                let outcome = (|| -> Result<bool, RunError> {
+                    let mut run = if dir.join("checkpoint.bin").exists() {
+                        Run::resume(dir)?
+                    } else {
+                        let scene = Scene::parse(&job.scene_toml).map_err(RunError::Scene)?;
+                        Run::start(scene, &job.scene_toml, dir)?
+                    };
+                    let summary = run.advance(&RunOptions {
+                        quiet: true,
+                        stop: opts.stop,
+                        max_steps: None,
+                    })?;
+                    Ok(summary.finished)
+                })();
+                match outcome {
+                    Ok(true) => {
+                        report.lock().expect("report").ran.push(job.name.clone());
+                        bar.inc(1);
+                        if let Some(f) = opts.on_finished {
+                            f(&job.name);
+                        }
+                    }
+                    Ok(false) => report
+                        .lock()
+                        .expect("report")
+                        .unfinished
+                        .push(job.name.clone()),
+                    Err(e) => errors
+                        .lock()
+                        .expect("errors")
+                        .push(format!("{}: {e}", job.name)),
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    write_results(&jobs, out)?;
+    let errors = errors.into_inner().expect("errors");
+    if !errors.is_empty() {
+        return Err(RunError::Io(format!("runs failed: {}", errors.join("; "))));
+    }
+    let mut report = report.into_inner().expect("report");
+    for (j, _) in &todo {
+        if !report.ran.contains(&j.name) && !report.unfinished.contains(&j.name) {
+            report.unfinished.push(j.name.clone());
+        }
+    }
+    Ok(report)
+}
+
+/// `results.csv`: one row per finished run — its grid values, Q with its interval,
+/// clogging and the run's hash.
+pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), RunError> {
+    let fields: Vec<String> = jobs
+        .first()
+        .map(|j| j.values.iter().map(|(f, _)| f.clone()).collect())
+        .unwrap_or_default();
+    let mut csv = fields.join(",");
+    if !csv.is_empty() {
+        csv.push(',');
+    }
+    csv.push_str("run,flow_rate_kg_per_s,flow_rate_ci95_kg_per_s,flow_rate_particles_per_s,clogged,clog_time_s,discharged_count,particles,state_hash\n");
+    let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
+    for j in jobs {
+        let Some(s) = finished(&out.join("runs").join(&j.name)) else {
+            continue;
+        };
+        for (_, v) in &j.values {
+            csv.push_str(v.to_string().trim_matches('"'));
+            csv.push(',');
+        }
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            j.name,
+            num(s.flow_rate_kg_per_s),
+            num(s.flow_rate_ci95_kg_per_s),
+            num(s.flow_rate_particles_per_s),
+            s.clogged,
+            num(s.clog_time_s),
+            s.discharged_count,
+            s.particles,
+            s.state_hash
+        ));
+    }
+    let path = out.join("results.csv");
+    crate::dump::write_atomically(&path, csv.as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
+}
+
+/// Read a sweep file.
+pub fn load(path: &Path) -> Result<SweepSpec, RunError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    toml::from_str(&text).map_err(|e| err(format!("{}: {e}", path.display())))
+}

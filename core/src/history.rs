@@ -46,5 +46,8 @@ pub fn spring_for(list: &mut SpringList, key: u32, stamp: u32) -> Option<&mut Sp
 /// Drop the springs not seen at step `stamp` (their contacts have ended).
 #[inline]
 pub fn drop_stale(list: &mut SpringList, stamp: u32) {
-    list.retain(|s| s.stamp == stamp);
+    // Most steps end no contact: scan first, compact only when needed.
+    if list.iter().any(|s| s.stamp != stamp) {
+        list.retain(|s| s.stamp == stamp);
+    }
 }

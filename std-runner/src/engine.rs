@@ -133,6 +133,34 @@ impl Engine {
         World::from_states(w.plan().clone(), w.steps(), w.walls(), &[], &[])
     }
 
+    /// Record every contact's force from the next step on (`true`) or stop (for the
+    /// contact stress of the coarse-graining; it never changes the trajectory).
+    pub fn set_record_contacts(&mut self, on: bool) {
+        match self {
+            Engine::Serial(w) => w.record_contacts(on),
+            Engine::Parallel(d) => d.set_record_contacts(on),
+        }
+    }
+
+    /// The worlds holding the particles: the serial world, or every domain's (whose
+    /// owned particles, `!is_ghost`, partition the particles, and whose contact records
+    /// together are the serial world's).
+    pub fn worlds(&self) -> Vec<&World> {
+        match self {
+            Engine::Serial(w) => vec![w],
+            Engine::Parallel(d) => (0..d.domain_count()).map(|r| d.domain_world(r)).collect(),
+        }
+    }
+
+    /// Refreshes of a decomposition so far (0 when serial): a step that refreshes
+    /// rebuilds the domains and loses their contact records.
+    pub fn refresh_count(&self) -> u64 {
+        match self {
+            Engine::Serial(_) => 0,
+            Engine::Parallel(d) => d.refreshes,
+        }
+    }
+
     /// Owned particles per domain.
     pub fn balance(&self) -> Vec<usize> {
         match self {

@@ -2,6 +2,9 @@
 //! Q = C (1 − α₁ e^{−D/α₂}) D^{5/2}, and Beverloo, Q = C ρ_b √g (D − k d)^{5/2}; with
 //! parameter standard errors from the covariance matrix, and D_min = α₂ ln α₁.
 
+// Small dense linear algebra indexes rows and columns together.
+#![allow(clippy::needless_range_loop)]
+
 /// One data point: x (orifice diameter, m), y (flow rate, kg/s) and its standard
 /// deviation (None: unweighted).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,6 +1,7 @@
 //! silodem: the runner library — scene files, runs (fill, discharge, outputs,
 //! checkpoints), flow-rate analysis, plots and the kernel's validation scenarios.
 
+pub mod cg;
 pub mod dump;
 pub mod engine;
 pub mod fit;

@@ -66,6 +66,56 @@ enum Command {
         #[arg(default_value = "default")]
         scene: String,
     },
+    /// Time-averaged coarse-grained fields from the particle dumps of a run folder
+    /// (kinetic fields only: dumps hold no forces); writes OUT/fields, OUT/plots and
+    /// OUT/cg_summary.json.
+    Cg {
+        /// The run folder (particles_NNNNNN.csv dumps, scene.toml, summary.json).
+        dir: PathBuf,
+        /// Output folder (default: DIR/cg).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Kernel: gaussian, lucy or heaviside (default: the scene's [cg], else gaussian).
+        #[arg(long)]
+        kernel: Option<String>,
+        /// Kernel width w, m (default: the mean particle radius).
+        #[arg(long)]
+        width: Option<f64>,
+        /// axisymmetric or cartesian.
+        #[arg(long)]
+        geometry: Option<String>,
+        /// Nodes, e.g. 21,90 (nr,nz) or 21,21,90 (nx,ny,nz).
+        #[arg(long, value_delimiter = ',')]
+        grid: Option<Vec<usize>>,
+        /// First dump used, s after the opening (default: discharge.skip_initial).
+        #[arg(long)]
+        start: Option<f64>,
+        /// Last dump used, s after the opening.
+        #[arg(long)]
+        end: Option<f64>,
+        /// Use every dump in the window, not only those in flowing intervals.
+        #[arg(long)]
+        all: bool,
+    },
+    /// Run a grid of scenes (resumable: finished runs are skipped) and write results.csv.
+    Sweep {
+        /// The sweep file (TOML: name, base, parallel, [grid]).
+        file: PathBuf,
+        /// Output folder (default: sweep-NAME next to the current directory).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at once (default: the file's `parallel`, else the cores).
+        #[arg(long)]
+        parallel: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Fits, figures and a Markdown report (with the paper's claims) of a sweep folder.
+    Report {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
     /// Run the kernel's analytic validations and print expected vs measured (Markdown).
     Validate {
         /// Steps of the energy-conservation check.
@@ -218,6 +268,120 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Cg {
+            dir,
+            out,
+            kernel,
+            width,
+            geometry,
+            grid,
+            start,
+            end,
+            all,
+        } => {
+            let kernel = match kernel.as_deref() {
+                None => None,
+                Some("gaussian") => Some(silodem::cg::KernelKind::Gaussian),
+                Some("lucy") => Some(silodem::cg::KernelKind::Lucy),
+                Some("heaviside") => Some(silodem::cg::KernelKind::Heaviside),
+                Some(k) => {
+                    eprintln!("error: --kernel {k}: allowed gaussian, lucy, heaviside");
+                    return ExitCode::from(2);
+                }
+            };
+            let geometry = match geometry.as_deref() {
+                None => None,
+                Some("axisymmetric") => Some(silodem::cg::Geometry::Axisymmetric),
+                Some("cartesian") => Some(silodem::cg::Geometry::Cartesian),
+                Some(g) => {
+                    eprintln!("error: --geometry {g}: allowed axisymmetric, cartesian");
+                    return ExitCode::from(2);
+                }
+            };
+            let overrides = silodem::cg::DumpOverrides {
+                kernel,
+                width,
+                geometry,
+                grid,
+                start,
+                end,
+                flowing_only: all.then_some(false),
+            };
+            let out = out.unwrap_or_else(|| dir.join("cg"));
+            match silodem::cg::from_dumps(&dir, &overrides, &out) {
+                Ok(r) => {
+                    let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.5}"));
+                    println!(
+                        "{} of {} dumps averaged; Q_cg = {} ± {} kg/s (particle count: {} kg/s); \
+                         <p^k> over the orifice = {} ± {} Pa; contact stress not computed (dumps \
+                         hold no forces) -> {}",
+                        r.samples,
+                        r.dumps,
+                        f(r.flow_rate_cg_kg_per_s),
+                        f(r.flow_rate_cg_ci95_kg_per_s),
+                        f(r.flow_rate_kg_per_s),
+                        f(r.kinetic_pressure_orifice_pa),
+                        f(r.kinetic_pressure_orifice_ci95_pa),
+                        out.display()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Sweep {
+            file,
+            out,
+            parallel,
+            quiet,
+        } => {
+            let spec = match silodem::sweep::load(&file) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            install_ctrl_c();
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("sweep-{}", spec.name)));
+            let base = file.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+            let opts = silodem::sweep::SweepOptions {
+                parallel,
+                stop: Some(&STOP),
+                on_finished: None,
+                quiet: quiet || !std::io::stderr().is_terminal(),
+            };
+            match silodem::sweep::run_sweep(&spec, &base, &out, &opts) {
+                Ok(r) => {
+                    println!(
+                        "{}: {} runs finished now, {} already done, {} unfinished -> {}",
+                        spec.name,
+                        r.ran.len(),
+                        r.skipped.len(),
+                        r.unfinished.len(),
+                        out.join("results.csv").display()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Report { dir } => match silodem::sweep_report::report(&dir) {
+            Ok(_) => {
+                println!("{}", dir.join("report.md").display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
         Command::Validate { energy_steps } => {
             let checks = silodem::validate::all(energy_steps);
             print!("{}", silodem::validate::markdown(&checks));

@@ -547,6 +547,15 @@ impl Decomposed {
         total / n as f64
     }
 
+    /// Record contact forces on every domain from the next step on (`true`) or stop.
+    /// A refresh rebuilds the domains' worlds without recording: a step that refreshes
+    /// (see [`Decomposed::refreshes`]) has no records.
+    pub fn set_record_contacts(&mut self, on: bool) {
+        for d in &mut self.domains {
+            d.world.record_contacts(on);
+        }
+    }
+
     /// The world of domain r (read-only).
     pub fn domain_world(&self, r: usize) -> &World {
         &self.domains[r].world

@@ -1,4 +1,4 @@
-//! Small PNG line plots (built on `plotters`' bitmap backend).
+//! Small PNG line plots and colour maps of fields (built on `plotters`' bitmap backend).
 //!
 //! Text is rendered with the DejaVu Sans font embedded in the binary
 //! (`assets/DejaVuSans.ttf`, licence in `assets/DejaVuSans-LICENSE.txt`), so no system
@@ -294,6 +294,306 @@ pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), String> {
     Ok(())
 }
 
+/// Colour maps of [`field_map`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColourMap {
+    /// Perceptually uniform, dark blue → green → yellow (matplotlib's viridis), for
+    /// magnitudes.
+    Viridis,
+    /// Diverging blue → grey → red (Moreland's cool-warm), for signed fields; the
+    /// colour range is made symmetric about 0.
+    CoolWarm,
+}
+
+/// Anchors of viridis at t = 0, 0.1, ..., 1.
+const VIRIDIS: [(u8, u8, u8); 11] = [
+    (68, 1, 84),
+    (72, 36, 117),
+    (65, 68, 135),
+    (53, 95, 141),
+    (42, 120, 142),
+    (33, 145, 140),
+    (34, 168, 132),
+    (68, 191, 112),
+    (122, 209, 81),
+    (189, 223, 38),
+    (253, 231, 37),
+];
+
+/// Anchors of cool-warm at t = 0, 0.25, 0.5, 0.75, 1.
+const COOL_WARM: [(u8, u8, u8); 5] = [
+    (59, 76, 192),
+    (141, 176, 254),
+    (221, 221, 221),
+    (244, 154, 123),
+    (180, 4, 38),
+];
+
+/// Colour of points with no data in a map (the background).
+const NO_DATA: RGBColor = RGBColor(255, 255, 255);
+
+/// The colour of `t` ∈ [0, 1] (clamped; NaN gives the no-data grey) in `map`, by
+/// linear interpolation between the map's anchors.
+pub fn colour(map: ColourMap, t: f64) -> RGBColor {
+    if t.is_nan() {
+        return NO_DATA;
+    }
+    let anchors: &[(u8, u8, u8)] = match map {
+        ColourMap::Viridis => &VIRIDIS,
+        ColourMap::CoolWarm => &COOL_WARM,
+    };
+    let x = t.clamp(0.0, 1.0) * (anchors.len() - 1) as f64;
+    let k = (x.floor() as usize).min(anchors.len() - 2);
+    let f = x - k as f64;
+    let mix = |a: u8, b: u8| (f64::from(a) + f * (f64::from(b) - f64::from(a))).round() as u8;
+    let (a, b) = (anchors[k], anchors[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Everything [`field_map`] draws.
+pub struct FieldMap<'a> {
+    /// Caption above the map.
+    pub title: &'a str,
+    /// Description of the x axis.
+    pub x_label: &'a str,
+    /// Description of the y axis.
+    pub y_label: &'a str,
+    /// Description of the colour bar (quantity and unit).
+    pub bar_label: &'a str,
+    /// Data range shown along x.
+    pub x_range: (f64, f64),
+    /// Data range shown along y.
+    pub y_range: (f64, f64),
+    /// The field at a data point (NaN: no data, drawn light grey).
+    pub value: &'a dyn Fn(f64, f64) -> f64,
+    /// Colour range; `None`: the range of the finite values drawn.
+    pub value_range: Option<(f64, f64)>,
+    /// Colour map.
+    pub colour_map: ColourMap,
+    /// Colour by log₁₀ of the value (values ≤ 0 show no data); the bar is labelled in
+    /// the values themselves.
+    pub log_scale: bool,
+    /// Streamlines (data coordinates, in the flow's direction), drawn white with an
+    /// arrow head halfway.
+    pub streamlines: &'a [Vec<(f64, f64)>],
+    /// Solid black polylines (walls).
+    pub outlines: &'a [Vec<(f64, f64)>],
+    /// Dashed black polylines (regions).
+    pub dashed: &'a [Vec<(f64, f64)>],
+}
+
+/// Draws `map` as a PNG at `path`: the field as an image with equal scales on both
+/// axes (about 720 px high), axes with ticks, and a colour bar with its label.
+///
+/// # Errors
+/// A message naming `path` when the image cannot be drawn or written.
+pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
+    ensure_font().map_err(|e| fail(&e))?;
+    let (x0, x1) = map.x_range;
+    let (y0, y1) = map.y_range;
+    if !(x1 > x0 && y1 > y0) {
+        return Err(fail(&"empty data range"));
+    }
+    let plot_h: u32 = 720;
+    let plot_w = ((f64::from(plot_h) * (x1 - x0) / (y1 - y0)).round() as u32).clamp(240, 1400);
+    // Room for the caption (DejaVu Sans at 20 px: about 10.5 px a character); what the
+    // caption needs beyond the map goes to the side margins so the scales stay equal.
+    let title_w = (10.5 * map.title.chars().count() as f64) as u32 + 40;
+    let left_w = (plot_w + 70 + 30).max(title_w);
+    let extra = left_w - (plot_w + 70 + 30);
+    let bar_w = 150u32;
+    let size = (left_w + bar_w, plot_h + 40 + 56 + 30);
+    // The field at every pixel centre of the plotting area, then the colour range.
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let (left, right) = root.split_horizontally(left_w);
+    let mut chart = ChartBuilder::on(&left)
+        .caption(map.title, ("sans-serif", 20))
+        .margin(15)
+        .margin_left(15 + extra / 2)
+        .margin_right(15 + extra - extra / 2)
+        .x_label_area_size(56)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| fail(&e))?;
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let (w, h) = ((px.end - px.start).max(1), (py.end - py.start).max(1));
+    let mut values = Vec::with_capacity((w * h) as usize);
+    for j in 0..h {
+        let y = y1 - (f64::from(j) + 0.5) / f64::from(h) * (y1 - y0);
+        for i in 0..w {
+            let x = x0 + (f64::from(i) + 0.5) / f64::from(w) * (x1 - x0);
+            let v = (map.value)(x, y);
+            values.push(if map.log_scale {
+                if v > 0.0 {
+                    v.log10()
+                } else {
+                    f64::NAN
+                }
+            } else {
+                v
+            });
+        }
+    }
+    let range = map.value_range.map(|(a, b)| {
+        if map.log_scale {
+            (
+                a.max(f64::MIN_POSITIVE).log10(),
+                b.max(f64::MIN_POSITIVE).log10(),
+            )
+        } else {
+            (a, b)
+        }
+    });
+    let (lo, hi) = range.unwrap_or_else(|| {
+        let r = values
+            .iter()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        if r.0 > r.1 {
+            (0.0, 1.0)
+        } else {
+            r
+        }
+    });
+    let (lo, hi) = match map.colour_map {
+        ColourMap::CoolWarm => {
+            let m = lo.abs().max(hi.abs());
+            (-m, m)
+        }
+        ColourMap::Viridis => (lo, hi),
+    };
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        (
+            lo - 0.5 * lo.abs().max(1e-12),
+            hi + 0.5 * hi.abs().max(1e-12),
+        )
+    };
+    let screen = root.use_screen_coord();
+    for j in 0..h {
+        for i in 0..w {
+            let v = values[(j * w + i) as usize];
+            let c = colour(map.colour_map, (v - lo) / (hi - lo));
+            screen
+                .draw_pixel((px.start + i, py.start + j), &c)
+                .map_err(|e| fail(&e))?;
+        }
+    }
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(map.x_label)
+        .y_desc(map.y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    for line in map.streamlines {
+        chart
+            .draw_series(LineSeries::new(line.iter().copied(), WHITE.stroke_width(1)))
+            .map_err(|e| fail(&e))?;
+        // Arrow head at the middle, 1.2 % of the height long.
+        if line.len() >= 3 {
+            let m = line.len() / 2;
+            let (a, b) = (line[m - 1], line[m]);
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len = (dx * dx + dy * dy).sqrt();
+            if len > 0.0 {
+                let s = 0.012 * (y1 - y0);
+                let (ux, uy) = (dx / len * s, dy / len * s);
+                let head = vec![
+                    (b.0 - ux - 0.5 * uy, b.1 - uy + 0.5 * ux),
+                    b,
+                    (b.0 - ux + 0.5 * uy, b.1 - uy - 0.5 * ux),
+                ];
+                chart
+                    .draw_series(LineSeries::new(head, WHITE.stroke_width(2)))
+                    .map_err(|e| fail(&e))?;
+            }
+        }
+    }
+    for line in map.outlines {
+        chart
+            .draw_series(LineSeries::new(line.iter().copied(), BLACK.stroke_width(3)))
+            .map_err(|e| fail(&e))?;
+    }
+    for line in map.dashed {
+        chart
+            .draw_series(DashedLineSeries::new(
+                line.iter().copied(),
+                6,
+                4,
+                BLACK.stroke_width(2),
+            ))
+            .map_err(|e| fail(&e))?;
+    }
+    // The colour bar, as tall as the plotting area.
+    let top = (py.start - right.get_base_pixel().1).max(0) as u32;
+    let bottom =
+        (right.dim_in_pixel().1 as i32 - (py.end - right.get_base_pixel().1)).max(0) as u32;
+    let mut bar = ChartBuilder::on(&right)
+        .margin_top(top)
+        .margin_bottom(bottom)
+        .margin_left(8)
+        .margin_right(8)
+        .set_label_area_size(LabelAreaPosition::Right, 100)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(|e| fail(&e))?;
+    let strips = 256;
+    bar.draw_series((0..strips).map(|k| {
+        let a = lo + (hi - lo) * k as f64 / strips as f64;
+        let b = lo + (hi - lo) * (k + 1) as f64 / strips as f64;
+        let c = colour(map.colour_map, (k as f64 + 0.5) / strips as f64);
+        Rectangle::new([(0.0, a), (1.0, b)], c.filled())
+    }))
+    .map_err(|e| fail(&e))?;
+    bar.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(map.bar_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .y_label_formatter(&|v| {
+            if map.log_scale {
+                format_log_tick(*v)
+            } else {
+                format_tick(*v, hi - lo)
+            }
+        })
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
+}
+
+/// The label of the log₁₀ tick `v`: 10^v with two significant digits.
+fn format_log_tick(v: f64) -> String {
+    let x = 10f64.powf(v);
+    let mag = v.floor();
+    if !(-4.0..5.0).contains(&mag) {
+        format!("{x:.1e}")
+    } else {
+        let decimals = (1.0 - mag).clamp(0.0, 6.0) as usize;
+        format!("{x:.decimals$}")
+    }
+}
+
+/// A tick label with as many decimals as the span needs (scientific when tiny or huge).
+fn format_tick(v: f64, span: f64) -> String {
+    let mag = span.abs().max(1e-300).log10().floor();
+    if !(-3.0..5.0).contains(&mag) {
+        format!("{v:.1e}")
+    } else {
+        let decimals = (1.0 - mag).clamp(0.0, 6.0) as usize;
+        format!("{v:.decimals$}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -434,6 +734,49 @@ mod tests {
         assert!(r.start < 3.0 && r.end > 3.0);
         let r = axis_range([-f64::MAX, f64::MAX].into_iter());
         assert!(r.start.is_finite() && r.end.is_finite() && r.start < r.end);
+    }
+
+    #[test]
+    fn colour_maps_hit_their_anchors() {
+        assert_eq!(colour(ColourMap::Viridis, 0.0), RGBColor(68, 1, 84));
+        assert_eq!(colour(ColourMap::Viridis, 1.0), RGBColor(253, 231, 37));
+        assert_eq!(colour(ColourMap::Viridis, 2.0), RGBColor(253, 231, 37));
+        assert_eq!(colour(ColourMap::CoolWarm, 0.5), RGBColor(221, 221, 221));
+        assert_eq!(colour(ColourMap::CoolWarm, f64::NAN), NO_DATA);
+    }
+
+    #[test]
+    fn field_map_draws_a_png_with_streamlines_and_bar() {
+        let dir = TempDir::new();
+        let path = dir.0.join("map.png");
+        let value = |x: f64, y: f64| if y > 3.0 { f64::NAN } else { x * x + y };
+        let line: Vec<(f64, f64)> = (0..20).map(|k| (0.5, 3.0 - 0.1 * k as f64)).collect();
+        field_map(
+            &path,
+            &FieldMap {
+                title: "test",
+                x_label: "r / R_c",
+                y_label: "z / R_c",
+                bar_label: "φ",
+                x_range: (-1.0, 1.0),
+                y_range: (0.0, 4.0),
+                value: &value,
+                value_range: None,
+                colour_map: ColourMap::Viridis,
+                log_scale: false,
+                streamlines: &[line],
+                outlines: &[vec![(-1.0, 0.0), (-1.0, 4.0)]],
+                dashed: &[vec![(-0.2, 0.0), (-0.2, 0.2), (0.2, 0.2), (0.2, 0.0)]],
+            },
+        )
+        .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(bytes.starts_with(&PNG_SIGNATURE));
+        assert!(bytes.len() > 4096);
+        assert_eq!(format_tick(0.123456, 0.5), "0.12");
+        assert_eq!(format_tick(12.4, 40.0), "12");
+        assert_eq!(format_log_tick(-2.0), "0.010");
+        assert_eq!(format_log_tick(0.0), "1.0");
     }
 
     #[test]

@@ -86,6 +86,9 @@ pub struct RunState {
     pub wall_time_s: f64,
     /// Particle-steps done in earlier sessions.
     pub particle_steps: f64,
+    /// Coarse-graining averages so far (with a `[cg]` table).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cg: Option<crate::cg::CgState>,
 }
 
 /// The summary written to `summary.json`.
@@ -121,6 +124,21 @@ pub struct Summary {
     pub flow_rate_ci95_particles_per_s: Option<f64>,
     /// Flowing intervals used for Q, s.
     pub flowing_intervals: Vec<[f64; 2]>,
+    /// Q_cg = −∫ ⟨P_z⟩ dA over z = 0 from the coarse-grained fields, kg/s.
+    #[serde(default)]
+    pub flow_rate_cg_kg_per_s: Option<f64>,
+    /// Half-width of Q_cg's 95 % interval (batch means over samples), kg/s.
+    #[serde(default)]
+    pub flow_rate_cg_ci95_kg_per_s: Option<f64>,
+    /// ⟨p^k⟩ = Tr⟨σ^k⟩ averaged over the cylinder r < R, 0 < z < R, Pa.
+    #[serde(default)]
+    pub kinetic_pressure_orifice_pa: Option<f64>,
+    /// Half-width of its 95 % interval (batch means over samples), Pa.
+    #[serde(default)]
+    pub kinetic_pressure_orifice_ci95_pa: Option<f64>,
+    /// Coarse-graining samples averaged (`null` without a `[cg]` table).
+    #[serde(default)]
+    pub cg_samples: Option<u64>,
     /// Whether the run ended in a permanent clog.
     pub clogged: bool,
     /// When that clog began, s.
@@ -314,6 +332,24 @@ pub struct Run {
     pub engine: crate::engine::Engine,
     /// Runner state.
     pub state: RunState,
+    /// The coarse-graining observer (with a `[cg]` table).
+    pub cg: Option<crate::cg::Sampler>,
+    /// Whether the engine records contact forces now (for a coming cg sample).
+    recording: bool,
+}
+
+fn cg_sampler(scene: &Scene) -> Result<Option<crate::cg::Sampler>, RunError> {
+    scene
+        .cg
+        .as_ref()
+        .map(|spec| crate::cg::Sampler::new(scene, spec))
+        .transpose()
+        .map_err(|message| {
+            RunError::Scene(SceneError {
+                message,
+                line: None,
+            })
+        })
 }
 
 impl Run {
@@ -351,7 +387,9 @@ impl Run {
             }
             None => write_atomically(&scene_path, source.as_bytes()).map_err(io(&scene_path))?,
         }
+        let cg = cg_sampler(&scene)?;
         let state = RunState {
+            cg: cg.as_ref().map(|s| s.new_state()),
             phase: Phase::Fill,
             initial_count: world.len(),
             next_check: 1,
@@ -372,6 +410,8 @@ impl Run {
             dir: dir.to_path_buf(),
             engine: crate::engine::Engine::Serial(world),
             state,
+            cg,
+            recording: false,
         })
     }
 
@@ -388,13 +428,19 @@ impl Run {
         let bytes = std::fs::read(&cp).map_err(io(&cp))?;
         let (world, extra) = World::restore(plan, &bytes)
             .map_err(|e| RunError::Checkpoint(format!("{}: {e}", cp.display())))?;
-        let state: RunState = serde_json::from_slice(&extra)
+        let mut state: RunState = serde_json::from_slice(&extra)
             .map_err(|e| RunError::Checkpoint(format!("{}: runner state: {e}", cp.display())))?;
+        let cg = cg_sampler(&scene)?;
+        if let (Some(s), None) = (&cg, &state.cg) {
+            state.cg = Some(s.new_state());
+        }
         Ok(Run {
             scene,
             dir: dir.to_path_buf(),
             engine: crate::engine::Engine::Serial(world),
             state,
+            cg,
+            recording: false,
         })
     }
 
@@ -406,6 +452,67 @@ impl Run {
             crate::engine::Engine::Parallel(d) => d.gather(),
         };
         self.engine = crate::engine::Engine::new(world, n);
+        // The new engine records nothing until asked.
+        self.recording = false;
+    }
+
+    /// Turn contact recording on for the coming step when a coarse-graining sample
+    /// with contact stress falls due at its end, off otherwise.
+    fn prepare_contact_recording(&mut self) {
+        let want = match (&self.cg, &self.state.cg, self.state.fill) {
+            (Some(s), Some(st), Some(fill))
+                if s.contact_stress && self.state.phase == Phase::Discharge =>
+            {
+                st.due(
+                    s,
+                    self.engine.time() + self.scene.time.dt,
+                    fill.opening_time_s,
+                    self.state.measure_until,
+                )
+            }
+            _ => false,
+        };
+        if want != self.recording {
+            self.engine.set_record_contacts(want);
+            self.recording = want;
+        }
+    }
+
+    /// Take a coarse-graining sample if one is due (with contact stress only when the
+    /// last step's contact records are complete; else at the next step).
+    fn cg_sample(&mut self, records_complete: bool) {
+        let (Some(sampler), Some(st), Some(fill)) = (&self.cg, &mut self.state.cg, self.state.fill)
+        else {
+            return;
+        };
+        let opened = fill.opening_time_s;
+        if !st.due(
+            sampler,
+            self.engine.time(),
+            opened,
+            self.state.measure_until,
+        ) || (sampler.contact_stress && !records_complete)
+        {
+            return;
+        }
+        let worlds = self.engine.worlds();
+        let snap = crate::cg::Snapshot::from_worlds(&worlds, sampler.contact_stress);
+        st.record(sampler, &sampler.take(&snap), opened);
+    }
+
+    /// Let the coarse-graining judge its pending samples by the new exits.
+    fn cg_exits(&mut self) {
+        if let (Some(sampler), Some(st), Some(fill)) =
+            (&self.cg, &mut self.state.cg, self.state.fill)
+        {
+            st.exits(
+                sampler,
+                &self.state.exits,
+                fill.opening_time_s,
+                self.scene.discharge.clog_time,
+                self.state.measure_until,
+            );
+        }
     }
 
     fn write_checkpoint(&self) -> Result<(), RunError> {
@@ -488,6 +595,7 @@ impl Run {
         let q = self.flow();
         let (mass, count) = self.discharged();
         let permanent = q.clogs.iter().find(|c| c.permanent);
+        let cg = self.state.cg.as_ref().map(|c| c.kept.results());
         Summary {
             scene: self.scene.name.clone(),
             software_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -508,6 +616,11 @@ impl Run {
             flow_rate_particles_per_s: q.count_rate,
             flow_rate_ci95_particles_per_s: q.count_ci95,
             flowing_intervals: q.flowing.clone(),
+            flow_rate_cg_kg_per_s: cg.and_then(|r| r.flow_rate),
+            flow_rate_cg_ci95_kg_per_s: cg.and_then(|r| r.flow_rate_ci95),
+            kinetic_pressure_orifice_pa: cg.and_then(|r| r.kinetic_pressure),
+            kinetic_pressure_orifice_ci95_pa: cg.and_then(|r| r.kinetic_pressure_ci95),
+            cg_samples: cg.map(|r| r.samples),
             clogged: self.state.phase != Phase::Fill
                 && permanent.is_some()
                 && self.particles_over_orifice(),
@@ -525,6 +638,17 @@ impl Run {
 
     fn write_outputs(&self, wall: f64, particle_steps: f64) -> Result<Summary, RunError> {
         let summary = self.summary(wall, particle_steps);
+        if let (Some(sampler), Some(st)) = (&self.cg, &self.state.cg) {
+            let label = crate::cg::label(&self.scene, st.kept.samples(), sampler.spec.flowing_only);
+            crate::cg::write_all(
+                &self.dir,
+                sampler,
+                &st.kept,
+                self.scene.output.plots,
+                &label,
+            )
+            .map_err(RunError::Io)?;
+        }
         let path = self.dir.join("summary.json");
         let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
         write_atomically(&path, json.as_bytes()).map_err(io(&path))?;
@@ -670,8 +794,11 @@ impl Run {
             {
                 break true;
             }
+            self.prepare_contact_recording();
+            let refreshes = self.engine.refresh_count();
             particle_steps += self.engine.len() as f64;
             self.engine.step().map_err(RunError::Step)?;
+            let records_complete = self.recording && self.engine.refresh_count() == refreshes;
             let t = self.engine.time();
             match self.state.phase {
                 Phase::Fill if self.scene.fill.opening_time.is_some() => {
@@ -692,6 +819,7 @@ impl Run {
                     }
                 }
                 Phase::Discharge => {
+                    self.cg_sample(records_complete);
                     removed.clear();
                     self.engine
                         .remove_where(|w, k| w.relative_position(k).z < -depth, &mut removed);
@@ -712,6 +840,7 @@ impl Run {
                     {
                         self.state.measure_until = Some(t);
                     }
+                    self.cg_exits();
                     let opened = self.state.fill.expect("open").opening_time_s;
                     let interval = self.scene.output.sample_interval;
                     while t >= opened + self.state.next_sample as f64 * interval {
@@ -884,5 +1013,34 @@ pub fn describe_plan(scene: &Scene, plan: &Plan) -> String {
         "  ≈ {:.0} s at 4e6 particle-steps/s (one core, measured on this kind of machine)\n",
         steps * n as f64 / 4e6
     ));
+    if let Some(spec) = &scene.cg {
+        match crate::cg::Sampler::new(scene, spec) {
+            Ok(cg) => {
+                let g = &cg.main;
+                s.push_str(&format!(
+                    "coarse-graining: {} kernel, w = {:.4e} m (cut-off {:.4e} m), {} grid {:?} nodes, \
+                     a sample every {} s from {} s after the opening{}; contact forces recorded: {}\n",
+                    spec.kernel.name(),
+                    cg.width,
+                    crate::cg::Kernel::cutoff(&cg.kernel),
+                    g.geometry.name(),
+                    [g.n[0], g.n[1], g.n[2]],
+                    spec.interval,
+                    cg.start,
+                    if spec.flowing_only {
+                        ", flowing intervals only"
+                    } else {
+                        ""
+                    },
+                    if spec.contact_stress {
+                        "at sample steps only (contact stress)"
+                    } else {
+                        "no"
+                    }
+                ));
+            }
+            Err(e) => s.push_str(&format!("coarse-graining: {e}\n")),
+        }
+    }
     s
 }

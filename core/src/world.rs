@@ -1181,23 +1181,6 @@ impl World {
         }
     }
 
-    /// Replace the state of the ghost at `slot` with its owner's (`state.id` must match).
-    pub fn set_ghost_state(&mut self, slot: usize, state: &RawParticle) {
-        debug_assert!(self.p.flags[slot] == GHOST && self.p.id[slot] == state.id);
-        let p = &mut self.p;
-        p.pos[slot] = state.pos;
-        p.mom[slot] = state.mom;
-        p.ang[slot] = state.ang;
-        p.vel[slot] = to_f64_3(&state.mom, p.vel_per_mom[slot]);
-        p.omega[slot] = to_f64_3(&state.ang, p.omega_per_ang[slot]);
-        if let Some(q) = p.quat.get_mut(slot) {
-            *q = state.quat;
-        }
-        if let Some(sp) = p.springs.get_mut(slot) {
-            *sp = state.springs.clone();
-        }
-    }
-
     /// Whether storage slot k holds a ghost or a retired particle (not owned here).
     pub fn is_ghost(&self, k: usize) -> bool {
         self.p.flags[k] != 0

@@ -166,6 +166,32 @@ fn report(summary: &silodem::run::Summary, dir: &std::path::Path) {
     );
 }
 
+/// Run (or continue) `run` on its domains until done or stopped, and report.
+fn advance(
+    mut run: Run,
+    domains: Option<usize>,
+    quiet: bool,
+    max_steps: Option<u64>,
+    dir: &std::path::Path,
+) -> ExitCode {
+    run.set_domains(domains.unwrap_or_else(|| default_domains(run.engine.len())));
+    let opts = RunOptions {
+        quiet: quiet || !std::io::stderr().is_terminal(),
+        stop: Some(&STOP),
+        max_steps,
+    };
+    match run.advance(&opts) {
+        Ok(s) => {
+            report(&s, dir);
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -184,29 +210,14 @@ fn main() -> ExitCode {
                 }
             };
             install_ctrl_c();
-            let mut run = match Run::start(parsed, &source, &out) {
+            let run = match Run::start(parsed, &source, &out) {
                 Ok(r) => r,
                 Err(e) => {
                     eprintln!("error: {scene}: {e}");
                     return ExitCode::from(2);
                 }
             };
-            run.set_domains(domains.unwrap_or_else(|| default_domains(run.engine.len())));
-            let opts = RunOptions {
-                quiet: quiet || !std::io::stderr().is_terminal(),
-                stop: Some(&STOP),
-                max_steps,
-            };
-            match run.advance(&opts) {
-                Ok(s) => {
-                    report(&s, &out);
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            advance(run, domains, quiet, max_steps, &out)
         }
         Command::Resume {
             dir,
@@ -215,29 +226,14 @@ fn main() -> ExitCode {
             domains,
         } => {
             install_ctrl_c();
-            let mut run = match Run::resume(&dir) {
+            let run = match Run::resume(&dir) {
                 Ok(r) => r,
                 Err(e) => {
                     eprintln!("error: {}: {e}", dir.display());
                     return ExitCode::from(2);
                 }
             };
-            run.set_domains(domains.unwrap_or_else(|| default_domains(run.engine.len())));
-            let opts = RunOptions {
-                quiet: quiet || !std::io::stderr().is_terminal(),
-                stop: Some(&STOP),
-                max_steps,
-            };
-            match run.advance(&opts) {
-                Ok(s) => {
-                    report(&s, &dir);
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            advance(run, domains, quiet, max_steps, &dir)
         }
         Command::Scene { name } => match preset(&name) {
             Some(text) => {

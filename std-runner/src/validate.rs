@@ -8,8 +8,8 @@
 use glam::DVec3;
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
-    BottomPlate, Config, ContactModel, FrequencySchedule, Material, ParticleInit, Plan, Plane,
-    Wall, WallShape, World,
+    BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material, ParticleInit, Plan,
+    Plane, Wall, WallShape, World,
 };
 use std::f64::consts::PI;
 
@@ -97,6 +97,31 @@ pub fn floor(f: Option<f64>) -> Wall {
         rotation: f.map(FrequencySchedule::Constant),
         material: 0,
     }
+}
+
+/// A silo's two walls: the cylinder of radius `rc` (at rest) and the bottom at z = 0 with
+/// an orifice of diameter `orifice` whose centre is `offset` from the axis, plugged or
+/// open, turning with `rotation`.
+pub fn silo_walls(
+    rc: f64,
+    orifice: f64,
+    offset: [f64; 2],
+    plugged: bool,
+    rotation: Option<FrequencySchedule>,
+) -> Vec<Wall> {
+    vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: rc })),
+        Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: orifice,
+                orifice_offset: offset,
+                plugged,
+            }),
+            rotation,
+            material: 0,
+        },
+    ]
 }
 
 fn world(config: Config, particles: &[ParticleInit]) -> World {

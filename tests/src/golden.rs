@@ -9,7 +9,7 @@
 //! change (see `docs/reproducibility.md`).
 
 use glam::DVec3;
-use silodem::validate::{box_walls, paper_config, random_gas, PAPER_RADIUS};
+use silodem::validate::{box_walls, paper_config, random_gas, silo_walls, PAPER_RADIUS};
 use silodem_core::{
     BottomPlate, Config, Cylinder, FrequencySchedule, ParticleInit, Plan, Wall, WallShape, World,
 };
@@ -36,23 +36,17 @@ pub fn collision_box_parts() -> (Config, Vec<ParticleInit>) {
 /// orifice (D = 1.5 cm, centre 4 mm off the axis, open) spinning up linearly to 2 Hz
 /// over 2 ms, μ = 0.5, e_n = 0.9, orientations tracked.
 pub fn silo_config() -> Config {
-    let walls = vec![
-        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.03 })),
-        Wall {
-            shape: WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: 0.015,
-                orifice_offset: [0.004, 0.0],
-                plugged: false,
-            }),
-            rotation: Some(FrequencySchedule::Ramp {
-                start: 0.0,
-                end: 0.002,
-                frequency: 2.0,
-            }),
-            material: 0,
-        },
-    ];
+    let walls = silo_walls(
+        0.03,
+        0.015,
+        [0.004, 0.0],
+        false,
+        Some(FrequencySchedule::Ramp {
+            start: 0.0,
+            end: 0.002,
+            frequency: 2.0,
+        }),
+    );
     let mut c = paper_config(DT, 0.4, 0.5, walls, 9.81, 3.0);
     c.track_orientation = true;
     c

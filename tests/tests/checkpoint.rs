@@ -3,26 +3,18 @@
 //! panic or a silently different run.
 
 use glam::DVec3;
-use silodem::validate::{paper_config, random_gas, PAPER_RADIUS};
+use silodem::validate::{paper_config, random_gas, silo_walls, PAPER_RADIUS};
 use silodem_core::checkpoint::CheckpointError;
-use silodem_core::{
-    BottomPlate, Cylinder, FrequencySchedule, ParticleInit, Plan, Wall, WallShape, World,
-};
+use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
 
 fn plan_and_particles(track_orientation: bool) -> (Plan, Vec<ParticleInit>) {
-    let walls = vec![
-        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.03 })),
-        Wall {
-            shape: WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: 0.015,
-                orifice_offset: [0.003, 0.0],
-                plugged: true,
-            }),
-            rotation: Some(FrequencySchedule::Constant(2.0)),
-            material: 0,
-        },
-    ];
+    let walls = silo_walls(
+        0.03,
+        0.015,
+        [0.003, 0.0],
+        true,
+        Some(FrequencySchedule::Constant(2.0)),
+    );
     let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
     c.track_orientation = track_orientation;
     let parts: Vec<ParticleInit> = random_gas(120, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 5)

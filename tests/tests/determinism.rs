@@ -3,29 +3,21 @@
 //! and the storage order of the particles does not change a bit.
 
 use glam::DVec3;
-use silodem::validate::{paper_config, random_gas, PAPER_RADIUS};
-use silodem_core::{
-    BottomPlate, Cylinder, FrequencySchedule, ParticleInit, Plan, Wall, WallShape, World,
-};
+use silodem::validate::{paper_config, random_gas, silo_walls, PAPER_RADIUS};
+use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
 
 fn small_silo(particles: &[ParticleInit]) -> World {
-    let walls = vec![
-        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.03 })),
-        Wall {
-            shape: WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: 0.015,
-                orifice_offset: [0.004, 0.0],
-                plugged: false,
-            }),
-            rotation: Some(FrequencySchedule::Ramp {
-                start: 0.0,
-                end: 0.002,
-                frequency: 2.0,
-            }),
-            material: 0,
-        },
-    ];
+    let walls = silo_walls(
+        0.03,
+        0.015,
+        [0.004, 0.0],
+        false,
+        Some(FrequencySchedule::Ramp {
+            start: 0.0,
+            end: 0.002,
+            frequency: 2.0,
+        }),
+    );
     let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
     c.track_orientation = true;
     let plan = Plan::for_particles(c, particles).unwrap();

@@ -3,11 +3,8 @@
 //! panic, never an endless loop.
 
 use glam::DVec3;
-use silodem::validate::{box_walls, floor, paper_config, random_gas, PAPER_RADIUS};
-use silodem_core::{
-    BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, ParticleInit, Plan, StepError,
-    Wall, WallShape, World,
-};
+use silodem::validate::{box_walls, floor, paper_config, random_gas, silo_walls, PAPER_RADIUS};
+use silodem_core::{Config, ContactModel, FrequencySchedule, ParticleInit, Plan, StepError, World};
 
 const R: f64 = PAPER_RADIUS;
 
@@ -170,19 +167,13 @@ fn particles_created_half_a_radius_into_each_other_or_at_the_same_centre() {
 #[test]
 fn a_silo_a_kilometre_from_the_origin() {
     let origin = DVec3::new(1000.0, -1000.0, 1000.0);
-    let walls = vec![
-        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.02 })),
-        Wall {
-            shape: WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: 0.015,
-                orifice_offset: [0.0, 0.0],
-                plugged: false,
-            }),
-            rotation: Some(FrequencySchedule::Constant(1.0)),
-            material: 0,
-        },
-    ];
+    let walls = silo_walls(
+        0.02,
+        0.015,
+        [0.0, 0.0],
+        false,
+        Some(FrequencySchedule::Constant(1.0)),
+    );
     let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
     c.origin = origin;
     let parts: Vec<ParticleInit> = random_gas(80, 0.8 * R, R, 0.028, 0.3, 2)
@@ -252,19 +243,13 @@ fn a_resting_packing_for_a_million_steps_does_not_drift() {
 
 #[test]
 fn bottom_spinning_at_ten_hertz() {
-    let walls = vec![
-        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.03 })),
-        Wall {
-            shape: WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: 0.0,
-                orifice_offset: [0.0, 0.0],
-                plugged: true,
-            }),
-            rotation: Some(FrequencySchedule::Constant(10.0)),
-            material: 0,
-        },
-    ];
+    let walls = silo_walls(
+        0.03,
+        0.0,
+        [0.0, 0.0],
+        true,
+        Some(FrequencySchedule::Constant(10.0)),
+    );
     let parts: Vec<ParticleInit> = random_gas(60, 0.8 * R, R, 0.04, 0.0, 5)
         .into_iter()
         .map(|p| ParticleInit {

@@ -5,25 +5,17 @@
 
 use glam::DVec3;
 use silodem::parallel::Decomposed;
-use silodem::validate::{paper_config, random_gas, PAPER_RADIUS};
-use silodem_core::{
-    BottomPlate, Cylinder, FrequencySchedule, ParticleInit, Plan, Wall, WallShape, World,
-};
+use silodem::validate::{paper_config, random_gas, silo_walls, PAPER_RADIUS};
+use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
 
 fn silo() -> World {
-    let walls = vec![
-        Wall::fixed(WallShape::Cylinder(Cylinder { radius: 0.025 })),
-        Wall {
-            shape: WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: 0.03,
-                orifice_offset: [0.002, 0.0],
-                plugged: true,
-            }),
-            rotation: Some(FrequencySchedule::Constant(2.0)),
-            material: 0,
-        },
-    ];
+    let walls = silo_walls(
+        0.025,
+        0.03,
+        [0.002, 0.0],
+        true,
+        Some(FrequencySchedule::Constant(2.0)),
+    );
     // Softer than the paper so a few thousand steps cover a fill and a discharge.
     let mut c = paper_config(2e-5, 0.9, 0.5, walls, 9.81, 2.0);
     c.contact = silodem_core::ContactModel::Effective {

@@ -14,4 +14,5 @@ pub mod run;
 pub mod scene;
 pub mod sweep;
 pub mod sweep_report;
+pub mod trade;
 pub mod validate;

@@ -116,6 +116,28 @@ enum Command {
         /// The sweep's output folder.
         dir: PathBuf,
     },
+    /// The speed–accuracy study over Young's modulus × time step (resumable): writes
+    /// results.csv, trade.md (tables, Pareto front) and trade.png into OUT.
+    Trade {
+        /// Output folder.
+        #[arg(long, default_value = "trade")]
+        out: PathBuf,
+        /// Young's moduli, Pa (comma-separated).
+        #[arg(long, value_delimiter = ',', default_values_t = silodem::trade::YOUNGS)]
+        youngs: Vec<f64>,
+        /// Steps per Hertz time k, dt = t_H / k (comma-separated).
+        #[arg(long, value_delimiter = ',', default_values_t = silodem::trade::DIVISORS)]
+        divisors: Vec<f64>,
+        /// Only the collision and energy tests (no discharges).
+        #[arg(long)]
+        no_discharges: bool,
+        /// Discharges at once (default: the cores).
+        #[arg(long)]
+        parallel: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run the kernel's analytic validations and print expected vs measured (Markdown).
     Validate {
         /// Steps of the energy-conservation check.
@@ -378,6 +400,50 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
+        Command::Trade {
+            out,
+            youngs,
+            divisors,
+            no_discharges,
+            parallel,
+            quiet,
+        } => {
+            let bad = youngs
+                .iter()
+                .map(|y| ("--youngs", *y, "> 0 Pa"))
+                .chain(divisors.iter().map(|k| ("--divisors", *k, ">= 1")))
+                .find(|(f, v, _)| {
+                    !(v.is_finite()
+                        && *v
+                            >= if *f == "--youngs" {
+                                f64::MIN_POSITIVE
+                            } else {
+                                1.0
+                            })
+                });
+            if let Some((field, value, range)) = bad {
+                eprintln!("error: {field}: {value} is outside the allowed range ({range})");
+                return ExitCode::from(2);
+            }
+            let opts = silodem::trade::TradeOptions {
+                youngs,
+                divisors,
+                discharges: !no_discharges,
+                parallel,
+                quiet: quiet || !std::io::stderr().is_terminal(),
+            };
+            match silodem::trade::write_trade(&out, &opts) {
+                Ok(t) => {
+                    print!("{}", t.markdown());
+                    println!("-> {}", out.join("trade.md").display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Validate { energy_steps } => {
             let checks = silodem::validate::all(energy_steps);
             print!("{}", silodem::validate::markdown(&checks));

@@ -167,9 +167,36 @@ pub fn run_sweep(
     opts: &SweepOptions,
 ) -> Result<SweepReport, RunError> {
     let jobs = jobs(spec, sweep_dir)?;
+    // The table is written even when a run failed: finished runs are never lost.
+    let report = run_jobs(&jobs, out, spec.parallel, opts);
+    write_results(&jobs, out)?;
+    report
+}
+
+/// Run (or continue) any list of jobs into `out/runs/NAME`, `parallel` at once (the
+/// options' `parallel` wins; default: the cores). Finished runs are skipped, interrupted
+/// ones resume from their checkpoints.
+pub fn run_jobs(
+    jobs: &[Job],
+    out: &Path,
+    parallel: Option<usize>,
+    opts: &SweepOptions,
+) -> Result<SweepReport, RunError> {
     std::fs::create_dir_all(out.join("runs"))
         .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
     let report = Mutex::new(SweepReport::default());
+    // A folder from another grid (same name, other scene) is never taken for this job.
+    for j in jobs {
+        let path = out.join("runs").join(&j.name).join("scene.toml");
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if text.trim() != j.scene_toml.trim() {
+                return Err(RunError::Io(format!(
+                    "{}: holds another scene than this job's; move the folder away or choose another output folder",
+                    path.display()
+                )));
+            }
+        }
+    }
     let todo: Vec<(Job, PathBuf)> = jobs
         .iter()
         .filter_map(|j| {
@@ -184,7 +211,7 @@ pub fn run_sweep(
         .collect();
     let workers = opts
         .parallel
-        .or(spec.parallel)
+        .or(parallel)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     let next = AtomicUsize::new(0);
@@ -242,7 +269,6 @@ pub fn run_sweep(
         }
     });
     bar.finish_and_clear();
-    write_results(&jobs, out)?;
     let errors = errors.into_inner().expect("errors");
     if !errors.is_empty() {
         return Err(RunError::Io(format!("runs failed: {}", errors.join("; "))));
@@ -257,42 +283,133 @@ pub fn run_sweep(
 }
 
 /// `results.csv`: one row per finished run — its grid values, Q with its interval,
-/// clogging and the run's hash.
+/// clogging, the coarse-grained Q_cg and ⟨p^k⟩ with their intervals, the orifice-centre
+/// values of φ, P_z and V_z, and the run's hash (cg columns are empty for runs without
+/// a `[cg]` table). `profiles.csv`: the orifice profiles of every run in one long table
+/// (grid values, run, then the columns of each run's `fields/orifice_profile.csv`).
 pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), RunError> {
     let fields: Vec<String> = jobs
         .first()
         .map(|j| j.values.iter().map(|(f, _)| f.clone()).collect())
         .unwrap_or_default();
-    let mut csv = fields.join(",");
-    if !csv.is_empty() {
-        csv.push(',');
+    let mut head = fields.join(",");
+    if !head.is_empty() {
+        head.push(',');
     }
-    csv.push_str("run,flow_rate_kg_per_s,flow_rate_ci95_kg_per_s,flow_rate_particles_per_s,clogged,clog_time_s,discharged_count,particles,state_hash\n");
+    let mut csv = head.clone();
+    csv.push_str(
+        "run,flow_rate_kg_per_s,flow_rate_ci95_kg_per_s,flow_rate_particles_per_s,clogged,\
+         clog_time_s,clogs,discharged_count,particles,flow_rate_cg_kg_per_s,\
+         flow_rate_cg_ci95_kg_per_s,kinetic_pressure_orifice_pa,\
+         kinetic_pressure_orifice_ci95_pa,cg_samples,volume_fraction_orifice_centre,\
+         momentum_z_orifice_centre_kg_m2s,velocity_z_orifice_centre_m_s,state_hash\n",
+    );
+    let mut profiles = String::new();
     let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
     for j in jobs {
-        let Some(s) = finished(&out.join("runs").join(&j.name)) else {
+        let dir = out.join("runs").join(&j.name);
+        let Some(s) = finished(&dir) else {
             continue;
         };
+        let mut values = String::new();
         for (_, v) in &j.values {
-            csv.push_str(v.to_string().trim_matches('"'));
-            csv.push(',');
+            values.push_str(v.to_string().trim_matches('"'));
+            values.push(',');
         }
+        let profile = OrificeProfile::read(&dir.join("fields").join("orifice_profile.csv"));
+        let centre = |col: &str| profile.as_ref().and_then(|p| p.at_centre(col));
+        csv.push_str(&values);
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             j.name,
             num(s.flow_rate_kg_per_s),
             num(s.flow_rate_ci95_kg_per_s),
             num(s.flow_rate_particles_per_s),
             s.clogged,
             num(s.clog_time_s),
+            s.clogs.len(),
             s.discharged_count,
             s.particles,
+            num(s.flow_rate_cg_kg_per_s),
+            num(s.flow_rate_cg_ci95_kg_per_s),
+            num(s.kinetic_pressure_orifice_pa),
+            num(s.kinetic_pressure_orifice_ci95_pa),
+            s.cg_samples.map_or(String::new(), |n| n.to_string()),
+            num(centre("volume_fraction")),
+            num(centre("momentum_z_kg_m2s")),
+            num(centre("velocity_z_m_s")),
             s.state_hash
         ));
+        if let Some(p) = profile {
+            if profiles.is_empty() {
+                profiles = format!("{head}run,{}\n", p.columns.join(","));
+            }
+            for row in &p.rows {
+                profiles.push_str(&values);
+                profiles.push_str(&j.name);
+                for v in row {
+                    profiles.push_str(&format!(",{v}"));
+                }
+                profiles.push('\n');
+            }
+        }
     }
-    let path = out.join("results.csv");
-    crate::dump::write_atomically(&path, csv.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
+    for (name, text) in [("results.csv", &csv), ("profiles.csv", &profiles)] {
+        if text.is_empty() {
+            continue;
+        }
+        let path = out.join(name);
+        crate::dump::write_atomically(&path, text.as_bytes())
+            .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    }
+    Ok(())
+}
+
+/// A CSV cell of the field files: a number, or empty where the value is undefined
+/// (a velocity where there is no mass), read as NaN.
+pub fn parse_cell(x: &str) -> Option<f64> {
+    if x.trim().is_empty() {
+        Some(f64::NAN)
+    } else {
+        x.trim().parse().ok()
+    }
+}
+
+/// A run's `fields/orifice_profile.csv`: the coarse-grained fields on rings at z = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrificeProfile {
+    /// Column names (`r_m`, `r_over_Rc`, `volume_fraction`, ...).
+    pub columns: Vec<String>,
+    /// One row per ring, from the axis outwards.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl OrificeProfile {
+    /// Read a profile file; `None` when it is missing or malformed.
+    pub fn read(path: &Path) -> Option<Self> {
+        let text = std::fs::read_to_string(path).ok()?;
+        let mut lines = text.lines();
+        let columns: Vec<String> = lines.next()?.split(',').map(str::to_string).collect();
+        let rows = lines
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| {
+                let row: Option<Vec<f64>> = l.split(',').map(parse_cell).collect();
+                row.filter(|r| r.len() == columns.len())
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self { columns, rows })
+    }
+
+    /// The values of one column, from the axis outwards.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+
+    /// A column's value on the axis (the first ring).
+    pub fn at_centre(&self, name: &str) -> Option<f64> {
+        self.column(name)?.first().copied()
+    }
 }
 
 /// Read a sweep file.
@@ -300,4 +417,31 @@ pub fn load(path: &Path) -> Result<SweepSpec, RunError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     toml::from_str(&text).map_err(|e| err(format!("{}: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orifice_profile_reads_undefined_cells_as_nan() {
+        let dir = std::env::temp_dir().join(format!("silodem-profile-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("orifice_profile.csv");
+        std::fs::write(
+            &path,
+            "r_m,r_over_Rc,volume_fraction,velocity_z_m_s\n0,0,0.35,-0.44\n0.05,1.1,0,\n",
+        )
+        .unwrap();
+        let p = OrificeProfile::read(&path).expect("readable");
+        assert_eq!(p.at_centre("volume_fraction"), Some(0.35));
+        assert_eq!(p.at_centre("velocity_z_m_s"), Some(-0.44));
+        let v = p.column("velocity_z_m_s").unwrap();
+        assert!(v[1].is_nan());
+        assert!(p.column("no_such_column").is_none());
+        // A malformed number makes the whole file unreadable rather than shifting columns.
+        std::fs::write(&path, "r_m,volume_fraction\n0,zero\n").unwrap();
+        assert!(OrificeProfile::read(&path).is_none());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -9,9 +9,10 @@ use crate::fit::{fit_beverloo, fit_janda, janda, janda_d_min, ratio_ci, Fit, Poi
 use crate::plot::{line_plot, LinePlot, Series};
 use crate::run::{RunError, Summary};
 use crate::scene::Scene;
+use crate::sweep::OrificeProfile;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One finished run of the sweep.
 #[derive(Clone, Debug)]
@@ -26,6 +27,12 @@ pub struct RunPoint {
     pub particle_d: f64,
     /// Particle density, kg/m³.
     pub density: f64,
+    /// Silo radius R_c, m.
+    pub silo_radius: f64,
+    /// Seed of the run.
+    pub seed: u64,
+    /// The run's folder.
+    pub dir: PathBuf,
     /// The run's summary.
     pub summary: Summary,
 }
@@ -64,6 +71,9 @@ pub fn read_runs(dir: &Path) -> Result<Vec<RunPoint>, RunError> {
             f: scene.rotation.frequency,
             particle_d: 2.0 * r_hi,
             density: scene.materials[scene.particles.material as usize].density,
+            silo_radius: scene.silo.radius,
+            seed: scene.seed,
+            dir: path.clone(),
             summary,
         });
     }
@@ -73,14 +83,27 @@ pub fn read_runs(dir: &Path) -> Result<Vec<RunPoint>, RunError> {
 /// Mean Q (kg/s) and the half-width of its 95 % interval over the seeds of one (D, f):
 /// from the runs' own intervals for one seed, from the spread of the seeds otherwise.
 fn mean_q(points: &[&RunPoint]) -> Option<(f64, f64)> {
-    let qs: Vec<(f64, f64)> = points
-        .iter()
-        .filter_map(|p| {
-            p.summary
-                .flow_rate_kg_per_s
-                .map(|q| (q, p.summary.flow_rate_ci95_kg_per_s.unwrap_or(f64::NAN)))
-        })
-        .collect();
+    mean_ci(points, |s| {
+        s.flow_rate_kg_per_s
+            .map(|q| (q, s.flow_rate_ci95_kg_per_s.unwrap_or(f64::NAN)))
+    })
+}
+
+/// Mean ⟨p^k⟩ (Pa) over the seeds of one (D, f), with its 95 % half-width as for Q.
+fn mean_pk(points: &[&RunPoint]) -> Option<(f64, f64)> {
+    mean_ci(points, |s| {
+        s.kinetic_pressure_orifice_pa
+            .map(|p| (p, s.kinetic_pressure_orifice_ci95_pa.unwrap_or(f64::NAN)))
+    })
+}
+
+/// The mean of a per-run value with its 95 % half-width: the run's own interval for one
+/// run, Student's t over the runs' spread for several.
+fn mean_ci(
+    points: &[&RunPoint],
+    value: impl Fn(&Summary) -> Option<(f64, f64)>,
+) -> Option<(f64, f64)> {
+    let qs: Vec<(f64, f64)> = points.iter().filter_map(|p| value(&p.summary)).collect();
     match qs.len() {
         0 => None,
         1 => Some(qs[0]),
@@ -93,6 +116,77 @@ fn mean_q(points: &[&RunPoint]) -> Option<(f64, f64)> {
             ))
         }
     }
+}
+
+/// A run's M(t) since the opening, from its `discharge.csv`.
+fn discharge_curve(dir: &Path) -> Option<Vec<(f64, f64)>> {
+    let text = std::fs::read_to_string(dir.join("discharge.csv")).ok()?;
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next()?.split(',').collect();
+    let t = head.iter().position(|c| *c == "time_since_opening_s")?;
+    let m = head.iter().position(|c| *c == "discharged_mass_kg")?;
+    let mut out = Vec::new();
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        let (Some(a), Some(b)) = (v.get(t), v.get(m)) else {
+            continue;
+        };
+        if let (Ok(a), Ok(b)) = (a.parse::<f64>(), b.parse::<f64>()) {
+            if a >= 0.0 {
+                out.push((a, b));
+            }
+        }
+    }
+    Some(out)
+}
+
+/// The flow-pattern index of a run from its coarse-grained `fields/fields.csv`: the mean
+/// downward velocity ⟨P_z⟩/⟨ρ⟩ near the wall (0.6 R_c ≤ r ≤ 0.9 R_c) over that near the
+/// axis (r ≤ 0.3 R_c), both in the band 0.5 R_c ≤ z ≤ R_c, ring-area weighted.
+/// Mass flow: ≈ 1 (everything moves down together); funnel flow: ≈ 0 (a stagnant zone
+/// at the wall).
+pub fn flow_pattern_index(dir: &Path, silo_radius: f64) -> Option<f64> {
+    let text = std::fs::read_to_string(dir.join("fields").join("fields.csv")).ok()?;
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next()?.split(',').collect();
+    let col = |n: &str| head.iter().position(|c| *c == n);
+    let (cr, cz, crho, cpz) = (
+        col("r_m")?,
+        col("z_m")?,
+        col("density_kg_m3")?,
+        col("momentum_z_kg_m2s")?,
+    );
+    let (mut outer, mut inner) = ([0.0f64; 2], [0.0f64; 2]);
+    for l in lines {
+        let Some(v) = l
+            .split(',')
+            .map(crate::sweep::parse_cell)
+            .collect::<Option<Vec<f64>>>()
+        else {
+            continue;
+        };
+        if v.len() != head.len() || !(v[cpz].is_finite() && v[crho].is_finite()) {
+            continue;
+        }
+        let (r, z) = (v[cr] / silo_radius, v[cz] / silo_radius);
+        if !(0.5..=1.0).contains(&z) {
+            continue;
+        }
+        let w = r.max(1e-3);
+        let acc = if (0.6..=0.9).contains(&r) {
+            &mut outer
+        } else if r <= 0.3 {
+            &mut inner
+        } else {
+            continue;
+        };
+        acc[0] += w * v[cpz];
+        acc[1] += w * v[crho];
+    }
+    if outer[1] <= 0.0 || inner[1] <= 0.0 || inner[0] == 0.0 {
+        return None;
+    }
+    Some((outer[0] / outer[1]) / (inner[0] / inner[1]))
 }
 
 fn key(x: f64) -> i64 {
@@ -128,13 +222,14 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         runs.len(),
         d_p * 1e3
     );
-    let _ = writeln!(md, "## Flow rate per (D, f)\n\n| D (mm) | D/d | f (Hz) | runs | clogged | Q (kg/s) | 95 % CI |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "## Flow rate and kinetic pressure per (D, f)\n\nMeans over the seeds; ± are 95 % intervals (over the seeds when there are several, else the run's own batch-means interval). Q counts the particles out; ⟨p^k⟩ = Tr⟨σ^k⟩ over the cylinder r < D/2, 0 < z < D/2 during the flowing intervals.\n\n| D (mm) | D/d | f (Hz) | runs | clogged | Q (kg/s) | 95 % CI | ⟨p^k⟩ (Pa) | 95 % CI |\n|---|---|---|---|---|---|---|---|---|");
     for ((f, d), pts) in &by_fd {
         let clogged = pts.iter().filter(|p| p.summary.clogged).count();
         let q = mean_q(pts);
+        let pk = mean_pk(pts);
         let _ = writeln!(
             md,
-            "| {:.2} | {:.2} | {} | {} | {} | {} | {} |",
+            "| {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {} |",
             *d as f64 * 1e-6,
             *d as f64 * 1e-9 / d_p,
             *f as f64 * 1e-9,
@@ -142,6 +237,8 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             clogged,
             q.map_or("–".into(), |q| format!("{:.5}", q.0)),
             q.map_or("–".into(), |q| format!("± {:.5}", q.1)),
+            pk.map_or("–".into(), |q| format!("{:.2}", q.0)),
+            pk.map_or("–".into(), |q| format!("± {:.2}", q.1)),
         );
     }
     // Janda fits per f.
@@ -300,6 +397,211 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     )
     .map_err(RunError::Io)?;
     let _ = writeln!(md, "\n![Q ratio vs f](plots/q_ratio_vs_f.png)\n");
+    let hz = |f: i64| f as f64 * 1e-9;
+    let dd = |d: i64| d as f64 * 1e-9 / d_p;
+    // The first seed of a (f, D), for per-run figures.
+    let first_run = |f: i64, d: i64| -> Option<&RunPoint> {
+        by_fd
+            .get(&(f, d))
+            .and_then(|p| p.iter().min_by_key(|r| r.seed).copied())
+    };
+    // M(t) for every D at the lowest and at the highest frequency (first seed).
+    let _ = writeln!(md, "## Discharged mass M(t)\n");
+    for &f in [freqs[0], f_ref]
+        .iter()
+        .collect::<std::collections::BTreeSet<_>>()
+    {
+        let series: Vec<Series> = ds
+            .iter()
+            .filter_map(|&d| {
+                let r = first_run(f, d)?;
+                Some(Series {
+                    label: format!(
+                        "D = {:.2} d{}",
+                        dd(d),
+                        if r.summary.clogged { " (clogged)" } else { "" }
+                    ),
+                    points: discharge_curve(&r.dir)?,
+                })
+            })
+            .collect();
+        if series.is_empty() {
+            continue;
+        }
+        let name = format!("m_t_f{}.png", hz(f));
+        line_plot(
+            &plots.join(&name),
+            &LinePlot {
+                title: &format!("M(t) at f = {} Hz (first seed)", hz(f)),
+                x_label: "t − t_open (s)",
+                y_label: "M (kg)",
+                series: &series,
+                markers: &[],
+                shaded_x: &[],
+            },
+        )
+        .map_err(RunError::Io)?;
+        let _ = writeln!(md, "![M(t) at f = {} Hz](plots/{name})\n", hz(f));
+    }
+    // ⟨p^k⟩ vs f per D, and normalised by its value at the highest frequency.
+    let mut pk_series = Vec::new();
+    let mut pk_ratio = Vec::new();
+    for &d in &ds {
+        let pts: Vec<(f64, f64, f64)> = freqs
+            .iter()
+            .filter_map(|&f| {
+                by_fd
+                    .get(&(f, d))
+                    .and_then(|p| mean_pk(p))
+                    .map(|(v, c)| (hz(f), v, c))
+            })
+            .collect();
+        if pts.is_empty() {
+            continue;
+        }
+        pk_series.push(Series {
+            label: format!("D = {:.2} d", dd(d)),
+            points: pts.iter().map(|p| (p.0, p.1)).collect(),
+        });
+        if let Some((v1, _)) = by_fd.get(&(f_ref, d)).and_then(|p| mean_pk(p)) {
+            pk_ratio.push(Series {
+                label: format!("D = {:.2} d", dd(d)),
+                points: pts.iter().map(|p| (p.0, p.1 / v1)).collect(),
+            });
+        }
+    }
+    if !pk_series.is_empty() {
+        for (name, title, y, series) in [
+            (
+                "pk_vs_f.png",
+                "⟨p^k⟩ at the orifice vs f".to_string(),
+                "⟨p^k⟩ (Pa)",
+                &pk_series,
+            ),
+            (
+                "pk_ratio_vs_f.png",
+                format!("⟨p^k⟩ / ⟨p^k⟩(f = {} Hz)", hz(f_ref)),
+                "ratio",
+                &pk_ratio,
+            ),
+        ] {
+            line_plot(
+                &plots.join(name),
+                &LinePlot {
+                    title: &title,
+                    x_label: "f (Hz)",
+                    y_label: y,
+                    series,
+                    markers: series,
+                    shaded_x: &[],
+                },
+            )
+            .map_err(RunError::Io)?;
+        }
+        let _ = writeln!(md, "## Kinetic pressure at the orifice\n\n![pk vs f](plots/pk_vs_f.png)\n\n![pk ratio vs f](plots/pk_ratio_vs_f.png)\n");
+    }
+    // Orifice profiles and field maps at the largest orifice.
+    let d_big = ds
+        .iter()
+        .rev()
+        .copied()
+        .find(|&d| freqs.iter().any(|&f| first_run(f, d).is_some()));
+    let mut pattern: Vec<(f64, f64)> = Vec::new();
+    if let Some(d) = d_big {
+        let mut cols: BTreeMap<&str, Vec<Series>> = BTreeMap::new();
+        for &f in &freqs {
+            let Some(pts) = by_fd.get(&(f, d)) else {
+                continue;
+            };
+            let profiles: Vec<OrificeProfile> = pts
+                .iter()
+                .filter_map(|r| {
+                    OrificeProfile::read(&r.dir.join("fields").join("orifice_profile.csv"))
+                })
+                .collect();
+            let Some(first) = profiles.first() else {
+                continue;
+            };
+            let Some(x) = first.column("r_over_Rc") else {
+                continue;
+            };
+            for col in ["volume_fraction", "momentum_z_kg_m2s", "velocity_z_m_s"] {
+                let cs: Vec<Vec<f64>> = profiles.iter().filter_map(|p| p.column(col)).collect();
+                if cs.is_empty() || cs.iter().any(|c| c.len() != x.len()) {
+                    continue;
+                }
+                let mean: Vec<f64> = (0..x.len())
+                    .map(|k| cs.iter().map(|c| c[k]).sum::<f64>() / cs.len() as f64)
+                    .collect();
+                cols.entry(col).or_default().push(Series {
+                    label: format!("f = {} Hz ({} runs)", hz(f), cs.len()),
+                    points: x.iter().copied().zip(mean).filter(|p| p.0 <= 1.0).collect(),
+                });
+            }
+            let idx: Vec<f64> = pts
+                .iter()
+                .filter_map(|r| flow_pattern_index(&r.dir, r.silo_radius))
+                .collect();
+            if !idx.is_empty() {
+                pattern.push((hz(f), idx.iter().sum::<f64>() / idx.len() as f64));
+            }
+        }
+        if !cols.is_empty() {
+            let _ = writeln!(
+                md,
+                "## Orifice profiles at D = {:.2} d (z = 0, means over seeds)\n",
+                dd(d)
+            );
+            for (col, title, y) in [
+                ("volume_fraction", "⟨φ(r)⟩", "φ"),
+                ("momentum_z_kg_m2s", "⟨P_z(r)⟩", "P_z (kg m⁻² s⁻¹)"),
+                ("velocity_z_m_s", "⟨V_z(r)⟩", "V_z (m/s)"),
+            ] {
+                let Some(series) = cols.get(col) else {
+                    continue;
+                };
+                let name = format!("profile_{col}.png");
+                line_plot(
+                    &plots.join(&name),
+                    &LinePlot {
+                        title: &format!("{title} at z = 0, D = {:.2} d", dd(d)),
+                        x_label: "r / R_c",
+                        y_label: y,
+                        series,
+                        markers: &[],
+                        shaded_x: &[],
+                    },
+                )
+                .map_err(RunError::Io)?;
+                let _ = writeln!(md, "![{title}](plots/{name})\n");
+            }
+        }
+        // The runs' own maps (first seed) at the lowest, a middle and the highest f.
+        let mut picks = vec![freqs[0], freqs[freqs.len() / 2], f_ref];
+        picks.dedup();
+        let mut rows = Vec::new();
+        for &f in &picks {
+            let Some(r) = first_run(f, d) else { continue };
+            let mut cells = Vec::new();
+            for m in ["phi", "speed", "vtheta", "pk"] {
+                let src = r.dir.join("plots").join(format!("cg_{m}.png"));
+                let name = format!("map_f{}_{m}.png", hz(f));
+                if std::fs::copy(&src, plots.join(&name)).is_ok() {
+                    cells.push(format!("![{m}](plots/{name})"));
+                } else {
+                    cells.push("–".into());
+                }
+            }
+            rows.push(format!("| {} | {} |", hz(f), cells.join(" | ")));
+        }
+        if !rows.is_empty() {
+            let _ = writeln!(md, "## Field maps at D = {:.2} d (first seed, flowing intervals)\n\n| f (Hz) | φ | \\|V\\| and streamlines | V_θ | p^k |\n|---|---|---|---|---|\n{}\n", dd(d), rows.join("\n"));
+        }
+        if !pattern.is_empty() {
+            let _ = writeln!(md, "Flow-pattern index at D = {:.2} d (downward velocity near the wall, 0.6–0.9 R_c, over that near the axis, r < 0.3 R_c, at 0.5–1 R_c height; 1 = mass flow, 0 = funnel flow): {}.\n", dd(d),
+                pattern.iter().map(|p| format!("f = {} Hz: {:.3}", p.0, p.1)).collect::<Vec<_>>().join("; "));
+        }
+    }
     // The seed paper's claims, judged from this sweep's data.
     let _ = writeln!(md, "## The paper's claims against this sweep\n\n| claim (seed paper) | this sweep | verdict |\n|---|---|---|");
     let dd = |d: i64| d as f64 * 1e-9 / d_p;
@@ -469,14 +771,157 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             "not evaluated",
         ),
     }
+    // ⟨p^k⟩: rising with f for small orifices; a shallow minimum (≈ 95 %) for large ones.
+    for (label, small) in [
+        ("D ≤ 3.45 d: ⟨p^k⟩ rises monotonically with f", true),
+        (
+            "large D: ⟨p^k⟩(f) non-monotonic, minimum ≈ 95 % of its f = 1 Hz value",
+            false,
+        ),
+    ] {
+        let mut lines = Vec::new();
+        let mut verdicts = Vec::new();
+        for &d in ds.iter().filter(|&&d| (dd(d) <= 3.45) == small) {
+            let Some((p1, c1)) = by_fd.get(&(f_ref, d)).and_then(|p| mean_pk(p)) else {
+                continue;
+            };
+            let r: Vec<(f64, f64, f64)> = freqs
+                .iter()
+                .filter_map(|&f| {
+                    by_fd.get(&(f, d)).and_then(|p| mean_pk(p)).map(|(v, c)| {
+                        let (q, e) = ratio_ci(v, c, p1, c1);
+                        (f as f64 * 1e-9, q, e)
+                    })
+                })
+                .collect();
+            if r.len() < 3 {
+                continue;
+            }
+            lines.push(format!(
+                "{:.2} d: {}",
+                dd(d),
+                r.iter()
+                    .map(|x| format!("{:.2}±{:.2}", x.1, x.2))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+            let inner = &r[1..r.len() - 1];
+            let min = *inner
+                .iter()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .expect("three points");
+            verdicts.push(if small {
+                // Significant rise from the lowest f to f_ref, no significant drop between.
+                let rise = r[0].1 + r[0].2 < 1.0;
+                let drops = r.windows(2).any(|w| w[1].1 + w[1].2 < w[0].1 - w[0].2);
+                match (rise, drops) {
+                    (true, false) => 2,
+                    (true, true) => 1,
+                    _ => 0,
+                }
+            } else if min.1 + min.2 < 1.0 && min.1 + min.2 < r[0].1 - r[0].2 {
+                2
+            } else if min.2 > 0.05 {
+                -1
+            } else {
+                0
+            });
+        }
+        let verdict = if verdicts.is_empty() {
+            "not evaluated (needs ⟨p^k⟩ at 3 or more f)"
+        } else if verdicts.iter().all(|&v| v == 2) {
+            "reproduced"
+        } else if verdicts.contains(&2) || verdicts.contains(&1) {
+            "partly"
+        } else if verdicts.iter().all(|&v| v == -1) {
+            "not resolved (95 % intervals wider than the 5 % effect)"
+        } else {
+            "not reproduced"
+        };
+        claim(
+            &mut md,
+            label,
+            if lines.is_empty() {
+                "–".into()
+            } else {
+                format!("ratio to f = {} Hz: {}", hz(f_ref), lines.join("; "))
+            },
+            verdict,
+        );
+    }
+    let funnel = match (pattern.first(), pattern.last()) {
+        (Some(a), Some(b)) if pattern.len() >= 2 => {
+            let here = format!(
+                "flow-pattern index {}",
+                pattern
+                    .iter()
+                    .map(|p| format!("{:.2} at {} Hz", p.1, p.0))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            let verdict = if a.1 < 0.5 && b.1 > a.1 + 0.1 {
+                "reproduced"
+            } else if b.1 > a.1 + 0.1 {
+                "partly (the index rises with f, but f = 0 is not clearly funnel flow)"
+            } else {
+                "not reproduced"
+            };
+            (here, verdict)
+        }
+        _ => (
+            "needs fields/fields.csv of two or more f at the largest D".into(),
+            "not evaluated",
+        ),
+    };
     claim(
         &mut md,
-        "⟨p^k⟩ trends; funnel flow at f = 0 turning to mass flow",
-        "needs the coarse-grained fields of each run".into(),
-        "not evaluated by this report",
+        "funnel flow at f = 0 turning to mass flow under rotation",
+        funnel.0,
+        funnel.1,
     );
     let path = dir.join("report.md");
     crate::dump::write_atomically(&path, md.as_bytes())
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fields.csv of a uniform density with V_z(r) given.
+    fn write_fields(dir: &Path, rc: f64, vz: impl Fn(f64) -> f64) {
+        let fields = dir.join("fields");
+        std::fs::create_dir_all(&fields).unwrap();
+        let mut s = String::from("r_m,z_m,density_kg_m3,momentum_z_kg_m2s,velocity_z_m_s\n");
+        for i in 0..=20 {
+            for j in 0..=40 {
+                let (r, z) = (i as f64 * 0.05 * rc, j as f64 * 0.05 * rc);
+                let rho = 1500.0;
+                let v = vz(r / rc);
+                s.push_str(&format!("{r},{z},{rho},{},{v}\n", rho * v));
+            }
+        }
+        std::fs::write(fields.join("fields.csv"), s).unwrap();
+    }
+
+    #[test]
+    fn flow_pattern_index_tells_mass_flow_from_funnel_flow() {
+        let rc = 0.045;
+        let base = std::env::temp_dir().join(format!("silodem-pattern-{}", std::process::id()));
+        let plug = base.join("plug");
+        write_fields(&plug, rc, |_| -0.02);
+        let i = flow_pattern_index(&plug, rc).unwrap();
+        assert!((i - 1.0).abs() < 1e-12, "plug flow index {i}");
+        let funnel = base.join("funnel");
+        write_fields(&funnel, rc, |r| if r < 0.4 { -0.05 } else { 0.0 });
+        let i = flow_pattern_index(&funnel, rc).unwrap();
+        assert!(i.abs() < 1e-12, "funnel flow index {i}");
+        let between = base.join("between");
+        write_fields(&between, rc, |r| -0.05 * (1.0 - 0.8 * r));
+        let i = flow_pattern_index(&between, rc).unwrap();
+        assert!(i > 0.3 && i < 0.6, "graded flow index {i}");
+        assert!(flow_pattern_index(&base.join("missing"), rc).is_none());
+        std::fs::remove_dir_all(&base).unwrap();
+    }
 }

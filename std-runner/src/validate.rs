@@ -8,8 +8,8 @@
 use glam::DVec3;
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
-    BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material, ParticleInit, Plan,
-    Plane, Wall, WallShape, World,
+    BottomPlate, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Material,
+    ParticleInit, Plan, Plane, Wall, WallShape, World,
 };
 use std::f64::consts::PI;
 
@@ -63,17 +63,31 @@ pub fn paper_config(
     gravity: f64,
     impact: f64,
 ) -> Config {
+    glass_config(PAPER_YOUNGS, dt, e, mu, walls, gravity, impact)
+}
+
+/// The seed paper's spheres with Young's modulus `youngs` (shear modulus `youngs`/30, as
+/// the paper's G = Y/30) for every pair and wall.
+pub fn glass_config(
+    youngs: f64,
+    dt: f64,
+    e: f64,
+    mu: f64,
+    walls: Vec<Wall>,
+    gravity: f64,
+    impact: f64,
+) -> Config {
     Config {
         dt,
         gravity: DVec3::new(0.0, 0.0, -gravity),
         materials: vec![Material {
             density: PAPER_DENSITY,
-            youngs_modulus: PAPER_YOUNGS,
+            youngs_modulus: youngs,
             poisson_ratio: 0.25,
         }],
         contact: ContactModel::Effective {
-            youngs_modulus: PAPER_YOUNGS,
-            shear_modulus: PAPER_SHEAR,
+            youngs_modulus: youngs,
+            shear_modulus: youngs / 30.0,
             restitution: e,
             friction: mu,
         },
@@ -125,8 +139,12 @@ pub fn silo_walls(
 }
 
 fn world(config: Config, particles: &[ParticleInit]) -> World {
-    let plan = Plan::for_particles(config, particles).expect("validation scene is valid");
-    World::new(plan, particles).expect("validation scene is valid")
+    try_world(config, particles).expect("validation scene is valid")
+}
+
+fn try_world(config: Config, particles: &[ParticleInit]) -> Result<World, ConfigError> {
+    let plan = Plan::for_particles(config, particles)?;
+    World::new(plan, particles)
 }
 
 fn paper_mass() -> f64 {
@@ -135,8 +153,20 @@ fn paper_mass() -> f64 {
 
 /// Hertz contact time of two paper spheres at relative speed v, s.
 pub fn paper_pair_hertz_time(v: f64) -> f64 {
-    let m = paper_mass();
-    hertz_contact_time(0.5 * m, 0.5 * PAPER_RADIUS, PAPER_YOUNGS, v)
+    pair_hertz_time(PAPER_YOUNGS, v)
+}
+
+/// Hertz contact time of two of the paper's spheres with Young's modulus `youngs` at
+/// relative speed v, s.
+pub fn pair_hertz_time(youngs: f64, v: f64) -> f64 {
+    hertz_contact_time(0.5 * paper_mass(), 0.5 * PAPER_RADIUS, youngs, v)
+}
+
+/// Hertz's largest overlap of two of the paper's spheres (elastic) at relative speed v:
+/// (15 m* v² / (16 Y √R*))^{2/5}, m.
+pub fn pair_hertz_overlap(youngs: f64, v: f64) -> f64 {
+    let (m, r) = (0.5 * paper_mass(), 0.5 * PAPER_RADIUS);
+    libm::pow(15.0 * m * v * v / (16.0 * youngs * r.sqrt()), 0.4)
 }
 
 /// Result of one head-on collision.
@@ -146,12 +176,26 @@ pub struct Collision {
     pub restitution: f64,
     /// Measured contact duration, s (from the overlap's zero crossings, interpolated).
     pub duration: f64,
+    /// Largest overlap during the contact, m.
+    pub max_overlap: f64,
 }
 
 /// Two equal spheres approaching head-on at relative speed `v`, restitution `e`.
 pub fn head_on(v: f64, e: f64, steps_per_contact: f64) -> Collision {
-    let th = paper_pair_hertz_time(v);
-    let dt = th / steps_per_contact;
+    head_on_at(
+        PAPER_YOUNGS,
+        v,
+        e,
+        paper_pair_hertz_time(v) / steps_per_contact,
+    )
+    .expect("validation scene is valid")
+}
+
+/// Two of the paper's spheres with Young's modulus `youngs` approaching head-on at
+/// relative speed `v`, restitution `e`, time step `dt` (refused like any scene when dt
+/// exceeds the planner's bound).
+pub fn head_on_at(youngs: f64, v: f64, e: f64, dt: f64) -> Result<Collision, ConfigError> {
+    let steps_per_contact = pair_hertz_time(youngs, v) / dt;
     let r = PAPER_RADIUS;
     let gap = 0.05 * r;
     let a = ParticleInit {
@@ -162,17 +206,19 @@ pub fn head_on(v: f64, e: f64, steps_per_contact: f64) -> Collision {
         velocity: DVec3::new(-0.5 * v, 0.0, 0.0),
         ..ParticleInit::at_rest(1, r, DVec3::new(r + 0.5 * gap, 0.0, 0.0))
     };
-    let mut w = world(paper_config(dt, e, 0.5, vec![], 0.0, v), &[a, b]);
+    let mut w = try_world(glass_config(youngs, dt, e, 0.5, vec![], 0.0, v), &[a, b])?;
     let overlap = |w: &World| {
         let (i, j) = (w.index_of(0).unwrap(), w.index_of(1).unwrap());
         2.0 * r - (w.position(j) - w.position(i)).length()
     };
     let mut prev = overlap(&w);
+    let mut max_overlap: f64 = 0.0;
     let (mut t_in, mut t_out) = (None, None);
     let limit = (10.0 * (gap / v) / dt) as u64 + 10 * steps_per_contact as u64;
     for _ in 0..limit {
         w.step().expect("collision is stable");
         let now = overlap(&w);
+        max_overlap = max_overlap.max(now);
         let t = w.time();
         if prev <= 0.0 && now > 0.0 && t_in.is_none() {
             t_in = Some(t - dt * now / (now - prev));
@@ -187,10 +233,11 @@ pub fn head_on(v: f64, e: f64, steps_per_contact: f64) -> Collision {
     w.step().expect("collision is stable");
     let (i, j) = (w.index_of(0).unwrap(), w.index_of(1).unwrap());
     let sep = w.velocity(j).x - w.velocity(i).x;
-    Collision {
+    Ok(Collision {
         restitution: sep / v,
         duration: t_out.expect("spheres separate") - t_in.expect("spheres touch"),
-    }
+        max_overlap,
+    })
 }
 
 /// Restitution checks for v ∈ {0.1, 1, 5} m/s and e ∈ {0.3, 0.6, 0.9, 0.99}, and the
@@ -437,15 +484,30 @@ pub fn box_walls(side: f64) -> Vec<Wall> {
 /// e_n = 1, μ = 0: 200 particles in a closed box under gravity, 1e5 steps at
 /// dt = t_Hertz/50. Returns the largest relative deviation of the total energy.
 pub fn energy_conservation(steps: u64) -> Check {
+    let v_impact = 4.0;
+    let dt = paper_pair_hertz_time(v_impact) / 50.0;
+    let worst = energy_drift(PAPER_YOUNGS, dt, v_impact, steps).expect("validation scene is valid");
+    Check {
+        name: format!("energy drift, 200 particles, e_n = 1, μ = 0, {steps} steps at t_H/50"),
+        expected: 0.0,
+        measured: worst,
+        tolerance: 1e-4,
+        unit: "",
+    }
+}
+
+/// e_n = 1, μ = 0: 200 of the paper's spheres with Young's modulus `youngs` in a closed
+/// 6 cm box under gravity (speeds up to 1 m/s per axis), `steps` steps of `dt`. Returns
+/// the largest |E(t) − E(0)| over the translational + gravitational energy scale
+/// (checked every 100 steps).
+pub fn energy_drift(youngs: f64, dt: f64, impact: f64, steps: u64) -> Result<f64, ConfigError> {
     let (r, speed) = (PAPER_RADIUS, 1.0);
     let side = 0.06;
     let particles = random_gas(200, r, r, side, speed, 7);
-    let v_impact = 4.0;
-    let dt = paper_pair_hertz_time(v_impact) / 50.0;
-    let mut w = world(
-        paper_config(dt, 1.0, 0.0, box_walls(side), G, v_impact),
+    let mut w = try_world(
+        glass_config(youngs, dt, 1.0, 0.0, box_walls(side), G, impact),
         &particles,
-    );
+    )?;
     let e0 = w.energies().total();
     let scale = {
         let e = w.energies();
@@ -455,17 +517,12 @@ pub fn energy_conservation(steps: u64) -> Check {
     let chunk = 100;
     let mut done = 0;
     while done < steps {
-        w.run(chunk).expect("elastic gas is stable");
-        done += chunk;
+        w.run(chunk.min(steps - done))
+            .expect("elastic gas is stable");
+        done += chunk.min(steps - done);
         worst = worst.max((w.energies().total() - e0).abs());
     }
-    Check {
-        name: format!("energy drift, 200 particles, e_n = 1, μ = 0, {steps} steps at t_H/50"),
-        expected: 0.0,
-        measured: worst / scale,
-        tolerance: 1e-4,
-        unit: "",
-    }
+    Ok(worst / scale)
 }
 
 /// No walls, no gravity, friction on: the integer total momentum never changes.

@@ -74,12 +74,21 @@ fn a_stopped_sweep_restarts_without_redoing_finished_runs() {
     assert_eq!(before, after, "a finished run's outputs were rewritten");
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(csv.lines().count(), 5, "{csv}");
+    let head = csv.lines().next().unwrap();
+    for col in [
+        "flow_rate_ci95_kg_per_s",
+        "clogs",
+        "kinetic_pressure_orifice_pa",
+        "volume_fraction_orifice_centre",
+    ] {
+        assert!(head.split(',').any(|c| c == col), "{col} missing: {head}");
+    }
 
     // The report reads the runs back: a row per (D, f), the figures, the claims table.
     let md = silodem::sweep_report::report(&out).unwrap();
     assert!(md.contains("| 34.80 | 6.00 | 0 | 2 |"), "{md}");
     assert!(md.contains("The paper's claims against this sweep"), "{md}");
-    for f in ["q_vs_d.png", "q_ratio_vs_f.png"] {
+    for f in ["q_vs_d.png", "q_ratio_vs_f.png", "m_t_f0.png"] {
         assert!(out.join("plots").join(f).exists(), "{f}");
     }
 

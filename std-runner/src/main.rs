@@ -431,7 +431,9 @@ fn main() -> ExitCode {
                 discharges: !no_discharges,
                 parallel,
                 quiet: quiet || !std::io::stderr().is_terminal(),
+                stop: Some(&STOP),
             };
+            install_ctrl_c();
             match silodem::trade::write_trade(&out, &opts) {
                 Ok(t) => {
                     print!("{}", t.markdown());

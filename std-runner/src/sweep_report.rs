@@ -193,6 +193,53 @@ fn key(x: f64) -> i64 {
     (x * 1e9).round() as i64
 }
 
+/// A mean over the seeds of one (D, f) with its 95 % half-width ([`mean_q`], [`mean_pk`]).
+type SeedMean = dyn Fn(&[&RunPoint]) -> Option<(f64, f64)>;
+
+/// How one D's ratios r(f) = value(f)/value(f_ref) bear out a claimed trend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trend {
+    /// The trend is there beyond the 95 % intervals.
+    Yes,
+    /// A rise, but with a significant drop on the way.
+    Partly,
+    /// The intervals are wider than the 5 % effect looked for.
+    Unresolved,
+    /// The data contradict it.
+    No,
+}
+
+/// `r`: (f, ratio, 95 % half-width) by increasing f, the last at f_ref (ratio 1).
+/// `rising`: the claim is a rise from the lowest f, to below `rise_below` there beyond
+/// its interval, with no significant drop between neighbouring f. Otherwise the claim is
+/// a dip: some intermediate f lies below both ends beyond the intervals.
+pub fn trend_verdict(r: &[(f64, f64, f64)], rising: bool, rise_below: f64) -> Trend {
+    if r.len() < 3 {
+        return Trend::Unresolved;
+    }
+    if rising {
+        let rise = r[0].1 + r[0].2 < rise_below;
+        let drops = r.windows(2).any(|w| w[1].1 + w[1].2 < w[0].1 - w[0].2);
+        return match (rise, drops) {
+            (true, false) => Trend::Yes,
+            (true, true) => Trend::Partly,
+            _ => Trend::No,
+        };
+    }
+    let inner = &r[1..r.len() - 1];
+    let min = *inner
+        .iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("three points");
+    if min.1 + min.2 < 1.0 && min.1 + min.2 < r[0].1 - r[0].2 {
+        Trend::Yes
+    } else if min.2 > 0.05 {
+        Trend::Unresolved
+    } else {
+        Trend::No
+    }
+}
+
 /// Write `report.md` and the figures for the sweep in `dir`.
 pub fn report(dir: &Path) -> Result<String, RunError> {
     let runs = read_runs(dir)?;
@@ -230,15 +277,17 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         let _ = writeln!(
             md,
             "| {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {} |",
-            *d as f64 * 1e-6,
-            *d as f64 * 1e-9 / d_p,
-            *f as f64 * 1e-9,
+            *d as f64 / 1e6,
+            *d as f64 / 1e9 / d_p,
+            *f as f64 / 1e9,
             pts.len(),
             clogged,
             q.map_or("–".into(), |q| format!("{:.5}", q.0)),
-            q.map_or("–".into(), |q| format!("± {:.5}", q.1)),
+            q.filter(|q| q.1.is_finite())
+                .map_or("–".into(), |q| format!("± {:.5}", q.1)),
             pk.map_or("–".into(), |q| format!("{:.2}", q.0)),
-            pk.map_or("–".into(), |q| format!("± {:.2}", q.1)),
+            pk.filter(|q| q.1.is_finite())
+                .map_or("–".into(), |q| format!("± {:.2}", q.1)),
         );
     }
     // Janda fits per f.
@@ -253,14 +302,14 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 let flowing: Vec<&RunPoint> =
                     pts.iter().copied().filter(|p| !p.summary.clogged).collect();
                 mean_q(&flowing).map(|(q, ci)| Point {
-                    x: *d as f64 * 1e-9,
+                    x: *d as f64 / 1e9,
                     y: q,
                     sigma: ci.is_finite().then_some(ci / 1.96),
                 })
             })
             .collect();
         markers.push(Series {
-            label: format!("f = {} Hz", f as f64 * 1e-9),
+            label: format!("f = {} Hz", f as f64 / 1e9),
             points: data.iter().map(|p| (p.x / d_p, p.y)).collect(),
         });
         if data.len() >= 4 {
@@ -268,7 +317,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 let lo = data.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
                 let hi = data.iter().map(|p| p.x).fold(0.0, f64::max);
                 series.push(Series {
-                    label: format!("Janda fit, f = {} Hz", f as f64 * 1e-9),
+                    label: format!("Janda fit, f = {} Hz", f as f64 / 1e9),
                     points: (0..=50)
                         .map(|k| {
                             let x = lo + (hi - lo) * k as f64 / 50.0;
@@ -296,11 +345,11 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     let mut dmin_pts = Vec::new();
     for (f, fit) in &fits {
         let (dm, dm_e) = janda_d_min(fit);
-        dmin_pts.push((*f as f64 * 1e-9, dm / d_p));
+        dmin_pts.push((*f as f64 / 1e9, dm / d_p));
         let _ = writeln!(
             md,
             "| {} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.2} ± {:.2} | {:.2} ± {:.2} | {:.2} |",
-            *f as f64 * 1e-9,
+            *f as f64 / 1e9,
             fit.params[0],
             fit.std_error(0),
             fit.params[1],
@@ -343,7 +392,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             .filter(|((ff, _), _)| *ff == f)
             .filter_map(|((_, d), pts)| {
                 mean_q(pts).map(|(q, _)| Point {
-                    x: *d as f64 * 1e-9,
+                    x: *d as f64 / 1e9,
                     y: q,
                     sigma: None,
                 })
@@ -353,7 +402,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         if data.len() >= 3 {
             if let Some(b) = fit_beverloo(&data, rho_b, 9.81, d_p) {
                 let _ = writeln!(md, "\nBeverloo at f = {} Hz (ρ_b = 0.6 ρ_p = {rho_b:.0} kg/m³): C = {:.3} ± {:.3}, k = {:.2} ± {:.2}.",
-                    f as f64 * 1e-9, b.params[0], b.std_error(0), b.params[1], b.std_error(1));
+                    f as f64 / 1e9, b.params[0], b.std_error(0), b.params[1], b.std_error(1));
             }
         }
     }
@@ -376,18 +425,18 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 by_fd
                     .get(&(f, d))
                     .and_then(|p| mean_q(p))
-                    .map(|(q, c)| (f as f64 * 1e-9, ratio_ci(q, c, q1, c1).0))
+                    .map(|(q, c)| (f as f64 / 1e9, ratio_ci(q, c, q1, c1).0))
             })
             .collect();
         ratio_series.push(Series {
-            label: format!("D = {:.2} d", d as f64 * 1e-9 / d_p),
+            label: format!("D = {:.2} d", d as f64 / 1e9 / d_p),
             points: pts,
         });
     }
     line_plot(
         &plots.join("q_ratio_vs_f.png"),
         &LinePlot {
-            title: &format!("Q / Q(f = {} Hz)", f_ref as f64 * 1e-9),
+            title: &format!("Q / Q(f = {} Hz)", f_ref as f64 / 1e9),
             x_label: "f (Hz)",
             y_label: "Q / Q_ref",
             series: &ratio_series,
@@ -397,8 +446,8 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     )
     .map_err(RunError::Io)?;
     let _ = writeln!(md, "\n![Q ratio vs f](plots/q_ratio_vs_f.png)\n");
-    let hz = |f: i64| f as f64 * 1e-9;
-    let dd = |d: i64| d as f64 * 1e-9 / d_p;
+    let hz = |f: i64| f as f64 / 1e9;
+    let dd = |d: i64| d as f64 / 1e9 / d_p;
     // The first seed of a (f, D), for per-run figures.
     let first_run = |f: i64, d: i64| -> Option<&RunPoint> {
         by_fd
@@ -604,7 +653,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     }
     // The seed paper's claims, judged from this sweep's data.
     let _ = writeln!(md, "## The paper's claims against this sweep\n\n| claim (seed paper) | this sweep | verdict |\n|---|---|---|");
-    let dd = |d: i64| d as f64 * 1e-9 / d_p;
+    let dd = |d: i64| d as f64 / 1e9 / d_p;
     let f0 = key(0.0);
     let static_runs: Vec<(f64, bool)> = by_fd
         .iter()
@@ -632,17 +681,23 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             .filter(|r| !r.1)
             .map(|r| r.0)
             .fold(f64::NAN, f64::min);
-        let verdict = if clog_max.is_finite()
-            && flow_min.is_finite()
-            && clog_max < flow_min
-            && (3.5..=6.0).contains(&(0.5 * (clog_max + flow_min)))
-        {
-            "reproduced"
+        let verdict = if clog_max.is_finite() && flow_min.is_finite() && clog_max < flow_min {
+            // The threshold lies in [clog_max, flow_min]: does that meet the paper's?
+            if clog_max <= 4.8 && flow_min >= 4.5 {
+                "reproduced".to_string()
+            } else {
+                format!(
+                    "partly: a sharp threshold, at {clog_max:.2}–{flow_min:.2} d instead of 4.5–4.8 d"
+                )
+            }
+        } else if clog_max.is_finite() && flow_min.is_finite() {
+            "not reproduced (clogs and flow interleave in D)".to_string()
         } else if clog_max.is_finite() || flow_min.is_finite() {
-            "partly (threshold not bracketed near 4.5–4.8 d)"
+            "not evaluated (the grid does not bracket the threshold)".to_string()
         } else {
-            "not evaluated"
+            "not evaluated".to_string()
         };
+        let verdict = verdict.as_str();
         claim(
             &mut md,
             "f = 0: permanent clogs below ≈ 4.5–4.8 d",
@@ -679,68 +734,127 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             },
         );
     }
-    for (label, small) in [
-        ("D ≤ 3.3 d: Q rises strongly with f", true),
-        (
-            "D > 3.3 d: Q(f) weakly non-monotonic, minimum ≈ 95 % of Q(f = 1 Hz)",
-            false,
-        ),
-    ] {
-        let mut lines = Vec::new();
-        for &d in ds.iter().filter(|&&d| (dd(d) <= 3.3) == small) {
-            let qs: Vec<(f64, f64)> = freqs
-                .iter()
-                .filter_map(|&f| {
-                    by_fd
-                        .get(&(f, d))
-                        .and_then(|p| mean_q(p))
-                        .map(|q| (f as f64 * 1e-9, q.0))
+    // Q(f) and ⟨p^k⟩(f) per D as ratios to f_ref, with 95 % intervals.
+    let ratios = |d: i64, value: &SeedMean| {
+        let (v1, c1) = by_fd.get(&(f_ref, d)).and_then(|p| value(p))?;
+        let r: Vec<(f64, f64, f64)> = freqs
+            .iter()
+            .filter_map(|&f| {
+                by_fd.get(&(f, d)).and_then(|p| value(p)).map(|(v, c)| {
+                    let (q, e) = ratio_ci(v, c, v1, c1);
+                    (hz(f), q, e)
                 })
-                .collect();
-            if qs.len() >= 2 {
-                let last = qs.last().expect("two").1;
-                let min = qs.iter().map(|q| q.1 / last).fold(f64::INFINITY, f64::min);
+            })
+            .collect();
+        (r.len() >= 3).then_some(r)
+    };
+    let trend_claims = |md: &mut String,
+                        what: &str,
+                        value: &SeedMean,
+                        small_limit: f64,
+                        rise_below: f64,
+                        labels: [&str; 2]| {
+        for (label, small) in [(labels[0], true), (labels[1], false)] {
+            let mut lines = Vec::new();
+            let mut verdicts = Vec::new();
+            for &d in ds.iter().filter(|&&d| (dd(d) <= small_limit) == small) {
+                let Some(r) = ratios(d, value) else { continue };
                 lines.push(format!(
-                    "{:.2} d: Q(f)/Q(f_max) from {:.3} (min {:.3})",
+                    "{:.2} d: {}",
                     dd(d),
-                    qs[0].1 / last,
-                    min
+                    r.iter()
+                        .map(|x| format!("{:.2}±{:.2}", x.1, x.2))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ));
+                verdicts.push(trend_verdict(&r, small, rise_below));
             }
-        }
-        if lines.is_empty() {
+            let verdict = if verdicts.is_empty() {
+                format!("not evaluated (needs {what} at 3 or more f)")
+            } else if verdicts.iter().all(|&v| v == Trend::Yes) {
+                "reproduced".into()
+            } else if verdicts.contains(&Trend::Yes) || verdicts.contains(&Trend::Partly) {
+                "partly".into()
+            } else if verdicts.iter().all(|&v| v == Trend::Unresolved) {
+                "not resolved (95 % intervals wider than the 5 % effect)".into()
+            } else {
+                "not reproduced".into()
+            };
             claim(
-                &mut md,
+                md,
                 label,
-                "fewer than two frequencies with flow".into(),
-                "not evaluated",
-            );
-        } else {
-            claim(
-                &mut md,
-                label,
-                lines.join("; "),
-                "see the ratios (judged by eye: single seeds)",
+                if lines.is_empty() {
+                    "–".into()
+                } else {
+                    format!(
+                        "{what} / {what}(f = {} Hz) at f = {}: {}",
+                        hz(f_ref),
+                        freqs
+                            .iter()
+                            .map(|&f| hz(f).to_string())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        lines.join("; ")
+                    )
+                },
+                &verdict,
             );
         }
-    }
+    };
+    trend_claims(
+        &mut md,
+        "Q",
+        &|p| mean_q(p),
+        3.3,
+        0.8,
+        [
+            "D ≤ 3.3 d: Q rises strongly with f",
+            "D > 3.3 d: Q(f) weakly non-monotonic, minimum ≈ 95 % of Q(f = 1 Hz)",
+        ],
+    );
     if fits.len() >= 2 {
         let cs: Vec<String> = fits
             .iter()
             .map(|(f, fit)| {
                 format!(
                     "f = {}: C = {:.0} ± {:.0}",
-                    *f as f64 * 1e-9,
+                    *f as f64 / 1e9,
                     fit.params[0],
                     fit.std_error(0)
                 )
             })
             .collect();
+        // C: consistent with one value (χ² of the weighted mean per degree of freedom
+        // below 3); α₁ and α₂: monotonic in f (nothing said about significance).
+        let c: Vec<(f64, f64)> = fits
+            .values()
+            .map(|fit| (fit.params[0], fit.std_error(0)))
+            .collect();
+        let w: f64 = c.iter().map(|x| 1.0 / (x.1 * x.1)).sum();
+        let mean = c.iter().map(|x| x.0 / (x.1 * x.1)).sum::<f64>() / w;
+        let chi2 =
+            c.iter().map(|x| ((x.0 - mean) / x.1).powi(2)).sum::<f64>() / (c.len() - 1) as f64;
+        let monotonic = |k: usize| {
+            let v: Vec<f64> = fits.values().map(|fit| fit.params[k]).collect();
+            v.windows(2).all(|w| w[1] >= w[0]) || v.windows(2).all(|w| w[1] <= w[0])
+        };
+        let constant = chi2.is_finite() && chi2 < 3.0;
+        let mono = [monotonic(1), monotonic(2)];
+        let verdict = match (constant, mono.iter().filter(|&&m| m).count()) {
+            (true, 2) => "reproduced",
+            (false, 0) => "not reproduced",
+            _ => "partly",
+        };
         claim(
             &mut md,
             "C constant across f; α₁, α₂ change monotonically",
-            cs.join("; "),
-            "see the fit table",
+            format!(
+                "{}; χ²/dof of one C = {chi2:.2}; α₁ monotonic: {}, α₂ monotonic: {}",
+                cs.join("; "),
+                mono[0],
+                mono[1]
+            ),
+            verdict,
         );
     } else {
         claim(
@@ -772,83 +886,17 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         ),
     }
     // ⟨p^k⟩: rising with f for small orifices; a shallow minimum (≈ 95 %) for large ones.
-    for (label, small) in [
-        ("D ≤ 3.45 d: ⟨p^k⟩ rises monotonically with f", true),
-        (
+    trend_claims(
+        &mut md,
+        "⟨p^k⟩",
+        &|p| mean_pk(p),
+        3.45,
+        1.0,
+        [
+            "D ≤ 3.45 d: ⟨p^k⟩ rises monotonically with f",
             "large D: ⟨p^k⟩(f) non-monotonic, minimum ≈ 95 % of its f = 1 Hz value",
-            false,
-        ),
-    ] {
-        let mut lines = Vec::new();
-        let mut verdicts = Vec::new();
-        for &d in ds.iter().filter(|&&d| (dd(d) <= 3.45) == small) {
-            let Some((p1, c1)) = by_fd.get(&(f_ref, d)).and_then(|p| mean_pk(p)) else {
-                continue;
-            };
-            let r: Vec<(f64, f64, f64)> = freqs
-                .iter()
-                .filter_map(|&f| {
-                    by_fd.get(&(f, d)).and_then(|p| mean_pk(p)).map(|(v, c)| {
-                        let (q, e) = ratio_ci(v, c, p1, c1);
-                        (f as f64 * 1e-9, q, e)
-                    })
-                })
-                .collect();
-            if r.len() < 3 {
-                continue;
-            }
-            lines.push(format!(
-                "{:.2} d: {}",
-                dd(d),
-                r.iter()
-                    .map(|x| format!("{:.2}±{:.2}", x.1, x.2))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-            let inner = &r[1..r.len() - 1];
-            let min = *inner
-                .iter()
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .expect("three points");
-            verdicts.push(if small {
-                // Significant rise from the lowest f to f_ref, no significant drop between.
-                let rise = r[0].1 + r[0].2 < 1.0;
-                let drops = r.windows(2).any(|w| w[1].1 + w[1].2 < w[0].1 - w[0].2);
-                match (rise, drops) {
-                    (true, false) => 2,
-                    (true, true) => 1,
-                    _ => 0,
-                }
-            } else if min.1 + min.2 < 1.0 && min.1 + min.2 < r[0].1 - r[0].2 {
-                2
-            } else if min.2 > 0.05 {
-                -1
-            } else {
-                0
-            });
-        }
-        let verdict = if verdicts.is_empty() {
-            "not evaluated (needs ⟨p^k⟩ at 3 or more f)"
-        } else if verdicts.iter().all(|&v| v == 2) {
-            "reproduced"
-        } else if verdicts.contains(&2) || verdicts.contains(&1) {
-            "partly"
-        } else if verdicts.iter().all(|&v| v == -1) {
-            "not resolved (95 % intervals wider than the 5 % effect)"
-        } else {
-            "not reproduced"
-        };
-        claim(
-            &mut md,
-            label,
-            if lines.is_empty() {
-                "–".into()
-            } else {
-                format!("ratio to f = {} Hz: {}", hz(f_ref), lines.join("; "))
-            },
-            verdict,
-        );
-    }
+        ],
+    );
     let funnel = match (pattern.first(), pattern.last()) {
         (Some(a), Some(b)) if pattern.len() >= 2 => {
             let here = format!(
@@ -903,6 +951,30 @@ mod tests {
             }
         }
         std::fs::write(fields.join("fields.csv"), s).unwrap();
+    }
+
+    #[test]
+    fn trend_verdicts_need_the_effect_beyond_the_intervals() {
+        let rise = [(0.0, 0.5, 0.05), (0.3, 0.8, 0.05), (1.0, 1.0, 0.0)];
+        assert_eq!(trend_verdict(&rise, true, 0.8), Trend::Yes);
+        // The same ratios with intervals as wide as the rise: not shown.
+        let wide = [(0.0, 0.5, 0.4), (0.3, 0.8, 0.4), (1.0, 1.0, 0.0)];
+        assert_eq!(trend_verdict(&wide, true, 0.8), Trend::No);
+        // A rise with a significant drop on the way.
+        let bumpy = [
+            (0.0, 0.5, 0.02),
+            (0.3, 1.3, 0.02),
+            (0.6, 0.9, 0.02),
+            (1.0, 1.0, 0.0),
+        ];
+        assert_eq!(trend_verdict(&bumpy, true, 0.8), Trend::Partly);
+        // A 5 % dip resolved by 1 % intervals; unresolved by 8 % ones; absent.
+        let dip = [(0.0, 1.0, 0.01), (0.3, 0.95, 0.01), (1.0, 1.0, 0.0)];
+        assert_eq!(trend_verdict(&dip, false, 1.0), Trend::Yes);
+        let noisy = [(0.0, 1.0, 0.08), (0.3, 0.95, 0.08), (1.0, 1.0, 0.0)];
+        assert_eq!(trend_verdict(&noisy, false, 1.0), Trend::Unresolved);
+        let flat = [(0.0, 1.0, 0.01), (0.3, 1.02, 0.01), (1.0, 1.0, 0.0)];
+        assert_eq!(trend_verdict(&flat, false, 1.0), Trend::No);
     }
 
     #[test]

@@ -28,6 +28,7 @@ use crate::validate::{
 use silodem_core::{ParticleInit, Plan};
 use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Young's moduli studied, Pa (the paper's 3 GPa down to 3 MPa).
@@ -44,7 +45,7 @@ pub const ENERGY_TIME: f64 = 0.05;
 
 /// What to measure.
 #[derive(Clone, Debug)]
-pub struct TradeOptions {
+pub struct TradeOptions<'a> {
     /// Young's moduli, Pa.
     pub youngs: Vec<f64>,
     /// k values (dt = t_H / k).
@@ -55,9 +56,11 @@ pub struct TradeOptions {
     pub parallel: Option<usize>,
     /// No progress bar.
     pub quiet: bool,
+    /// Stop cleanly when set: discharges in progress checkpoint and resume next time.
+    pub stop: Option<&'a AtomicBool>,
 }
 
-impl Default for TradeOptions {
+impl Default for TradeOptions<'_> {
     fn default() -> Self {
         Self {
             youngs: YOUNGS.to_vec(),
@@ -65,6 +68,7 @@ impl Default for TradeOptions {
             discharges: true,
             parallel: None,
             quiet: false,
+            stop: None,
         }
     }
 }
@@ -270,9 +274,15 @@ pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, RunError> {
             opts.parallel,
             &SweepOptions {
                 quiet: opts.quiet,
+                stop: opts.stop,
                 ..SweepOptions::default()
             },
         )?;
+        if opts.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            return Err(RunError::Io(
+                "stopped: finished discharges are kept; run the same command again to go on".into(),
+            ));
+        }
         for p in pts.iter_mut().filter(|p| p.refused.is_none()) {
             let dir = out.join("runs").join(p.name());
             let text = std::fs::read_to_string(dir.join("summary.json"))

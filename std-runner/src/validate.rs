@@ -466,6 +466,27 @@ pub fn random_gas(
     out
 }
 
+/// A [`random_gas`] in the box [−side/2, side/2]² × [0, side] (centred on the silo axis),
+/// keeping only the spheres wholly inside a cylinder of radius `rc` about the axis.
+pub fn gas_in_cylinder(
+    n: usize,
+    r_lo: f64,
+    r_hi: f64,
+    side: f64,
+    speed: f64,
+    seed: u64,
+    rc: f64,
+) -> Vec<ParticleInit> {
+    random_gas(n, r_lo, r_hi, side, speed, seed)
+        .into_iter()
+        .map(|p| ParticleInit {
+            position: p.position - DVec3::new(0.5 * side, 0.5 * side, 0.0),
+            ..p
+        })
+        .filter(|p| p.position.truncate().length() < rc - p.radius)
+        .collect()
+}
+
 /// The six walls of the box [0, side]³.
 pub fn box_walls(side: f64) -> Vec<Wall> {
     let mut walls = Vec::new();

@@ -2,8 +2,7 @@
 //! corrupted, truncated, wrong-version or wrong-scene image is a clear error, never a
 //! panic or a silently different run.
 
-use glam::DVec3;
-use silodem::validate::{paper_config, random_gas, silo_walls, PAPER_RADIUS};
+use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::checkpoint::CheckpointError;
 use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
 
@@ -17,14 +16,7 @@ fn plan_and_particles(track_orientation: bool) -> (Plan, Vec<ParticleInit>) {
     );
     let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
     c.track_orientation = track_orientation;
-    let parts: Vec<ParticleInit> = random_gas(120, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 5)
-        .into_iter()
-        .map(|p| ParticleInit {
-            position: p.position - DVec3::new(0.02, 0.02, 0.0),
-            ..p
-        })
-        .filter(|p| p.position.truncate().length() < 0.03 - p.radius)
-        .collect();
+    let parts = gas_in_cylinder(120, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 5, 0.03);
     (Plan::for_particles(c, &parts).unwrap(), parts)
 }
 

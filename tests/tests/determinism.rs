@@ -2,8 +2,7 @@
 //! platforms, checkpoints — builds on these): the same scene gives the same state hash,
 //! and the storage order of the particles does not change a bit.
 
-use glam::DVec3;
-use silodem::validate::{paper_config, random_gas, silo_walls, PAPER_RADIUS};
+use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
 
 fn small_silo(particles: &[ParticleInit]) -> World {
@@ -25,14 +24,7 @@ fn small_silo(particles: &[ParticleInit]) -> World {
 }
 
 fn gas() -> Vec<ParticleInit> {
-    random_gas(150, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 3)
-        .into_iter()
-        .map(|p| ParticleInit {
-            position: p.position - DVec3::new(0.02, 0.02, 0.0),
-            ..p
-        })
-        .filter(|p| p.position.truncate().length() < 0.03 - p.radius)
-        .collect()
+    gas_in_cylinder(150, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 3, 0.03)
 }
 
 #[test]

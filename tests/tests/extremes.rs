@@ -3,7 +3,9 @@
 //! panic, never an endless loop.
 
 use glam::DVec3;
-use silodem::validate::{box_walls, floor, paper_config, random_gas, silo_walls, PAPER_RADIUS};
+use silodem::validate::{
+    box_walls, floor, gas_in_cylinder, paper_config, random_gas, silo_walls, PAPER_RADIUS,
+};
 use silodem_core::{Config, ContactModel, FrequencySchedule, ParticleInit, Plan, StepError, World};
 
 const R: f64 = PAPER_RADIUS;
@@ -176,13 +178,12 @@ fn a_silo_a_kilometre_from_the_origin() {
     );
     let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
     c.origin = origin;
-    let parts: Vec<ParticleInit> = random_gas(80, 0.8 * R, R, 0.028, 0.3, 2)
+    let parts: Vec<ParticleInit> = gas_in_cylinder(80, 0.8 * R, R, 0.028, 0.3, 2, 0.02)
         .into_iter()
         .map(|p| ParticleInit {
-            position: p.position - DVec3::new(0.014, 0.014, 0.0) + origin,
+            position: p.position + origin,
             ..p
         })
-        .filter(|p| (p.position - origin).truncate().length() < 0.02 - p.radius)
         .collect();
     let mut w = World::new(Plan::for_particles(c, &parts).unwrap(), &parts).unwrap();
     let mut contacts = 0;

@@ -3,10 +3,9 @@
 //! bottom, particles leaving through the orifice, migrating across slab boundaries and
 //! the boundaries moving to rebalance. Checkpoints cross between the two freely.
 
-use glam::DVec3;
 use silodem::parallel::Decomposed;
-use silodem::validate::{paper_config, random_gas, silo_walls, PAPER_RADIUS};
-use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
+use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
+use silodem_core::{FrequencySchedule, Plan, World};
 
 fn silo() -> World {
     let walls = silo_walls(
@@ -26,14 +25,7 @@ fn silo() -> World {
     };
     c.materials[0].youngs_modulus = 3e6;
     c.track_orientation = true;
-    let parts: Vec<ParticleInit> = random_gas(400, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.05, 0.3, 9)
-        .into_iter()
-        .map(|p| ParticleInit {
-            position: p.position - DVec3::new(0.025, 0.025, 0.0),
-            ..p
-        })
-        .filter(|p| p.position.truncate().length() < 0.025 - p.radius)
-        .collect();
+    let parts = gas_in_cylinder(400, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.05, 0.3, 9, 0.025);
     let plan = Plan::for_particles(c, &parts).unwrap();
     World::new(plan, &parts).unwrap()
 }

@@ -15,6 +15,7 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
             discharges: false,
             parallel: Some(1),
             quiet: true,
+            stop: None,
         },
     )
     .expect("study runs");

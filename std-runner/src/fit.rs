@@ -233,10 +233,10 @@ pub fn fit_beverloo(data: &[Point], rho_b: f64, g: f64, particle_diameter: f64) 
 
 /// r = a/b and the half-width of its 95 % interval from those of a and b (first order).
 pub fn ratio_ci(a: f64, a_ci: f64, b: f64, b_ci: f64) -> (f64, f64) {
-    let r = a / b;
+    // |r| √((δa/a)² + (δb/b)²), written without dividing by a so that a = 0 works.
     (
-        r,
-        r.abs() * ((a_ci / a).powi(2) + (b_ci / b).powi(2)).sqrt(),
+        a / b,
+        ((a_ci / b).powi(2) + (a * b_ci / (b * b)).powi(2)).sqrt(),
     )
 }
 

@@ -89,6 +89,23 @@ fn mean_q(points: &[&RunPoint]) -> Option<(f64, f64)> {
     })
 }
 
+/// The long-time Q (kg/s) over the seeds of one (D, f): a run that ended permanently
+/// clogged counts as Q = 0 (what an observer of the whole discharge would measure),
+/// with its 95 % half-width as for [`mean_q`].
+fn long_time_q(points: &[&RunPoint]) -> Option<(f64, f64)> {
+    if !points.is_empty() && points.iter().all(|p| p.summary.clogged) {
+        return Some((0.0, 0.0));
+    }
+    mean_ci(points, |s| {
+        if s.clogged {
+            Some((0.0, 0.0))
+        } else {
+            s.flow_rate_kg_per_s
+                .map(|q| (q, s.flow_rate_ci95_kg_per_s.unwrap_or(f64::NAN)))
+        }
+    })
+}
+
 /// Mean ⟨p^k⟩ (Pa) over the seeds of one (D, f), with its 95 % half-width as for Q.
 fn mean_pk(points: &[&RunPoint]) -> Option<(f64, f64)> {
     mean_ci(points, |s| {
@@ -193,6 +210,11 @@ fn key(x: f64) -> i64 {
     (x * 1e9).round() as i64
 }
 
+/// Whether every parameter of a fit is larger than its standard error.
+fn well_determined(fit: &Fit) -> bool {
+    (0..fit.params.len()).all(|k| fit.std_error(k) < fit.params[k].abs())
+}
+
 /// A mean over the seeds of one (D, f) with its 95 % half-width ([`mean_q`], [`mean_pk`]).
 type SeedMean = dyn Fn(&[&RunPoint]) -> Option<(f64, f64)>;
 
@@ -214,7 +236,7 @@ pub enum Trend {
 /// its interval, with no significant drop between neighbouring f. Otherwise the claim is
 /// a dip: some intermediate f lies below both ends beyond the intervals.
 pub fn trend_verdict(r: &[(f64, f64, f64)], rising: bool, rise_below: f64) -> Trend {
-    if r.len() < 3 {
+    if r.len() < 3 || r.iter().any(|x| !(x.1.is_finite() && x.2.is_finite())) {
         return Trend::Unresolved;
     }
     if rising {
@@ -269,7 +291,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         runs.len(),
         d_p * 1e3
     );
-    let _ = writeln!(md, "## Flow rate and kinetic pressure per (D, f)\n\nMeans over the seeds; ± are 95 % intervals (over the seeds when there are several, else the run's own batch-means interval). Q counts the particles out; ⟨p^k⟩ = Tr⟨σ^k⟩ over the cylinder r < D/2, 0 < z < D/2 during the flowing intervals.\n\n| D (mm) | D/d | f (Hz) | runs | clogged | Q (kg/s) | 95 % CI | ⟨p^k⟩ (Pa) | 95 % CI |\n|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "## Flow rate and kinetic pressure per (D, f)\n\nMeans over the seeds; ± are 95 % intervals (over the seeds when there are several, else the run's own batch-means interval). Q counts the particles out over the flowing intervals (a run that clogged: before its clog; the trend claims below count a permanent clog as Q = 0); ⟨p^k⟩ = Tr⟨σ^k⟩ over the cylinder r < D/2, 0 < z < D/2 during the flowing intervals.\n\n| D (mm) | D/d | f (Hz) | runs | clogged | Q (kg/s) | 95 % CI | ⟨p^k⟩ (Pa) | 95 % CI |\n|---|---|---|---|---|---|---|---|---|");
     for ((f, d), pts) in &by_fd {
         let clogged = pts.iter().filter(|p| p.summary.clogged).count();
         let q = mean_q(pts);
@@ -341,14 +363,14 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         },
     )
     .map_err(RunError::Io)?;
-    let _ = writeln!(md, "\n![Q vs D](plots/q_vs_d.png)\n\n## Janda fits, Q = C (1 − α₁ e^(−D/α₂)) D^(5/2)\n\n| f (Hz) | C | α₁ | α₂ (mm) | D_min = α₂ ln α₁ (d) | χ²/dof |\n|---|---|---|---|---|---|");
+    let _ = writeln!(md, "\n![Q vs D](plots/q_vs_d.png)\n\n## Janda fits, Q = C (1 − α₁ e^(−D/α₂)) D^(5/2)\n\nA fit is marked ill-determined when a parameter's standard error exceeds the parameter (the data then fix D_min but not C, α₁ and α₂ separately: α₁ → 1 with α₂ → ∞ is nearly the same curve).\n\n| f (Hz) | C | α₁ | α₂ (mm) | D_min = α₂ ln α₁ (d) | χ²/dof | determined |\n|---|---|---|---|---|---|---|");
     let mut dmin_pts = Vec::new();
     for (f, fit) in &fits {
         let (dm, dm_e) = janda_d_min(fit);
         dmin_pts.push((*f as f64 / 1e9, dm / d_p));
         let _ = writeln!(
             md,
-            "| {} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.2} ± {:.2} | {:.2} ± {:.2} | {:.2} |",
+            "| {} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.2} ± {:.2} | {:.2} ± {:.2} | {:.2} | {} |",
             *f as f64 / 1e9,
             fit.params[0],
             fit.std_error(0),
@@ -358,13 +380,18 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             fit.std_error(2) * 1e3,
             dm / d_p,
             dm_e / d_p,
-            fit.chi2 / fit.dof.max(1) as f64
+            fit.chi2 / fit.dof.max(1) as f64,
+            if well_determined(fit) {
+                "yes"
+            } else {
+                "ill-determined"
+            }
         );
     }
     if fits.is_empty() {
         let _ = writeln!(
             md,
-            "| – | no frequency has flowing runs at 4 or more orifices | | | | |"
+            "| – | no frequency has flowing runs at 4 or more orifices | | | | | |"
         );
     }
     if !dmin_pts.is_empty() {
@@ -776,7 +803,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             } else if verdicts.contains(&Trend::Yes) || verdicts.contains(&Trend::Partly) {
                 "partly".into()
             } else if verdicts.iter().all(|&v| v == Trend::Unresolved) {
-                "not resolved (95 % intervals wider than the 5 % effect)".into()
+                "not resolved (95 % intervals too wide for the effect)".into()
             } else {
                 "not reproduced".into()
             };
@@ -804,7 +831,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     trend_claims(
         &mut md,
         "Q",
-        &|p| mean_q(p),
+        &|p| long_time_q(p),
         3.3,
         0.8,
         [
@@ -828,6 +855,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         // below 3); α₁ and α₂: monotonic in f (nothing said about significance).
         let c: Vec<(f64, f64)> = fits
             .values()
+            .filter(|fit| well_determined(fit))
             .map(|fit| (fit.params[0], fit.std_error(0)))
             .collect();
         let w: f64 = c.iter().map(|x| 1.0 / (x.1 * x.1)).sum();
@@ -838,9 +866,11 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             let v: Vec<f64> = fits.values().map(|fit| fit.params[k]).collect();
             v.windows(2).all(|w| w[1] >= w[0]) || v.windows(2).all(|w| w[1] <= w[0])
         };
-        let constant = chi2.is_finite() && chi2 < 3.0;
+        // Needs two well-determined fits to say anything about C.
+        let constant = c.len() >= 2 && chi2.is_finite() && chi2 < 3.0;
         let mono = [monotonic(1), monotonic(2)];
         let verdict = match (constant, mono.iter().filter(|&&m| m).count()) {
+            _ if c.len() < 2 => "not evaluated (fewer than two well-determined fits)",
             (true, 2) => "reproduced",
             (false, 0) => "not reproduced",
             _ => "partly",
@@ -849,8 +879,9 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             &mut md,
             "C constant across f; α₁, α₂ change monotonically",
             format!(
-                "{}; χ²/dof of one C = {chi2:.2}; α₁ monotonic: {}, α₂ monotonic: {}",
+                "{}; {} well-determined fits, χ²/dof of one C over them = {chi2:.2}; α₁ monotonic: {}, α₂ monotonic: {}",
                 cs.join("; "),
+                c.len(),
                 mono[0],
                 mono[1]
             ),

@@ -30,6 +30,9 @@ pub struct Fit {
     pub dof: usize,
     /// Iterations used.
     pub iterations: usize,
+    /// Whether every point carried a σ (χ² is then in units of σ²; otherwise it is the
+    /// plain residual sum of squares, in the data's units squared).
+    pub weighted: bool,
 }
 
 impl Fit {
@@ -168,6 +171,7 @@ pub fn levenberg_marquardt(
         chi2: current,
         dof,
         iterations,
+        weighted,
     })
 }
 
@@ -317,6 +321,7 @@ mod tests {
             chi2: 0.0,
             dof: 1,
             iterations: 1,
+            weighted: true,
         };
         let (d, e) = janda_d_min(&fit);
         assert!((d - 0.008).abs() < 1e-12);
@@ -324,6 +329,10 @@ mod tests {
         let (r, ci) = ratio_ci(2.0, 0.2, 4.0, 0.0);
         assert_eq!(r, 0.5);
         assert!((ci - 0.05).abs() < 1e-12);
+        // Both intervals: |r| √((δa/a)² + (δb/b)²); a zero numerator keeps δa/b.
+        let (_, ci) = ratio_ci(2.0, 0.2, 4.0, 0.4);
+        assert!((ci - 0.5 * (0.01f64 + 0.01).sqrt()).abs() < 1e-12);
+        assert_eq!(ratio_ci(0.0, 0.2, 4.0, 0.4), (0.0, 0.05));
     }
 
     #[test]

@@ -114,8 +114,10 @@ fn mean_pk(points: &[&RunPoint]) -> Option<(f64, f64)> {
     })
 }
 
-/// The mean of a per-run value with its 95 % half-width: the run's own interval for one
-/// run, Student's t over the runs' spread for several.
+/// The mean of a per-run value with its 95 % half-width: from the runs' own (batch-means)
+/// intervals for one or two runs — √(Σ ci²)/n, as Student's t with one degree of freedom
+/// (12.7) says next to nothing — and Student's t over the runs' spread from three on (and
+/// for two when a run has no interval of its own).
 fn mean_ci(
     points: &[&RunPoint],
     value: impl Fn(&Summary) -> Option<(f64, f64)>,
@@ -124,6 +126,10 @@ fn mean_ci(
     match qs.len() {
         0 => None,
         1 => Some(qs[0]),
+        2 if qs.iter().all(|q| q.1.is_finite()) => Some((
+            0.5 * (qs[0].0 + qs[1].0),
+            0.5 * (qs[0].1 * qs[0].1 + qs[1].1 * qs[1].1).sqrt(),
+        )),
         n => {
             let mean = qs.iter().map(|q| q.0).sum::<f64>() / n as f64;
             let var = qs.iter().map(|q| (q.0 - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
@@ -234,7 +240,8 @@ pub enum Trend {
 /// `r`: (f, ratio, 95 % half-width) by increasing f, the last at f_ref (ratio 1).
 /// `rising`: the claim is a rise from the lowest f, to below `rise_below` there beyond
 /// its interval, with no significant drop between neighbouring f. Otherwise the claim is
-/// a dip: some intermediate f lies below both ends beyond the intervals.
+/// a dip: some intermediate f lies below both ends beyond the intervals (below the f_ref
+/// end only: partly).
 pub fn trend_verdict(r: &[(f64, f64, f64)], rising: bool, rise_below: f64) -> Trend {
     if r.len() < 3 || r.iter().any(|x| !(x.1.is_finite() && x.2.is_finite())) {
         return Trend::Unresolved;
@@ -255,6 +262,9 @@ pub fn trend_verdict(r: &[(f64, f64, f64)], rising: bool, rise_below: f64) -> Tr
         .expect("three points");
     if min.1 + min.2 < 1.0 && min.1 + min.2 < r[0].1 - r[0].2 {
         Trend::Yes
+    } else if min.1 + min.2 < 1.0 {
+        // Below the f_ref end only.
+        Trend::Partly
     } else if min.2 > 0.05 {
         Trend::Unresolved
     } else {
@@ -284,14 +294,20 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         .into_iter()
         .collect();
     let mut md = String::new();
-    let _ = writeln!(md, "# Sweep report: {}\n", dir.display());
+    // The folder's own name only: a report must not carry the machine's paths.
+    let title = dir
+        .canonicalize()
+        .ok()
+        .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_default();
+    let _ = writeln!(md, "# Sweep report: {title}\n");
     let _ = writeln!(
         md,
         "{} finished runs; particle diameter d = {} mm.\n",
         runs.len(),
         d_p * 1e3
     );
-    let _ = writeln!(md, "## Flow rate and kinetic pressure per (D, f)\n\nMeans over the seeds; ± are 95 % intervals (over the seeds when there are several, else the run's own batch-means interval). Q counts the particles out over the flowing intervals (a run that clogged: before its clog; the trend claims below count a permanent clog as Q = 0); ⟨p^k⟩ = Tr⟨σ^k⟩ over the cylinder r < D/2, 0 < z < D/2 during the flowing intervals.\n\n| D (mm) | D/d | f (Hz) | runs | clogged | Q (kg/s) | 95 % CI | ⟨p^k⟩ (Pa) | 95 % CI |\n|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "## Flow rate and kinetic pressure per (D, f)\n\nMeans over the seeds; ± are 95 % intervals (from the runs' own batch-means intervals for one or two seeds, from the spread of the seeds for three or more). Q counts the particles out over the flowing intervals (a run that clogged: before its clog; the trend claims below count a permanent clog as Q = 0); ⟨p^k⟩ = Tr⟨σ^k⟩ over the cylinder r < D/2, 0 < z < D/2 during the flowing intervals.\n\n| D (mm) | D/d | f (Hz) | runs | clogged | Q (kg/s) | 95 % CI | ⟨p^k⟩ (Pa) | 95 % CI |\n|---|---|---|---|---|---|---|---|---|");
     for ((f, d), pts) in &by_fd {
         let clogged = pts.iter().filter(|p| p.summary.clogged).count();
         let q = mean_q(pts);
@@ -328,6 +344,19 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                     y: q,
                     sigma: ci.is_finite().then_some(ci / 1.96),
                 })
+            })
+            .collect();
+        // A point without an interval gets the widest of the others (rather than turning
+        // the whole fit unweighted).
+        let widest = data
+            .iter()
+            .filter_map(|p| p.sigma)
+            .fold(f64::NAN, f64::max);
+        let data: Vec<Point> = data
+            .into_iter()
+            .map(|p| Point {
+                sigma: p.sigma.or(widest.is_finite().then_some(widest)),
+                ..p
             })
             .collect();
         markers.push(Series {
@@ -370,7 +399,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         dmin_pts.push((*f as f64 / 1e9, dm / d_p));
         let _ = writeln!(
             md,
-            "| {} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.2} ± {:.2} | {:.2} ± {:.2} | {:.2} | {} |",
+            "| {} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.2} ± {:.2} | {:.2} ± {:.2} | {} | {} |",
             *f as f64 / 1e9,
             fit.params[0],
             fit.std_error(0),
@@ -380,7 +409,14 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             fit.std_error(2) * 1e3,
             dm / d_p,
             dm_e / d_p,
-            fit.chi2 / fit.dof.max(1) as f64,
+            if fit.weighted {
+                format!("{:.2}", fit.chi2 / fit.dof.max(1) as f64)
+            } else {
+                format!(
+                    "unweighted (a point has no interval); rms residual {:.1e} kg/s",
+                    (fit.chi2 / (fit.dof + fit.params.len()) as f64).sqrt()
+                )
+            },
             if well_determined(fit) {
                 "yes"
             } else {
@@ -662,7 +698,8 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             for m in ["phi", "speed", "vtheta", "pk"] {
                 let src = r.dir.join("plots").join(format!("cg_{m}.png"));
                 let name = format!("map_f{}_{m}.png", hz(f));
-                if std::fs::copy(&src, plots.join(&name)).is_ok() {
+                // A folder without the runs' plots (a committed excerpt) keeps its copies.
+                if std::fs::copy(&src, plots.join(&name)).is_ok() || plots.join(&name).exists() {
                     cells.push(format!("![{m}](plots/{name})"));
                 } else {
                     cells.push("–".into());
@@ -768,6 +805,9 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             .iter()
             .filter_map(|&f| {
                 by_fd.get(&(f, d)).and_then(|p| value(p)).map(|(v, c)| {
+                    if f == f_ref {
+                        return (hz(f), 1.0, 0.0);
+                    }
                     let (q, e) = ratio_ci(v, c, v1, c1);
                     (hz(f), q, e)
                 })
@@ -938,10 +978,11 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                     .collect::<Vec<_>>()
                     .join(", ")
             );
-            let verdict = if a.1 < 0.5 && b.1 > a.1 + 0.1 {
+            let rising = pattern.windows(2).all(|w| w[1].1 >= w[0].1);
+            let verdict = if a.1 < 0.5 && b.1 >= 0.5 {
                 "reproduced"
-            } else if b.1 > a.1 + 0.1 {
-                "partly (the index rises with f, but f = 0 is not clearly funnel flow)"
+            } else if rising && b.1 > 1.2 * a.1 {
+                "partly: the wall region speeds up steadily with f, but the flow stays funnel-like"
             } else {
                 "not reproduced"
             };
@@ -1002,6 +1043,8 @@ mod tests {
         // A 5 % dip resolved by 1 % intervals; unresolved by 8 % ones; absent.
         let dip = [(0.0, 1.0, 0.01), (0.3, 0.95, 0.01), (1.0, 1.0, 0.0)];
         assert_eq!(trend_verdict(&dip, false, 1.0), Trend::Yes);
+        let one_sided = [(0.0, 0.95, 0.01), (0.3, 0.95, 0.01), (1.0, 1.0, 0.0)];
+        assert_eq!(trend_verdict(&one_sided, false, 1.0), Trend::Partly);
         let noisy = [(0.0, 1.0, 0.08), (0.3, 0.95, 0.08), (1.0, 1.0, 0.0)];
         assert_eq!(trend_verdict(&noisy, false, 1.0), Trend::Unresolved);
         let flat = [(0.0, 1.0, 0.01), (0.3, 1.02, 0.01), (1.0, 1.0, 0.0)];

@@ -53,6 +53,10 @@ pub struct FillReport {
     pub mean_kinetic_energy_j: f64,
     /// The threshold, J.
     pub threshold_j: f64,
+    /// Top of the settled bed at the opening (highest z + r), m: recycled particles are
+    /// put back just above it (0 in checkpoints written before this field existed).
+    #[serde(default)]
+    pub bed_top_m: f64,
 }
 
 /// The runner's own state (saved in checkpoints next to the kernel's).
@@ -675,9 +679,15 @@ impl Run {
     /// Put a removed particle back at the top at a free position (recycling).
     fn reinsert(&mut self, id: u32, radius: f64) -> Result<(), RunError> {
         let world = self.engine.snapshot().into_owned();
-        let top = (0..world.len())
-            .map(|k| world.position(k).z + world.particles().radius[k])
-            .fold(0.0f64, f64::max);
+        // Just above the bed as it was at the opening — not above the highest particle,
+        // which is often one recycled a moment ago and still falling: stacking on that
+        // would build a column of falling particles ever higher and drain the bed.
+        let top = match self.state.fill.map(|f| f.bed_top_m) {
+            Some(t) if t > 0.0 => t,
+            _ => (0..world.len())
+                .map(|k| world.position(k).z + world.particles().radius[k])
+                .fold(0.0f64, f64::max),
+        };
         let rc = self.scene.silo.radius;
         let n = self.state.recycled;
         for attempt in 0..1000u64 {
@@ -733,11 +743,17 @@ impl Run {
                     })
                 })?;
         }
+        let world = self.engine.snapshot();
+        let bed_top_m = (0..world.len())
+            .filter(|&k| !world.is_ghost(k))
+            .map(|k| world.position(k).z + world.particles().radius[k])
+            .fold(0.0f64, f64::max);
         self.state.fill = Some(FillReport {
             settled,
             opening_time_s: t,
             mean_kinetic_energy_j: ke,
             threshold_j: self.scene.fill.settle_kinetic_energy,
+            bed_top_m,
         });
         self.state.phase = Phase::Discharge;
         self.state.samples.push(Sample {

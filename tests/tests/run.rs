@@ -302,3 +302,36 @@ fn explicit_particles_from_a_list_and_a_csv_with_a_fixed_opening_time() {
     assert_eq!(s.discharged_count, 4, "{s:?}");
     assert_eq!(s.end_reason.as_deref(), Some("empty"));
 }
+
+#[test]
+fn recycling_keeps_the_bed_full_at_a_steady_rate() {
+    // Recycled spheres go back just above the bed's top at the opening: the bed stays
+    // in the silo and Q stays steady (before the fix they were stacked above the highest
+    // falling sphere, a column that grew to metres and drained the bed).
+    let mut scene = tiny();
+    scene.discharge.recycle = true;
+    scene.discharge.duration = 2.0;
+    scene.discharge.min_remaining_fraction = 0.0;
+    let (s, dir) = run_scene(&scene, "recycle", None);
+    assert!(s.finished);
+    assert!(s.recycled_count > 300, "{}", s.recycled_count);
+    let top = s.fill.unwrap().bed_top_m;
+    assert!(top > 0.01 && top < scene.silo.height, "{top}");
+    let run = Run::resume(&dir).unwrap();
+    let w = run.engine.snapshot();
+    let r = 0.5 * scene.particles.diameter.unwrap();
+    let above = (0..w.len())
+        .filter(|&k| w.position(k).z > top + 6.0 * r)
+        .count();
+    assert_eq!(above, 0, "{above} spheres above the insertion band");
+    // Steady: the first and second halves of the discharge give the same rate within 25 %.
+    let exits: Vec<f64> = std::fs::read_to_string(dir.join("discharge.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse::<f64>().unwrap())
+        .collect();
+    let n = exits.len();
+    let (a, b) = (exits[n / 2] - exits[0], exits[n - 1] - exits[n / 2]);
+    assert!(a > 50.0 && (b / a - 1.0).abs() < 0.25, "first half {a}, second half {b}");
+}

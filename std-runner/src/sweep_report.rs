@@ -348,10 +348,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             .collect();
         // A point without an interval gets the widest of the others (rather than turning
         // the whole fit unweighted).
-        let widest = data
-            .iter()
-            .filter_map(|p| p.sigma)
-            .fold(f64::NAN, f64::max);
+        let widest = data.iter().filter_map(|p| p.sigma).fold(f64::NAN, f64::max);
         let data: Vec<Point> = data
             .into_iter()
             .map(|p| Point {

@@ -330,15 +330,37 @@ impl Trade {
 
     /// The worst of a point's errors: restitution error, energy drift, the mean contact
     /// overlap in the silo over d (the departure from the paper's nearly rigid spheres;
-    /// the mean, as the largest overlap of one snapshot is one transient impact) and Q's
-    /// deviation where significant.
+    /// the mean, as the largest overlap of one snapshot is one transient impact), and Q's
+    /// deviation where significant — the point's own, or that of its Y pooled over the
+    /// time steps (one run resolves ≈ ±13 %, the pool ≈ ±6 %).
     pub fn worst_error(&self, p: &Point) -> Option<f64> {
+        let pooled = self
+            .pooled_q_deviation()
+            .into_iter()
+            .find(|x| x.0 == p.youngs)
+            .map_or(0.0, |(_, d, e)| if d.abs() > e { d.abs() } else { 0.0 });
         Some(
             p.restitution_error()?
                 .max(p.energy_drift?)
                 .max(p.silo_mean_overlap?)
-                .max(self.significant_q_deviation(p)?),
+                .max(self.significant_q_deviation(p)?)
+                .max(pooled),
         )
+    }
+
+    /// Per Y: (Y, deviation of the pooled Q from the stiffest Y's, its 95 % half-width).
+    pub fn pooled_q_deviation(&self) -> Vec<(f64, f64, f64)> {
+        let pooled = self.pooled_q();
+        let Some(&(_, q0, c0, _)) = pooled.first() else {
+            return Vec::new();
+        };
+        pooled
+            .iter()
+            .map(|&(y, q, c, _)| {
+                let (r, e) = ratio_ci(q, c, q0, c0);
+                (y, r - 1.0, e)
+            })
+            .collect()
     }
 
     /// Q pooled over every dt of one Y (dt barely matters once the restitution error is
@@ -473,21 +495,20 @@ impl Trade {
             );
         }
         let pooled = self.pooled_q();
-        if let Some(&(_, q0, c0, _)) = pooled.first() {
+        if !pooled.is_empty() {
             let _ = writeln!(md, "\nQ pooled over the time steps of each Y (deviation from the stiffest Y):\n\n| Y (Pa) | runs | Q (kg/s) | deviation (95 %) |\n|---|---|---|---|");
-            for &(y, q, c, n) in &pooled {
-                let (r, e) = ratio_ci(q, c, q0, c0);
+            for (&(y, q, c, n), &(_, d, e)) in pooled.iter().zip(&self.pooled_q_deviation()) {
                 let _ = writeln!(
                     md,
                     "| {y:.0e} | {n} | {q:.5} ± {c:.5} | {:+.1} ± {:.1} % |",
-                    100.0 * (r - 1.0),
+                    100.0 * d,
                     100.0 * e
                 );
             }
         }
         let front = self.pareto();
         if !front.is_empty() {
-            let _ = writeln!(md, "\nPareto front (no other point is both faster and more accurate), cheapest first. Worst error = the largest of the restitution error, the energy drift, the mean contact overlap in the silo over d, and Q's deviation where it exceeds its 95 % interval:\n\n| Y (Pa) | t_H/dt | dt (s) | wall time (s) | worst error |\n|---|---|---|---|---|");
+            let _ = writeln!(md, "\nPareto front (no other point is both faster and more accurate), cheapest first. Worst error = the largest of the restitution error, the energy drift, the mean contact overlap in the silo over d, and Q's deviation (the point's own or its Y's pooled one) where it exceeds its 95 % interval:\n\n| Y (Pa) | t_H/dt | dt (s) | wall time (s) | worst error |\n|---|---|---|---|---|");
             for p in front {
                 let _ = writeln!(
                     md,
@@ -503,21 +524,32 @@ impl Trade {
         md
     }
 
-    /// The figure: accuracy against wall time, one series per Y.
+    /// The figure: accuracy against wall time, one line per Y (both axes log₁₀).
     pub fn plot(&self, path: &Path) -> Result<(), String> {
         use crate::plot::{line_plot, LinePlot, Series};
         let mut ys: Vec<f64> = self.points.iter().map(|p| p.youngs).collect();
         ys.dedup();
         let mut series = Vec::new();
+        let mut markers = Vec::new();
         for y in ys {
-            let pts: Vec<(f64, f64)> = self
+            let mut pts: Vec<(f64, f64)> = self
                 .points
                 .iter()
                 .filter(|p| p.youngs == y)
-                .filter_map(|p| Some((p.wall_s()?, 100.0 * self.worst_error(p)?)))
+                .filter_map(|p| {
+                    Some((
+                        p.wall_s()?.log10(),
+                        (100.0 * self.worst_error(p)?).max(1e-4).log10(),
+                    ))
+                })
                 .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             series.push(Series {
-                label: format!("Y = {y:.0e} Pa (dt from t_H/10 to t_H/200)"),
+                label: format!("Y = {y:.0e} Pa, dt = t_H/k (k = 200 at the right)"),
+                points: pts.clone(),
+            });
+            markers.push(Series {
+                label: String::new(),
                 points: pts,
             });
         }
@@ -525,10 +557,10 @@ impl Trade {
             path,
             &LinePlot {
                 title: "Accuracy against cost (500-sphere discharge, one core)",
-                x_label: "wall time of the discharge (s)",
-                y_label: "worst error (%)",
+                x_label: "log₁₀ wall time of the discharge (s)",
+                y_label: "log₁₀ worst error (%)",
                 series: &series,
-                markers: &series,
+                markers: &markers,
                 shaded_x: &[],
             },
         )

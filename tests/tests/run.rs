@@ -333,5 +333,8 @@ fn recycling_keeps_the_bed_full_at_a_steady_rate() {
         .collect();
     let n = exits.len();
     let (a, b) = (exits[n / 2] - exits[0], exits[n - 1] - exits[n / 2]);
-    assert!(a > 50.0 && (b / a - 1.0).abs() < 0.25, "first half {a}, second half {b}");
+    assert!(
+        a > 50.0 && (b / a - 1.0).abs() < 0.25,
+        "first half {a}, second half {b}"
+    );
 }

@@ -408,22 +408,14 @@ fn main() -> ExitCode {
             parallel,
             quiet,
         } => {
-            let bad = youngs
-                .iter()
-                .map(|y| ("--youngs", *y, "> 0 Pa"))
-                .chain(divisors.iter().map(|k| ("--divisors", *k, ">= 1")))
-                .find(|(f, v, _)| {
-                    !(v.is_finite()
-                        && *v
-                            >= if *f == "--youngs" {
-                                f64::MIN_POSITIVE
-                            } else {
-                                1.0
-                            })
-                });
-            if let Some((field, value, range)) = bad {
-                eprintln!("error: {field}: {value} is outside the allowed range ({range})");
-                return ExitCode::from(2);
+            for (field, values, min, range) in [
+                ("--youngs", &youngs, f64::MIN_POSITIVE, "> 0 Pa"),
+                ("--divisors", &divisors, 1.0, ">= 1"),
+            ] {
+                if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v >= min)) {
+                    eprintln!("error: {field}: {v} is outside the allowed range ({range})");
+                    return ExitCode::from(2);
+                }
             }
             let opts = silodem::trade::TradeOptions {
                 youngs,

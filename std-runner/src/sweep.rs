@@ -316,8 +316,8 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), RunError> {
             values.push_str(v.to_string().trim_matches('"'));
             values.push(',');
         }
-        let profile = OrificeProfile::read(&dir.join("fields").join("orifice_profile.csv"));
-        let centre = |col: &str| profile.as_ref().and_then(|p| p.at_centre(col));
+        let profile = CsvTable::read(&dir.join("fields").join("orifice_profile.csv"));
+        let centre = |col: &str| profile.as_ref().and_then(|p| p.first(col));
         csv.push_str(&values);
         csv.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
@@ -375,17 +375,18 @@ pub fn parse_cell(x: &str) -> Option<f64> {
     }
 }
 
-/// A run's `fields/orifice_profile.csv`: the coarse-grained fields on rings at z = 0.
+/// A numeric CSV file a run writes (`fields/orifice_profile.csv`, `fields/fields.csv`,
+/// `discharge.csv`): a header of column names, then rows of numbers (empty cells NaN).
 #[derive(Clone, Debug, PartialEq)]
-pub struct OrificeProfile {
+pub struct CsvTable {
     /// Column names (`r_m`, `r_over_Rc`, `volume_fraction`, ...).
     pub columns: Vec<String>,
-    /// One row per ring, from the axis outwards.
+    /// The rows, in file order (for a profile: from the axis outwards).
     pub rows: Vec<Vec<f64>>,
 }
 
-impl OrificeProfile {
-    /// Read a profile file; `None` when it is missing or malformed.
+impl CsvTable {
+    /// Read a table; `None` when it is missing or malformed.
     pub fn read(path: &Path) -> Option<Self> {
         let text = std::fs::read_to_string(path).ok()?;
         let mut lines = text.lines();
@@ -400,14 +401,14 @@ impl OrificeProfile {
         Some(Self { columns, rows })
     }
 
-    /// The values of one column, from the axis outwards.
+    /// The values of one column, in row order.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let k = self.columns.iter().position(|c| c == name)?;
         Some(self.rows.iter().map(|r| r[k]).collect())
     }
 
-    /// A column's value on the axis (the first ring).
-    pub fn at_centre(&self, name: &str) -> Option<f64> {
+    /// A column's value in the first row (for a profile: on the axis).
+    pub fn first(&self, name: &str) -> Option<f64> {
         self.column(name)?.first().copied()
     }
 }
@@ -424,7 +425,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn orifice_profile_reads_undefined_cells_as_nan() {
+    fn csv_table_reads_undefined_cells_as_nan() {
         let dir = std::env::temp_dir().join(format!("silodem-profile-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("orifice_profile.csv");
@@ -433,15 +434,15 @@ mod tests {
             "r_m,r_over_Rc,volume_fraction,velocity_z_m_s\n0,0,0.35,-0.44\n0.05,1.1,0,\n",
         )
         .unwrap();
-        let p = OrificeProfile::read(&path).expect("readable");
-        assert_eq!(p.at_centre("volume_fraction"), Some(0.35));
-        assert_eq!(p.at_centre("velocity_z_m_s"), Some(-0.44));
+        let p = CsvTable::read(&path).expect("readable");
+        assert_eq!(p.first("volume_fraction"), Some(0.35));
+        assert_eq!(p.first("velocity_z_m_s"), Some(-0.44));
         let v = p.column("velocity_z_m_s").unwrap();
         assert!(v[1].is_nan());
         assert!(p.column("no_such_column").is_none());
         // A malformed number makes the whole file unreadable rather than shifting columns.
         std::fs::write(&path, "r_m,volume_fraction\n0,zero\n").unwrap();
-        assert!(OrificeProfile::read(&path).is_none());
+        assert!(CsvTable::read(&path).is_none());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -9,7 +9,7 @@ use crate::fit::{fit_beverloo, fit_janda, janda, janda_d_min, ratio_ci, Fit, Poi
 use crate::plot::{line_plot, LinePlot, Series};
 use crate::run::{RunError, Summary};
 use crate::scene::Scene;
-use crate::sweep::OrificeProfile;
+use crate::sweep::CsvTable;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -143,24 +143,16 @@ fn mean_ci(
 
 /// A run's M(t) since the opening, from its `discharge.csv`.
 fn discharge_curve(dir: &Path) -> Option<Vec<(f64, f64)>> {
-    let text = std::fs::read_to_string(dir.join("discharge.csv")).ok()?;
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next()?.split(',').collect();
-    let t = head.iter().position(|c| *c == "time_since_opening_s")?;
-    let m = head.iter().position(|c| *c == "discharged_mass_kg")?;
-    let mut out = Vec::new();
-    for l in lines {
-        let v: Vec<&str> = l.split(',').collect();
-        let (Some(a), Some(b)) = (v.get(t), v.get(m)) else {
-            continue;
-        };
-        if let (Ok(a), Ok(b)) = (a.parse::<f64>(), b.parse::<f64>()) {
-            if a >= 0.0 {
-                out.push((a, b));
-            }
-        }
-    }
-    Some(out)
+    let t = CsvTable::read(&dir.join("discharge.csv"))?;
+    let times = t.column("time_since_opening_s")?;
+    let mass = t.column("discharged_mass_kg")?;
+    Some(
+        times
+            .into_iter()
+            .zip(mass)
+            .filter(|&(a, b)| a >= 0.0 && b.is_finite())
+            .collect(),
+    )
 }
 
 /// The flow-pattern index of a run from its coarse-grained `fields/fields.csv`: the mean
@@ -169,10 +161,8 @@ fn discharge_curve(dir: &Path) -> Option<Vec<(f64, f64)>> {
 /// Mass flow: ≈ 1 (everything moves down together); funnel flow: ≈ 0 (a stagnant zone
 /// at the wall).
 pub fn flow_pattern_index(dir: &Path, silo_radius: f64) -> Option<f64> {
-    let text = std::fs::read_to_string(dir.join("fields").join("fields.csv")).ok()?;
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next()?.split(',').collect();
-    let col = |n: &str| head.iter().position(|c| *c == n);
+    let t = CsvTable::read(&dir.join("fields").join("fields.csv"))?;
+    let col = |n: &str| t.columns.iter().position(|c| c == n);
     let (cr, cz, crho, cpz) = (
         col("r_m")?,
         col("z_m")?,
@@ -180,15 +170,8 @@ pub fn flow_pattern_index(dir: &Path, silo_radius: f64) -> Option<f64> {
         col("momentum_z_kg_m2s")?,
     );
     let (mut outer, mut inner) = ([0.0f64; 2], [0.0f64; 2]);
-    for l in lines {
-        let Some(v) = l
-            .split(',')
-            .map(crate::sweep::parse_cell)
-            .collect::<Option<Vec<f64>>>()
-        else {
-            continue;
-        };
-        if v.len() != head.len() || !(v[cpz].is_finite() && v[crho].is_finite()) {
+    for v in &t.rows {
+        if !(v[cpz].is_finite() && v[crho].is_finite()) {
             continue;
         }
         let (r, z) = (v[cr] / silo_radius, v[cz] / silo_radius);
@@ -214,6 +197,11 @@ pub fn flow_pattern_index(dir: &Path, silo_radius: f64) -> Option<f64> {
 
 fn key(x: f64) -> i64 {
     (x * 1e9).round() as i64
+}
+
+/// The value of a [`key`] (exact for the decimal values of a sweep file: 0.3 stays 0.3).
+fn unkey(k: i64) -> f64 {
+    k as f64 / 1e9
 }
 
 /// Whether every parameter of a fit is larger than its standard error.
@@ -279,6 +267,8 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         return Err(RunError::Io(format!("{}: no finished runs", dir.display())));
     }
     let d_p = runs[0].particle_d;
+    let hz = unkey;
+    let dd = |d: i64| unkey(d) / d_p;
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots)
         .map_err(|e| RunError::Io(format!("{}: {e}", plots.display())))?;
@@ -316,8 +306,8 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             md,
             "| {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {} |",
             *d as f64 / 1e6,
-            *d as f64 / 1e9 / d_p,
-            *f as f64 / 1e9,
+            dd(*d),
+            hz(*f),
             pts.len(),
             clogged,
             q.map_or("–".into(), |q| format!("{:.5}", q.0)),
@@ -340,7 +330,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 let flowing: Vec<&RunPoint> =
                     pts.iter().copied().filter(|p| !p.summary.clogged).collect();
                 mean_q(&flowing).map(|(q, ci)| Point {
-                    x: *d as f64 / 1e9,
+                    x: unkey(*d),
                     y: q,
                     sigma: ci.is_finite().then_some(ci / 1.96),
                 })
@@ -357,7 +347,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             })
             .collect();
         markers.push(Series {
-            label: format!("f = {} Hz", f as f64 / 1e9),
+            label: format!("f = {} Hz", hz(f)),
             points: data.iter().map(|p| (p.x / d_p, p.y)).collect(),
         });
         if data.len() >= 4 {
@@ -365,7 +355,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 let lo = data.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
                 let hi = data.iter().map(|p| p.x).fold(0.0, f64::max);
                 series.push(Series {
-                    label: format!("Janda fit, f = {} Hz", f as f64 / 1e9),
+                    label: format!("Janda fit, f = {} Hz", hz(f)),
                     points: (0..=50)
                         .map(|k| {
                             let x = lo + (hi - lo) * k as f64 / 50.0;
@@ -393,11 +383,11 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     let mut dmin_pts = Vec::new();
     for (f, fit) in &fits {
         let (dm, dm_e) = janda_d_min(fit);
-        dmin_pts.push((*f as f64 / 1e9, dm / d_p));
+        dmin_pts.push((hz(*f), dm / d_p));
         let _ = writeln!(
             md,
             "| {} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.2} ± {:.2} | {:.2} ± {:.2} | {} | {} |",
-            *f as f64 / 1e9,
+            hz(*f),
             fit.params[0],
             fit.std_error(0),
             fit.params[1],
@@ -452,7 +442,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             .filter(|((ff, _), _)| *ff == f)
             .filter_map(|((_, d), pts)| {
                 mean_q(pts).map(|(q, _)| Point {
-                    x: *d as f64 / 1e9,
+                    x: unkey(*d),
                     y: q,
                     sigma: None,
                 })
@@ -462,7 +452,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         if data.len() >= 3 {
             if let Some(b) = fit_beverloo(&data, rho_b, 9.81, d_p) {
                 let _ = writeln!(md, "\nBeverloo at f = {} Hz (ρ_b = 0.6 ρ_p = {rho_b:.0} kg/m³): C = {:.3} ± {:.3}, k = {:.2} ± {:.2}.",
-                    f as f64 / 1e9, b.params[0], b.std_error(0), b.params[1], b.std_error(1));
+                    hz(f), b.params[0], b.std_error(0), b.params[1], b.std_error(1));
             }
         }
     }
@@ -485,18 +475,18 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 by_fd
                     .get(&(f, d))
                     .and_then(|p| mean_q(p))
-                    .map(|(q, c)| (f as f64 / 1e9, ratio_ci(q, c, q1, c1).0))
+                    .map(|(q, c)| (hz(f), ratio_ci(q, c, q1, c1).0))
             })
             .collect();
         ratio_series.push(Series {
-            label: format!("D = {:.2} d", d as f64 / 1e9 / d_p),
+            label: format!("D = {:.2} d", dd(d)),
             points: pts,
         });
     }
     line_plot(
         &plots.join("q_ratio_vs_f.png"),
         &LinePlot {
-            title: &format!("Q / Q(f = {} Hz)", f_ref as f64 / 1e9),
+            title: &format!("Q / Q(f = {} Hz)", hz(f_ref)),
             x_label: "f (Hz)",
             y_label: "Q / Q_ref",
             series: &ratio_series,
@@ -506,8 +496,6 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     )
     .map_err(RunError::Io)?;
     let _ = writeln!(md, "\n![Q ratio vs f](plots/q_ratio_vs_f.png)\n");
-    let hz = |f: i64| f as f64 / 1e9;
-    let dd = |d: i64| d as f64 / 1e9 / d_p;
     // The first seed of a (f, D), for per-run figures.
     let first_run = |f: i64, d: i64| -> Option<&RunPoint> {
         by_fd
@@ -622,11 +610,9 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             let Some(pts) = by_fd.get(&(f, d)) else {
                 continue;
             };
-            let profiles: Vec<OrificeProfile> = pts
+            let profiles: Vec<CsvTable> = pts
                 .iter()
-                .filter_map(|r| {
-                    OrificeProfile::read(&r.dir.join("fields").join("orifice_profile.csv"))
-                })
+                .filter_map(|r| CsvTable::read(&r.dir.join("fields").join("orifice_profile.csv")))
                 .collect();
             let Some(first) = profiles.first() else {
                 continue;
@@ -714,7 +700,6 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
     }
     // The seed paper's claims, judged from this sweep's data.
     let _ = writeln!(md, "## The paper's claims against this sweep\n\n| claim (seed paper) | this sweep | verdict |\n|---|---|---|");
-    let dd = |d: i64| d as f64 / 1e9 / d_p;
     let f0 = key(0.0);
     let static_runs: Vec<(f64, bool)> = by_fd
         .iter()
@@ -882,7 +867,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             .map(|(f, fit)| {
                 format!(
                     "f = {}: C = {:.0} ± {:.0}",
-                    *f as f64 / 1e9,
+                    hz(*f),
                     fit.params[0],
                     fit.std_error(0)
                 )

@@ -249,16 +249,7 @@ fn density_integrates_to_the_total_mass() {
         // at h = w/4. The truncated Gaussian and Heaviside jump at the cut-off, which
         // limits any node-based quadrature to ~1e-4 (the kernels themselves integrate to
         // one to 1e-12, unit test `kernels_integrate_to_one_and_share_the_variance`).
-        let tol = if k.kind() == KernelKind::Lucy {
-            1e-6
-        } else {
-            2e-3
-        };
-        assert!(
-            err < tol,
-            "{:?}: ∫ρ dV = {integral} vs M = {mass}",
-            k.kind()
-        );
+        assert_mass_integral(k.kind(), err, integral, mass);
     }
     // Axisymmetric: ∫ ρ 2π R dR dz over the rings, the tiny silo's packing.
     let silo = settled_silo();
@@ -282,16 +273,7 @@ fn density_integrates_to_the_total_mass() {
             .sum();
         let err = (integral / mass - 1.0).abs();
         println!("∫ρ dV / M − 1, axisymmetric, {:?}: {err:.2e}", k.kind());
-        let tol = if k.kind() == KernelKind::Lucy {
-            1e-6
-        } else {
-            2e-3
-        };
-        assert!(
-            err < tol,
-            "{:?}: ∫ρ dV = {integral} vs M = {mass}",
-            k.kind()
-        );
+        assert_mass_integral(k.kind(), err, integral, mass);
     }
 }
 
@@ -1084,4 +1066,11 @@ fn cg_table_errors_name_the_field_the_value_and_the_range() {
         described.contains("coarse-graining: lucy kernel, w = 2.0000e-3 m"),
         "{described}"
     );
+}
+
+/// ∫ρ dV against the total mass: Lucy (smooth at its cut-off) to 1e-6; the truncated
+/// Gaussian and Heaviside, whose cut-off jumps limit node quadrature, to 2e-3.
+fn assert_mass_integral(kind: KernelKind, err: f64, integral: f64, mass: f64) {
+    let tol = if kind == KernelKind::Lucy { 1e-6 } else { 2e-3 };
+    assert!(err < tol, "{kind:?}: ∫ρ dV = {integral} vs M = {mass}");
 }

@@ -133,26 +133,7 @@ pub fn config_fingerprint(c: &Config) -> u64 {
     }
     h.word(c.walls.len() as u64);
     for w in &c.walls {
-        h.word(w.material as u64);
-        match &w.shape {
-            WallShape::Cylinder(cy) => {
-                h.word(1);
-                h.f64(cy.radius);
-            }
-            WallShape::Bottom(b) => {
-                h.word(2);
-                h.f64(b.height);
-                h.f64(b.orifice_diameter);
-                h.f64(b.orifice_offset[0]);
-                h.f64(b.orifice_offset[1]);
-            }
-            WallShape::Plane(p) => {
-                h.word(3);
-                for x in p.point.iter().chain(p.normal.iter()) {
-                    h.f64(*x);
-                }
-            }
-        }
+        w.fingerprint(&mut h);
     }
     h.finish()
 }

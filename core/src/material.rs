@@ -7,6 +7,8 @@
 //!   (1/Y* = (1−ν₁²)/E₁ + (1−ν₂²)/E₂, 1/G* = 2(2−ν₁)(1+ν₁)/E₁ + 2(2−ν₂)(1+ν₂)/E₂),
 //!   with e_n and μ given per material pair.
 
+use crate::contact::damping::damping_beta;
+use crate::contact::mixing::{effective_shear, effective_youngs};
 use alloc::vec::Vec;
 
 /// A particle or wall material.
@@ -61,24 +63,6 @@ pub struct PairLaw {
     pub stiffness_ratio: f64,
     /// γ_t/γ_n = √(S_t/S_n) = √(4 G/Y), so γ_t needs no second square root.
     pub damping_ratio: f64,
-}
-
-/// β = ln e_n / √(ln² e_n + π²) (≤ 0; 0 for e_n = 1).
-pub fn damping_beta(restitution: f64) -> f64 {
-    let l = libm::log(restitution);
-    l / libm::sqrt(l * l + core::f64::consts::PI * core::f64::consts::PI)
-}
-
-/// 1/Y* = (1−ν₁²)/E₁ + (1−ν₂²)/E₂ (Hertz's effective modulus), Pa.
-pub fn effective_youngs(a: &Material, b: &Material) -> f64 {
-    1.0 / ((1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus
-        + (1.0 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus)
-}
-
-/// 1/G* = 2(2−ν₁)(1+ν₁)/E₁ + 2(2−ν₂)(1+ν₂)/E₂ (Mindlin's effective shear modulus), Pa.
-pub fn effective_shear(a: &Material, b: &Material) -> f64 {
-    1.0 / (2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.youngs_modulus
-        + 2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.youngs_modulus)
 }
 
 impl PairLaw {

@@ -6,7 +6,7 @@ use crate::config::{Config, ParticleInit};
 use crate::error::ConfigError;
 use crate::fixed::POS_LIMIT_M;
 use crate::material::{ContactModel, PairLaw};
-use crate::walls::{FrequencySchedule, WallShape};
+use crate::walls::WallShape;
 use alloc::format;
 use alloc::vec::Vec;
 use core::f64::consts::PI;
@@ -106,48 +106,6 @@ fn friction_ok(field: &str, mu: f64) -> Result<(), ConfigError> {
         Ok(())
     } else {
         Err(ConfigError::new(field, mu, "a finite μ >= 0"))
-    }
-}
-
-pub(crate) fn schedule_ok(field: &str, s: &FrequencySchedule) -> Result<(), ConfigError> {
-    let f = s.peak_frequency();
-    if !(f.abs() <= 1000.0) {
-        return Err(ConfigError::new(
-            format!("{field}.frequency"),
-            f,
-            "|f| <= 1000 Hz",
-        ));
-    }
-    match *s {
-        FrequencySchedule::Constant(_) => Ok(()),
-        FrequencySchedule::Step { start, .. } => {
-            if start.is_finite() && start >= 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::new(
-                    format!("{field}.start"),
-                    start,
-                    "a finite time >= 0 s",
-                ))
-            }
-        }
-        FrequencySchedule::Ramp { start, end, .. } => {
-            if !(start.is_finite() && start >= 0.0) {
-                Err(ConfigError::new(
-                    format!("{field}.start"),
-                    start,
-                    "a finite time >= 0 s",
-                ))
-            } else if !(end.is_finite() && end > start) {
-                Err(ConfigError::new(
-                    format!("{field}.end"),
-                    end,
-                    format!("a finite time > start = {start} s"),
-                ))
-            } else {
-                Ok(())
-            }
-        }
     }
 }
 
@@ -283,6 +241,8 @@ impl Plan {
                 ));
             }
         }
+        // Walls validate themselves (walls/*.rs): cylinders first, because a bottom's
+        // orifice must fit inside the narrowest one.
         let mut cylinder_radius = f64::INFINITY;
         for (w, wall) in c.walls.iter().enumerate() {
             if wall.material as usize >= n {
@@ -293,70 +253,14 @@ impl Plan {
                 ));
             }
             if let WallShape::Cylinder(cyl) = &wall.shape {
-                finite_positive(&format!("walls[{w}].radius"), cyl.radius)?;
-                if cyl.radius <= r_max {
-                    return Err(ConfigError::new(
-                        format!("walls[{w}].radius"),
-                        cyl.radius,
-                        format!("> the largest particle radius {r_max} m"),
-                    ));
-                }
+                cyl.validate(w, r_max)?;
                 if cyl.radius < cylinder_radius {
                     cylinder_radius = cyl.radius;
                 }
             }
         }
         for (w, wall) in c.walls.iter().enumerate() {
-            match &wall.shape {
-                WallShape::Cylinder(_) => {}
-                WallShape::Bottom(b) => {
-                    finite(&format!("walls[{w}].height"), b.height)?;
-                    let d = b.orifice_diameter;
-                    if !(d.is_finite() && d >= 0.0 && d < 2.0 * cylinder_radius) {
-                        return Err(ConfigError::new(
-                            format!("walls[{w}].orifice_diameter"),
-                            d,
-                            format!("0 <= D < 2 R_c = {} m", 2.0 * cylinder_radius),
-                        ));
-                    }
-                    let [ox, oy] = b.orifice_offset;
-                    finite(&format!("walls[{w}].orifice_offset[0]"), ox)?;
-                    finite(&format!("walls[{w}].orifice_offset[1]"), oy)?;
-                    let reach = libm::sqrt(ox * ox + oy * oy) + 0.5 * d;
-                    if !(reach <= cylinder_radius) {
-                        return Err(ConfigError::new(
-                            format!("walls[{w}].orifice_offset"),
-                            format!("[{ox}, {oy}]"),
-                            format!("|offset| + D/2 <= R_c = {cylinder_radius} m"),
-                        ));
-                    }
-                }
-                WallShape::Plane(p) => {
-                    for k in 0..3 {
-                        finite(&format!("walls[{w}].point[{k}]"), p.point[k])?;
-                        finite(&format!("walls[{w}].normal[{k}]"), p.normal[k])?;
-                    }
-                    let [nx, ny, nz] = p.normal;
-                    let len = libm::sqrt(nx * nx + ny * ny + nz * nz);
-                    if !((len - 1.0).abs() < 1e-9) {
-                        return Err(ConfigError::new(
-                            format!("walls[{w}].normal"),
-                            format!("[{nx}, {ny}, {nz}] (length {len})"),
-                            "a unit vector (length 1 ± 1e-9)",
-                        ));
-                    }
-                    if wall.rotation.is_some() && !(nx == 0.0 && ny == 0.0) {
-                        return Err(ConfigError::new(
-                            format!("walls[{w}].rotation"),
-                            "set on a non-horizontal plane",
-                            "rotation only for cylinders, bottoms and planes with normal ±z",
-                        ));
-                    }
-                }
-            }
-            if let Some(s) = &wall.rotation {
-                schedule_ok(&format!("walls[{w}].rotation"), s)?;
-            }
+            wall.validate(w, cylinder_radius)?;
         }
 
         let mut laws = Vec::with_capacity(n * n);

@@ -8,7 +8,10 @@
 //! side, so no phantom double contact at their junction).
 
 use super::{WallContact, WallFrame};
+use crate::error::ConfigError;
 use crate::fixed::sqrt;
+use crate::hash::StateHasher;
+use alloc::format;
 use glam::DVec3;
 
 /// A flat bottom at `height` with an orifice.
@@ -25,6 +28,75 @@ pub struct BottomPlate {
 }
 
 impl BottomPlate {
+    /// Fingerprint tag of this kind (checkpoints refuse a scene whose walls differ).
+    pub const TAG: u64 = 2;
+
+    /// Check wall `w`: a finite height, and an orifice that fits inside the narrowest
+    /// cylinder of the scene (radius `cylinder_radius`, infinite without one).
+    pub fn validate(&self, w: usize, cylinder_radius: f64) -> Result<(), ConfigError> {
+        if !self.height.is_finite() {
+            return Err(ConfigError::new(
+                format!("walls[{w}].height"),
+                self.height,
+                "a finite number",
+            ));
+        }
+        let d = self.orifice_diameter;
+        if !(d.is_finite() && d >= 0.0 && d < 2.0 * cylinder_radius) {
+            return Err(ConfigError::new(
+                format!("walls[{w}].orifice_diameter"),
+                d,
+                format!("0 <= D < 2 R_c = {} m", 2.0 * cylinder_radius),
+            ));
+        }
+        let [ox, oy] = self.orifice_offset;
+        for (k, o) in [ox, oy].into_iter().enumerate() {
+            if !o.is_finite() {
+                return Err(ConfigError::new(
+                    format!("walls[{w}].orifice_offset[{k}]"),
+                    o,
+                    "a finite number",
+                ));
+            }
+        }
+        let reach = libm::sqrt(ox * ox + oy * oy) + 0.5 * d;
+        if !(reach <= cylinder_radius) {
+            return Err(ConfigError::new(
+                format!("walls[{w}].orifice_offset"),
+                format!("[{ox}, {oy}]"),
+                format!("|offset| + D/2 <= R_c = {cylinder_radius} m"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Add the geometry to a checkpoint fingerprint (the plug is runtime state).
+    pub fn fingerprint(&self, h: &mut StateHasher) {
+        h.word(Self::TAG);
+        h.f64(self.height);
+        h.f64(self.orifice_diameter);
+        h.f64(self.orifice_offset[0]);
+        h.f64(self.orifice_offset[1]);
+    }
+
+    /// The orifice centre (x, y) relative to the axis in the frame's rotation: the
+    /// orifice turns with the plate.
+    #[inline]
+    pub fn orifice_centre(&self, frame: &WallFrame) -> [f64; 2] {
+        let [ox0, oy0] = self.orifice_offset;
+        [
+            frame.cos * ox0 - frame.sin * oy0,
+            frame.sin * ox0 + frame.cos * oy0,
+        ]
+    }
+
+    /// Whether a sphere (centre `rel`, radius r) is within `margin` of touching (the rim
+    /// lies in the plate's plane, so the plane's distance decides for both features).
+    #[inline]
+    pub fn near(&self, rel: DVec3, r: f64, margin: f64) -> bool {
+        (rel.z - self.height).abs() < r + margin
+    }
+
     /// Contact of a sphere (centre `rel` relative to the axis point at z = 0, radius r).
     #[inline]
     pub fn touch(&self, rel: DVec3, r: f64, frame: &WallFrame) -> Option<WallContact> {
@@ -38,9 +110,7 @@ impl BottomPlate {
             return Some(face(dz, r));
         }
         // The orifice centre turns with the plate.
-        let [ox0, oy0] = self.orifice_offset;
-        let ox = frame.cos * ox0 - frame.sin * oy0;
-        let oy = frame.sin * ox0 + frame.cos * oy0;
+        let [ox, oy] = self.orifice_centre(frame);
         let sx = rel.x - ox;
         let sy = rel.y - oy;
         let s2 = sx * sx + sy * sy;

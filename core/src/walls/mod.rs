@@ -12,6 +12,8 @@ pub use cylinder::Cylinder;
 pub use motion::{FrequencySchedule, Kinematics};
 pub use plane::Plane;
 
+use crate::error::ConfigError;
+use crate::hash::StateHasher;
 use glam::DVec3;
 
 /// The kinematic frame of a wall at one instant (rotation angle and rate).
@@ -55,6 +57,57 @@ impl Wall {
             shape,
             rotation: None,
             material: 0,
+        }
+    }
+
+    /// Check wall `w` of a scene whose narrowest cylinder has radius `cylinder_radius`
+    /// (cylinders themselves are checked first, by [`Cylinder::validate`]).
+    pub fn validate(&self, w: usize, cylinder_radius: f64) -> Result<(), ConfigError> {
+        match &self.shape {
+            WallShape::Cylinder(_) => {}
+            WallShape::Bottom(b) => b.validate(w, cylinder_radius)?,
+            WallShape::Plane(p) => {
+                p.validate(w)?;
+                if self.rotation.is_some() {
+                    p.validate_rotation(w)?;
+                }
+            }
+        }
+        if let Some(s) = &self.rotation {
+            s.validate(&alloc::format!("walls[{w}].rotation"))?;
+        }
+        Ok(())
+    }
+
+    /// Check a rotation schedule set on wall `w` at run time.
+    pub fn validate_rotation(&self, w: usize, s: &FrequencySchedule) -> Result<(), ConfigError> {
+        s.validate(&alloc::format!("walls[{w}].rotation"))?;
+        if let WallShape::Plane(p) = &self.shape {
+            p.validate_rotation(w)?;
+        }
+        Ok(())
+    }
+
+    /// Add the wall's physics (material and geometry, not the runtime plug and
+    /// rotation state) to a checkpoint fingerprint.
+    pub fn fingerprint(&self, h: &mut StateHasher) {
+        h.word(self.material as u64);
+        match &self.shape {
+            WallShape::Cylinder(c) => c.fingerprint(h),
+            WallShape::Bottom(b) => b.fingerprint(h),
+            WallShape::Plane(p) => p.fingerprint(h),
+        }
+    }
+
+    /// Whether a sphere (centre `rel`, radius r) is within `margin` of touching the wall
+    /// in any rotation of it: a sphere that is not cannot touch it before it has moved
+    /// `margin`.
+    #[inline]
+    pub fn near(&self, rel: DVec3, r: f64, margin: f64) -> bool {
+        match &self.shape {
+            WallShape::Cylinder(c) => c.near(rel, r, margin),
+            WallShape::Bottom(b) => b.near(rel, r, margin),
+            WallShape::Plane(p) => p.near(rel, r, margin),
         }
     }
 

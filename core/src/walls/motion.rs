@@ -1,5 +1,7 @@
 //! Rotation of a wall about the silo axis (z) with a frequency schedule f(t).
 
+use crate::error::ConfigError;
+use alloc::format;
 use core::f64::consts::PI;
 
 /// Rotation frequency as a function of time, Hz.
@@ -26,6 +28,50 @@ pub enum FrequencySchedule {
 }
 
 impl FrequencySchedule {
+    /// Check the schedule (|f| ≤ 1000 Hz, finite start and end, end after start);
+    /// `field` names it in the error.
+    pub fn validate(&self, field: &str) -> Result<(), ConfigError> {
+        let f = self.peak_frequency();
+        if !(f.abs() <= 1000.0) {
+            return Err(ConfigError::new(
+                format!("{field}.frequency"),
+                f,
+                "|f| <= 1000 Hz",
+            ));
+        }
+        match *self {
+            FrequencySchedule::Constant(_) => Ok(()),
+            FrequencySchedule::Step { start, .. } => {
+                if start.is_finite() && start >= 0.0 {
+                    Ok(())
+                } else {
+                    Err(ConfigError::new(
+                        format!("{field}.start"),
+                        start,
+                        "a finite time >= 0 s",
+                    ))
+                }
+            }
+            FrequencySchedule::Ramp { start, end, .. } => {
+                if !(start.is_finite() && start >= 0.0) {
+                    Err(ConfigError::new(
+                        format!("{field}.start"),
+                        start,
+                        "a finite time >= 0 s",
+                    ))
+                } else if !(end.is_finite() && end > start) {
+                    Err(ConfigError::new(
+                        format!("{field}.end"),
+                        end,
+                        format!("a finite time > start = {start} s"),
+                    ))
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+
     /// f(t), Hz.
     pub fn frequency(&self, t: f64) -> f64 {
         match *self {

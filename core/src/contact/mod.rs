@@ -1,4 +1,6 @@
-//! The Hertz–Mindlin contact law of the seed paper (§II), one function per equation.
+//! The Hertz–Mindlin contact law of the seed paper (§II), one function per equation:
+//! [`normal`], [`tangential`], [`damping`] and the [`mixing`] of two materials; this file
+//! combines them into the force of one contact.
 //!
 //! Conventions: n̂ is the unit normal from particle j (or the wall) to particle i;
 //! δ > 0 the overlap; v_c the velocity of i relative to j at the contact point; the
@@ -6,68 +8,19 @@
 //! m* = (m_i+m_j)/(m_i m_j); the damping uses its inverse, the reduced mass
 //! m_r = m_i m_j/(m_i+m_j), which is what makes e_n the restitution coefficient.
 
+pub mod damping;
+pub mod mixing;
+pub mod normal;
+pub mod tangential;
+
+pub use damping::{damping_beta, damping_coefficient, normal_damping_stiffness};
+pub use mixing::{effective_shear, effective_youngs};
+pub use normal::{hertz_elastic_energy, hertz_normal_stiffness};
+pub use tangential::{coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane};
+
 use crate::fixed::sqrt;
 use crate::material::PairLaw;
 use glam::DVec3;
-
-/// k_n = 4/3 · Y · √(R_e δ_n), N/m (with `sqrt_rd` = √(R_e δ_n)).
-#[inline(always)]
-pub fn hertz_normal_stiffness(youngs: f64, sqrt_rd: f64) -> f64 {
-    (4.0 / 3.0) * youngs * sqrt_rd
-}
-
-/// k_t = 8 · G · √(R_e δ_n), N/m.
-#[inline(always)]
-pub fn mindlin_tangential_stiffness(shear: f64, sqrt_rd: f64) -> f64 {
-    8.0 * shear * sqrt_rd
-}
-
-/// S_n = 2 Y √(R_e δ_n), N/m.
-#[inline(always)]
-pub fn normal_damping_stiffness(youngs: f64, sqrt_rd: f64) -> f64 {
-    2.0 * youngs * sqrt_rd
-}
-
-/// γ = 2√(5/6)·(−β)·√(S m_r), kg/s (≥ 0, opposes the relative velocity).
-#[inline(always)]
-pub fn damping_coefficient(damping_factor: f64, s: f64, reduced_mass: f64) -> f64 {
-    damping_factor * sqrt(s * reduced_mass)
-}
-
-/// Elastic energy stored in a Hertz contact, (8/15) Y √R_e δ^{5/2}, J.
-#[inline]
-pub fn hertz_elastic_energy(youngs: f64, r_eff: f64, delta: f64) -> f64 {
-    (8.0 / 15.0) * youngs * sqrt(r_eff) * delta * delta * sqrt(delta)
-}
-
-/// Turn the tangential spring ξ into the plane orthogonal to n̂, keeping |ξ|
-/// (the contact frame turns as the particles roll).
-#[inline(always)]
-pub fn rotate_spring_to_plane(xi: DVec3, n: DVec3) -> DVec3 {
-    let old2 = xi.dot(xi);
-    if old2 == 0.0 {
-        return xi;
-    }
-    let projected = xi - n * xi.dot(n);
-    let new2 = projected.dot(projected);
-    if new2 == 0.0 {
-        return projected;
-    }
-    projected * sqrt(old2 / new2)
-}
-
-/// Coulomb: if |F_t| > μ|F_n|, scale F_t to μ|F_n|. Returns the (possibly) truncated
-/// force and whether it slid.
-#[inline(always)]
-pub fn coulomb_truncate(ft: DVec3, friction: f64, fn_magnitude: f64) -> (DVec3, bool) {
-    let limit = friction * fn_magnitude;
-    let ft2 = ft.dot(ft);
-    if ft2 > limit * limit {
-        (ft * (limit / sqrt(ft2)), true)
-    } else {
-        (ft, false)
-    }
-}
 
 /// Geometry and kinematics of one contact.
 #[derive(Clone, Copy, Debug)]

@@ -1,0 +1,236 @@
+//! The force loop: every candidate pair and every wall contact, through the contact law,
+//! into the sums of one [`Accumulate`] mode.
+
+use super::accumulate::{Accumulate, FixedSums, Lever, Sums};
+use super::{rel_metres, World, GHOST, RETIRED};
+use crate::contact::{hertz_mindlin_force, ContactForce, ContactPoint};
+use crate::error::StepError;
+use crate::fixed::sqrt;
+use crate::history::{spring_for, WALL_KEY};
+use crate::plan::Accumulation;
+use crate::walls::Wall;
+use alloc::vec::Vec;
+use glam::DVec3;
+
+/// Geometry of a particle pair: normal from j to i, overlap and centre distance.
+#[inline(always)]
+pub fn pair_overlap(pi: &[i64; 3], pj: &[i64; 3], ri: f64, rj: f64) -> Option<(DVec3, f64)> {
+    let rsum = ri + rj;
+    let d = rel_metres(pi, pj);
+    if d.x.abs() >= rsum || d.y.abs() >= rsum || d.z.abs() >= rsum {
+        return None;
+    }
+    let d2 = d.dot(d);
+    if !(d2 < rsum * rsum) {
+        return None;
+    }
+    let dist = sqrt(d2);
+    let n = if dist > 0.0 {
+        d * (1.0 / dist)
+    } else {
+        DVec3::Z
+    };
+    Some((n, rsum - dist))
+}
+
+/// One contact of the last force evaluation (recorded only when asked for, see
+/// [`World::record_contacts`]): what the contact stress of a coarse-graining needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    /// The particle the force acts on (the lower id of a pair).
+    pub i: u32,
+    /// The partner: a particle id, or `history::WALL_KEY + wall index`.
+    pub j: u32,
+    /// Force on i, N (j gets its negative).
+    pub force: DVec3,
+    /// Centre of i relative to the silo axis point, m.
+    pub centre_i: DVec3,
+    /// Centre of j (particle) or the contact point (wall), relative to the axis point, m.
+    pub other: DVec3,
+}
+
+impl World {
+    /// Whether forces are summed in the fast (order-dependent) float mode.
+    pub fn float_mode(&self) -> bool {
+        self.plan.accumulation == crate::plan::Accumulation::Float
+    }
+
+    /// Record every contact's force from the next evaluation on (`true`) or stop.
+    pub fn record_contacts(&mut self, on: bool) {
+        self.records = if on { Some(Vec::new()) } else { None };
+    }
+
+    /// The contacts of the last evaluation (empty unless recording).
+    pub fn contact_records(&self) -> &[ContactRecord] {
+        self.records.as_deref().unwrap_or(&[])
+    }
+
+    /// Zero the sums and add every pair and wall contact, in the plan's accumulation mode.
+    pub(crate) fn compute_forces(&mut self) -> Result<(), StepError> {
+        match self.plan.accumulation {
+            Accumulation::Fixed => self.compute_forces_with(&mut FixedSums),
+            Accumulation::Float => {
+                let mut sums = core::mem::take(&mut self.float);
+                let r = self.compute_forces_with(&mut sums);
+                self.float = sums;
+                r
+            }
+        }
+    }
+
+    fn compute_forces_with<A: Accumulate>(&mut self, acc: &mut A) -> Result<(), StepError> {
+        let dt = self.plan.config.dt;
+        let stamp = self.steps as u32;
+        let tangential = self.plan.models.tangential;
+        let nm = self.plan.material_count();
+        let laws = &self.plan.laws;
+        let wall_laws = &self.plan.wall_laws;
+        let p = &mut self.p;
+        for f in p.force.iter_mut() {
+            *f = [0; 3];
+        }
+        for t in p.torque.iter_mut() {
+            *t = [0; 3];
+        }
+        acc.begin(p.id.len());
+        let mut sums = Sums {
+            force: &mut p.force,
+            torque: &mut p.torque,
+        };
+        let mut contacts = 0usize;
+        let mut error: Option<StepError> = None;
+        let origin = self.origin;
+        let mut records = self.records.take();
+        if let Some(r) = records.as_mut() {
+            r.clear();
+        }
+        for (&[a, b], &[r_eff, reduced_mass]) in self.grid.pairs.iter().zip(&self.grid.constants) {
+            let (a, b) = (a as usize, b as usize);
+            let (fa, fb) = (p.flags[a], p.flags[b]);
+            if (fa & fb & GHOST) != 0 || ((fa | fb) & RETIRED) != 0 {
+                continue;
+            }
+            // Canonical orientation: the lower id is i, so both sides get the same bits.
+            let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
+            let (ri, rj) = (p.radius[i], p.radius[j]);
+            let Some((n, overlap)) = pair_overlap(&p.pos[i], &p.pos[j], ri, rj) else {
+                continue;
+            };
+            contacts += 1;
+            let ai = ri - 0.5 * overlap;
+            let aj = rj - 0.5 * overlap;
+            let c = ContactPoint {
+                normal: n,
+                overlap,
+                relative_velocity: p.vel[i]
+                    - p.vel[j]
+                    - (p.omega[i] * ai + p.omega[j] * aj).cross(n),
+                r_eff,
+                reduced_mass,
+            };
+            let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
+            let f: ContactForce = if tangential {
+                let Some(s) = spring_for(&mut p.springs[i], p.id[j], stamp) else {
+                    error.get_or_insert(StepError::TooManyContacts { id: p.id[i] });
+                    continue;
+                };
+                hertz_mindlin_force(law, &c, Some(&mut s.xi), dt)
+            } else {
+                hertz_mindlin_force(law, &c, None, dt)
+            };
+            let total = f.normal + f.tangential;
+            if let Some(r) = records.as_mut() {
+                // Owned-ghost pairs are recorded by both domains; the owner of i keeps it.
+                if p.flags[i] == 0 {
+                    r.push(ContactRecord {
+                        i: p.id[i],
+                        j: p.id[j],
+                        force: total,
+                        centre_i: rel_metres(&p.pos[i], &origin),
+                        other: rel_metres(&p.pos[j], &origin),
+                    });
+                }
+            }
+            let lever = tangential.then(|| Lever {
+                c: n.cross(f.tangential),
+                ai,
+                aj,
+            });
+            if !acc.pair(&mut sums, i, j, total, lever) {
+                error.get_or_insert(StepError::ForceOutOfRange {
+                    id: p.id[i],
+                    partner: p.id[j],
+                });
+            }
+        }
+        let wall_velocity = self.plan.models.wall_velocity;
+        for k in 0..p.id.len() {
+            if p.flags[k] != 0 {
+                continue;
+            }
+            let rel = rel_metres(&p.pos[k], &self.origin);
+            let r = p.radius[k];
+            for (w, wall) in self.walls.iter().enumerate() {
+                let frame = &self.frames[w];
+                let Some(wc) = wall.touch(rel, r, frame) else {
+                    continue;
+                };
+                contacts += 1;
+                let n = wc.normal;
+                let a = r - 0.5 * wc.overlap;
+                let v_wall = if wall_velocity && wall.rotation.is_some() {
+                    Wall::surface_velocity(frame, rel - n * a)
+                } else {
+                    DVec3::ZERO
+                };
+                let c = ContactPoint {
+                    normal: n,
+                    overlap: wc.overlap,
+                    relative_velocity: p.vel[k] - v_wall - (p.omega[k] * a).cross(n),
+                    r_eff: r,
+                    reduced_mass: p.mass[k],
+                };
+                let law = &wall_laws[w * nm + p.material[k] as usize];
+                let key = WALL_KEY + w as u32;
+                let f = if tangential {
+                    let Some(s) = spring_for(&mut p.springs[k], key, stamp) else {
+                        error.get_or_insert(StepError::TooManyContacts { id: p.id[k] });
+                        continue;
+                    };
+                    hertz_mindlin_force(law, &c, Some(&mut s.xi), dt)
+                } else {
+                    hertz_mindlin_force(law, &c, None, dt)
+                };
+                let total = f.normal + f.tangential;
+                if let Some(r) = records.as_mut() {
+                    r.push(ContactRecord {
+                        i: p.id[k],
+                        j: key,
+                        force: total,
+                        centre_i: rel,
+                        other: rel - n * a,
+                    });
+                }
+                let torque = tangential.then(|| n.cross(f.tangential) * -a);
+                if !acc.wall(&mut sums, k, total, torque) {
+                    error.get_or_insert(StepError::ForceOutOfRange {
+                        id: p.id[k],
+                        partner: key,
+                    });
+                }
+            }
+        }
+        if let Err(k) = acc.finish(&mut sums) {
+            error.get_or_insert(StepError::ForceOutOfRange {
+                id: p.id[k],
+                partner: p.id[k],
+            });
+        }
+        self.contacts = contacts;
+        self.records = records;
+        match error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,427 @@
+//! The World: particle state in structure-of-arrays form, walls, contact history and
+//! the neighbour list. [`World::step`] is the serial reference — the one definition of
+//! the physics.
+//!
+//! State representation (all of it integers except the contact springs):
+//! * position: i64 on the 2^-52 m lattice;
+//! * momentum: i128 in units of (2^-64 N)·(Δt/2), so each half kick adds the integer
+//!   force exactly and pairwise forces, being exact negatives, conserve momentum exactly;
+//! * angular momentum: i128 in units of (2^-80 N·m)·(Δt/2), at half steps (leap-frog);
+//! * orientation: unit quaternion (only when the plan tracks it);
+//! * springs: f64 tangential displacement per contact, keyed by identity.
+//!
+//! Velocities and angular velocities are f64 values derived from the momenta.
+//!
+//! The module is split by concern: [`particles`] (storage), [`step`] (the phases),
+//! [`forces`] (the force loop), [`accumulate`] (how contributions are summed),
+//! [`decomposition`] (ghost hooks) and [`hash`] (the state hash).
+
+mod accumulate;
+mod decomposition;
+mod forces;
+mod hash;
+mod particles;
+mod step;
+
+pub use decomposition::GhostUpdate;
+pub use forces::{pair_overlap, ContactRecord};
+pub use hash::hash_states;
+pub use particles::{Particles, RawParticle};
+pub use step::fincham_orientation;
+
+use crate::config::ParticleInit;
+use crate::error::ConfigError;
+use crate::fixed::{
+    i128_to_f64, lattice_to_metres, metres_to_lattice, trunc_i128, FORCE_UNIT, POS_UNIT,
+};
+use crate::grid::NeighbourList;
+use crate::history::{SpringList, WALL_KEY};
+use crate::plan::Plan;
+use crate::walls::{Kinematics, Wall};
+use accumulate::FloatSums;
+use alloc::format;
+use alloc::vec::Vec;
+use glam::{DQuat, DVec3};
+use particles::{each_array, Derived};
+
+/// [`Particles::flags`] bit: a ghost.
+pub const GHOST: u8 = 1;
+/// [`Particles::flags`] bit: retired (removed, awaiting the decomposition's refresh).
+pub const RETIRED: u8 = 2;
+
+/// A DEM world: the serial reference.
+#[derive(Clone, Debug)]
+pub struct World {
+    plan: Plan,
+    p: Particles,
+    walls: Vec<Wall>,
+    frames: Vec<Kinematics>,
+    origin: [i64; 3],
+    grid: NeighbourList,
+    needs_build: bool,
+    steps: u64,
+    contacts: usize,
+    /// Contact forces of the last evaluation, when recording is on (coarse-graining).
+    records: Option<Vec<ContactRecord>>,
+    /// f64 sums of the fast accumulation mode (empty in the default fixed mode).
+    float: FloatSums,
+    // Scratch kept between builds so the step does not allocate in steady state.
+    visited: Vec<bool>,
+    swaps: Vec<(u32, u32)>,
+}
+
+#[inline(always)]
+pub(crate) fn rel_metres(a: &[i64; 3], b: &[i64; 3]) -> DVec3 {
+    DVec3::new(
+        a[0].wrapping_sub(b[0]) as f64 * POS_UNIT,
+        a[1].wrapping_sub(b[1]) as f64 * POS_UNIT,
+        a[2].wrapping_sub(b[2]) as f64 * POS_UNIT,
+    )
+}
+
+#[inline(always)]
+pub(crate) fn add3(acc: &mut [i128; 3], v: &[i128; 3]) {
+    acc[0] = acc[0].wrapping_add(v[0]);
+    acc[1] = acc[1].wrapping_add(v[1]);
+    acc[2] = acc[2].wrapping_add(v[2]);
+}
+
+#[inline(always)]
+pub(crate) fn sub3(acc: &mut [i128; 3], v: &[i128; 3]) {
+    acc[0] = acc[0].wrapping_sub(v[0]);
+    acc[1] = acc[1].wrapping_sub(v[1]);
+    acc[2] = acc[2].wrapping_sub(v[2]);
+}
+
+#[inline(always)]
+pub(crate) fn to_f64_3(v: &[i128; 3], scale: f64) -> DVec3 {
+    DVec3::new(
+        i128_to_f64(v[0]) * scale,
+        i128_to_f64(v[1]) * scale,
+        i128_to_f64(v[2]) * scale,
+    )
+}
+
+/// A particle taken out of the world by [`World::remove_where`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Removed {
+    /// Its id.
+    pub id: u32,
+    /// Its mass, kg.
+    pub mass: f64,
+    /// Its radius, m.
+    pub radius: f64,
+    /// Its centre, m.
+    pub position: DVec3,
+    /// Its velocity, m/s.
+    pub velocity: DVec3,
+}
+
+impl World {
+    /// An empty world for `plan` (particles added by the caller).
+    pub(crate) fn empty(plan: Plan) -> World {
+        let origin_m = plan.config.origin;
+        let origin = [
+            metres_to_lattice(origin_m.x).expect("validated by the plan"),
+            metres_to_lattice(origin_m.y).expect("validated by the plan"),
+            metres_to_lattice(origin_m.z).expect("validated by the plan"),
+        ];
+        let walls = plan.config.walls.clone();
+        World {
+            frames: alloc::vec![Kinematics::REST; walls.len()],
+            walls,
+            plan,
+            p: Particles::default(),
+            origin,
+            grid: NeighbourList::default(),
+            needs_build: true,
+            steps: 0,
+            contacts: 0,
+            records: None,
+            float: FloatSums::default(),
+            visited: Vec::new(),
+            swaps: Vec::new(),
+        }
+    }
+
+    /// Set the step counter (checkpoint restore) and refresh what depends on time.
+    pub(crate) fn set_steps(&mut self, steps: u64) {
+        self.steps = steps;
+        self.update_frames();
+    }
+
+    /// Mutable walls (checkpoint restore).
+    pub(crate) fn walls_mut(&mut self) -> &mut Vec<Wall> {
+        &mut self.walls
+    }
+
+    /// Remove every particle for which `pred(world, storage index)` holds; each removed
+    /// particle is appended to `out`. Springs other particles hold with it are dropped at
+    /// the next step (they are no longer touched). Forces a neighbour rebuild.
+    pub fn remove_where(
+        &mut self,
+        mut pred: impl FnMut(&World, usize) -> bool,
+        out: &mut Vec<Removed>,
+    ) {
+        let mut k = 0;
+        while k < self.len() {
+            if pred(self, k) {
+                out.push(Removed {
+                    id: self.p.id[k],
+                    mass: self.p.mass[k],
+                    radius: self.p.radius[k],
+                    position: self.position(k),
+                    velocity: self.velocity(k),
+                });
+                each_array!(self.p, v => if !v.is_empty() { v.swap_remove(k); });
+                self.needs_build = true;
+            } else {
+                k += 1;
+            }
+        }
+    }
+
+    /// Add a particle (validated like the initial ones; its id must be new). Its force
+    /// at the current time is taken as zero until the next step computes it.
+    pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
+        if self.p.id.contains(&init.id) {
+            return Err(ConfigError::new(
+                "particles.id",
+                init.id,
+                "an id not in use",
+            ));
+        }
+        self.push_particle(init)
+    }
+
+    /// Set (or clear) the rotation schedule of wall `index` from now on.
+    pub fn set_wall_rotation(
+        &mut self,
+        index: usize,
+        rotation: Option<crate::walls::FrequencySchedule>,
+    ) -> Result<(), ConfigError> {
+        if index >= self.walls.len() {
+            return Err(ConfigError::new(
+                "wall index",
+                index,
+                format!("below {}", self.walls.len()),
+            ));
+        }
+        if let Some(s) = &rotation {
+            self.walls[index].validate_rotation(index, s)?;
+        }
+        self.walls[index].rotation = rotation;
+        self.plan.models.wall_velocity = self.walls.iter().any(|w| w.rotation.is_some());
+        self.update_frames();
+        Ok(())
+    }
+
+    /// Create a world from a plan and particles (validated here).
+    pub fn new(plan: Plan, particles: &[ParticleInit]) -> Result<World, ConfigError> {
+        let mut w = World::empty(plan);
+        let mut ids: Vec<u32> = particles.iter().map(|p| p.id).collect();
+        ids.sort_unstable();
+        if let Some(d) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(ConfigError::new("particles.id", d[0], "unique ids"));
+        }
+        for init in particles {
+            w.push_particle(init)?;
+        }
+        w.update_frames();
+        w.rebuild();
+        w.compute_forces().map_err(|e| {
+            ConfigError::new(
+                "particles",
+                format!("initial forces: {e}"),
+                "a start without blow-up",
+            )
+        })?;
+        // Leap-frog start: ω at t = Δt/2 from the initial torque.
+        if w.plan.models.rotation {
+            for k in 0..w.p.id.len() {
+                let t = w.p.torque[k];
+                add3(&mut w.p.ang[k], &t);
+                w.p.omega[k] = to_f64_3(&w.p.ang[k], w.p.omega_per_ang[k]);
+            }
+        }
+        Ok(w)
+    }
+
+    fn push_particle(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
+        let field = |name: &str| format!("particles[id={}].{name}", init.id);
+        let n_mat = self.plan.material_count();
+        if init.material as usize >= n_mat {
+            return Err(ConfigError::new(
+                field("material"),
+                init.material,
+                format!("an index below {n_mat}"),
+            ));
+        }
+        let (r_min, r_max) = self.plan.radius_range;
+        if !(init.radius >= r_min && init.radius <= r_max) {
+            return Err(ConfigError::new(
+                field("radius"),
+                init.radius,
+                format!("within the plan's radius range [{r_min}, {r_max}] m"),
+            ));
+        }
+        if init.id >= WALL_KEY {
+            return Err(ConfigError::new(
+                field("id"),
+                init.id,
+                format!("an id below {WALL_KEY}"),
+            ));
+        }
+        let mut pos = [0i64; 3];
+        for k in 0..3 {
+            let x = init.position[k];
+            pos[k] = metres_to_lattice(x).ok_or_else(|| {
+                ConfigError::new(
+                    field(&format!("position[{k}]")),
+                    x,
+                    "a finite |x| <= 2000 m",
+                )
+            })?;
+            if !init.velocity[k].is_finite() || init.velocity[k].abs() > 1e4 {
+                return Err(ConfigError::new(
+                    field(&format!("velocity[{k}]")),
+                    init.velocity[k],
+                    "a finite |v| <= 1e4 m/s",
+                ));
+            }
+            if !init.angular_velocity[k].is_finite() || init.angular_velocity[k].abs() > 1e7 {
+                return Err(ConfigError::new(
+                    field(&format!("angular_velocity[{k}]")),
+                    init.angular_velocity[k],
+                    "a finite |ω| <= 1e7 rad/s",
+                ));
+            }
+        }
+        let d = Derived::of(&self.plan, init.radius, init.material);
+        let inertia = 0.4 * d.mass * init.radius * init.radius;
+        let mom = init.velocity * d.mass / d.mom_unit;
+        let ang = init.angular_velocity * inertia / d.ang_unit;
+        let round3 = |v: DVec3| {
+            [
+                trunc_i128(libm::round(v.x)),
+                trunc_i128(libm::round(v.y)),
+                trunc_i128(libm::round(v.z)),
+            ]
+        };
+        self.push_raw(RawParticle {
+            id: init.id,
+            material: init.material,
+            radius: init.radius,
+            pos,
+            mom: round3(mom),
+            ang: round3(ang),
+            force: [0; 3],
+            torque: [0; 3],
+            quat: DQuat::IDENTITY,
+            springs: SpringList::new(),
+        });
+        self.needs_build = true;
+        Ok(())
+    }
+
+    /// The plan this world runs.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.p.id.len()
+    }
+    /// Whether the world has no particles.
+    pub fn is_empty(&self) -> bool {
+        self.p.id.is_empty()
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Simulated time t = steps·Δt, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.plan.config.dt
+    }
+    /// The particle arrays (read-only).
+    pub fn particles(&self) -> &Particles {
+        &self.p
+    }
+    /// Contacts (pair and wall) found in the last force evaluation.
+    pub fn contact_count(&self) -> usize {
+        self.contacts
+    }
+    /// Neighbour-list builds so far.
+    pub fn neighbour_builds(&self) -> u64 {
+        self.grid.builds
+    }
+    /// Candidate pairs in the current neighbour list.
+    pub fn candidate_pairs(&self) -> &[[u32; 2]] {
+        &self.grid.pairs
+    }
+    /// Walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+    /// Close or open the plug of every bottom wall.
+    pub fn set_plugged(&mut self, plugged: bool) {
+        for w in &mut self.walls {
+            if let crate::walls::WallShape::Bottom(b) = &mut w.shape {
+                b.plugged = plugged;
+            }
+        }
+    }
+    /// Storage index of the particle with `id` (linear search).
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.p.id.iter().position(|&x| x == id)
+    }
+    /// Centre of the particle at storage index k, m.
+    pub fn position(&self, k: usize) -> DVec3 {
+        let x = self.p.pos[k];
+        DVec3::new(
+            lattice_to_metres(x[0]),
+            lattice_to_metres(x[1]),
+            lattice_to_metres(x[2]),
+        )
+    }
+    /// Velocity at the current (integer) time, m/s.
+    pub fn velocity(&self, k: usize) -> DVec3 {
+        to_f64_3(&self.p.mom[k], self.p.vel_per_mom[k])
+    }
+    /// Angular velocity at the current half step t + Δt/2 (leap-frog), rad/s.
+    pub fn angular_velocity(&self, k: usize) -> DVec3 {
+        to_f64_3(&self.p.ang[k], self.p.omega_per_ang[k])
+    }
+    /// Orientation (identity when not tracked).
+    pub fn orientation(&self, k: usize) -> DQuat {
+        self.p.quat.get(k).copied().unwrap_or(DQuat::IDENTITY)
+    }
+    /// Total momentum in exact integer units of (2^-64 N)(Δt/2).
+    pub fn momentum_fixed(&self) -> [i128; 3] {
+        let mut s = [0i128; 3];
+        for (m, f) in self.p.mom.iter().zip(&self.p.flags) {
+            if *f == 0 {
+                add3(&mut s, m);
+            }
+        }
+        s
+    }
+    /// Force on particle k in the last evaluation (without gravity), N.
+    pub fn contact_force(&self, k: usize) -> DVec3 {
+        to_f64_3(&self.p.force[k], FORCE_UNIT)
+    }
+    /// Silo axis point on the lattice.
+    pub fn origin_lattice(&self) -> [i64; 3] {
+        self.origin
+    }
+
+    /// Silo-axis-relative position of particle k, m.
+    pub fn relative_position(&self, k: usize) -> DVec3 {
+        rel_metres(&self.p.pos[k], &self.origin)
+    }
+    /// Current wall frames (rotation angle and rate), one per wall.
+    pub fn wall_frames(&self) -> &[Kinematics] {
+        &self.frames
+    }
+}

@@ -1,0 +1,243 @@
+//! Particle storage: the structure of arrays, the stored state of one particle
+//! ([`RawParticle`]) and the constants derived from it.
+
+use super::{to_f64_3, World};
+use crate::fixed::{trunc_i128, FORCE_SCALE, FORCE_UNIT, TORQUE_UNIT};
+use crate::history::SpringList;
+use crate::plan::{sphere_mass, Plan};
+use alloc::vec::Vec;
+use glam::{DQuat, DVec3};
+
+/// Per-particle arrays (structure of arrays). Index = storage slot, which changes when
+/// the neighbour list re-sorts storage by cell; `id` is the identity.
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Stable identities.
+    pub id: Vec<u32>,
+    /// Material indices.
+    pub material: Vec<u16>,
+    /// Radii, m.
+    pub radius: Vec<f64>,
+    /// Masses, kg.
+    pub mass: Vec<f64>,
+    /// Positions on the lattice.
+    pub pos: Vec<[i64; 3]>,
+    /// Momenta, (2^-64 N)(Δt/2) units.
+    pub mom: Vec<[i128; 3]>,
+    /// Angular momenta (half steps), (2^-80 N·m)(Δt/2) units.
+    pub ang: Vec<[i128; 3]>,
+    /// Orientation quaternions (empty unless tracked).
+    pub quat: Vec<DQuat>,
+    /// Tangential springs owned by each particle (empty unless friction is modelled).
+    pub springs: Vec<SpringList>,
+    /// Gravity on each particle, force units.
+    pub(crate) grav: Vec<[i128; 3]>,
+    /// Velocity per momentum unit, (m/s)/unit.
+    pub(crate) vel_per_mom: Vec<f64>,
+    /// Angular velocity per angular-momentum unit.
+    pub(crate) omega_per_ang: Vec<f64>,
+    /// Velocity at the last half step (derived), m/s.
+    pub(crate) vel: Vec<DVec3>,
+    /// Angular velocity at the last half step (derived), rad/s.
+    pub(crate) omega: Vec<DVec3>,
+    /// Force accumulators, force units.
+    pub(crate) force: Vec<[i128; 3]>,
+    /// Torque accumulators, torque units.
+    pub(crate) torque: Vec<[i128; 3]>,
+    /// Positions at the last neighbour build.
+    pub(crate) pos_at_build: Vec<[i64; 3]>,
+    /// Per-particle role flags ([`GHOST`], [`RETIRED`]); 0 for an ordinary particle.
+    /// Ghosts are copies of particles owned by another domain (not integrated, no wall
+    /// forces, excluded from the hash; their state is replaced by the owner's). Retired
+    /// particles take no part in anything (a decomposition retires removed particles
+    /// until its next refresh instead of reshuffling storage).
+    pub flags: Vec<u8>,
+}
+
+/// Constants derived from a particle's radius and material (never stored in checkpoints).
+pub(crate) struct Derived {
+    pub(crate) mass: f64,
+    pub(crate) mom_unit: f64,
+    pub(crate) ang_unit: f64,
+    vel_per_mom: f64,
+    omega_per_ang: f64,
+    grav: [i128; 3],
+}
+
+impl Derived {
+    pub(crate) fn of(plan: &Plan, radius: f64, material: u16) -> Derived {
+        let density = plan.config.materials[material as usize].density;
+        let mass = sphere_mass(radius, density);
+        let inertia = 0.4 * mass * radius * radius;
+        let half_dt = 0.5 * plan.config.dt;
+        let mom_unit = FORCE_UNIT * half_dt; // kg·m/s per momentum unit
+        let ang_unit = TORQUE_UNIT * half_dt; // kg·m²/s per angular-momentum unit
+        let g = plan.config.gravity * mass;
+        Derived {
+            mass,
+            mom_unit,
+            ang_unit,
+            vel_per_mom: mom_unit / mass,
+            omega_per_ang: ang_unit / inertia,
+            grav: [
+                trunc_i128(libm::round(g.x * FORCE_SCALE)),
+                trunc_i128(libm::round(g.y * FORCE_SCALE)),
+                trunc_i128(libm::round(g.z * FORCE_SCALE)),
+            ],
+        }
+    }
+}
+
+/// The stored state of one particle: what a checkpoint holds and what domains of a
+/// decomposition send each other (everything else is derived from it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawParticle {
+    /// Identity.
+    pub id: u32,
+    /// Material index.
+    pub material: u16,
+    /// Radius, m.
+    pub radius: f64,
+    /// Position on the lattice.
+    pub pos: [i64; 3],
+    /// Momentum, (2^-64 N)(Δt/2) units.
+    pub mom: [i128; 3],
+    /// Angular momentum (half step), (2^-80 N·m)(Δt/2) units.
+    pub ang: [i128; 3],
+    /// Force of the last evaluation, force units (the next half kick uses it).
+    pub force: [i128; 3],
+    /// Torque of the last evaluation, torque units.
+    pub torque: [i128; 3],
+    /// Orientation (identity when not tracked).
+    pub quat: DQuat,
+    /// Tangential springs this particle owns.
+    pub springs: SpringList,
+}
+
+/// Apply `$body` to every per-particle array of `$p` (bound as `$v`), so that operations
+/// that must touch all of them (re-sorting, removal) cannot forget one.
+macro_rules! each_array {
+    ($p:expr, $v:ident => $body:expr) => {{
+        {
+            let $v = &mut $p.id;
+            $body;
+        }
+        {
+            let $v = &mut $p.material;
+            $body;
+        }
+        {
+            let $v = &mut $p.radius;
+            $body;
+        }
+        {
+            let $v = &mut $p.mass;
+            $body;
+        }
+        {
+            let $v = &mut $p.pos;
+            $body;
+        }
+        {
+            let $v = &mut $p.mom;
+            $body;
+        }
+        {
+            let $v = &mut $p.ang;
+            $body;
+        }
+        {
+            let $v = &mut $p.quat;
+            $body;
+        }
+        {
+            let $v = &mut $p.springs;
+            $body;
+        }
+        {
+            let $v = &mut $p.grav;
+            $body;
+        }
+        {
+            let $v = &mut $p.vel_per_mom;
+            $body;
+        }
+        {
+            let $v = &mut $p.omega_per_ang;
+            $body;
+        }
+        {
+            let $v = &mut $p.vel;
+            $body;
+        }
+        {
+            let $v = &mut $p.omega;
+            $body;
+        }
+        {
+            let $v = &mut $p.force;
+            $body;
+        }
+        {
+            let $v = &mut $p.torque;
+            $body;
+        }
+        {
+            let $v = &mut $p.pos_at_build;
+            $body;
+        }
+        {
+            let $v = &mut $p.flags;
+            $body;
+        }
+    }};
+}
+pub(crate) use each_array;
+
+impl World {
+    /// Append one particle's stored state and its derived values.
+    pub(crate) fn push_raw(&mut self, r: RawParticle) {
+        let d = Derived::of(&self.plan, r.radius, r.material);
+        let p = &mut self.p;
+        p.id.push(r.id);
+        p.material.push(r.material);
+        p.radius.push(r.radius);
+        p.mass.push(d.mass);
+        p.pos.push(r.pos);
+        p.mom.push(r.mom);
+        p.ang.push(r.ang);
+        if self.plan.models.orientation {
+            p.quat.push(r.quat);
+        }
+        if self.plan.models.tangential {
+            p.springs.push(r.springs);
+        }
+        p.grav.push(d.grav);
+        p.vel_per_mom.push(d.vel_per_mom);
+        p.omega_per_ang.push(d.omega_per_ang);
+        p.vel.push(to_f64_3(&r.mom, d.vel_per_mom));
+        p.omega.push(to_f64_3(&r.ang, d.omega_per_ang));
+        p.force.push(r.force);
+        p.torque.push(r.torque);
+        p.pos_at_build.push(r.pos);
+        p.flags.push(0);
+        self.needs_build = true;
+    }
+
+    /// The stored state of the particle at storage index k.
+    pub fn raw(&self, k: usize) -> RawParticle {
+        let p = &self.p;
+        RawParticle {
+            id: p.id[k],
+            material: p.material[k],
+            radius: p.radius[k],
+            pos: p.pos[k],
+            mom: p.mom[k],
+            ang: p.ang[k],
+            force: p.force[k],
+            torque: p.torque[k],
+            quat: p.quat.get(k).copied().unwrap_or(DQuat::IDENTITY),
+            springs: p.springs.get(k).cloned().unwrap_or_default(),
+        }
+    }
+}

@@ -1,0 +1,160 @@
+//! The step: velocity Verlet for translation, Fincham's leap-frog for rotation, in three
+//! phases a decomposition can exchange ghosts between; the neighbour rebuild.
+
+use super::particles::each_array;
+use super::{add3, to_f64_3, World};
+use crate::error::StepError;
+use crate::fixed::{round_small, sqrt, POS_SCALE, STEP_LIMIT};
+use crate::grid::{apply_swaps, permutation_swaps};
+use crate::history::drop_stale;
+use crate::walls::Kinematics;
+use glam::{DQuat, DVec3};
+
+impl World {
+    pub(crate) fn update_frames(&mut self) {
+        let t = self.time();
+        for (f, w) in self.frames.iter_mut().zip(&self.walls) {
+            *f = Kinematics::at(w.rotation.as_ref(), t);
+        }
+    }
+
+    /// Re-sort storage by cell and rebuild the candidate list now (never changes the
+    /// trajectory; for benchmarks and tools).
+    pub fn force_rebuild(&mut self) {
+        self.rebuild();
+    }
+
+    /// Re-sort storage by cell and rebuild the candidate list.
+    pub(crate) fn rebuild(&mut self) {
+        let (_, r_max) = self.plan.radius_range;
+        let skin = self.plan.skin;
+        let cell = libm::ceil((2.0 * r_max + skin) * POS_SCALE) as i64;
+        let order = self.grid.sort(&self.p.pos, cell);
+        permutation_swaps(order, &mut self.visited, &mut self.swaps);
+        let s = &self.swaps;
+        let p = &mut self.p;
+        each_array!(p, v => if !v.is_empty() { apply_swaps(v, s) });
+        p.pos_at_build.copy_from_slice(&p.pos);
+        self.grid.build_pairs(&p.pos, &p.radius, &p.mass, skin);
+        self.needs_build = false;
+    }
+
+    /// Advance one step Δt: velocity Verlet for translation, Fincham's leap-frog for
+    /// rotation. On error the world is left mid-step and must not be stepped again.
+    ///
+    /// The step is three phases, public so that a domain decomposition can exchange
+    /// ghosts between them: [`World::step_begin`], [`World::step_forces`],
+    /// [`World::step_end`].
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let moved = self.step_begin()?;
+        self.step_forces(moved)?;
+        self.step_end();
+        Ok(())
+    }
+
+    /// Phase 1: half kick with the last forces and drift, for owned particles. Returns
+    /// whether a particle has moved half a skin since the last neighbour build.
+    pub fn step_begin(&mut self) -> Result<bool, StepError> {
+        let dt = self.plan.config.dt;
+        let drift_scale = dt * POS_SCALE; // lattice steps per (m/s)
+        let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
+        let half_skin2 = half_skin * half_skin;
+        let mut moved = false;
+        let p = &mut self.p;
+        for k in 0..p.id.len() {
+            if p.flags[k] != 0 {
+                continue;
+            }
+            let mom = &mut p.mom[k];
+            add3(mom, &p.force[k]);
+            add3(mom, &p.grav[k]);
+            let v = to_f64_3(mom, p.vel_per_mom[k]);
+            p.vel[k] = v;
+            let d = v * drift_scale;
+            if !(d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT) {
+                return Err(StepError::RunawayParticle { id: p.id[k] });
+            }
+            let x = &mut p.pos[k];
+            x[0] = x[0].wrapping_add(round_small(d.x));
+            x[1] = x[1].wrapping_add(round_small(d.y));
+            x[2] = x[2].wrapping_add(round_small(d.z));
+            let b = &p.pos_at_build[k];
+            let m = DVec3::new(
+                x[0].wrapping_sub(b[0]) as f64,
+                x[1].wrapping_sub(b[1]) as f64,
+                x[2].wrapping_sub(b[2]) as f64,
+            );
+            if m.dot(m) >= half_skin2 {
+                moved = true;
+            }
+        }
+        if self.plan.models.orientation {
+            for k in 0..p.id.len() {
+                if p.flags[k] == 0 {
+                    p.quat[k] = fincham_orientation(p.quat[k], p.omega[k], dt);
+                }
+            }
+        }
+        Ok(moved)
+    }
+
+    /// Phase 2: advance the clock, rebuild the neighbour list if `moved` (or the
+    /// particle set changed), and evaluate every contact.
+    pub fn step_forces(&mut self, moved: bool) -> Result<(), StepError> {
+        self.steps += 1;
+        self.update_frames();
+        if moved || self.needs_build {
+            self.rebuild();
+        }
+        self.compute_forces()
+    }
+
+    /// Phase 3: second half kick, angular leap-frog and stale-spring removal, for owned
+    /// particles.
+    pub fn step_end(&mut self) {
+        let stamp = self.steps as u32;
+        let rotation = self.plan.models.rotation;
+        let tangential = self.plan.models.tangential;
+        let p = &mut self.p;
+        for k in 0..p.id.len() {
+            if p.flags[k] != 0 {
+                continue;
+            }
+            let mom = &mut p.mom[k];
+            add3(mom, &p.force[k]);
+            add3(mom, &p.grav[k]);
+            if rotation {
+                let t = p.torque[k];
+                let two_t = [
+                    t[0].wrapping_shl(1),
+                    t[1].wrapping_shl(1),
+                    t[2].wrapping_shl(1),
+                ];
+                add3(&mut p.ang[k], &two_t);
+                p.omega[k] = to_f64_3(&p.ang[k], p.omega_per_ang[k]);
+            }
+            if tangential {
+                drop_stale(&mut p.springs[k], stamp);
+            }
+        }
+    }
+
+    /// Advance `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<(), StepError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+}
+
+/// Fincham's leap-frog for the orientation: q(t+Δt) = q(t) + Δt·q̇(t+Δt/2), with
+/// q̇ = ½ (0, ω) ⊗ q, ω = ω(t+Δt/2) and q(t+Δt/2) = q(t) + (Δt/2)·½ (0, ω) ⊗ q(t);
+/// renormalised.
+pub fn fincham_orientation(q: DQuat, omega: DVec3, dt: f64) -> DQuat {
+    let w = DQuat::from_xyzw(omega.x, omega.y, omega.z, 0.0);
+    let half = q + (w * q) * (0.25 * dt);
+    let next = q + (w * half) * (0.5 * dt);
+    let len = sqrt(next.dot(next));
+    next * (1.0 / len)
+}

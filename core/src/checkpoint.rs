@@ -15,7 +15,7 @@
 
 use crate::config::Config;
 use crate::hash::StateHasher;
-use crate::history::{Spring, SpringList, MAX_SPRINGS};
+use crate::history::Spring;
 use crate::material::ContactModel;
 use crate::plan::Plan;
 use crate::walls::{FrequencySchedule, WallShape};
@@ -28,7 +28,9 @@ use glam::{DQuat, DVec3};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"SILODEMK";
 /// Format version written by this build.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
+/// The previous version, still read: springs with a step stamp, at most 24 a particle.
+pub const VERSION_1: u32 = 1;
 
 /// Why a checkpoint could not be restored.
 #[derive(Clone, Debug, PartialEq)]
@@ -259,10 +261,9 @@ impl World {
                 }
             }
             if models.tangential {
-                w.u8(r.springs.len() as u8);
+                w.u32(r.springs.len() as u32);
                 for s in &r.springs {
                     w.u32(s.key);
-                    w.u32(s.stamp);
                     w.f64(s.xi.x);
                     w.f64(s.xi.y);
                     w.f64(s.xi.z);
@@ -286,7 +287,7 @@ impl World {
             return Err(CheckpointError::Truncated);
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != VERSION {
+        if version != VERSION && version != VERSION_1 {
             return Err(CheckpointError::UnsupportedVersion(version));
         }
         if bytes.len() < 20 {
@@ -382,23 +383,37 @@ impl World {
             } else {
                 DQuat::IDENTITY
             };
-            let mut springs = SpringList::new();
+            let mut springs = Vec::new();
             if models.tangential {
-                let count = r.u8()? as usize;
-                if count > MAX_SPRINGS {
-                    return Err(invalid(alloc::format!("particle {id} has {count} springs")));
+                let count = if version == VERSION_1 {
+                    r.u8()? as usize
+                } else {
+                    r.u32()? as usize
+                };
+                // Each spring takes at least 28 bytes: refuse absurd counts first.
+                if count > (body.len() - r.at) / 28 {
+                    return Err(CheckpointError::Truncated);
                 }
+                let mut keys: Vec<u32> = Vec::with_capacity(count);
                 for _ in 0..count {
                     let key = r.u32()?;
-                    let stamp = r.u32()?;
+                    if version == VERSION_1 {
+                        let _stamp = r.u32()?;
+                    }
                     let xi = DVec3::new(r.f64()?, r.f64()?, r.f64()?);
                     if !xi.is_finite() {
                         return Err(invalid(alloc::format!("particle {id} spring")));
                     }
-                    springs
-                        .push(Spring { key, stamp, xi })
-                        .map_err(|_| invalid("spring list overflow"))?;
+                    keys.push(key);
+                    springs.push(Spring { key, xi });
                 }
+                keys.sort_unstable();
+                if keys.windows(2).any(|w| w[0] == w[1]) {
+                    return Err(invalid(alloc::format!(
+                        "particle {id} has two springs with one key"
+                    )));
+                }
+                springs.sort_unstable_by_key(|s| s.key);
             }
             seen.push(id);
             world.push_raw(RawParticle {

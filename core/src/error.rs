@@ -56,11 +56,6 @@ pub enum StepError {
         /// The particle.
         id: u32,
     },
-    /// A particle owns more contacts than [`crate::history::MAX_SPRINGS`].
-    TooManyContacts {
-        /// The particle.
-        id: u32,
-    },
 }
 
 impl fmt::Display for StepError {
@@ -75,11 +70,6 @@ impl fmt::Display for StepError {
             StepError::RunawayParticle { id } => write!(
                 f,
                 "particle {id} moved more than 0.25 m in one step or its velocity is not finite"
-            ),
-            StepError::TooManyContacts { id } => write!(
-                f,
-                "particle {id} has more than {} contacts it owns: the packing is too dense or too polydisperse for the contact list",
-                crate::history::MAX_SPRINGS
             ),
         }
     }

@@ -34,11 +34,14 @@ pub struct NeighbourList {
     /// Per pair: equivalent radius r_a r_b/(r_a+r_b) and reduced mass m_a m_b/(m_a+m_b),
     /// computed once per build (the same expressions, so the same bits, as per step).
     pub constants: Vec<[f64; 2]>,
+    /// Wall candidates as (storage index, wall index): the particles within a skin of
+    /// a wall surface at build time, in storage then wall order.
+    pub walls: Vec<[u32; 2]>,
     /// Number of builds so far.
     pub builds: u64,
     cell_start: Vec<u32>,
     cell_of: Vec<u32>,
-    order: Vec<u32>,
+    pub(crate) order: Vec<u32>,
     dims: [i64; 3],
 }
 

@@ -15,6 +15,9 @@ use core::f64::consts::PI;
 pub const HERTZ_FRACTION: f64 = 0.1;
 /// Fraction of the Rayleigh time the step may not exceed (as LIGGGHTS warns at 20 %).
 pub const RAYLEIGH_FRACTION: f64 = 0.2;
+/// Candidate pairs per particle assumed by [`Plan::bytes_per_particle`]: a settled
+/// random bed of equal spheres with the default skin (0.4 r) has about 4.5.
+pub const PAIRS_PER_PARTICLE: f64 = 4.5;
 /// Poisson's ratio assumed for the Rayleigh time when only effective moduli are given.
 pub const EFFECTIVE_POISSON: f64 = 0.25;
 
@@ -405,15 +408,28 @@ impl Plan {
         self.config.materials.len()
     }
 
-    /// Bytes of particle state per particle in the world (for memory estimates).
+    /// Bytes of kernel state per particle (for memory estimates), from the real sizes of
+    /// the per-particle arrays and of the candidate-list slots (pair, its constants and,
+    /// with friction, its spring), at [`PAIRS_PER_PARTICLE`] candidate pairs a particle
+    /// (a settled bed). [`crate::World::state_bytes`] measures a world.
     pub fn bytes_per_particle(&self) -> usize {
-        let base = 8 * 3 + 16 * 3 * 4 + 8 * 3 * 2 + 8 * 8 + 4 + 2;
-        let springs = if self.models.tangential {
-            core::mem::size_of::<crate::history::SpringList>()
-        } else {
-            0
-        };
-        let quat = if self.models.orientation { 32 } else { 0 };
-        base + springs + quat
+        use core::mem::size_of;
+        let per_particle = size_of::<u32>() // id
+            + size_of::<u16>() // material
+            + size_of::<u8>() // flags
+            + 2 * size_of::<f64>() // radius, mass
+            + 2 * size_of::<[i64; 3]>() // position, position at the last build
+            + 5 * size_of::<[i128; 3]>() // momentum, angular momentum, force, torque, gravity
+            + 2 * size_of::<f64>() // velocity and angular velocity per momentum unit
+            + 2 * size_of::<glam::DVec3>() // velocity, angular velocity
+            + if self.models.orientation { size_of::<glam::DQuat>() } else { 0 };
+        let per_pair = size_of::<[u32; 2]>()
+            + size_of::<[f64; 2]>()
+            + if self.models.tangential {
+                size_of::<glam::DVec3>() + size_of::<bool>()
+            } else {
+                0
+            };
+        per_particle + (per_pair as f64 * PAIRS_PER_PARTICLE) as usize
     }
 }

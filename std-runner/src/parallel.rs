@@ -5,8 +5,8 @@
 //! first, forces are integers (order-free sums), and each particle is integrated only
 //! by the domain that owns it. A pair across a slab boundary is computed on both sides;
 //! each side keeps the force on its own particle. Ghosts (copies of the neighbours'
-//! particles near the boundary) carry their springs, so both sides apply the same
-//! Coulomb law to the same history.
+//! particles near the boundary) start from their owner's springs at each refresh, and
+//! both sides then update a boundary pair's spring in their own list with the same bits.
 //!
 //! The decomposition is refreshed — particles migrate with their contact history and
 //! the slab boundaries move to balance the particle counts — whenever any particle has
@@ -17,7 +17,6 @@
 //! can run the same per-rank code ([`rank_step`]) as separate processes.
 
 use silodem_core::fixed::POS_SCALE;
-use silodem_core::history::Spring;
 use silodem_core::world::{hash_states, GhostUpdate, RawParticle, Removed};
 use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Wall, World};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -39,13 +38,12 @@ pub trait Comm: Sync {
     fn sum(&self, rank: usize, x: f64) -> f64;
 }
 
-/// Ghost updates for one rank: the states and, in the same order, their springs.
+/// Ghost updates for one rank (no springs: each side keeps a boundary pair's spring in
+/// its own list and updates it with the same bits).
 #[derive(Clone, Debug, Default)]
 pub struct GhostBatch {
     /// One entry per ghost.
     pub updates: Vec<GhostUpdate>,
-    /// `updates[i].springs` springs per entry, concatenated.
-    pub springs: Vec<Spring>,
 }
 
 /// A barrier that spins briefly before yielding: a step of a small scene lasts a fraction
@@ -316,24 +314,18 @@ pub fn rank_step(
         outgoing.resize_with(dom.send.len(), GhostBatch::default);
         for (batch, slots) in outgoing.iter_mut().zip(&dom.send) {
             batch.updates.clear();
-            batch.springs.clear();
             for &s in slots {
-                let u = dom.world.ghost_update(s, &mut batch.springs);
-                batch.updates.push(u);
+                batch.updates.push(dom.world.ghost_update(s));
             }
         }
         let mut incoming = std::mem::take(&mut dom.inbox);
         comm.exchange(rank, &mut outgoing, &mut incoming);
         for batch in &incoming {
-            let mut at = 0;
             for u in &batch.updates {
-                let n = u.springs as usize;
                 if let Ok(k) = dom.ghost_slots.binary_search_by_key(&u.id, |e| e.0) {
                     let slot = dom.ghost_slots[k].1;
-                    dom.world
-                        .apply_ghost_update(slot, u, &batch.springs[at..at + n]);
+                    dom.world.apply_ghost_update(slot, u);
                 }
-                at += n;
             }
         }
         dom.outbox = outgoing;

@@ -273,3 +273,44 @@ fn bottom_spinning_at_ten_hertz() {
         .sum();
     assert!(lz > 0.0, "L_z = {lz}");
 }
+
+/// A big sphere buried in 60 small ones owns more springs than any fixed-capacity list
+/// held before (24): the history lives beside the candidate pairs, so nothing overflows,
+/// and its springs survive storage changes (a removal detaches and re-attaches them).
+#[test]
+fn a_crowded_particle_owns_any_number_of_springs() {
+    let big = 4.0 * R;
+    let mut parts = vec![ParticleInit::at_rest(0, big, DVec3::new(0.0, 0.0, 0.0))];
+    // Small spheres on a Fibonacci sphere just touching the big one, pressed inwards.
+    let n = 60;
+    for k in 0..n {
+        let z = 1.0 - (2.0 * k as f64 + 1.0) / n as f64;
+        let phi = k as f64 * 2.399_963_229_728_653;
+        let s = (1.0 - z * z).sqrt();
+        let dir = DVec3::new(s * phi.cos(), s * phi.sin(), z);
+        parts.push(ParticleInit {
+            velocity: dir * -0.01,
+            ..ParticleInit::at_rest(k + 1, R, dir * (big + R * 0.99))
+        });
+    }
+    let mut c = with_material(paper_config(1.0, 0.9, 0.5, vec![], 0.0, 1.0), 3e7, 0.9, 0.5);
+    c.gravity = DVec3::ZERO;
+    let mut w = world_at(c, &parts, 0.5);
+    w.run(5).unwrap();
+    let slot = w.index_of(0).unwrap();
+    let owned = w.springs(slot).len();
+    assert!(owned > 24, "the big sphere owns only {owned} springs");
+    let before = w.spring_count();
+    let mut out = Vec::new();
+    // Remove one small sphere: storage changes, the others keep their springs.
+    w.remove_where(|w, k| w.particles().id[k] == n, &mut out);
+    assert_eq!(out.len(), 1);
+    assert_eq!(
+        w.spring_count(),
+        before,
+        "detached springs are all kept until the next build"
+    );
+    w.run(1).unwrap();
+    assert!(w.springs(w.index_of(0).unwrap()).len() >= owned - 1);
+    assert!(finite(&w));
+}

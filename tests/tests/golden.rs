@@ -52,8 +52,7 @@ fn collision_box() {
     assert_eq!(w.len(), 100);
     assert!(contact_steps > 5_000, "too few contacts: {contact_steps}");
     // Friction on: the particles own springs, some with the box walls.
-    let springs = &w.particles().springs;
-    assert!(springs.iter().any(|l| !l.is_empty()));
+    assert!(w.spring_count() > 0);
 }
 
 #[test]
@@ -66,7 +65,7 @@ fn small_silo() {
     assert!(w.wall_frames()[1].omega > 12.0);
     let bottom = WALL_KEY + 1;
     let p = w.particles();
-    assert!(p.springs.iter().flatten().any(|s| s.key == bottom));
+    assert!((0..w.len()).any(|k| w.springs(k).iter().any(|s| s.key == bottom)));
     assert!(p.quat.iter().any(|q| q.w < 0.999_999));
 }
 

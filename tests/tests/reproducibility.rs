@@ -121,22 +121,24 @@ type Relative = (
     [i128; 3],
     [i128; 3],
     [u64; 4],
-    Vec<(u32, u32, [u64; 3])>,
+    Vec<(u32, [u64; 3])>,
 );
 
 fn relative_state(w: &World) -> Vec<Relative> {
-    let p = w.particles();
     let o = w.origin_lattice();
-    let mut out: Vec<Relative> = (0..w.len())
-        .map(|k| {
-            let pos = [p.pos[k][0] - o[0], p.pos[k][1] - o[1], p.pos[k][2] - o[2]];
-            let q = p.quat[k].to_array().map(f64::to_bits);
-            let mut springs: Vec<(u32, u32, [u64; 3])> = p.springs[k]
+    let mut out: Vec<Relative> = w
+        .states()
+        .into_iter()
+        .map(|r| {
+            let pos = [r.pos[0] - o[0], r.pos[1] - o[1], r.pos[2] - o[2]];
+            let q = r.quat.to_array().map(f64::to_bits);
+            let mut springs: Vec<(u32, [u64; 3])> = r
+                .springs
                 .iter()
-                .map(|s| (s.key, s.stamp, s.xi.to_array().map(f64::to_bits)))
+                .map(|s| (s.key, s.xi.to_array().map(f64::to_bits)))
                 .collect();
             springs.sort_unstable();
-            (p.id[k], pos, p.mom[k], p.ang[k], q, springs)
+            (r.id, pos, r.mom, r.ang, q, springs)
         })
         .collect();
     out.sort_unstable_by_key(|r| r.0);

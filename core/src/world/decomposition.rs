@@ -8,13 +8,13 @@ use crate::walls::Wall;
 use alloc::vec::Vec;
 use glam::DQuat;
 
-/// What a ghost copy needs from its owner each step (springs travel beside it).
+/// What a ghost copy needs from its owner each step. No springs: both sides of a
+/// boundary pair hold the pair's spring in their own list slot and update it with the
+/// same bits; springs travel only when particles migrate (in [`RawParticle`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GhostUpdate {
     /// Identity.
     pub id: u32,
-    /// How many springs follow for this particle.
-    pub springs: u8,
     /// Position.
     pub pos: [i64; 3],
     /// Momentum after the first half kick.
@@ -29,9 +29,20 @@ impl World {
     /// The stored states of the owned (neither ghost nor retired) particles, in storage
     /// order.
     pub fn states(&self) -> Vec<RawParticle> {
+        let mut springs = if self.plan.models.tangential {
+            self.springs_by_slot()
+        } else {
+            Vec::new()
+        };
         (0..self.len())
             .filter(|&k| self.p.flags[k] == 0)
-            .map(|k| self.raw(k))
+            .map(|k| {
+                let mut r = self.raw_without_springs(k);
+                if let Some(s) = springs.get_mut(k) {
+                    r.springs = core::mem::take(s);
+                }
+                r
+            })
             .collect()
     }
 
@@ -80,17 +91,11 @@ impl World {
             .collect()
     }
 
-    /// The moving part of the state of slot k — what a ghost copy needs each step —
-    /// with its springs appended to `springs` (returns how many).
-    pub fn ghost_update(&self, k: usize, springs: &mut Vec<crate::history::Spring>) -> GhostUpdate {
+    /// The moving part of the state of slot k — what a ghost copy needs each step.
+    pub fn ghost_update(&self, k: usize) -> GhostUpdate {
         let p = &self.p;
-        let list = p.springs.get(k);
-        if let Some(l) = list {
-            springs.extend(l.iter().copied());
-        }
         GhostUpdate {
             id: p.id[k],
-            springs: list.map_or(0, |l| l.len() as u8),
             pos: p.pos[k],
             mom: p.mom[k],
             ang: p.ang[k],
@@ -98,13 +103,8 @@ impl World {
         }
     }
 
-    /// Apply an owner's [`GhostUpdate`] (with its `springs`) to the ghost at `slot`.
-    pub fn apply_ghost_update(
-        &mut self,
-        slot: usize,
-        u: &GhostUpdate,
-        springs: &[crate::history::Spring],
-    ) {
+    /// Apply an owner's [`GhostUpdate`] to the ghost at `slot`.
+    pub fn apply_ghost_update(&mut self, slot: usize, u: &GhostUpdate) {
         debug_assert!(self.p.flags[slot] & GHOST != 0 && self.p.id[slot] == u.id);
         let p = &mut self.p;
         p.pos[slot] = u.pos;
@@ -114,13 +114,6 @@ impl World {
         p.omega[slot] = to_f64_3(&u.ang, p.omega_per_ang[slot]);
         if let Some(q) = p.quat.get_mut(slot) {
             *q = u.quat;
-        }
-        if let Some(list) = p.springs.get_mut(slot) {
-            list.clear();
-            for s in springs {
-                // Capacity is the owner's: the copy cannot overflow.
-                let _ = list.push(*s);
-            }
         }
     }
 

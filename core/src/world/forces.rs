@@ -6,7 +6,7 @@ use super::{rel_metres, World, GHOST, RETIRED};
 use crate::contact::{hertz_mindlin_force, ContactForce, ContactPoint};
 use crate::error::StepError;
 use crate::fixed::sqrt;
-use crate::history::{spring_for, WALL_KEY};
+use crate::history::WALL_KEY;
 use crate::plan::Accumulation;
 use crate::walls::Wall;
 use alloc::vec::Vec;
@@ -80,7 +80,6 @@ impl World {
 
     fn compute_forces_with<A: Accumulate>(&mut self, acc: &mut A) -> Result<(), StepError> {
         let dt = self.plan.config.dt;
-        let stamp = self.steps as u32;
         let tangential = self.plan.models.tangential;
         let nm = self.plan.material_count();
         let laws = &self.plan.laws;
@@ -104,16 +103,26 @@ impl World {
         if let Some(r) = records.as_mut() {
             r.clear();
         }
-        for (&[a, b], &[r_eff, reduced_mass]) in self.grid.pairs.iter().zip(&self.grid.constants) {
+        let h = &mut self.history;
+        for (q, (&[a, b], &[r_eff, reduced_mass])) in
+            self.grid.pairs.iter().zip(&self.grid.constants).enumerate()
+        {
             let (a, b) = (a as usize, b as usize);
             let (fa, fb) = (p.flags[a], p.flags[b]);
-            if (fa & fb & GHOST) != 0 || ((fa | fb) & RETIRED) != 0 {
-                continue;
-            }
             // Canonical orientation: the lower id is i, so both sides get the same bits.
             let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
             let (ri, rj) = (p.radius[i], p.radius[j]);
-            let Some((n, overlap)) = pair_overlap(&p.pos[i], &p.pos[j], ri, rj) else {
+            let touch = if (fa & fb & GHOST) != 0 || ((fa | fb) & RETIRED) != 0 {
+                None
+            } else {
+                pair_overlap(&p.pos[i], &p.pos[j], ri, rj)
+            };
+            let Some((n, overlap)) = touch else {
+                // No contact (or not computed here): the history of this pair ends.
+                if tangential && h.pair_on[q] {
+                    h.pair_on[q] = false;
+                    h.pair_xi[q] = DVec3::ZERO;
+                }
                 continue;
             };
             contacts += 1;
@@ -130,11 +139,8 @@ impl World {
             };
             let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
             let f: ContactForce = if tangential {
-                let Some(s) = spring_for(&mut p.springs[i], p.id[j], stamp) else {
-                    error.get_or_insert(StepError::TooManyContacts { id: p.id[i] });
-                    continue;
-                };
-                hertz_mindlin_force(law, &c, Some(&mut s.xi), dt)
+                h.pair_on[q] = true;
+                hertz_mindlin_force(law, &c, Some(&mut h.pair_xi[q]), dt)
             } else {
                 hertz_mindlin_force(law, &c, None, dt)
             };
@@ -164,60 +170,63 @@ impl World {
             }
         }
         let wall_velocity = self.plan.models.wall_velocity;
-        for k in 0..p.id.len() {
-            if p.flags[k] != 0 {
-                continue;
-            }
+        for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
+            let (k, w) = (k as usize, w as usize);
+            let wall = &self.walls[w];
+            let frame = &self.frames[w];
             let rel = rel_metres(&p.pos[k], &self.origin);
             let r = p.radius[k];
-            for (w, wall) in self.walls.iter().enumerate() {
-                let frame = &self.frames[w];
-                let Some(wc) = wall.touch(rel, r, frame) else {
-                    continue;
-                };
-                contacts += 1;
-                let n = wc.normal;
-                let a = r - 0.5 * wc.overlap;
-                let v_wall = if wall_velocity && wall.rotation.is_some() {
-                    Wall::surface_velocity(frame, rel - n * a)
-                } else {
-                    DVec3::ZERO
-                };
-                let c = ContactPoint {
-                    normal: n,
-                    overlap: wc.overlap,
-                    relative_velocity: p.vel[k] - v_wall - (p.omega[k] * a).cross(n),
-                    r_eff: r,
-                    reduced_mass: p.mass[k],
-                };
-                let law = &wall_laws[w * nm + p.material[k] as usize];
-                let key = WALL_KEY + w as u32;
-                let f = if tangential {
-                    let Some(s) = spring_for(&mut p.springs[k], key, stamp) else {
-                        error.get_or_insert(StepError::TooManyContacts { id: p.id[k] });
-                        continue;
-                    };
-                    hertz_mindlin_force(law, &c, Some(&mut s.xi), dt)
-                } else {
-                    hertz_mindlin_force(law, &c, None, dt)
-                };
-                let total = f.normal + f.tangential;
-                if let Some(r) = records.as_mut() {
-                    r.push(ContactRecord {
-                        i: p.id[k],
-                        j: key,
-                        force: total,
-                        centre_i: rel,
-                        other: rel - n * a,
-                    });
+            let touch = if p.flags[k] != 0 {
+                None
+            } else {
+                wall.touch(rel, r, frame)
+            };
+            let Some(wc) = touch else {
+                if tangential && h.wall_on[q] {
+                    h.wall_on[q] = false;
+                    h.wall_xi[q] = DVec3::ZERO;
                 }
-                let torque = tangential.then(|| n.cross(f.tangential) * -a);
-                if !acc.wall(&mut sums, k, total, torque) {
-                    error.get_or_insert(StepError::ForceOutOfRange {
-                        id: p.id[k],
-                        partner: key,
-                    });
-                }
+                continue;
+            };
+            contacts += 1;
+            let n = wc.normal;
+            let a = r - 0.5 * wc.overlap;
+            let v_wall = if wall_velocity && wall.rotation.is_some() {
+                Wall::surface_velocity(frame, rel - n * a)
+            } else {
+                DVec3::ZERO
+            };
+            let c = ContactPoint {
+                normal: n,
+                overlap: wc.overlap,
+                relative_velocity: p.vel[k] - v_wall - (p.omega[k] * a).cross(n),
+                r_eff: r,
+                reduced_mass: p.mass[k],
+            };
+            let law = &wall_laws[w * nm + p.material[k] as usize];
+            let key = WALL_KEY + w as u32;
+            let f = if tangential {
+                h.wall_on[q] = true;
+                hertz_mindlin_force(law, &c, Some(&mut h.wall_xi[q]), dt)
+            } else {
+                hertz_mindlin_force(law, &c, None, dt)
+            };
+            let total = f.normal + f.tangential;
+            if let Some(r) = records.as_mut() {
+                r.push(ContactRecord {
+                    i: p.id[k],
+                    j: key,
+                    force: total,
+                    centre_i: rel,
+                    other: rel - n * a,
+                });
+            }
+            let torque = tangential.then(|| n.cross(f.tangential) * -a);
+            if !acc.wall(&mut sums, k, total, torque) {
+                error.get_or_insert(StepError::ForceOutOfRange {
+                    id: p.id[k],
+                    partner: key,
+                });
             }
         }
         if let Err(k) = acc.finish(&mut sums) {

@@ -21,6 +21,7 @@ mod decomposition;
 mod forces;
 mod hash;
 mod particles;
+mod springs;
 mod step;
 
 pub use decomposition::GhostUpdate;
@@ -35,7 +36,7 @@ use crate::fixed::{
     i128_to_f64, lattice_to_metres, metres_to_lattice, trunc_i128, FORCE_UNIT, POS_UNIT,
 };
 use crate::grid::NeighbourList;
-use crate::history::{SpringList, WALL_KEY};
+use crate::history::{History, WALL_KEY};
 use crate::plan::Plan;
 use crate::walls::{Kinematics, Wall};
 use accumulate::FloatSums;
@@ -58,6 +59,8 @@ pub struct World {
     frames: Vec<Kinematics>,
     origin: [i64; 3],
     grid: NeighbourList,
+    /// Contact history beside the candidate lists.
+    history: History,
     needs_build: bool,
     steps: u64,
     contacts: usize,
@@ -68,6 +71,7 @@ pub struct World {
     // Scratch kept between builds so the step does not allocate in steady state.
     visited: Vec<bool>,
     swaps: Vec<(u32, u32)>,
+    scratch_slots: Vec<u32>,
 }
 
 #[inline(always)]
@@ -134,6 +138,7 @@ impl World {
             p: Particles::default(),
             origin,
             grid: NeighbourList::default(),
+            history: History::default(),
             needs_build: true,
             steps: 0,
             contacts: 0,
@@ -141,6 +146,7 @@ impl World {
             float: FloatSums::default(),
             visited: Vec::new(),
             swaps: Vec::new(),
+            scratch_slots: Vec::new(),
         }
     }
 
@@ -173,6 +179,7 @@ impl World {
                     position: self.position(k),
                     velocity: self.velocity(k),
                 });
+                self.detach_springs();
                 each_array!(self.p, v => if !v.is_empty() { v.swap_remove(k); });
                 self.needs_build = true;
             } else {
@@ -318,7 +325,7 @@ impl World {
             force: [0; 3],
             torque: [0; 3],
             quat: DQuat::IDENTITY,
-            springs: SpringList::new(),
+            springs: Vec::new(),
         });
         self.needs_build = true;
         Ok(())

@@ -3,7 +3,7 @@
 
 use super::{to_f64_3, World};
 use crate::fixed::{trunc_i128, FORCE_SCALE, FORCE_UNIT, TORQUE_UNIT};
-use crate::history::SpringList;
+use crate::history::Spring;
 use crate::plan::{sphere_mass, Plan};
 use alloc::vec::Vec;
 use glam::{DQuat, DVec3};
@@ -28,8 +28,6 @@ pub struct Particles {
     pub ang: Vec<[i128; 3]>,
     /// Orientation quaternions (empty unless tracked).
     pub quat: Vec<DQuat>,
-    /// Tangential springs owned by each particle (empty unless friction is modelled).
-    pub springs: Vec<SpringList>,
     /// Gravity on each particle, force units.
     pub(crate) grav: Vec<[i128; 3]>,
     /// Velocity per momentum unit, (m/s)/unit.
@@ -110,8 +108,9 @@ pub struct RawParticle {
     pub torque: [i128; 3],
     /// Orientation (identity when not tracked).
     pub quat: DQuat,
-    /// Tangential springs this particle owns.
-    pub springs: SpringList,
+    /// Tangential springs this particle owns (its contacts with higher ids and with
+    /// walls), sorted by key.
+    pub springs: Vec<Spring>,
 }
 
 /// Apply `$body` to every per-particle array of `$p` (bound as `$v`), so that operations
@@ -148,10 +147,6 @@ macro_rules! each_array {
         }
         {
             let $v = &mut $p.quat;
-            $body;
-        }
-        {
-            let $v = &mut $p.springs;
             $body;
         }
         {
@@ -197,6 +192,12 @@ pub(crate) use each_array;
 impl World {
     /// Append one particle's stored state and its derived values.
     pub(crate) fn push_raw(&mut self, r: RawParticle) {
+        self.detach_springs();
+        if self.plan.models.tangential {
+            self.history
+                .loose
+                .extend(r.springs.iter().map(|s| (r.id, *s)));
+        }
         let d = Derived::of(&self.plan, r.radius, r.material);
         let p = &mut self.p;
         p.id.push(r.id);
@@ -208,9 +209,6 @@ impl World {
         p.ang.push(r.ang);
         if self.plan.models.orientation {
             p.quat.push(r.quat);
-        }
-        if self.plan.models.tangential {
-            p.springs.push(r.springs);
         }
         p.grav.push(d.grav);
         p.vel_per_mom.push(d.vel_per_mom);
@@ -224,8 +222,18 @@ impl World {
         self.needs_build = true;
     }
 
-    /// The stored state of the particle at storage index k.
+    /// The stored state of the particle at storage index k (its springs are found by a
+    /// scan of the candidate lists: use [`World::states`] for many particles).
     pub fn raw(&self, k: usize) -> RawParticle {
+        let mut r = self.raw_without_springs(k);
+        if self.plan.models.tangential {
+            r.springs = self.springs(k);
+        }
+        r
+    }
+
+    /// [`World::raw`] without the springs.
+    pub(crate) fn raw_without_springs(&self, k: usize) -> RawParticle {
         let p = &self.p;
         RawParticle {
             id: p.id[k],
@@ -237,7 +245,7 @@ impl World {
             force: p.force[k],
             torque: p.torque[k],
             quat: p.quat.get(k).copied().unwrap_or(DQuat::IDENTITY),
-            springs: p.springs.get(k).cloned().unwrap_or_default(),
+            springs: Vec::new(),
         }
     }
 }

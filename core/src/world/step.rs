@@ -2,11 +2,10 @@
 //! phases a decomposition can exchange ghosts between; the neighbour rebuild.
 
 use super::particles::each_array;
-use super::{add3, to_f64_3, World};
+use super::{add3, rel_metres, to_f64_3, World, GHOST};
 use crate::error::StepError;
 use crate::fixed::{round_small, sqrt, POS_SCALE, STEP_LIMIT};
 use crate::grid::{apply_swaps, permutation_swaps};
-use crate::history::drop_stale;
 use crate::walls::Kinematics;
 use glam::{DQuat, DVec3};
 
@@ -24,18 +23,44 @@ impl World {
         self.rebuild();
     }
 
-    /// Re-sort storage by cell and rebuild the candidate list.
+    /// Re-sort storage by cell, rebuild the candidate lists (pairs and walls) and carry
+    /// the contact history over to them.
     pub(crate) fn rebuild(&mut self) {
         let (_, r_max) = self.plan.radius_range;
         let skin = self.plan.skin;
         let cell = libm::ceil((2.0 * r_max + skin) * POS_SCALE) as i64;
-        let order = self.grid.sort(&self.p.pos, cell);
-        permutation_swaps(order, &mut self.visited, &mut self.swaps);
+        self.grid.sort(&self.p.pos, cell);
+        let order = core::mem::take(&mut self.grid.order);
+        if self.plan.models.tangential {
+            self.gather_springs(&order);
+        }
+        permutation_swaps(&order, &mut self.visited, &mut self.swaps);
+        self.grid.order = order;
         let s = &self.swaps;
         let p = &mut self.p;
         each_array!(p, v => if !v.is_empty() { apply_swaps(v, s) });
         p.pos_at_build.copy_from_slice(&p.pos);
         self.grid.build_pairs(&p.pos, &p.radius, &p.mass, skin);
+        // Wall candidates: a particle farther than a skin from a wall cannot reach it
+        // before it has moved half a skin, which triggers the next build.
+        self.grid.walls.clear();
+        for k in 0..p.id.len() {
+            if p.flags[k] & GHOST != 0 {
+                continue;
+            }
+            let rel = rel_metres(&p.pos[k], &self.origin);
+            for (w, wall) in self.walls.iter().enumerate() {
+                if wall.near(rel, p.radius[k], skin) {
+                    self.grid.walls.push([k as u32, w as u32]);
+                }
+            }
+        }
+        if self.plan.models.tangential {
+            self.scatter_springs();
+        } else {
+            self.history.detached = false;
+            self.history.loose.clear();
+        }
         self.needs_build = false;
     }
 
@@ -109,12 +134,10 @@ impl World {
         self.compute_forces()
     }
 
-    /// Phase 3: second half kick, angular leap-frog and stale-spring removal, for owned
-    /// particles.
+    /// Phase 3: second half kick and angular leap-frog, for owned particles (ended
+    /// contacts already reset their springs in the force loop).
     pub fn step_end(&mut self) {
-        let stamp = self.steps as u32;
         let rotation = self.plan.models.rotation;
-        let tangential = self.plan.models.tangential;
         let p = &mut self.p;
         for k in 0..p.id.len() {
             if p.flags[k] != 0 {
@@ -132,9 +155,6 @@ impl World {
                 ];
                 add3(&mut p.ang[k], &two_t);
                 p.omega[k] = to_f64_3(&p.ang[k], p.omega_per_ang[k]);
-            }
-            if tangential {
-                drop_stale(&mut p.springs[k], stamp);
             }
         }
     }

@@ -1,0 +1,261 @@
+//! The world's side of the contact history (`crate::history`): detaching the springs
+//! from the candidate lists before storage changes, carrying them over a rebuild, and
+//! reading them per particle (states, checkpoints, the hash).
+
+use super::World;
+use crate::history::{Spring, WALL_KEY};
+use alloc::vec::Vec;
+use glam::DVec3;
+
+impl World {
+    /// The owner slot of candidate pair `q`: the lower id owns the spring.
+    #[inline]
+    fn pair_owner(&self, q: usize) -> (usize, usize) {
+        let [a, b] = self.grid.pairs[q];
+        let (a, b) = (a as usize, b as usize);
+        if self.p.id[a] < self.p.id[b] {
+            (a, b)
+        } else {
+            (b, a)
+        }
+    }
+
+    /// Move the live springs from the list slots into the loose list (keyed by owner
+    /// id), before storage changes. Idempotent.
+    pub(crate) fn detach_springs(&mut self) {
+        if self.history.detached {
+            return;
+        }
+        let mut loose = core::mem::take(&mut self.history.loose);
+        loose.clear();
+        for q in 0..self.history.pair_on.len() {
+            if self.history.pair_on[q] {
+                let (i, j) = self.pair_owner(q);
+                loose.push((
+                    self.p.id[i],
+                    Spring {
+                        key: self.p.id[j],
+                        xi: self.history.pair_xi[q],
+                    },
+                ));
+            }
+        }
+        for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
+            if self.history.wall_on[q] {
+                loose.push((
+                    self.p.id[k as usize],
+                    Spring {
+                        key: WALL_KEY + w,
+                        xi: self.history.wall_xi[q],
+                    },
+                ));
+            }
+        }
+        let h = &mut self.history;
+        h.loose = loose;
+        h.pair_xi.clear();
+        h.pair_on.clear();
+        h.wall_xi.clear();
+        h.wall_on.clear();
+        h.detached = true;
+        self.needs_build = true;
+    }
+
+    /// Before the storage permutation of a rebuild (`order[k]` = old slot of the
+    /// particle that becomes k): bucket the live springs by the owner's *new* slot.
+    pub(crate) fn gather_springs(&mut self, order: &[u32]) {
+        let n = self.p.id.len();
+        let mut items = core::mem::take(&mut self.history.loose);
+        if self.history.detached {
+            // Keyed by owner id: find each owner's new slot (ids are unique).
+            let mut by_id: Vec<(u32, u32)> = order
+                .iter()
+                .enumerate()
+                .map(|(new, &old)| (self.p.id[old as usize], new as u32))
+                .collect();
+            by_id.sort_unstable();
+            items.retain_mut(
+                |(owner, _)| match by_id.binary_search_by_key(owner, |e| e.0) {
+                    Ok(k) => {
+                        *owner = by_id[k].1;
+                        true
+                    }
+                    Err(_) => false,
+                },
+            );
+        } else {
+            let mut new_of_old = core::mem::take(&mut self.scratch_slots);
+            new_of_old.clear();
+            new_of_old.resize(n, 0);
+            for (new, &old) in order.iter().enumerate() {
+                new_of_old[old as usize] = new as u32;
+            }
+            items.clear();
+            for q in 0..self.history.pair_on.len() {
+                if self.history.pair_on[q] {
+                    let (i, j) = self.pair_owner(q);
+                    items.push((
+                        new_of_old[i],
+                        Spring {
+                            key: self.p.id[j],
+                            xi: self.history.pair_xi[q],
+                        },
+                    ));
+                }
+            }
+            for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
+                if self.history.wall_on[q] {
+                    items.push((
+                        new_of_old[k as usize],
+                        Spring {
+                            key: WALL_KEY + w,
+                            xi: self.history.wall_xi[q],
+                        },
+                    ));
+                }
+            }
+            self.scratch_slots = new_of_old;
+        }
+        self.history.bucket(n, &items);
+        items.clear();
+        self.history.loose = items;
+    }
+
+    /// After the new lists are built (storage in its new order): give every candidate
+    /// the spring its contact had, by partner identity, or none.
+    pub(crate) fn scatter_springs(&mut self) {
+        let h = &mut self.history;
+        let (pairs, walls) = (&self.grid.pairs, &self.grid.walls);
+        h.pair_xi.clear();
+        h.pair_on.clear();
+        h.wall_xi.clear();
+        h.wall_on.clear();
+        if h.bucket_is_empty() {
+            h.pair_xi.resize(pairs.len(), DVec3::ZERO);
+            h.pair_on.resize(pairs.len(), false);
+            h.wall_xi.resize(walls.len(), DVec3::ZERO);
+            h.wall_on.resize(walls.len(), false);
+        } else {
+            let id = &self.p.id;
+            for &[a, b] in pairs {
+                let (a, b) = (a as usize, b as usize);
+                let (i, j) = if id[a] < id[b] { (a, b) } else { (b, a) };
+                let xi = h.take(i, id[j]);
+                h.pair_xi.push(xi.unwrap_or(DVec3::ZERO));
+                h.pair_on.push(xi.is_some());
+            }
+            for &[k, w] in walls {
+                let xi = h.take(k as usize, WALL_KEY + w);
+                h.wall_xi.push(xi.unwrap_or(DVec3::ZERO));
+                h.wall_on.push(xi.is_some());
+            }
+        }
+        h.detached = false;
+    }
+
+    /// Every live spring with its owner's storage slot.
+    fn springs_with_slots(&self) -> Vec<(usize, Spring)> {
+        let mut out = Vec::new();
+        if self.history.detached {
+            let slots = self.slots_of(
+                &self
+                    .history
+                    .loose
+                    .iter()
+                    .map(|(owner, _)| *owner)
+                    .collect::<Vec<u32>>(),
+            );
+            for ((_, s), slot) in self.history.loose.iter().zip(slots) {
+                if let Some(k) = slot {
+                    out.push((k, *s));
+                }
+            }
+            return out;
+        }
+        for q in 0..self.history.pair_on.len() {
+            if self.history.pair_on[q] {
+                let (i, j) = self.pair_owner(q);
+                out.push((
+                    i,
+                    Spring {
+                        key: self.p.id[j],
+                        xi: self.history.pair_xi[q],
+                    },
+                ));
+            }
+        }
+        for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
+            if self.history.wall_on[q] {
+                out.push((
+                    k as usize,
+                    Spring {
+                        key: WALL_KEY + w,
+                        xi: self.history.wall_xi[q],
+                    },
+                ));
+            }
+        }
+        out
+    }
+
+    /// The springs of every storage slot, each list sorted by key.
+    pub(crate) fn springs_by_slot(&self) -> Vec<Vec<Spring>> {
+        let mut lists = alloc::vec![Vec::new(); self.p.id.len()];
+        for (k, s) in self.springs_with_slots() {
+            lists[k].push(s);
+        }
+        for l in &mut lists {
+            l.sort_unstable_by_key(|s| s.key);
+        }
+        lists
+    }
+
+    /// The springs particle k owns (contacts with higher ids and with walls), sorted by
+    /// key. A scan of the lists: for tools and tests.
+    pub fn springs(&self, k: usize) -> Vec<Spring> {
+        let mut l: Vec<Spring> = self
+            .springs_with_slots()
+            .into_iter()
+            .filter(|(slot, _)| *slot == k)
+            .map(|(_, s)| s)
+            .collect();
+        l.sort_unstable_by_key(|s| s.key);
+        l
+    }
+
+    /// Number of live springs (contacts with history) in the world.
+    pub fn spring_count(&self) -> usize {
+        if self.history.detached {
+            return self.history.loose.len();
+        }
+        self.history.pair_on.iter().filter(|on| **on).count()
+            + self.history.wall_on.iter().filter(|on| **on).count()
+    }
+}
+
+impl World {
+    /// Bytes of kernel state per particle in this world now: the per-particle arrays
+    /// and the candidate lists with their springs, at their current lengths (capacity
+    /// slack and scratch buffers not counted).
+    pub fn state_bytes_per_particle(&self) -> f64 {
+        use core::mem::size_of;
+        let n = self.p.id.len().max(1) as f64;
+        let p = &self.p;
+        let particles = p.id.len() * size_of::<u32>()
+            + p.material.len() * size_of::<u16>()
+            + p.flags.len()
+            + (p.radius.len() + p.mass.len() + p.vel_per_mom.len() + p.omega_per_ang.len())
+                * size_of::<f64>()
+            + (p.pos.len() + p.pos_at_build.len()) * size_of::<[i64; 3]>()
+            + (p.mom.len() + p.ang.len() + p.force.len() + p.torque.len() + p.grav.len())
+                * size_of::<[i128; 3]>()
+            + (p.vel.len() + p.omega.len()) * size_of::<DVec3>()
+            + p.quat.len() * size_of::<glam::DQuat>();
+        let lists = self.grid.pairs.len() * (size_of::<[u32; 2]>() + size_of::<[f64; 2]>())
+            + self.grid.walls.len() * size_of::<[u32; 2]>()
+            + (self.history.pair_xi.len() + self.history.wall_xi.len()) * size_of::<DVec3>()
+            + self.history.pair_on.len()
+            + self.history.wall_on.len();
+        (particles + lists) as f64 / n
+    }
+}

@@ -1,4 +1,7 @@
-//! Scenes shared by the benchmarks: a packed silo of the seed paper's particles.
+//! Scenes shared by the benchmarks: a packed silo of the seed paper's particles, and the
+//! settled random beds of the peer comparison with LIGGGHTS (`peer` module).
+
+pub mod peer;
 
 use glam::DVec3;
 use silodem_core::{
@@ -15,8 +18,13 @@ pub fn packed_silo(n: usize, f: f64, orifice: f64) -> World {
 
 /// [`packed_silo`] with a chosen force accumulation (to measure what determinism costs).
 pub fn packed_silo_mode(n: usize, f: f64, orifice: f64, mode: Accumulation) -> World {
+    packed_cylinder(n, 0.095, f, orifice, mode)
+}
+
+/// The same packing in a cylinder of radius `rc` (m): the local structure (cubic lattice,
+/// 0.1 µm overlap, six contacts each) does not depend on `n` or `rc`.
+pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulation) -> World {
     let r = 0.0029;
-    let rc = 0.095;
     let spacing = 2.0 * r - 1e-7;
     let mut particles = Vec::with_capacity(n);
     let cells = (rc / spacing) as i64 + 1;

@@ -1,0 +1,67 @@
+//! silodem's side of the peer comparison (`benches/peer/compare.sh`): read a bed written
+//! by `peer_bed` (LAMMPS data file), open the D = 20 mm orifice, turn the bottom at 1 Hz,
+//! E = 3e9 Pa, ν = 0.3, e_n = 0.9, μ = 0.5, dt = 1e-6 s; run WARMUP steps, then time
+//! STEPS steps; one run per mode given (fixed: the deterministic accumulation, float:
+//! plain f64 sums). Nothing is removed: particles below the orifice keep falling.
+//! Prints wall time and this thread's CPU time (`/proc/thread-self/schedstat`) of the
+//! timed steps, candidate pairs, pair contacts and wall contacts at the end.
+//! `cargo run --release -p silodem-benches --example peer_speed -- BED.data R_C STEPS WARMUP [fixed] [float]`
+
+use silodem_benches::peer;
+use silodem_core::Accumulation;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.len() < 5 {
+        eprintln!("usage: peer_speed BED.data R_C STEPS WARMUP [fixed] [float]");
+        std::process::exit(2);
+    }
+    let text = std::fs::read_to_string(&args[1]).expect("read bed");
+    let bed = peer::read_bed(&text).expect("parse bed");
+    let rc: f64 = args[2].parse().expect("R_C");
+    let steps: u64 = args[3].parse().expect("STEPS");
+    let warmup: u64 = args[4].parse().expect("WARMUP");
+    let modes: Vec<&str> = if args.len() > 5 {
+        args[5..].iter().map(|s| s.as_str()).collect()
+    } else {
+        vec!["fixed", "float"]
+    };
+    for name in modes {
+        let mode = match name {
+            "fixed" => Accumulation::Fixed,
+            "float" => Accumulation::Float,
+            other => panic!("unknown mode {other} (fixed or float)"),
+        };
+        let mut w = peer::Setup::timed(rc, mode).world(&bed, 2.8);
+        w.run(warmup).expect("warm-up");
+        let b0 = w.neighbour_builds();
+        let c0 = thread_cpu();
+        let t0 = Instant::now();
+        w.run(steps).expect("timed steps");
+        let s = t0.elapsed().as_secs_f64();
+        let cpu = thread_cpu() - c0;
+        let n = w.len();
+        let pairs = w.candidate_pairs().len();
+        let pc = peer::pair_contacts(&w);
+        let per_step = s / steps as f64 * 1e9;
+        println!(
+            "silodem {name}: N = {n}  steps = {steps}  time = {s:.4} s  cpu = {cpu:.4} s  \
+             psteps/s = {:.3e}  pairs = {pairs}  contacts = {pc}  wall_contacts = {}  builds = {}  \
+             ns/pair = {:.1}  ns/contact = {:.1}",
+            n as f64 * steps as f64 / s,
+            w.contact_count() - pc,
+            w.neighbour_builds() - b0,
+            per_step / pairs as f64,
+            per_step / pc as f64
+        );
+    }
+}
+
+/// This thread's time on a CPU, s (Linux `/proc/thread-self/schedstat`; NaN elsewhere).
+fn thread_cpu() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}

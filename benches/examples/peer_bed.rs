@@ -3,7 +3,7 @@
 //! `cargo run --release -p silodem-benches --example peer_bed -- N R_C OUT.data`.
 //!
 //! Settling uses the default scene's softness (E = 3e7 Pa, dt = 2e-5 s; orifice plugged,
-//! bottom still), then 4000 steps (env PEER_STIFF_STEPS) at E = 3e9 Pa, dt = 1e-6 s with
+//! bottom still), then 6000 steps (env PEER_STIFF_STEPS) at E = 3e9 Pa, dt = 1e-6 s with
 //! the velocities zeroed at each maximum of the kinetic energy, so that the timed runs
 //! start from overlaps near their own stiffness's.
 
@@ -19,7 +19,7 @@ fn main() {
     let n: usize = args[1].parse().expect("N");
     let rc: f64 = args[2].parse().expect("R_C");
     let stiff: u64 =
-        std::env::var("PEER_STIFF_STEPS").map_or(4000, |s| s.parse().expect("PEER_STIFF_STEPS"));
+        std::env::var("PEER_STIFF_STEPS").map_or(6000, |s| s.parse().expect("PEER_STIFF_STEPS"));
     let t0 = Instant::now();
     let (bed, report) = peer::settle(n, rc, 1.5, stiff, &mut |m| eprintln!("{m}"));
     let wall = t0.elapsed().as_secs_f64();

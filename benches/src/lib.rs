@@ -6,7 +6,7 @@ pub mod peer;
 use glam::DVec3;
 use silodem_core::{
     Accumulation, BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material,
-    ParticleInit, Plan, Wall, WallShape, World,
+    ParticleInit, Plan, Plane, Wall, WallShape, World,
 };
 
 /// The seed paper's silo (R_c = 9.5 cm, d = 5.8 mm, Y = 3 GPa, G = Y/30, e_n = 0.9,
@@ -76,6 +76,75 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
                 rotation: Some(FrequencySchedule::Constant(f)),
                 material: 0,
             },
+        ],
+        origin: DVec3::ZERO,
+        impact_velocity: 2.8,
+        skin: 0.0,
+        track_orientation: false,
+    };
+    let plan = Plan::for_particles(config, &particles)
+        .expect("benchmark scene is valid")
+        .with_accumulation(mode);
+    World::new(plan, &particles).expect("benchmark scene is valid")
+}
+
+/// `nx × ny × nz` spheres of the paper (d = 5.8 mm, Y = 3 GPa, dt = 1e-6 s) on a cubic
+/// lattice at 0.1 µm overlap in a box that fits it: four planes and the closed, still
+/// bottom at 0.05 µm overlap, so no sphere can drift off its six neighbours and the local
+/// structure is the same at any size (interior spheres: six contacts).
+pub fn packed_box(nx: usize, ny: usize, nz: usize, mode: Accumulation) -> World {
+    let r = 0.0029;
+    let spacing = 2.0 * r - 1e-7;
+    let hx = 0.5 * (nx - 1) as f64 * spacing;
+    let hy = 0.5 * (ny - 1) as f64 * spacing;
+    let mut particles = Vec::with_capacity(nx * ny * nz);
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                particles.push(ParticleInit::at_rest(
+                    particles.len() as u32,
+                    r,
+                    DVec3::new(
+                        i as f64 * spacing - hx,
+                        j as f64 * spacing - hy,
+                        r - 5e-8 + k as f64 * spacing,
+                    ),
+                ));
+            }
+        }
+    }
+    let side = |axis: usize, h: f64, sign: f64| {
+        let mut point = [0.0; 3];
+        let mut normal = [0.0; 3];
+        point[axis] = -sign * (h + r - 5e-8);
+        normal[axis] = sign;
+        Wall::fixed(WallShape::Plane(Plane { point, normal }))
+    };
+    let config = Config {
+        dt: 1e-6,
+        gravity: DVec3::new(0.0, 0.0, -9.81),
+        materials: vec![Material {
+            density: 2655.0,
+            youngs_modulus: 3e9,
+            poisson_ratio: 0.25,
+        }],
+        contact: ContactModel::Effective {
+            youngs_modulus: 3e9,
+            shear_modulus: 1e8,
+            restitution: 0.9,
+            friction: 0.5,
+        },
+        walls: vec![
+            Wall::fixed(WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.0,
+                orifice_offset: [0.0, 0.0],
+                plugged: true,
+            })),
+            side(0, hx, 1.0),
+            side(0, hx, -1.0),
+            side(1, hy, 1.0),
+            side(1, hy, -1.0),
         ],
         origin: DVec3::ZERO,
         impact_velocity: 2.8,

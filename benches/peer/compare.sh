@@ -91,6 +91,7 @@ for s in "${list[@]}"; do
 done
 
 echo "timing: $warmup warm-up + $steps timed steps, $rounds rounds, ${pin[*]:-unpinned}; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "each run: N, wall s, CPU s, candidate pairs, pair contacts, neighbour builds (timed steps)"
 results=$work/results.txt
 : > "$results"
 for round in $(seq 1 "$rounds"); do

@@ -126,5 +126,6 @@ impl World {
     /// stay valid) but takes no part in anything from now on.
     pub fn retire(&mut self, slot: usize) {
         self.p.flags[slot] |= RETIRED;
+        self.special = true;
     }
 }

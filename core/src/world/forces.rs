@@ -24,13 +24,20 @@ pub fn pair_overlap(pi: &[i64; 3], pj: &[i64; 3], ri: f64, rj: f64) -> Option<(D
     if !(d2 < rsum * rsum) {
         return None;
     }
+    Some(contact_geometry(d, d2, rsum))
+}
+
+/// Normal and overlap of a touching pair from its separation d = x_i − x_j, d² = d·d and
+/// r_i + r_j.
+#[inline(always)]
+fn contact_geometry(d: DVec3, d2: f64, rsum: f64) -> (DVec3, f64) {
     let dist = sqrt(d2);
     let n = if dist > 0.0 {
         d * (1.0 / dist)
     } else {
         DVec3::Z
     };
-    Some((n, rsum - dist))
+    (n, rsum - dist)
 }
 
 /// One contact of the last force evaluation (recorded only when asked for, see
@@ -104,28 +111,43 @@ impl World {
             r.clear();
         }
         let h = &mut self.history;
-        for (q, (&[a, b], &[r_eff, reduced_mass])) in
-            self.grid.pairs.iter().zip(&self.grid.constants).enumerate()
+        // Pass 1, over every candidate: which pairs touch. Only positions and radii are
+        // read; a pair that does not touch (or is not computed here) ends its history.
+        let touching = &mut self.touching;
+        touching.clear();
         {
+            let (pos, radius, flags) = (&p.pos[..], &p.radius[..], &p.flags[..]);
+            let (on, xi) = (&mut h.pair_on[..], &mut h.pair_xi[..]);
+            let special = self.special;
+            for (q, &[a, b]) in self.grid.pairs.iter().enumerate() {
+                let (a, b) = (a as usize, b as usize);
+                let computed = !special || {
+                    let (fa, fb) = (flags[a], flags[b]);
+                    (fa & fb & GHOST) == 0 && ((fa | fb) & RETIRED) == 0
+                };
+                // d(a, b) = −d(b, a) exactly, so d² has the bits of the oriented pair's.
+                let rsum = radius[a] + radius[b];
+                let d = rel_metres(&pos[a], &pos[b]);
+                if computed && d.dot(d) < rsum * rsum {
+                    touching.push(q as u32);
+                } else if tangential && on[q] {
+                    on[q] = false;
+                    xi[q] = DVec3::ZERO;
+                }
+            }
+        }
+        contacts += touching.len();
+        // Pass 2, over the touching pairs only: the contact law.
+        for &q in touching.iter() {
+            let q = q as usize;
+            let [a, b] = self.grid.pairs[q];
+            let [r_eff, reduced_mass] = self.grid.constants[q];
             let (a, b) = (a as usize, b as usize);
-            let (fa, fb) = (p.flags[a], p.flags[b]);
             // Canonical orientation: the lower id is i, so both sides get the same bits.
             let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
             let (ri, rj) = (p.radius[i], p.radius[j]);
-            let touch = if (fa & fb & GHOST) != 0 || ((fa | fb) & RETIRED) != 0 {
-                None
-            } else {
-                pair_overlap(&p.pos[i], &p.pos[j], ri, rj)
-            };
-            let Some((n, overlap)) = touch else {
-                // No contact (or not computed here): the history of this pair ends.
-                if tangential && h.pair_on[q] {
-                    h.pair_on[q] = false;
-                    h.pair_xi[q] = DVec3::ZERO;
-                }
-                continue;
-            };
-            contacts += 1;
+            let d = rel_metres(&p.pos[i], &p.pos[j]);
+            let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
             let ai = ri - 0.5 * overlap;
             let aj = rj - 0.5 * overlap;
             let c = ContactPoint {

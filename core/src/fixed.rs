@@ -32,10 +32,26 @@ pub const TORQUE_LIMIT: f64 = 2_147_483_648.0;
 /// Largest displacement in one step, lattice steps (2^50 = 0.25 m).
 pub const STEP_LIMIT: f64 = 1_125_899_906_842_624.0;
 
-/// Square root through the pinned libm (correctly rounded on every platform).
+/// Square root, correctly rounded on every platform (IEEE 754 requires it).
+///
+/// On x86_64 this is the SSE2 `sqrtsd` through its intrinsic, which the compiler knows
+/// and encodes to match the surrounding code. The pinned libm's x86 version is an inline
+/// `asm!` block in the legacy SSE encoding: opaque to the optimiser, and with
+/// `-C target-cpu=native` (AVX code around it) each one pays an SSE/AVX transition,
+/// which made the whole step 5× slower (measured). Elsewhere: the pinned libm, whose
+/// `sqrt` is correctly rounded in software or hardware. Same bits either way.
 #[inline(always)]
 pub fn sqrt(x: f64) -> f64 {
-    libm::sqrt(x)
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_set_sd, _mm_sqrt_pd};
+        // SAFETY: SSE2 is part of the x86_64 baseline; the intrinsic has no side effects.
+        unsafe { _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(x))) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        libm::sqrt(x)
+    }
 }
 
 /// Metres → lattice steps, rounded to nearest. `None` outside ±[`POS_LIMIT_M`] or non-finite.

@@ -48,12 +48,13 @@ fn main() {
         println!(
             "silodem {name}: N = {n}  steps = {steps}  time = {s:.4} s  cpu = {cpu:.4} s  \
              psteps/s = {:.3e}  pairs = {pairs}  contacts = {pc}  wall_contacts = {}  builds = {}  \
-             ns/pair = {:.1}  ns/contact = {:.1}",
+             ns/pair = {:.1}  ns/contact = {:.1}  bytes/particle = {:.0}",
             n as f64 * steps as f64 / s,
             w.contact_count() - pc,
             w.neighbour_builds() - b0,
             per_step / pairs as f64,
-            per_step / pc as f64
+            per_step / pc as f64,
+            w.state_bytes_per_particle()
         );
     }
 }

@@ -106,12 +106,13 @@ impl World {
     /// Apply an owner's [`GhostUpdate`] to the ghost at `slot`.
     pub fn apply_ghost_update(&mut self, slot: usize, u: &GhostUpdate) {
         debug_assert!(self.p.flags[slot] & GHOST != 0 && self.p.id[slot] == u.id);
+        let sp = self.species[self.p.species[slot] as usize];
         let p = &mut self.p;
         p.pos[slot] = u.pos;
         p.mom[slot] = u.mom;
         p.ang[slot] = u.ang;
-        p.vel[slot] = to_f64_3(&u.mom, p.vel_per_mom[slot]);
-        p.omega[slot] = to_f64_3(&u.ang, p.omega_per_ang[slot]);
+        p.vel[slot] = to_f64_3(&u.mom, sp.vel_per_mom);
+        p.omega[slot] = to_f64_3(&u.ang, sp.omega_per_ang);
         if let Some(q) = p.quat.get_mut(slot) {
             *q = u.quat;
         }

@@ -40,10 +40,11 @@ use crate::history::{History, WALL_KEY};
 use crate::plan::Plan;
 use crate::walls::{Kinematics, Wall};
 use accumulate::FloatSums;
+use alloc::collections::BTreeMap;
 use alloc::format;
 use alloc::vec::Vec;
 use glam::{DQuat, DVec3};
-use particles::{each_array, Derived};
+use particles::{each_array, Derived, Species};
 
 /// [`Particles::flags`] bit: a ghost.
 pub const GHOST: u8 = 1;
@@ -61,6 +62,10 @@ pub struct World {
     grid: NeighbourList,
     /// Contact history beside the candidate lists.
     history: History,
+    /// Per-species constants (`Particles::species` indexes it) and the index by
+    /// (radius bits, material).
+    species: Vec<Species>,
+    species_index: BTreeMap<(u64, u16), u32>,
     needs_build: bool,
     steps: u64,
     contacts: usize,
@@ -126,6 +131,12 @@ pub struct Removed {
 }
 
 impl World {
+    /// The species constants of the particle at storage index k.
+    #[inline(always)]
+    fn species_of(&self, k: usize) -> &Species {
+        &self.species[self.p.species[k] as usize]
+    }
+
     /// An empty world for `plan` (particles added by the caller).
     pub(crate) fn empty(plan: Plan) -> World {
         let origin_m = plan.config.origin;
@@ -143,6 +154,8 @@ impl World {
             origin,
             grid: NeighbourList::default(),
             history: History::default(),
+            species: Vec::new(),
+            species_index: BTreeMap::new(),
             needs_build: true,
             steps: 0,
             contacts: 0,
@@ -254,7 +267,7 @@ impl World {
             for k in 0..w.p.id.len() {
                 let t = w.p.torque[k];
                 add3(&mut w.p.ang[k], &t);
-                w.p.omega[k] = to_f64_3(&w.p.ang[k], w.p.omega_per_ang[k]);
+                w.p.omega[k] = to_f64_3(&w.p.ang[k], w.species_of(k).omega_per_ang);
             }
         }
         Ok(w)
@@ -400,11 +413,11 @@ impl World {
     }
     /// Velocity at the current (integer) time, m/s.
     pub fn velocity(&self, k: usize) -> DVec3 {
-        to_f64_3(&self.p.mom[k], self.p.vel_per_mom[k])
+        to_f64_3(&self.p.mom[k], self.species_of(k).vel_per_mom)
     }
     /// Angular velocity at the current half step t + Δt/2 (leap-frog), rad/s.
     pub fn angular_velocity(&self, k: usize) -> DVec3 {
-        to_f64_3(&self.p.ang[k], self.p.omega_per_ang[k])
+        to_f64_3(&self.p.ang[k], self.species_of(k).omega_per_ang)
     }
     /// Orientation (identity when not tracked).
     pub fn orientation(&self, k: usize) -> DQuat {

@@ -28,12 +28,9 @@ pub struct Particles {
     pub ang: Vec<[i128; 3]>,
     /// Orientation quaternions (empty unless tracked).
     pub quat: Vec<DQuat>,
-    /// Gravity on each particle, force units.
-    pub(crate) grav: Vec<[i128; 3]>,
-    /// Velocity per momentum unit, (m/s)/unit.
-    pub(crate) vel_per_mom: Vec<f64>,
-    /// Angular velocity per angular-momentum unit.
-    pub(crate) omega_per_ang: Vec<f64>,
+    /// Index of each particle's [`Species`] (its constants, shared by every particle of
+    /// the same radius and material).
+    pub(crate) species: Vec<u32>,
     /// Velocity at the last half step (derived), m/s.
     pub(crate) vel: Vec<DVec3>,
     /// Angular velocity at the last half step (derived), rad/s.
@@ -83,6 +80,36 @@ impl Derived {
                 trunc_i128(libm::round(g.z * FORCE_SCALE)),
             ],
         }
+    }
+}
+
+/// The constants every particle of one radius and material shares (derived, never
+/// stored): one table entry instead of 64 bytes per particle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Species {
+    /// Gravity on the particle, force units.
+    pub(crate) grav: [i128; 3],
+    /// Velocity per momentum unit, (m/s)/unit.
+    pub(crate) vel_per_mom: f64,
+    /// Angular velocity per angular-momentum unit.
+    pub(crate) omega_per_ang: f64,
+}
+
+impl World {
+    /// The species index of a particle of this radius and material (created if new).
+    fn species_for(&mut self, radius: f64, material: u16, d: &Derived) -> u32 {
+        let key = (radius.to_bits(), material);
+        if let Some(&s) = self.species_index.get(&key) {
+            return s;
+        }
+        let s = self.species.len() as u32;
+        self.species.push(Species {
+            grav: d.grav,
+            vel_per_mom: d.vel_per_mom,
+            omega_per_ang: d.omega_per_ang,
+        });
+        self.species_index.insert(key, s);
+        s
     }
 }
 
@@ -150,15 +177,7 @@ macro_rules! each_array {
             $body;
         }
         {
-            let $v = &mut $p.grav;
-            $body;
-        }
-        {
-            let $v = &mut $p.vel_per_mom;
-            $body;
-        }
-        {
-            let $v = &mut $p.omega_per_ang;
+            let $v = &mut $p.species;
             $body;
         }
         {
@@ -199,6 +218,7 @@ impl World {
                 .extend(r.springs.iter().map(|s| (r.id, *s)));
         }
         let d = Derived::of(&self.plan, r.radius, r.material);
+        let s = self.species_for(r.radius, r.material, &d);
         let p = &mut self.p;
         p.id.push(r.id);
         p.material.push(r.material);
@@ -210,9 +230,7 @@ impl World {
         if self.plan.models.orientation {
             p.quat.push(r.quat);
         }
-        p.grav.push(d.grav);
-        p.vel_per_mom.push(d.vel_per_mom);
-        p.omega_per_ang.push(d.omega_per_ang);
+        p.species.push(s);
         p.vel.push(to_f64_3(&r.mom, d.vel_per_mom));
         p.omega.push(to_f64_3(&r.ang, d.omega_per_ang));
         p.force.push(r.force);

@@ -244,11 +244,10 @@ impl World {
         let particles = p.id.len() * size_of::<u32>()
             + p.material.len() * size_of::<u16>()
             + p.flags.len()
-            + (p.radius.len() + p.mass.len() + p.vel_per_mom.len() + p.omega_per_ang.len())
-                * size_of::<f64>()
+            + p.species.len() * size_of::<u32>()
+            + (p.radius.len() + p.mass.len()) * size_of::<f64>()
             + (p.pos.len() + p.pos_at_build.len()) * size_of::<[i64; 3]>()
-            + (p.mom.len() + p.ang.len() + p.force.len() + p.torque.len() + p.grav.len())
-                * size_of::<[i128; 3]>()
+            + (p.mom.len() + p.ang.len() + p.force.len() + p.torque.len()) * size_of::<[i128; 3]>()
             + (p.vel.len() + p.omega.len()) * size_of::<DVec3>()
             + p.quat.len() * size_of::<glam::DQuat>();
         let lists = self.grid.pairs.len() * (size_of::<[u32; 2]>() + size_of::<[f64; 2]>())
@@ -256,6 +255,7 @@ impl World {
             + (self.history.pair_xi.len() + self.history.wall_xi.len()) * size_of::<DVec3>()
             + self.history.pair_on.len()
             + self.history.wall_on.len();
-        (particles + lists) as f64 / n
+        let species = self.species.len() * size_of::<super::particles::Species>();
+        (particles + lists + species) as f64 / n
     }
 }

@@ -86,6 +86,7 @@ impl World {
         let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
         let half_skin2 = half_skin * half_skin;
         let mut moved = false;
+        let species = &self.species[..];
         let p = &mut self.p;
         for k in 0..p.id.len() {
             if p.flags[k] != 0 {
@@ -93,8 +94,9 @@ impl World {
             }
             let mom = &mut p.mom[k];
             add3(mom, &p.force[k]);
-            add3(mom, &p.grav[k]);
-            let v = to_f64_3(mom, p.vel_per_mom[k]);
+            let sp = &species[p.species[k] as usize];
+            add3(mom, &sp.grav);
+            let v = to_f64_3(mom, sp.vel_per_mom);
             p.vel[k] = v;
             let d = v * drift_scale;
             if !(d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT) {
@@ -139,6 +141,7 @@ impl World {
     /// contacts already reset their springs in the force loop).
     pub fn step_end(&mut self) {
         let rotation = self.plan.models.rotation;
+        let species = &self.species[..];
         let p = &mut self.p;
         for k in 0..p.id.len() {
             if p.flags[k] != 0 {
@@ -146,7 +149,8 @@ impl World {
             }
             let mom = &mut p.mom[k];
             add3(mom, &p.force[k]);
-            add3(mom, &p.grav[k]);
+            let sp = &species[p.species[k] as usize];
+            add3(mom, &sp.grav);
             if rotation {
                 let t = p.torque[k];
                 let two_t = [
@@ -155,7 +159,7 @@ impl World {
                     t[2].wrapping_shl(1),
                 ];
                 add3(&mut p.ang[k], &two_t);
-                p.omega[k] = to_f64_3(&p.ang[k], p.omega_per_ang[k]);
+                p.omega[k] = to_f64_3(&p.ang[k], sp.omega_per_ang);
             }
         }
     }

@@ -25,7 +25,7 @@ pub(crate) struct Sums<'a> {
 
 /// The lever of a tangential force: c = n̂ × F_t, and the distances a_i, a_j from the
 /// centres to the contact point (τ_i = −a_i c, τ_j = −a_j c).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub(crate) struct Lever {
     /// n̂ × F_t, N.
     pub c: DVec3,

@@ -56,6 +56,18 @@ pub struct ContactRecord {
     pub other: DVec3,
 }
 
+/// Contacts whose law is evaluated before their sums are added (fits in L1).
+const CHUNK: usize = 64;
+
+/// One evaluated pair contact, waiting to be summed.
+#[derive(Clone, Copy, Default)]
+struct PairOut {
+    i: u32,
+    j: u32,
+    force: DVec3,
+    lever: Lever,
+}
+
 impl World {
     /// Whether forces are summed in the fast (order-dependent) float mode.
     pub fn float_mode(&self) -> bool {
@@ -115,6 +127,8 @@ impl World {
         // read; a pair that does not touch (or is not computed here) ends its history.
         let touching = &mut self.touching;
         touching.clear();
+        touching.resize(self.grid.pairs.len(), 0);
+        let mut count = 0usize;
         {
             let (pos, radius, flags) = (&p.pos[..], &p.radius[..], &p.flags[..]);
             let (on, xi) = (&mut h.pair_on[..], &mut h.pair_xi[..]);
@@ -128,67 +142,82 @@ impl World {
                 // d(a, b) = −d(b, a) exactly, so d² has the bits of the oriented pair's.
                 let rsum = radius[a] + radius[b];
                 let d = rel_metres(&pos[a], &pos[b]);
-                if computed && d.dot(d) < rsum * rsum {
-                    touching.push(q as u32);
-                } else if tangential && on[q] {
+                let touch = computed & (d.dot(d) < rsum * rsum);
+                // Branch-free append: about one candidate in five touches, at random.
+                touching[count] = q as u32;
+                count += touch as usize;
+                // Rare (a contact ended), so this branch is well predicted.
+                if tangential && on[q] && !touch {
                     on[q] = false;
                     xi[q] = DVec3::ZERO;
                 }
             }
         }
+        touching.truncate(count);
         contacts += touching.len();
-        // Pass 2, over the touching pairs only: the contact law.
-        for &q in touching.iter() {
-            let q = q as usize;
-            let [a, b] = self.grid.pairs[q];
-            let [r_eff, reduced_mass] = self.grid.constants[q];
-            let (a, b) = (a as usize, b as usize);
-            // Canonical orientation: the lower id is i, so both sides get the same bits.
-            let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
-            let (ri, rj) = (p.radius[i], p.radius[j]);
-            let d = rel_metres(&p.pos[i], &p.pos[j]);
-            let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
-            let ai = ri - 0.5 * overlap;
-            let aj = rj - 0.5 * overlap;
-            let c = ContactPoint {
-                normal: n,
-                overlap,
-                relative_velocity: p.vel[i]
-                    - p.vel[j]
-                    - (p.omega[i] * ai + p.omega[j] * aj).cross(n),
-                r_eff,
-                reduced_mass,
-            };
-            let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
-            let f: ContactForce = if tangential {
-                h.pair_on[q] = true;
-                hertz_mindlin_force(law, &c, Some(&mut h.pair_xi[q]), dt)
-            } else {
-                hertz_mindlin_force(law, &c, None, dt)
-            };
-            let total = f.normal + f.tangential;
-            if let Some(r) = records.as_mut() {
-                // Owned-ghost pairs are recorded by both domains; the owner of i keeps it.
-                if p.flags[i] == 0 {
-                    r.push(ContactRecord {
-                        i: p.id[i],
-                        j: p.id[j],
-                        force: total,
-                        centre_i: rel_metres(&p.pos[i], &origin),
-                        other: rel_metres(&p.pos[j], &origin),
+        // Pass 2, over the touching pairs only, in chunks: first the contact law for a
+        // chunk (independent contacts, which the processor overlaps), then its sums.
+        let mut out = [PairOut::default(); CHUNK];
+        for chunk in touching.chunks(CHUNK) {
+            for (o, &q) in out.iter_mut().zip(chunk) {
+                let q = q as usize;
+                let [a, b] = self.grid.pairs[q];
+                let [r_eff, reduced_mass] = self.grid.constants[q];
+                let (a, b) = (a as usize, b as usize);
+                // Canonical orientation: the lower id is i, so both sides get the same bits.
+                let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
+                let (ri, rj) = (p.radius[i], p.radius[j]);
+                let d = rel_metres(&p.pos[i], &p.pos[j]);
+                let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
+                let ai = ri - 0.5 * overlap;
+                let aj = rj - 0.5 * overlap;
+                let c = ContactPoint {
+                    normal: n,
+                    overlap,
+                    relative_velocity: p.vel[i]
+                        - p.vel[j]
+                        - (p.omega[i] * ai + p.omega[j] * aj).cross(n),
+                    r_eff,
+                    reduced_mass,
+                };
+                let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
+                let f: ContactForce = if tangential {
+                    h.pair_on[q] = true;
+                    hertz_mindlin_force(law, &c, Some(&mut h.pair_xi[q]), dt)
+                } else {
+                    hertz_mindlin_force(law, &c, None, dt)
+                };
+                *o = PairOut {
+                    i: i as u32,
+                    j: j as u32,
+                    force: f.normal + f.tangential,
+                    lever: Lever {
+                        c: n.cross(f.tangential),
+                        ai,
+                        aj,
+                    },
+                };
+            }
+            for o in &out[..chunk.len()] {
+                let (i, j) = (o.i as usize, o.j as usize);
+                if let Some(r) = records.as_mut() {
+                    // Owned-ghost pairs are recorded by both domains; the owner of i keeps it.
+                    if p.flags[i] == 0 {
+                        r.push(ContactRecord {
+                            i: p.id[i],
+                            j: p.id[j],
+                            force: o.force,
+                            centre_i: rel_metres(&p.pos[i], &origin),
+                            other: rel_metres(&p.pos[j], &origin),
+                        });
+                    }
+                }
+                if !acc.pair(&mut sums, i, j, o.force, tangential.then_some(o.lever)) {
+                    error.get_or_insert(StepError::ForceOutOfRange {
+                        id: p.id[i],
+                        partner: p.id[j],
                     });
                 }
-            }
-            let lever = tangential.then(|| Lever {
-                c: n.cross(f.tangential),
-                ai,
-                aj,
-            });
-            if !acc.pair(&mut sums, i, j, total, lever) {
-                error.get_or_insert(StepError::ForceOutOfRange {
-                    id: p.id[i],
-                    partner: p.id[j],
-                });
             }
         }
         let wall_velocity = self.plan.models.wall_velocity;

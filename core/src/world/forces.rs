@@ -158,32 +158,43 @@ impl World {
         // Pass 2, over the touching pairs only, in chunks: first the contact law for a
         // chunk (independent contacts, which the processor overlaps), then its sums.
         let mut out = [PairOut::default(); CHUNK];
+        let pairs_len = self.grid.pairs.len();
+        // Every per-particle slice cut to one length, so that one check of an index
+        // covers all of them (the compiler drops the others).
+        let np = p.id.len();
+        let (ids, radius, pos, vel) = (&p.id[..np], &p.radius[..np], &p.pos[..np], &p.vel[..np]);
+        let (omega, material) = (&p.omega[..np], &p.material[..np]);
+        let (pairs, constants) = (&self.grid.pairs[..], &self.grid.constants[..pairs_len]);
+        // Without friction the history is empty (and never indexed).
+        let hl = if tangential { pairs_len } else { 0 };
+        let (on, xis) = (&mut h.pair_on[..hl], &mut h.pair_xi[..hl]);
         for chunk in touching.chunks(CHUNK) {
             for (o, &q) in out.iter_mut().zip(chunk) {
                 let q = q as usize;
-                let [a, b] = self.grid.pairs[q];
-                let [r_eff, reduced_mass] = self.grid.constants[q];
+                let [a, b] = pairs[q];
+                let [r_eff, reduced_mass] = constants[q];
                 let (a, b) = (a as usize, b as usize);
+                if a >= np || b >= np {
+                    unreachable!("candidate pairs index storage");
+                }
                 // Canonical orientation: the lower id is i, so both sides get the same bits.
-                let (i, j) = if p.id[a] < p.id[b] { (a, b) } else { (b, a) };
-                let (ri, rj) = (p.radius[i], p.radius[j]);
-                let d = rel_metres(&p.pos[i], &p.pos[j]);
+                let (i, j) = if ids[a] < ids[b] { (a, b) } else { (b, a) };
+                let (ri, rj) = (radius[i], radius[j]);
+                let d = rel_metres(&pos[i], &pos[j]);
                 let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
                 let ai = ri - 0.5 * overlap;
                 let aj = rj - 0.5 * overlap;
                 let c = ContactPoint {
                     normal: n,
                     overlap,
-                    relative_velocity: p.vel[i]
-                        - p.vel[j]
-                        - (p.omega[i] * ai + p.omega[j] * aj).cross(n),
+                    relative_velocity: vel[i] - vel[j] - (omega[i] * ai + omega[j] * aj).cross(n),
                     r_eff,
                     reduced_mass,
                 };
-                let law = &laws[p.material[i] as usize * nm + p.material[j] as usize];
+                let law = &laws[material[i] as usize * nm + material[j] as usize];
                 let f: ContactForce = if tangential {
-                    h.pair_on[q] = true;
-                    hertz_mindlin_force(law, &c, Some(&mut h.pair_xi[q]), dt)
+                    on[q] = true;
+                    hertz_mindlin_force(law, &c, Some(&mut xis[q]), dt)
                 } else {
                     hertz_mindlin_force(law, &c, None, dt)
                 };

@@ -390,7 +390,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Report { dir } => match silodem::sweep_report::report(&dir) {
+        Command::Report { dir } => match silodem::sweep::report::report(&dir) {
             Ok(_) => {
                 println!("{}", dir.join("report.md").display());
                 ExitCode::SUCCESS

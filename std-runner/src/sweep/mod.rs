@@ -13,6 +13,7 @@
 //! seed = [1, 2]
 //! ```
 
+pub mod report;
 use crate::run::{Run, RunError, RunOptions, Summary};
 use crate::scene::{Scene, SceneError};
 use serde::Deserialize;

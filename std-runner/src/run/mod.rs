@@ -5,6 +5,7 @@
 //! in its extra section, this module's [`RunState`] as JSON), so `silodem resume DIR`
 //! ends with the same state hash as an uninterrupted run.
 
+pub mod plot;
 use crate::dump::{particles_csv, particles_vtu, write_atomically};
 use crate::flow::{measure, Exit, FlowRate};
 use crate::scene::{Scene, SceneError};
@@ -671,7 +672,7 @@ impl Run {
         let path = self.dir.join("discharge.csv");
         write_atomically(&path, csv.as_bytes()).map_err(io(&path))?;
         if self.scene.output.plots {
-            crate::report::discharge_plot(self, &summary)?;
+            plot::discharge_plot(self, &summary)?;
         }
         Ok(summary)
     }

@@ -12,11 +12,11 @@ use std::fmt;
 use std::path::Path;
 
 /// The embedded default scene: a small silo that runs in under two minutes.
-pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.toml");
 /// The seed paper's exact parameters (N = 30144).
-pub const PAPER_SCENE: &str = include_str!("../scenes/paper.toml");
+pub const PAPER_SCENE: &str = include_str!("../../scenes/paper.toml");
 /// A tiny silo for tests and smoke runs (a few hundred particles).
-pub const TINY_SCENE: &str = include_str!("../scenes/tiny.toml");
+pub const TINY_SCENE: &str = include_str!("../../scenes/tiny.toml");
 
 /// The presets by name.
 pub fn preset(name: &str) -> Option<&'static str> {

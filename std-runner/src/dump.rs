@@ -1,27 +1,7 @@
-//! Particle dumps (CSV and VTK `.vtu` for ParaView) and atomic file writes.
+//! Particle dumps (CSV and VTK `.vtu` for ParaView).
 
 use silodem_core::World;
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::Path;
-
-/// Write `bytes` to `path` atomically: a temporary file in the same folder, flushed to
-/// disk, then renamed over the target (a crash leaves the old file or the new one).
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp"));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
-}
 
 /// CSV: `id,radius,x,y,z,vx,vy,vz,wx,wy,wz` in id order (the particle-list format
 /// scenes read back).

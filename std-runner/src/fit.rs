@@ -250,14 +250,8 @@ mod tests {
 
     /// A deterministic normal deviate (Box–Muller on splitmix64).
     fn normals(seed: u64, n: usize) -> Vec<f64> {
-        let mut s = seed;
-        let mut next = || {
-            s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = s;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::rng::Rng(seed);
+        let mut next = || rng.next_unit();
         (0..n)
             .map(|_| {
                 let (u, v) = (next().max(1e-300), next());

@@ -47,21 +47,6 @@ pub struct FlowRate {
     pub clogs: Vec<Clog>,
 }
 
-/// Two-sided 95 % Student-t quantile for `dof` degrees of freedom.
-pub fn student_t95(dof: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match dof {
-        0 => f64::INFINITY,
-        1..=30 => T[dof - 1],
-        31..=60 => 2.000 + (2.042 - 2.000) * (60 - dof) as f64 / 30.0,
-        _ => 1.960,
-    }
-}
-
 /// Measure Q from `exits` (in time order) between `from` and `to`; `opened` is the
 /// opening time (a gap before the first exit counts as a clog too).
 pub fn measure(
@@ -155,10 +140,7 @@ pub fn measure(
     if batches >= 4 && count >= 4 * batches {
         let half = |v: &[f64]| {
             let rates: Vec<f64> = v.iter().map(|x| x / width).collect();
-            let mean = rates.iter().sum::<f64>() / rates.len() as f64;
-            let var = rates.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>()
-                / (rates.len() - 1) as f64;
-            student_t95(rates.len() - 1) * (var / rates.len() as f64).sqrt()
+            crate::stats::mean_ci95(&rates).1
         };
         out.mass_ci95 = Some(half(&bm));
         out.count_ci95 = Some(half(&bc));

@@ -18,10 +18,36 @@ pub const MXCSR_DAZ: u32 = 1 << 6;
 /// MXCSR bits 13–14: rounding control (0 = round to nearest, ties to even).
 pub const MXCSR_ROUNDING: u32 = 0b11 << 13;
 
+/// A floating-point environment that would change the bits of a run: the MXCSR value
+/// and what in it differs from the IEEE default.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FloatEnvError {
+    /// The register as read.
+    pub mxcsr: u32,
+    /// One phrase per setting that differs.
+    pub problems: Vec<&'static str>,
+}
+
+impl std::fmt::Display for FloatEnvError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "refusing to run: the floating-point environment is not the IEEE default \
+             (MXCSR = {:#06x}): {}. Results would not be bitwise reproducible. Something \
+             in this process changed it (typically a shared library linked with -ffast-math \
+             or -Ofast, whose crtfastmath.o sets FTZ and DAZ when it is loaded); run without it.",
+            self.mxcsr,
+            self.problems.join("; ")
+        )
+    }
+}
+
+impl std::error::Error for FloatEnvError {}
+
 /// `Ok` when this thread's floating-point environment is the IEEE default the kernel's
 /// bitwise reproducibility assumes; otherwise a message naming what is set and why a
 /// run must not start. Always `Ok` on architectures other than x86_64.
-pub fn check_float_environment() -> Result<(), String> {
+pub fn check_float_environment() -> Result<(), FloatEnvError> {
     #[cfg(target_arch = "x86_64")]
     {
         check_mxcsr(read_mxcsr())
@@ -46,7 +72,7 @@ fn read_mxcsr() -> u32 {
 
 /// The verdict for one MXCSR value.
 #[cfg(target_arch = "x86_64")]
-fn check_mxcsr(mxcsr: u32) -> Result<(), String> {
+fn check_mxcsr(mxcsr: u32) -> Result<(), FloatEnvError> {
     let mut problems = Vec::new();
     if mxcsr & MXCSR_FTZ != 0 {
         problems.push("flush-to-zero (FTZ, bit 15) is set: subnormal results become 0");
@@ -60,13 +86,7 @@ fn check_mxcsr(mxcsr: u32) -> Result<(), String> {
     if problems.is_empty() {
         return Ok(());
     }
-    Err(format!(
-        "refusing to run: the floating-point environment is not the IEEE default \
-         (MXCSR = {mxcsr:#06x}): {}. Results would not be bitwise reproducible. Something \
-         in this process changed it (typically a shared library linked with -ffast-math \
-         or -Ofast, whose crtfastmath.o sets FTZ and DAZ when it is loaded); run without it.",
-        problems.join("; ")
-    ))
+    Err(FloatEnvError { mxcsr, problems })
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
@@ -106,7 +126,7 @@ mod tests {
             set,
             "MXCSR write did not stick"
         );
-        check_float_environment()
+        check_float_environment().map_err(|e| e.to_string())
     }
 
     #[test]

@@ -316,7 +316,7 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let overrides = silodem::cg::DumpOverrides {
+            let overrides = silodem::run::cg_dumps::DumpOverrides {
                 kernel,
                 width,
                 geometry,
@@ -326,7 +326,7 @@ fn main() -> ExitCode {
                 flowing_only: all.then_some(false),
             };
             let out = out.unwrap_or_else(|| dir.join("cg"));
-            match silodem::cg::from_dumps(&dir, &overrides, &out) {
+            match silodem::run::cg_dumps::from_dumps(&dir, &overrides, &out) {
                 Ok(r) => {
                     let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.5}"));
                     println!(
@@ -390,7 +390,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Report { dir } => match silodem::sweep::report::report(&dir) {
+        Command::Report { dir } => match silodem::sweep::report::write_report(&dir) {
             Ok(_) => {
                 println!("{}", dir.join("report.md").display());
                 ExitCode::SUCCESS

@@ -61,6 +61,32 @@ pub struct LinePlot<'a> {
     pub shaded_x: &'a [(f64, f64)],
 }
 
+/// A figure that could not be drawn or written (shown as `plot PATH: cause`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotError {
+    /// The image file.
+    pub path: std::path::PathBuf,
+    /// What the plotting library (or the data) said.
+    pub message: String,
+}
+
+impl PlotError {
+    fn new(path: &Path, cause: &dyn std::fmt::Display) -> PlotError {
+        PlotError {
+            path: path.to_path_buf(),
+            message: cause.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "plot {}: {}", self.path.display(), self.message)
+    }
+}
+
+impl std::error::Error for PlotError {}
+
 /// Registers the embedded font as "sans-serif" (once per process).
 fn ensure_font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
@@ -180,8 +206,8 @@ fn legend_corner(
 ///
 /// # Errors
 /// A message naming `path` when the image cannot be drawn or written.
-pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
+pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
+    let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
     ensure_font().map_err(|e| fail(&e))?;
 
     let lines: Vec<Finite> = plot
@@ -387,8 +413,8 @@ pub struct FieldMap<'a> {
 ///
 /// # Errors
 /// A message naming `path` when the image cannot be drawn or written.
-pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
+pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
+    let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
     ensure_font().map_err(|e| fail(&e))?;
     let (x0, x1) = map.x_range;
     let (y0, y1) = map.y_range;
@@ -795,6 +821,6 @@ mod tests {
             },
         )
         .unwrap_err();
-        assert!(err.contains("plot.png"), "{err}");
+        assert!(err.to_string().contains("plot.png"), "{err}");
     }
 }

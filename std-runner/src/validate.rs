@@ -5,6 +5,7 @@
 //! the test suite (which asserts each tolerance), so the table and the tests can never
 //! disagree about what was measured.
 
+use crate::rng::Rng;
 use glam::DVec3;
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
@@ -407,25 +408,6 @@ pub fn spinning_plate() -> Vec<Check> {
             unit: "",
         },
     ]
-}
-
-/// A deterministic generator for validation scenes (splitmix64).
-#[derive(Clone, Debug)]
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
 }
 
 /// `n` non-overlapping spheres with radii in [r_lo, r_hi] and random velocities of up

@@ -7,9 +7,10 @@
 
 use glam::DVec3;
 use silodem::cg::fields::{kinetic_stress, probe, sample, ParticleSample, Snapshot, SYM};
+use silodem::cg::CgSpec;
 use silodem::cg::{AnyKernel, Grid, Kernel, KernelKind};
 use silodem::run::{Run, RunOptions, Summary};
-use silodem::scene::{CgSpec, Scene, TINY_SCENE};
+use silodem::scene::{Scene, TINY_SCENE};
 use silodem_core::history::WALL_KEY;
 use silodem_core::{
     Config, ContactModel, Material, ParticleInit, Plan, Plane, Wall, WallShape, World,
@@ -32,7 +33,7 @@ fn out_dir(name: &str) -> PathBuf {
 
 /// A deterministic uniform generator (splitmix64).
 fn rng(seed: u64) -> impl FnMut() -> f64 {
-    let mut r = silodem::validate::Rng(seed);
+    let mut r = silodem::rng::Rng(seed);
     move || r.uniform(0.0, 1.0)
 }
 
@@ -946,9 +947,9 @@ fn fields_from_dumps() {
     let (run, s) = run_for(&scene, "dumps", None);
     let out = run.dir.join("cg");
     let opened = s.fill.unwrap().opening_time_s;
-    let report = silodem::cg::from_dumps(
+    let report = silodem::run::cg_dumps::from_dumps(
         &run.dir,
-        &silodem::cg::DumpOverrides {
+        &silodem::run::cg_dumps::DumpOverrides {
             grid: Some(vec![12, 20]),
             start: Some(0.0),
             end: Some(0.3),

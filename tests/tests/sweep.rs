@@ -85,7 +85,7 @@ fn a_stopped_sweep_restarts_without_redoing_finished_runs() {
     }
 
     // The report reads the runs back: a row per (D, f), the figures, the claims table.
-    let md = silodem::sweep::report::report(&out).unwrap();
+    let md = silodem::sweep::report::write_report(&out).unwrap();
     assert!(md.contains("| 34.80 | 6.00 | 0 | 2 |"), "{md}");
     assert!(md.contains("The paper's claims against this sweep"), "{md}");
     for f in ["q_vs_d.png", "q_ratio_vs_f.png", "m_t_f0.png"] {

@@ -696,10 +696,5 @@ pub fn mean_with_ci95(values: &[f64], batches: usize) -> Option<(f64, Option<f64
             values[lo..hi].iter().sum::<f64>() / (hi - lo) as f64
         })
         .collect();
-    let m = means.iter().sum::<f64>() / b as f64;
-    let var = means.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (b - 1) as f64;
-    Some((
-        mean,
-        Some(crate::flow::student_t95(b - 1) * (var / b as f64).sqrt()),
-    ))
+    Some((mean, Some(crate::stats::mean_ci95(&means).1)))
 }

@@ -439,7 +439,7 @@ mod tests {
 
     #[test]
     fn segment_integral_matches_quadrature_along_the_segment() {
-        let mut rng = crate::validate::Rng(5);
+        let mut rng = crate::rng::Rng(5);
         for k in kernels() {
             let c = k.cutoff();
             for _ in 0..300 {

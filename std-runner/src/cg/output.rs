@@ -6,7 +6,8 @@
 use super::fields::{MeanFields, SYM};
 use super::geometry::{Geometry, Grid};
 use super::sampler::{Bins, CgResults, Sampler};
-use crate::dump::write_atomically;
+use super::CgError;
+use crate::io::{create_dir_all, write_atomically};
 use crate::plot::{field_map, line_plot, ColourMap, FieldMap, LinePlot, Series};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -18,8 +19,8 @@ pub const MAPS: [&str; 4] = ["phi", "speed", "vtheta", "pk"];
 /// surface and the empty silo above it).
 pub const MAP_MIN_VOLUME_FRACTION: f64 = 0.05;
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    write_atomically(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+fn write(path: &Path, text: &str) -> Result<(), CgError> {
+    Ok(write_atomically(path, text.as_bytes())?)
 }
 
 fn tensor_names(g: Geometry) -> ([String; 6], [String; 9]) {
@@ -300,7 +301,12 @@ pub fn streamlines(grid: &Grid, vr: &[f64], vz: &[f64], separation: f64) -> Vec<
 /// The colour maps of an axisymmetric average (`plots/cg_<name>.png` for each name
 /// of `cg.maps`): φ; the meridional speed √(V_r² + V_z²) with streamlines; V_θ; p^k
 /// with the ⟨p^k⟩ region dashed. Drawn mirrored about the axis, r/R_c ∈ [−1, 1].
-pub fn draw_maps(dir: &Path, sampler: &Sampler, f: &MeanFields, label: &str) -> Result<(), String> {
+pub fn draw_maps(
+    dir: &Path,
+    sampler: &Sampler,
+    f: &MeanFields,
+    label: &str,
+) -> Result<(), CgError> {
     let grid = &sampler.main;
     if grid.geometry != Geometry::Axisymmetric || grid.n[0] < 2 || grid.n[2] < 2 {
         return Ok(());
@@ -361,7 +367,7 @@ pub fn draw_maps(dir: &Path, sampler: &Sampler, f: &MeanFields, label: &str) -> 
             [right, left]
         })
         .collect();
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    create_dir_all(dir)?;
     for name in &sampler.spec.maps {
         let (values, title, bar, cmap): (&[f64], &str, &str, _) = match name.as_str() {
             "phi" => (&phi, "φ", "volume fraction φ", ColourMap::Viridis),
@@ -412,8 +418,8 @@ pub fn draw_profiles(
     sampler: &Sampler,
     f: &MeanFields,
     label: &str,
-) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+) -> Result<(), CgError> {
+    create_dir_all(dir)?;
     let rc = sampler.silo_radius;
     let grid = &sampler.profile;
     let nodes: Vec<usize> = (0..grid.len())
@@ -480,9 +486,9 @@ pub fn write_all(
     bins: &Bins,
     plots: bool,
     label: &str,
-) -> Result<CgResults, String> {
+) -> Result<CgResults, CgError> {
     let fields = out.join("fields");
-    std::fs::create_dir_all(&fields).map_err(|e| format!("{}: {e}", fields.display()))?;
+    create_dir_all(&fields)?;
     let main = bins.main.mean(sampler.main.geometry);
     let profile = bins.profile.mean(Geometry::Axisymmetric);
     let rho_p = sampler.particle_density;

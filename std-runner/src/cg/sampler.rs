@@ -18,8 +18,8 @@ use super::fields::{
 };
 use super::geometry::{Geometry, Grid};
 use super::kernel::{AnyKernel, Kernel};
+use super::{CgError, CgSpec};
 use crate::flow::Exit;
-use crate::scene::{CgSpec, Scene};
 use serde::{Deserialize, Serialize};
 
 /// Batches of the 95 % intervals of Q_cg and ⟨p^k⟩ (batch means over samples).
@@ -56,26 +56,41 @@ pub struct Sampler {
     pub contact_stress: bool,
 }
 
+/// What a sampler needs to know of its scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Site {
+    /// Smallest and largest particle radius, m.
+    pub radius_range: (f64, f64),
+    /// Silo radius R_c, m.
+    pub silo_radius: f64,
+    /// Orifice diameter D, m.
+    pub orifice_diameter: f64,
+    /// Silo height, m (the default top of the grid).
+    pub silo_height: f64,
+    /// Density of the particles' material, kg/m³ (`None`: no such material).
+    pub particle_density: Option<f64>,
+    /// Time after the opening before the flow is measured, s (the default start).
+    pub skip_initial: f64,
+}
+
 /// Nodes covering `span` at about `spacing` (at least 2).
 fn nodes_for(span: f64, spacing: f64) -> usize {
     ((span / spacing).ceil() as usize + 1).max(2)
 }
 
 impl Sampler {
-    /// Resolve `spec` for `scene` (the table was validated with the scene).
-    pub fn new(scene: &Scene, spec: &CgSpec) -> Result<Sampler, String> {
-        let (lo, hi) = scene.radius_range().map_err(|e| e.to_string())?;
+    /// Resolve `spec` at `site` (the table was validated with the scene).
+    pub fn new(spec: &CgSpec, site: &Site) -> Result<Sampler, CgError> {
+        let (lo, hi) = site.radius_range;
         let width = spec.width.unwrap_or(0.5 * (lo + hi));
         let kernel = AnyKernel::new(spec.kernel, width);
         let c = kernel.cutoff();
-        let rc = scene.silo.radius;
-        let ro = 0.5 * scene.silo.orifice_diameter;
+        let rc = site.silo_radius;
+        let ro = 0.5 * site.orifice_diameter;
         let z_min = spec.z_min.unwrap_or(-ro);
-        let z_max = spec.z_max.unwrap_or(scene.silo.height);
+        let z_max = spec.z_max.unwrap_or(site.silo_height);
         if !(z_max > z_min) {
-            return Err(format!(
-                "cg.z_max = {z_max} m must lie above cg.z_min = {z_min} m"
-            ));
+            return Err(CgError::ZRange { z_min, z_max });
         }
         let main = match spec.geometry {
             Geometry::Axisymmetric => {
@@ -99,11 +114,7 @@ impl Sampler {
                 Grid::cartesian([-rc, -rc, z_min], [rc, rc, z_max], n)
             }
         };
-        let density = scene
-            .materials
-            .get(scene.particles.material as usize)
-            .map(|m| m.density)
-            .ok_or("particles.material names no material")?;
+        let density = site.particle_density.ok_or(CgError::NoMaterial)?;
         Ok(Sampler {
             spec: spec.clone(),
             kernel,
@@ -114,7 +125,7 @@ impl Sampler {
             particle_density: density,
             silo_radius: rc,
             orifice_radius: ro,
-            start: spec.start.unwrap_or(scene.discharge.skip_initial),
+            start: spec.start.unwrap_or(site.skip_initial),
             end: spec.end,
             contact_stress: spec.contact_stress,
         })

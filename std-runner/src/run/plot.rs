@@ -1,18 +1,33 @@
-//! Plots of a run (PNG, under `plots/`).
+//! Plots of a run (PNG, under `plots/`), drawn from the run's data, not from the run.
 
+use super::{MassSample, RunError, Summary};
+use crate::flow::Exit;
 use crate::plot::{line_plot, LinePlot, Series};
-use crate::run::{Run, RunError, Summary};
+use crate::scene::Scene;
+use std::path::Path;
 
-/// `plots/discharge.png`: M(t) since the opening, the fitted Q over the flowing
+/// What the discharge plot shows.
+pub struct DischargePlot<'a> {
+    /// The scene (name, D and f for the title).
+    pub scene: &'a Scene,
+    /// Opening time, s (the plot's time origin).
+    pub opened: f64,
+    /// M(t).
+    pub samples: &'a [MassSample],
+    /// Exit events (the mass out at a given time).
+    pub exits: &'a [Exit],
+    /// The run's summary (Q, flowing intervals, clogs).
+    pub summary: &'a Summary,
+}
+
+/// `DIR/discharge.png`: M(t) since the opening, the fitted Q over the flowing
 /// intervals (shaded), and the clogs.
-pub fn discharge_plot(run: &Run, summary: &Summary) -> Result<(), RunError> {
-    let dir = run.dir.join("plots");
-    std::fs::create_dir_all(&dir).map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))?;
-    let opened = run.state.fill.map_or(0.0, |f| f.opening_time_s);
+pub fn discharge_plot(dir: &Path, data: &DischargePlot) -> Result<(), RunError> {
+    crate::io::create_dir_all(dir)?;
+    let (opened, summary) = (data.opened, data.summary);
     let m = Series {
         label: "M(t)".into(),
-        points: run
-            .state
+        points: data
             .samples
             .iter()
             .map(|s| (s.time - opened, s.mass))
@@ -25,8 +40,7 @@ pub fn discharge_plot(run: &Run, summary: &Summary) -> Result<(), RunError> {
     ) {
         // The fitted line through the mass out at the start of the first flowing interval.
         let t0 = first[0];
-        let m0: f64 = run
-            .state
+        let m0: f64 = data
             .exits
             .iter()
             .filter(|e| e.time <= t0)
@@ -47,8 +61,7 @@ pub fn discharge_plot(run: &Run, summary: &Summary) -> Result<(), RunError> {
             .clogs
             .iter()
             .map(|c| {
-                let m: f64 = run
-                    .state
+                let m: f64 = data
                     .exits
                     .iter()
                     .filter(|e| e.time <= c.start)
@@ -64,9 +77,9 @@ pub fn discharge_plot(run: &Run, summary: &Summary) -> Result<(), RunError> {
         .collect();
     let title = format!(
         "{}: D = {} mm, f = {} Hz, N = {}",
-        run.scene.name,
-        run.scene.silo.orifice_diameter * 1e3,
-        run.scene.rotation.frequency,
+        data.scene.name,
+        data.scene.silo.orifice_diameter * 1e3,
+        data.scene.rotation.frequency,
         summary.particles
     );
     let markers = if clogs.points.is_empty() {
@@ -84,6 +97,6 @@ pub fn discharge_plot(run: &Run, summary: &Summary) -> Result<(), RunError> {
             markers: &markers,
             shaded_x: &shaded,
         },
-    )
-    .map_err(RunError::Io)
+    )?;
+    Ok(())
 }

@@ -2,6 +2,8 @@
 //! kernel's `Config` and particle list. A bad scene is an error naming the field, the
 //! value, the allowed range and (where it can be found) the line.
 
+use crate::cg::{CgError, CgSpec, Sampler, Site};
+use crate::ranges::check;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use silodem_core::{
@@ -333,170 +335,6 @@ impl Default for OutputSpec {
     }
 }
 
-/// `[cg]`: coarse-grained (Goldhirsch) fields sampled on the fly during the discharge,
-/// time-averaged, written to `fields/` and `plots/` (see `cg`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CgSpec {
-    /// Kernel: "gaussian" (truncated at 3w), "lucy" or "heaviside".
-    #[serde(default)]
-    pub kernel: crate::cg::KernelKind,
-    /// Kernel width w (standard deviation), m (default: the mean particle radius).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub width: Option<f64>,
-    /// "axisymmetric" (r, z) or "cartesian" (x, y, z) maps.
-    #[serde(default)]
-    pub geometry: crate::cg::Geometry,
-    /// Nodes: [nr, nz] (axisymmetric) or [nx, ny, nz] (Cartesian); default: spacing
-    /// w/2 (axisymmetric) or w (Cartesian).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub grid: Vec<usize>,
-    /// Lowest node height, m (default −D/2).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub z_min: Option<f64>,
-    /// Highest node height, m (default `silo.height`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub z_max: Option<f64>,
-    /// Time between samples, s.
-    #[serde(default = "default_cg_interval")]
-    pub interval: f64,
-    /// First sample, s after the opening (default `discharge.skip_initial`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<f64>,
-    /// Last sample, s after the opening (default: the end of the discharge).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub end: Option<f64>,
-    /// Average over the flowing intervals only (those Q is measured over).
-    #[serde(default = "default_true")]
-    pub flowing_only: bool,
-    /// Sample the contact stress too (records contact forces at sample steps).
-    #[serde(default = "default_true")]
-    pub contact_stress: bool,
-    /// Maps to draw: any of "phi", "speed", "vtheta", "pk" (axisymmetric only).
-    #[serde(default = "default_cg_maps")]
-    pub maps: Vec<String>,
-    /// Rings of the orifice profiles at z = 0, from the axis to R_c + cut-off.
-    #[serde(default = "default_profile_points")]
-    pub profile_points: usize,
-}
-
-fn default_cg_interval() -> f64 {
-    0.01
-}
-fn default_cg_maps() -> Vec<String> {
-    crate::cg::MAPS.iter().map(|s| s.to_string()).collect()
-}
-fn default_profile_points() -> usize {
-    121
-}
-
-impl Default for CgSpec {
-    fn default() -> Self {
-        Self {
-            kernel: crate::cg::KernelKind::Gaussian,
-            width: None,
-            geometry: crate::cg::Geometry::Axisymmetric,
-            grid: Vec::new(),
-            z_min: None,
-            z_max: None,
-            interval: default_cg_interval(),
-            start: None,
-            end: None,
-            flowing_only: true,
-            contact_stress: true,
-            maps: default_cg_maps(),
-            profile_points: default_profile_points(),
-        }
-    }
-}
-
-impl CgSpec {
-    /// Check ranges (field, value and allowed range in the error).
-    pub fn validate(&self, silo: &SiloSpec) -> Result<(), ConfigError> {
-        if let Some(w) = self.width {
-            check(
-                w.is_finite() && w > 0.0 && w <= silo.radius,
-                "cg.width",
-                w,
-                &format!("a finite width with 0 < w <= R_c = {} m", silo.radius),
-            )?;
-        }
-        let dims = match self.geometry {
-            crate::cg::Geometry::Axisymmetric => 2,
-            crate::cg::Geometry::Cartesian => 3,
-        };
-        check(
-            self.grid.is_empty() || self.grid.len() == dims,
-            "cg.grid",
-            format!("{:?}", self.grid),
-            &format!(
-                "[nr, nz] for geometry = \"axisymmetric\", [nx, ny, nz] for \"cartesian\" ({dims} numbers), or absent"
-            ),
-        )?;
-        for (k, n) in self.grid.iter().enumerate() {
-            check(
-                (2..=4000).contains(n),
-                &format!("cg.grid[{k}]"),
-                n,
-                "2 to 4000 nodes",
-            )?;
-        }
-        let total: usize = self.grid.iter().product();
-        check(
-            total <= 20_000_000,
-            "cg.grid",
-            format!("{:?} ({total} nodes)", self.grid),
-            "at most 2e7 nodes",
-        )?;
-        for (name, v) in [("cg.z_min", self.z_min), ("cg.z_max", self.z_max)] {
-            if let Some(v) = v {
-                check(v.is_finite(), name, v, "a finite height, m")?;
-            }
-        }
-        if let (Some(lo), Some(hi)) = (self.z_min, self.z_max) {
-            check(hi > lo, "cg.z_max", hi, &format!("above cg.z_min = {lo} m"))?;
-        }
-        check(
-            self.interval.is_finite() && self.interval > 0.0,
-            "cg.interval",
-            self.interval,
-            "a finite interval > 0 s",
-        )?;
-        if let Some(s) = self.start {
-            check(
-                s.is_finite() && s >= 0.0,
-                "cg.start",
-                s,
-                "a finite time >= 0 s after the opening",
-            )?;
-        }
-        if let Some(e) = self.end {
-            let lo = self.start.unwrap_or(0.0);
-            check(
-                e.is_finite() && e > lo,
-                "cg.end",
-                e,
-                &format!("a finite time > cg.start = {lo} s"),
-            )?;
-        }
-        for (k, m) in self.maps.iter().enumerate() {
-            check(
-                crate::cg::MAPS.contains(&m.as_str()),
-                &format!("cg.maps[{k}]"),
-                format!("\"{m}\""),
-                "\"phi\", \"speed\", \"vtheta\" or \"pk\"",
-            )?;
-        }
-        check(
-            (3..=100_000).contains(&self.profile_points),
-            "cg.profile_points",
-            self.profile_points,
-            "3 to 100000 rings",
-        )?;
-        Ok(())
-    }
-}
-
 /// A scene error: the message, and the line of the scene file where known.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneError {
@@ -516,6 +354,33 @@ impl fmt::Display for SceneError {
 }
 
 impl std::error::Error for SceneError {}
+
+impl SceneError {
+    /// An error without a line (found after the scene file was parsed and compiled).
+    pub fn unlocated(message: impl fmt::Display) -> SceneError {
+        SceneError {
+            message: message.to_string(),
+            line: None,
+        }
+    }
+}
+
+impl From<ConfigError> for SceneError {
+    fn from(e: ConfigError) -> Self {
+        SceneError::unlocated(e)
+    }
+}
+
+impl From<CgError> for SceneError {
+    fn from(e: CgError) -> Self {
+        SceneError::unlocated(e)
+    }
+}
+
+/// Index of the bottom plate in the walls a scene compiles to ([`Scene::config`] puts
+/// the cylinder first and the bottom second; `tests::bottom_wall_is_the_bottom_plate`
+/// holds the two together).
+pub const BOTTOM_WALL: usize = 1;
 
 /// Line (1-based) of `key` inside the `occurrence`-th table named `table` ("" for the
 /// top level; array tables `[[name]]` count their occurrences) of a TOML text.
@@ -564,21 +429,8 @@ pub fn locate_field(source: &str, field: &str) -> Option<usize> {
     locate(source, name, occurrence, key).or_else(|| locate(source, "", 0, key))
 }
 
-fn check(
-    ok: bool,
-    field: &str,
-    value: impl fmt::Display,
-    allowed: &str,
-) -> Result<(), ConfigError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(ConfigError::new(field, value, allowed))
-    }
-}
-
 impl Scene {
-    /// Parse a TOML text (syntax and types; ranges are checked by [`Scene::validate`]).
+    /// Parse a TOML text (syntax and types; ranges are checked by [`Scene::check_ranges`]).
     pub fn parse(text: &str) -> Result<Scene, SceneError> {
         toml::from_str(text).map_err(|e| SceneError {
             line: e
@@ -677,7 +529,7 @@ impl Scene {
     }
 
     /// Validate the scene's own fields (the kernel's Plan checks the physics).
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn check_ranges(&self) -> Result<(), ConfigError> {
         let s = &self.silo;
         check(
             s.radius.is_finite() && s.radius > 0.0,
@@ -821,7 +673,7 @@ impl Scene {
             )?;
         }
         if let Some(cg) = &self.cg {
-            cg.validate(&self.silo)?;
+            cg.check_ranges(self.silo.radius)?;
         }
         Ok(())
     }
@@ -949,13 +801,41 @@ impl Scene {
         Ok((volume / (0.3 * area) + 2.0 * hi).max(self.silo.height))
     }
 
+    /// The coarse-graining sampler of `spec` for this scene (its defaults resolved
+    /// from the particles, the silo and the discharge).
+    pub fn cg_sampler(&self, spec: &CgSpec) -> Result<Sampler, CgError> {
+        let site = Site {
+            radius_range: self.radius_range()?,
+            silo_radius: self.silo.radius,
+            orifice_diameter: self.silo.orifice_diameter,
+            silo_height: self.silo.height,
+            particle_density: self
+                .materials
+                .get(self.particles.material as usize)
+                .map(|m| m.density),
+            skip_initial: self.discharge.skip_initial,
+        };
+        Sampler::new(spec, &site)
+    }
+
+    /// A short description of a coarse-grained average for plot titles.
+    pub fn cg_label(&self, samples: u64, flowing_only: bool) -> String {
+        let d = self.radius_range().map_or(f64::NAN, |(lo, hi)| lo + hi);
+        crate::cg::label(
+            self.rotation.frequency,
+            self.silo.orifice_diameter / d,
+            samples,
+            flowing_only,
+        )
+    }
+
     /// Full validation with the line of the offending field.
     pub fn compile_checked(&self, source: &str) -> Result<Config, SceneError> {
         let located = |e: ConfigError| SceneError {
             line: locate_field(source, &e.field),
             message: e.to_string(),
         };
-        self.validate().map_err(located)?;
+        self.check_ranges().map_err(located)?;
         self.radius_range().map_err(located)?;
         self.config().map_err(located)
     }
@@ -1017,4 +897,18 @@ pub fn read_particle_csv(path: &str, material: u16) -> Result<Vec<ParticleInit>,
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bottom_wall_is_the_bottom_plate() {
+        let config = Scene::parse(TINY_SCENE).unwrap().config().unwrap();
+        assert!(matches!(
+            config.walls[BOTTOM_WALL].shape,
+            WallShape::Bottom(_)
+        ));
+    }
 }

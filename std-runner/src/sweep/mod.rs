@@ -13,9 +13,14 @@
 //! seed = [1, 2]
 //! ```
 
+pub mod error;
 pub mod report;
+
+pub use error::SweepError;
+
+use crate::io::write_atomically;
 use crate::run::{Run, RunError, RunOptions, Summary};
-use crate::scene::{Scene, SceneError};
+use crate::scene::Scene;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -50,7 +55,7 @@ pub struct Job {
 
 /// What a sweep call did.
 #[derive(Clone, Debug, Default)]
-pub struct SweepReport {
+pub struct SweepOutcome {
     /// Runs started from scratch or resumed, and finished now.
     pub ran: Vec<String>,
     /// Runs already finished before (not redone).
@@ -59,27 +64,20 @@ pub struct SweepReport {
     pub unfinished: Vec<String>,
 }
 
-fn err(msg: impl std::fmt::Display) -> RunError {
-    RunError::Scene(SceneError {
-        message: msg.to_string(),
-        line: None,
-    })
-}
-
-fn set_path(value: &mut toml::Value, path: &str, v: toml::Value) -> Result<(), RunError> {
+fn set_path(value: &mut toml::Value, path: &str, v: toml::Value) -> Result<(), SweepError> {
     let mut cur = value;
     let parts: Vec<&str> = path.split('.').collect();
     for (k, part) in parts.iter().enumerate() {
-        let table = cur
-            .as_table_mut()
-            .ok_or_else(|| err(format!("grid field {path}: {part} is not inside a table")))?;
+        let table = cur.as_table_mut().ok_or_else(|| {
+            SweepError::Grid(format!("grid field {path}: {part} is not inside a table"))
+        })?;
         if k + 1 == parts.len() {
             table.insert(part.to_string(), v);
             return Ok(());
         }
-        cur = table
-            .get_mut(*part)
-            .ok_or_else(|| err(format!("grid field {path}: the scene has no table {part}")))?;
+        cur = table.get_mut(*part).ok_or_else(|| {
+            SweepError::Grid(format!("grid field {path}: the scene has no table {part}"))
+        })?;
     }
     Ok(())
 }
@@ -94,18 +92,23 @@ fn short(path: &str) -> String {
 
 /// The jobs of a sweep: the product of the grid's values applied to the base scene,
 /// each validated like a scene file.
-pub fn jobs(spec: &SweepSpec, sweep_dir: &Path) -> Result<Vec<Job>, RunError> {
+pub fn jobs(spec: &SweepSpec, sweep_dir: &Path) -> Result<Vec<Job>, SweepError> {
     let base_text = match crate::scene::preset(&spec.base) {
         Some(t) => t.to_string(),
-        None => std::fs::read_to_string(sweep_dir.join(&spec.base))
-            .map_err(|e| err(format!("base scene {}: {e}", spec.base)))?,
+        None => std::fs::read_to_string(sweep_dir.join(&spec.base)).map_err(|source| {
+            SweepError::BaseScene {
+                name: spec.base.clone(),
+                source,
+            }
+        })?,
     };
-    let base: toml::Value =
-        toml::from_str(&base_text).map_err(|e| err(format!("base scene: {e}")))?;
+    let base: toml::Value = toml::from_str(&base_text).map_err(SweepError::BaseToml)?;
     let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
     for (field, values) in &spec.grid {
         if values.is_empty() {
-            return Err(err(format!("grid field {field} has no values")));
+            return Err(SweepError::Grid(format!(
+                "grid field {field} has no values"
+            )));
         }
         combos = combos
             .into_iter()
@@ -124,9 +127,9 @@ pub fn jobs(spec: &SweepSpec, sweep_dir: &Path) -> Result<Vec<Job>, RunError> {
         for (f, v) in &values {
             set_path(&mut scene, f, v.clone())?;
         }
-        let text = toml::to_string(&scene).map_err(|e| err(e.to_string()))?;
-        let parsed = Scene::parse(&text).map_err(RunError::Scene)?;
-        crate::run::plan_scene(&parsed, &text).map_err(RunError::Scene)?;
+        let text = toml::to_string(&scene).map_err(SweepError::JobToml)?;
+        let parsed = Scene::parse(&text)?;
+        crate::run::plan_scene(&parsed, &text)?;
         let name = values
             .iter()
             .map(|(f, v)| format!("{}={}", short(f), v.to_string().trim_matches('"')))
@@ -166,7 +169,7 @@ pub fn run_sweep(
     sweep_dir: &Path,
     out: &Path,
     opts: &SweepOptions,
-) -> Result<SweepReport, RunError> {
+) -> Result<SweepOutcome, SweepError> {
     let jobs = jobs(spec, sweep_dir)?;
     // The table is written even when a run failed: finished runs are never lost.
     let report = run_jobs(&jobs, out, spec.parallel, opts);
@@ -182,19 +185,15 @@ pub fn run_jobs(
     out: &Path,
     parallel: Option<usize>,
     opts: &SweepOptions,
-) -> Result<SweepReport, RunError> {
-    std::fs::create_dir_all(out.join("runs"))
-        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
-    let report = Mutex::new(SweepReport::default());
+) -> Result<SweepOutcome, SweepError> {
+    std::fs::create_dir_all(out.join("runs")).map_err(crate::io::at(out))?;
+    let report = Mutex::new(SweepOutcome::default());
     // A folder from another grid (same name, other scene) is never taken for this job.
     for j in jobs {
         let path = out.join("runs").join(&j.name).join("scene.toml");
         if let Ok(text) = std::fs::read_to_string(&path) {
             if text.trim() != j.scene_toml.trim() {
-                return Err(RunError::Io(format!(
-                    "{}: holds another scene than this job's; move the folder away or choose another output folder",
-                    path.display()
-                )));
+                return Err(SweepError::ForeignFolder(path));
             }
         }
     }
@@ -238,7 +237,7 @@ pub fn run_jobs(
                     let mut run = if dir.join("checkpoint.bin").exists() {
                         Run::resume(dir)?
                     } else {
-                        let scene = Scene::parse(&job.scene_toml).map_err(RunError::Scene)?;
+                        let scene = Scene::parse(&job.scene_toml)?;
                         Run::start(scene, &job.scene_toml, dir)?
                     };
                     let summary = run.advance(&RunOptions {
@@ -272,7 +271,7 @@ pub fn run_jobs(
     bar.finish_and_clear();
     let errors = errors.into_inner().expect("errors");
     if !errors.is_empty() {
-        return Err(RunError::Io(format!("runs failed: {}", errors.join("; "))));
+        return Err(SweepError::RunsFailed(errors));
     }
     let mut report = report.into_inner().expect("report");
     for (j, _) in &todo {
@@ -288,7 +287,7 @@ pub fn run_jobs(
 /// values of φ, P_z and V_z, and the run's hash (cg columns are empty for runs without
 /// a `[cg]` table). `profiles.csv`: the orifice profiles of every run in one long table
 /// (grid values, run, then the columns of each run's `fields/orifice_profile.csv`).
-pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), RunError> {
+pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
     let fields: Vec<String> = jobs
         .first()
         .map(|j| j.values.iter().map(|(f, _)| f.clone()).collect())
@@ -360,8 +359,7 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), RunError> {
             continue;
         }
         let path = out.join(name);
-        crate::dump::write_atomically(&path, text.as_bytes())
-            .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+        write_atomically(&path, text.as_bytes())?;
     }
     Ok(())
 }
@@ -415,10 +413,12 @@ impl CsvTable {
 }
 
 /// Read a sweep file.
-pub fn load(path: &Path) -> Result<SweepSpec, RunError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
-    toml::from_str(&text).map_err(|e| err(format!("{}: {e}", path.display())))
+pub fn load(path: &Path) -> Result<SweepSpec, SweepError> {
+    let text = crate::io::read_to_string(path)?;
+    toml::from_str(&text).map_err(|source| SweepError::SweepFile {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 #[cfg(test)]

@@ -5,9 +5,10 @@
 //! particle diameter d), fits Janda's law per frequency and Beverloo's law, and writes
 //! `report.md` and `plots/*.png` into SWEEP_DIR.
 
+use super::SweepError;
 use crate::fit::{fit_beverloo, fit_janda, janda, janda_d_min, ratio_ci, Fit, Point};
 use crate::plot::{line_plot, LinePlot, Series};
-use crate::run::{RunError, Summary};
+use crate::run::Summary;
 use crate::scene::Scene;
 use crate::sweep::CsvTable;
 use std::collections::BTreeMap;
@@ -38,11 +39,10 @@ pub struct RunPoint {
 }
 
 /// Read every finished run of a sweep folder.
-pub fn read_runs(dir: &Path) -> Result<Vec<RunPoint>, RunError> {
+pub fn read_runs(dir: &Path) -> Result<Vec<RunPoint>, SweepError> {
     let runs = dir.join("runs");
     let mut out = Vec::new();
-    let entries =
-        std::fs::read_dir(&runs).map_err(|e| RunError::Io(format!("{}: {e}", runs.display())))?;
+    let entries = std::fs::read_dir(&runs).map_err(crate::io::at(&runs))?;
     let mut names: Vec<_> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
     names.sort();
     for path in names {
@@ -58,10 +58,8 @@ pub fn read_runs(dir: &Path) -> Result<Vec<RunPoint>, RunError> {
         if !summary.finished {
             continue;
         }
-        let scene = Scene::parse(&t).map_err(RunError::Scene)?;
-        let (_, r_hi) = scene
-            .radius_range()
-            .map_err(|e| RunError::Io(e.to_string()))?;
+        let scene = Scene::parse(&t)?;
+        let (_, r_hi) = scene.radius_range().map_err(SweepError::Config)?;
         out.push(RunPoint {
             name: path
                 .file_name()
@@ -128,15 +126,11 @@ fn mean_ci(
         1 => Some(qs[0]),
         2 if qs.iter().all(|q| q.1.is_finite()) => Some((
             0.5 * (qs[0].0 + qs[1].0),
-            0.5 * (qs[0].1 * qs[0].1 + qs[1].1 * qs[1].1).sqrt(),
+            crate::stats::combined_ci95(&[qs[0].1, qs[1].1]),
         )),
-        n => {
-            let mean = qs.iter().map(|q| q.0).sum::<f64>() / n as f64;
-            let var = qs.iter().map(|q| (q.0 - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-            Some((
-                mean,
-                crate::flow::student_t95(n - 1) * (var / n as f64).sqrt(),
-            ))
+        _ => {
+            let values: Vec<f64> = qs.iter().map(|q| q.0).collect();
+            Some(crate::stats::mean_ci95(&values))
         }
     }
 }
@@ -261,17 +255,16 @@ pub fn trend_verdict(r: &[(f64, f64, f64)], rising: bool, rise_below: f64) -> Tr
 }
 
 /// Write `report.md` and the figures for the sweep in `dir`.
-pub fn report(dir: &Path) -> Result<String, RunError> {
+pub fn write_report(dir: &Path) -> Result<String, SweepError> {
     let runs = read_runs(dir)?;
     if runs.is_empty() {
-        return Err(RunError::Io(format!("{}: no finished runs", dir.display())));
+        return Err(SweepError::NoFinishedRuns(dir.to_path_buf()));
     }
     let d_p = runs[0].particle_d;
     let hz = unkey;
     let dd = |d: i64| unkey(d) / d_p;
     let plots = dir.join("plots");
-    std::fs::create_dir_all(&plots)
-        .map_err(|e| RunError::Io(format!("{}: {e}", plots.display())))?;
+    crate::io::create_dir_all(&plots)?;
     // (f, D) → runs
     let mut by_fd: BTreeMap<(i64, i64), Vec<&RunPoint>> = BTreeMap::new();
     for r in &runs {
@@ -377,8 +370,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             markers: &markers,
             shaded_x: &[],
         },
-    )
-    .map_err(RunError::Io)?;
+    )?;
     let _ = writeln!(md, "\n![Q vs D](plots/q_vs_d.png)\n\n## Janda fits, Q = C (1 − α₁ e^(−D/α₂)) D^(5/2)\n\nA fit is marked ill-determined when a parameter's standard error exceeds the parameter (the data then fix D_min but not C, α₁ and α₂ separately: α₁ → 1 with α₂ → ∞ is nearly the same curve).\n\n| f (Hz) | C | α₁ | α₂ (mm) | D_min = α₂ ln α₁ (d) | χ²/dof | determined |\n|---|---|---|---|---|---|---|");
     let mut dmin_pts = Vec::new();
     for (f, fit) in &fits {
@@ -431,8 +423,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 }],
                 shaded_x: &[],
             },
-        )
-        .map_err(RunError::Io)?;
+        )?;
         let _ = writeln!(md, "\n![D_min vs f](plots/d_min_vs_f.png)");
     }
     // Beverloo over the largest frequency's flowing points.
@@ -493,8 +484,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
             markers: &[],
             shaded_x: &[],
         },
-    )
-    .map_err(RunError::Io)?;
+    )?;
     let _ = writeln!(md, "\n![Q ratio vs f](plots/q_ratio_vs_f.png)\n");
     // The first seed of a (f, D), for per-run figures.
     let first_run = |f: i64, d: i64| -> Option<&RunPoint> {
@@ -536,8 +526,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                 markers: &[],
                 shaded_x: &[],
             },
-        )
-        .map_err(RunError::Io)?;
+        )?;
         let _ = writeln!(md, "![M(t) at f = {} Hz](plots/{name})\n", hz(f));
     }
     // ⟨p^k⟩ vs f per D, and normalised by its value at the highest frequency.
@@ -592,8 +581,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                     markers: series,
                     shaded_x: &[],
                 },
-            )
-            .map_err(RunError::Io)?;
+            )?;
         }
         let _ = writeln!(md, "## Kinetic pressure at the orifice\n\n![pk vs f](plots/pk_vs_f.png)\n\n![pk ratio vs f](plots/pk_ratio_vs_f.png)\n");
     }
@@ -666,8 +654,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
                         markers: &[],
                         shaded_x: &[],
                     },
-                )
-                .map_err(RunError::Io)?;
+                )?;
                 let _ = writeln!(md, "![{title}](plots/{name})\n");
             }
         }
@@ -982,8 +969,7 @@ pub fn report(dir: &Path) -> Result<String, RunError> {
         funnel.1,
     );
     let path = dir.join("report.md");
-    crate::dump::write_atomically(&path, md.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    crate::io::write_atomically(&path, md.as_bytes())?;
     Ok(md)
 }
 

@@ -20,7 +20,8 @@
 //! never redone.
 
 use crate::fit::ratio_ci;
-use crate::run::{Run, RunError, Summary};
+use crate::run::{Run, Summary};
+use crate::sweep::SweepError;
 use crate::sweep::{run_jobs, Job, SweepOptions};
 use crate::validate::{
     energy_drift, glass_config, head_on_at, pair_hertz_time, PAPER_DENSITY, PAPER_RADIUS,
@@ -236,19 +237,27 @@ fn points(opts: &TradeOptions) -> Vec<Point> {
 }
 
 /// Run the study into `out` (discharges under `out/runs`), returning every point.
-pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, RunError> {
+pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
     let mut pts = points(opts);
     // The cheap measurements, point by point.
     for p in pts.iter_mut().filter(|p| p.refused.is_none()) {
-        let c = head_on_at(p.youngs, IMPACT, RESTITUTION, p.dt)
-            .map_err(|e| RunError::Io(format!("collision at Y = {:e}: {e}", p.youngs)))?;
+        let c = head_on_at(p.youngs, IMPACT, RESTITUTION, p.dt).map_err(|source| {
+            SweepError::Check {
+                check: "collision",
+                youngs: p.youngs,
+                source,
+            }
+        })?;
         p.restitution = Some(c.restitution);
         p.collision_overlap = Some(c.max_overlap / (2.0 * PAPER_RADIUS));
         let t0 = Instant::now();
         let steps = (ENERGY_TIME / p.dt).round() as u64;
         p.energy_drift = Some(
-            energy_drift(p.youngs, p.dt, IMPACT, steps)
-                .map_err(|e| RunError::Io(format!("energy test at Y = {:e}: {e}", p.youngs)))?,
+            energy_drift(p.youngs, p.dt, IMPACT, steps).map_err(|source| SweepError::Check {
+                check: "energy test",
+                youngs: p.youngs,
+                source,
+            })?,
         );
         p.energy_wall_s = Some(t0.elapsed().as_secs_f64());
     }
@@ -279,16 +288,13 @@ pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, RunError> {
             },
         )?;
         if opts.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-            return Err(RunError::Io(
-                "stopped: finished discharges are kept; run the same command again to go on".into(),
-            ));
+            return Err(SweepError::Stopped);
         }
         for p in pts.iter_mut().filter(|p| p.refused.is_none()) {
             let dir = out.join("runs").join(p.name());
-            let text = std::fs::read_to_string(dir.join("summary.json"))
-                .map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))?;
-            let s: Summary = serde_json::from_str(&text)
-                .map_err(|e| RunError::Io(format!("{}: {e}", dir.display())))?;
+            let text =
+                std::fs::read_to_string(dir.join("summary.json")).map_err(crate::io::at(&dir))?;
+            let s: Summary = serde_json::from_str(&text).map_err(crate::io::json_at(&dir))?;
             let run = Run::resume(&dir)?;
             let (max, mean) = pair_overlaps(&run.engine.snapshot());
             p.silo_overlap = Some(max / (2.0 * PAPER_RADIUS));
@@ -382,7 +388,8 @@ impl Trade {
                 }
                 let mean = qs.iter().map(|q| q.0).sum::<f64>() / n as f64;
                 // Independent runs: the half-widths add in quadrature.
-                let ci = qs.iter().map(|q| q.1 * q.1).sum::<f64>().sqrt() / n as f64;
+                let halves: Vec<f64> = qs.iter().map(|q| q.1).collect();
+                let ci = crate::stats::combined_ci95(&halves);
                 Some((y, mean, ci, n))
             })
             .collect()
@@ -525,7 +532,7 @@ impl Trade {
     }
 
     /// The figure: accuracy against wall time, one line per Y (both axes log₁₀).
-    pub fn plot(&self, path: &Path) -> Result<(), String> {
+    pub fn plot(&self, path: &Path) -> Result<(), crate::plot::PlotError> {
         use crate::plot::{line_plot, LinePlot, Series};
         let mut ys: Vec<f64> = self.points.iter().map(|p| p.youngs).collect();
         ys.dedup();
@@ -583,14 +590,15 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
 }
 
 /// Run the study and write `results.csv`, `trade.md` and `trade.png` into `out`.
-pub fn write_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, RunError> {
-    std::fs::create_dir_all(out).map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
+pub fn write_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
+    crate::io::create_dir_all(out)?;
     let t = run_trade(out, opts)?;
-    let io = |e: std::io::Error| RunError::Io(format!("{}: {e}", out.display()));
-    crate::dump::write_atomically(&out.join("results.csv"), t.csv().as_bytes()).map_err(io)?;
-    crate::dump::write_atomically(&out.join("trade.md"), t.markdown().as_bytes()).map_err(io)?;
+    // Named by the folder, as the study's outputs always were.
+    let named = |e: crate::io::IoError| crate::io::at(out)(e.source);
+    crate::io::write_atomically(&out.join("results.csv"), t.csv().as_bytes()).map_err(named)?;
+    crate::io::write_atomically(&out.join("trade.md"), t.markdown().as_bytes()).map_err(named)?;
     if opts.discharges {
-        t.plot(&out.join("trade.png")).map_err(RunError::Io)?;
+        t.plot(&out.join("trade.png"))?;
     }
     Ok(t)
 }

@@ -1,0 +1,136 @@
+//! The fill: where the particles start (counter-based insertion without overlap), when
+//! the orifice opens (settled bed, or the scene's fixed opening time), and what opening
+//! does (plug out, rotation on, the bed top kept for recycling).
+
+use super::{FillOutcome, MassSample, Phase, Run, RunError};
+use crate::rng::{counter_uniform, cylinder_point};
+use crate::scene::{Scene, SceneError, BOTTOM_WALL};
+use glam::DVec3;
+use silodem_core::ParticleInit;
+use std::collections::HashMap;
+
+/// Deterministic insertion: particle `id` tries positions drawn from counters
+/// (seed, id, attempt) in the cylinder above the closed bottom until one does not
+/// overlap the particles already placed.
+pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> {
+    let p = &scene.particles;
+    let (r_lo, r_hi) = scene.radius_range()?;
+    let height = scene.fill_height()?;
+    let rc = scene.silo.radius;
+    let cell = 2.0 * r_hi;
+    let key = |x: DVec3| {
+        (
+            (x.x / cell).floor() as i64,
+            (x.y / cell).floor() as i64,
+            (x.z / cell).floor() as i64,
+        )
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+    let mut out: Vec<ParticleInit> = Vec::with_capacity(p.count);
+    for id in 0..p.count as u64 {
+        let r = r_lo + (r_hi - r_lo) * counter_uniform(scene.seed, id, 0);
+        let mut placed = None;
+        for attempt in 0..10_000u64 {
+            let x = cylinder_point(scene.seed, id, 1 + 3 * attempt, rc, r, |w| {
+                r * 1.001 + (height - 2.0 * r) * w
+            });
+            let (cx, cy, cz) = key(x);
+            let mut free = true;
+            'near: for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        if let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
+                            for &j in list {
+                                let q = &out[j];
+                                if (q.position - x).length() < q.radius + r {
+                                    free = false;
+                                    break 'near;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            if free {
+                placed = Some(x);
+                break;
+            }
+        }
+        let Some(x) = placed else {
+            return Err(SceneError::unlocated(format!(
+                "could not insert particle {id} of {} without overlap in a silo of radius {rc} m up to {height:.4} m: \
+                 raise silo.height or lower particles.count",
+                p.count
+            )));
+        };
+        grid.entry(key(x)).or_default().push(out.len());
+        out.push(ParticleInit {
+            id: id as u32,
+            material: p.material,
+            radius: r,
+            position: x,
+            velocity: DVec3::ZERO,
+            angular_velocity: DVec3::ZERO,
+        });
+    }
+    Ok(out)
+}
+
+impl Run {
+    /// Stage 1 of the after-step order (`fill`): while filling, open the orifice when the
+    /// bed has settled (checked every `fill.check_interval`, not before the free-fall
+    /// time), at the fixed `fill.opening_time`, or when `fill.max_time` runs out.
+    pub(super) fn fill_stage(&mut self, t: f64, fall_time: f64) -> Result<(), RunError> {
+        let fill = &self.scene.fill;
+        match (self.state.phase, fill.opening_time) {
+            (Phase::Fill, Some(opening)) if t >= opening => {
+                let ke = self.engine.mean_kinetic_energy();
+                self.open(ke < fill.settle_kinetic_energy, ke)?;
+            }
+            (Phase::Fill, None) => {
+                let check_at = self.state.next_check as f64 * fill.check_interval;
+                if t >= check_at {
+                    self.state.next_check += 1;
+                    let ke = self.engine.mean_kinetic_energy();
+                    let settled = t >= fall_time && ke < self.scene.fill.settle_kinetic_energy;
+                    if settled || t >= self.scene.fill.max_time {
+                        self.open(settled, ke)?;
+                    }
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Open the orifice now: remove the plug and start the rotation.
+    fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
+        let t = self.engine.time();
+        self.engine.set_plugged(false);
+        let r = &self.scene.rotation;
+        if r.frequency != 0.0 && !r.during_fill {
+            let schedule = self.scene.schedule_from(t);
+            self.engine.set_wall_rotation(BOTTOM_WALL, Some(schedule))?;
+        }
+        let world = self.engine.snapshot();
+        let bed_top_m = (0..world.len())
+            .filter(|&k| !world.is_ghost(k))
+            .map(|k| world.position(k).z + world.particles().radius[k])
+            .fold(0.0f64, f64::max);
+        self.state.fill = Some(FillOutcome {
+            settled,
+            opening_time_s: t,
+            mean_kinetic_energy_j: ke,
+            threshold_j: self.scene.fill.settle_kinetic_energy,
+            bed_top_m,
+        });
+        self.state.phase = Phase::Discharge;
+        self.state.samples.push(MassSample {
+            time: t,
+            mass: 0.0,
+            count: 0,
+        });
+        self.state.next_sample = 1;
+        Ok(())
+    }
+}

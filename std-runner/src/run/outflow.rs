@@ -1,0 +1,177 @@
+//! The discharge: particles that fell below the orifice leave the silo (and are put
+//! back at the top when recycling), M(t) is sampled, the flow rate and the clogs are
+//! measured, and the discharge ends (duration, empty silo, clog or drained silo).
+
+use super::{MassSample, Phase, Run, RunError};
+use crate::flow::{measure, Exit, FlowRate};
+use crate::rng::cylinder_point;
+use crate::scene::BOTTOM_WALL;
+use silodem_core::world::Removed;
+use silodem_core::ParticleInit;
+
+impl Run {
+    /// Stage 3 of the after-step order (`outflow`): remove every particle more than
+    /// `discharge.removal_depth` below the orifice, log its exit, put it back at the top
+    /// when recycling, else stop measuring Q once too few are left.
+    pub(super) fn outflow_stage(
+        &mut self,
+        t: f64,
+        removed: &mut Vec<Removed>,
+    ) -> Result<(), RunError> {
+        let depth = self.scene.discharge.removal_depth;
+        removed.clear();
+        self.engine
+            .remove_where(|w, k| w.relative_position(k).z < -depth, removed);
+        for r in removed.iter() {
+            self.state.exits.push(Exit {
+                time: t,
+                mass: r.mass,
+            });
+        }
+        if self.scene.discharge.recycle {
+            for r in removed.clone() {
+                self.reinsert(r.id, r.radius)?;
+            }
+        } else if self.state.measure_until.is_none()
+            && (self.engine.len() as f64)
+                < self.scene.discharge.min_remaining_fraction * self.state.initial_count as f64
+        {
+            self.state.measure_until = Some(t);
+        }
+        Ok(())
+    }
+
+    /// Stage 5 of the after-step order (`mass curve and end`): the M(t) samples due by
+    /// `t`, then whether the discharge is over.
+    pub(super) fn mass_curve_and_end_stage(&mut self, t: f64) {
+        let opened = self.state.fill.expect("open").opening_time_s;
+        let interval = self.scene.output.sample_interval;
+        while t >= opened + self.state.next_sample as f64 * interval {
+            let (mass, count) = self.discharged();
+            self.state.samples.push(MassSample {
+                time: opened + self.state.next_sample as f64 * interval,
+                mass,
+                count,
+            });
+            self.state.next_sample += 1;
+        }
+        if let Some(r) = self.end_reason(t, opened) {
+            self.state.end_reason = Some(r.to_string());
+            self.state.phase = Phase::Done;
+        }
+    }
+
+    /// Why the discharge ends at `t`, if it does.
+    fn end_reason(&self, t: f64, opened: f64) -> Option<&'static str> {
+        let d = &self.scene.discharge;
+        let last_exit = self.state.exits.last().map_or(opened, |e| e.time);
+        if t >= opened + d.duration {
+            Some("duration")
+        } else if self.engine.is_empty() {
+            Some("empty")
+        } else if d.stop_at_clog && t - last_exit >= d.clog_time {
+            Some(if self.particles_over_orifice() {
+                "clogged"
+            } else {
+                "drained"
+            })
+        } else {
+            None
+        }
+    }
+
+    /// Put a removed particle back at the top at a free position (recycling).
+    fn reinsert(&mut self, id: u32, radius: f64) -> Result<(), RunError> {
+        let world = self.engine.snapshot().into_owned();
+        // Just above the bed as it was at the opening — not above the highest particle,
+        // which is often one recycled a moment ago and still falling: stacking on that
+        // would build a column of falling particles ever higher and drain the bed.
+        let top = match self.state.fill.map(|f| f.bed_top_m) {
+            Some(t) if t > 0.0 => t,
+            _ => (0..world.len())
+                .map(|k| world.position(k).z + world.particles().radius[k])
+                .fold(0.0f64, f64::max),
+        };
+        let rc = self.scene.silo.radius;
+        let n = self.state.recycled;
+        for attempt in 0..1000u64 {
+            let k = 1_000_000 + 3 * (attempt + 1000 * n);
+            let x = cylinder_point(self.scene.seed, id as u64, k, rc, radius, |w| {
+                top + radius * (1.0 + 4.0 * w)
+            });
+            let free = (0..world.len())
+                .all(|j| (world.position(j) - x).length() >= world.particles().radius[j] + radius);
+            if free {
+                let init = ParticleInit {
+                    id,
+                    material: self.scene.particles.material,
+                    radius,
+                    position: x,
+                    velocity: glam::DVec3::ZERO,
+                    angular_velocity: glam::DVec3::ZERO,
+                };
+                self.engine
+                    .insert(&init)
+                    .map_err(|e| RunError::Recycle { id, cause: Some(e) })?;
+                self.state.recycled += 1;
+                return Ok(());
+            }
+        }
+        Err(RunError::Recycle { id, cause: None })
+    }
+
+    /// Mass (kg) and number of the particles out so far.
+    pub(super) fn discharged(&self) -> (f64, u64) {
+        let mass = self.state.exits.iter().fold(0.0, |m, e| m + e.mass);
+        (mass, self.state.exits.len() as u64)
+    }
+
+    /// Whether particles sit over the orifice (an arch), as opposed to a silo that has
+    /// drained down to its dead zones: some centre within D/2 + r of the orifice axis
+    /// and less than three diameters above the bottom.
+    pub fn particles_over_orifice(&self) -> bool {
+        let world = self.engine.snapshot();
+        let frame = world.wall_frames()[BOTTOM_WALL];
+        let [ox, oy] = self.scene.silo.orifice_offset;
+        let centre = (
+            frame.cos * ox - frame.sin * oy,
+            frame.sin * ox + frame.cos * oy,
+        );
+        let half = 0.5 * self.scene.silo.orifice_diameter;
+        (0..world.len()).any(|k| {
+            let x = world.relative_position(k);
+            let r = world.particles().radius[k];
+            let (dx, dy) = (x.x - centre.0, x.y - centre.1);
+            (dx * dx + dy * dy).sqrt() < half + r && x.z > -r && x.z < 6.0 * r
+        })
+    }
+
+    /// Q and clogs so far.
+    pub fn flow(&self) -> FlowRate {
+        let opened = self
+            .state
+            .fill
+            .map_or(self.engine.time(), |f| f.opening_time_s);
+        let from = opened + self.scene.discharge.skip_initial;
+        let to = self.state.measure_until.unwrap_or(self.engine.time());
+        let mut q = measure(
+            &self.state.exits,
+            opened,
+            from,
+            to,
+            self.scene.discharge.clog_time,
+            10,
+        );
+        // Clogs are judged over the whole discharge, up to now.
+        q.clogs = measure(
+            &self.state.exits,
+            opened,
+            opened,
+            self.engine.time(),
+            self.scene.discharge.clog_time,
+            1,
+        )
+        .clogs;
+        q
+    }
+}

@@ -1,0 +1,165 @@
+//! The plan of a scene: the kernel's compiled [`Plan`] (with the scene's line numbers in
+//! its errors) and what `silodem plan` prints about it.
+
+use crate::scene::{Scene, SceneError};
+use silodem_core::Plan;
+
+/// The Plan for a scene (validated, with line numbers in errors).
+pub fn plan_scene(scene: &Scene, source: &str) -> Result<Plan, SceneError> {
+    let config = scene.compile_checked(source)?;
+    let range = scene.radius_range()?;
+    let mats = if scene.particles.list.is_empty() && scene.particles.csv.is_none() {
+        vec![scene.particles.material]
+    } else {
+        scene
+            .explicit_particles()?
+            .iter()
+            .map(|p| p.material)
+            .collect()
+    };
+    Plan::new(config, range, &mats).map_err(|e| SceneError {
+        line: crate::scene::locate_field(source, &e.field),
+        message: e.to_string(),
+    })
+}
+
+/// What `silodem plan` prints: what is modelled, the derived constants and the cost.
+pub fn describe_plan(scene: &Scene, plan: &Plan) -> String {
+    let n = if scene.particles.list.is_empty() && scene.particles.csv.is_none() {
+        scene.particles.count
+    } else {
+        scene.explicit_particles().map_or(0, |v| v.len())
+    };
+    let sim = scene.fill.opening_time.unwrap_or(scene.fill.max_time) + scene.discharge.duration;
+    let steps = (sim / plan.config.dt).ceil();
+    let mut s = String::new();
+    describe_scene(&mut s, scene, n, plan);
+    describe_models(&mut s, scene, plan);
+    describe_derived(&mut s, plan, n);
+    s.push_str(&format!(
+        "cost: at most {:.0} steps ({} s fill + {} s discharge) ≈ {:.3e} particle-steps\n",
+        steps,
+        scene.fill.max_time,
+        scene.discharge.duration,
+        steps * n as f64
+    ));
+    s.push_str(&format!(
+        "  ≈ {:.0} s at 4e6 particle-steps/s (one core, measured on this kind of machine)\n",
+        steps * n as f64 / 4e6
+    ));
+    if let Some(spec) = &scene.cg {
+        describe_cg(&mut s, scene, spec);
+    }
+    s
+}
+
+/// `scene:`, `particles:` and `silo:` lines.
+fn describe_scene(s: &mut String, scene: &Scene, n: usize, plan: &Plan) {
+    let (r_lo, r_hi) = plan.radius_range;
+    s.push_str(&format!("scene: {}\n", scene.name));
+    s.push_str(&format!(
+        "particles: {n}, radius {:.4e}..{:.4e} m, material {}\n",
+        r_lo, r_hi, scene.particles.material
+    ));
+    s.push_str(&format!(
+        "silo: R_c = {} m, h = {} m, D = {} m ({:.2} d), rotation f = {} Hz{}\n",
+        scene.silo.radius,
+        scene.silo.height,
+        scene.silo.orifice_diameter,
+        scene.silo.orifice_diameter / (2.0 * r_hi),
+        scene.rotation.frequency,
+        if scene.rotation.during_fill {
+            " (also during the fill)"
+        } else {
+            " (from the opening)"
+        }
+    ));
+}
+
+/// What is modelled (`modelled:`).
+fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
+    let m = plan.models;
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    s.push_str("modelled:\n");
+    s.push_str(&format!(
+        "  tangential springs and friction: {}\n",
+        yes(m.tangential)
+    ));
+    s.push_str(&format!(
+        "  rotation (torques, angular momentum): {}\n",
+        yes(m.rotation)
+    ));
+    s.push_str(&format!(
+        "  wall velocities: {} (the bottom rotates{})\n",
+        yes(m.wall_velocity || scene.rotation.frequency != 0.0),
+        if scene.rotation.frequency == 0.0 {
+            ": no"
+        } else {
+            ""
+        }
+    ));
+    s.push_str(&format!(
+        "  orientation quaternions: {}\n",
+        yes(m.orientation)
+    ));
+}
+
+/// The derived constants (`derived:`).
+fn describe_derived(s: &mut String, plan: &Plan, n: usize) {
+    let t = plan.times;
+    let c = &plan.config;
+    s.push_str("derived:\n");
+    s.push_str(&format!(
+        "  impact velocity assumed: {:.3} m/s\n",
+        c.impact_velocity
+    ));
+    s.push_str(&format!("  Hertz contact time t_H: {:.4e} s\n", t.hertz));
+    s.push_str(&format!("  Rayleigh time t_R: {:.4e} s\n", t.rayleigh));
+    s.push_str(&format!(
+        "  dt = {:e} s; bound min(0.1 t_H, 0.2 t_R) = {:.4e} s; steps per contact ≈ {:.1}\n",
+        c.dt,
+        t.dt_max,
+        t.hertz / c.dt
+    ));
+    s.push_str(&format!(
+        "  fixed point: positions 2^-{} m (±2048 m), forces 2^-64 N, torques 2^-80 N·m\n",
+        silodem_core::fixed::POS_BITS
+    ));
+    s.push_str(&format!("  Verlet skin: {:.4e} m\n", plan.skin));
+    let bytes = n * plan.bytes_per_particle();
+    s.push_str(&format!(
+        "  memory for particle state: ≈ {:.1} MiB\n",
+        bytes as f64 / 1048576.0
+    ));
+}
+
+/// The `coarse-graining:` line of a `[cg]` table.
+fn describe_cg(s: &mut String, scene: &Scene, spec: &crate::cg::CgSpec) {
+    match scene.cg_sampler(spec) {
+        Ok(cg) => {
+            let g = &cg.main;
+            s.push_str(&format!(
+                    "coarse-graining: {} kernel, w = {:.4e} m (cut-off {:.4e} m), {} grid {:?} nodes, \
+                     a sample every {} s from {} s after the opening{}; contact forces recorded: {}\n",
+                    spec.kernel.name(),
+                    cg.width,
+                    crate::cg::Kernel::cutoff(&cg.kernel),
+                    g.geometry.name(),
+                    [g.n[0], g.n[1], g.n[2]],
+                    spec.interval,
+                    cg.start,
+                    if spec.flowing_only {
+                        ", flowing intervals only"
+                    } else {
+                        ""
+                    },
+                    if spec.contact_stress {
+                        "at sample steps only (contact stress)"
+                    } else {
+                        "no"
+                    }
+                ));
+        }
+        Err(e) => s.push_str(&format!("coarse-graining: {e}\n")),
+    }
+}

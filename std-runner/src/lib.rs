@@ -2,6 +2,7 @@
 //! checkpoints), flow-rate analysis, plots and the kernel's validation scenarios.
 
 pub mod cg;
+pub mod commands;
 pub mod dump;
 pub mod engine;
 pub mod fit;

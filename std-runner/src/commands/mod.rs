@@ -1,0 +1,164 @@
+//! The commands of the `silodem` binary, one file each, callable from tests: each takes
+//! its parsed arguments, prints what the command prints on stdout, and returns a
+//! [`CommandError`] whose [`exit_code`](CommandError::exit_code) `main` returns.
+//!
+//! A new command is a new file here with its `Args` struct and function, and one
+//! variant in `main.rs`'s `Command`.
+
+pub mod cg;
+pub mod plan;
+pub mod run;
+pub mod scene;
+pub mod sweep;
+pub mod trade;
+pub mod validate;
+
+use crate::run::RunError;
+use crate::scene::SceneError;
+use crate::sweep::SweepError;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by Ctrl-C: runs, sweeps and the trade study stop cleanly (checkpoint, summary).
+pub static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Install the Ctrl-C handler: the first press sets [`STOP`], the second exits at once.
+pub fn install_ctrl_c() {
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            // Second Ctrl-C: give up at once.
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping: writing checkpoint and summary (Ctrl-C again to abort)");
+    });
+}
+
+/// Whether progress bars are hidden: asked for, or stderr is not a terminal.
+pub fn quiet(asked: bool) -> bool {
+    use std::io::IsTerminal;
+    asked || !std::io::stderr().is_terminal()
+}
+
+/// Why a command failed, and whether it was the input (exit status 2) or the work (1).
+#[derive(Debug)]
+pub enum CommandError {
+    /// A scene that cannot be loaded or planned (`what`: the name the user gave).
+    Scene {
+        /// The scene argument.
+        what: String,
+        /// What is wrong.
+        source: SceneError,
+    },
+    /// A run that cannot start or resume (`what`: the scene or the run folder).
+    Start {
+        /// The scene argument or the run folder.
+        what: String,
+        /// What is wrong.
+        source: RunError,
+    },
+    /// A command-line value outside what is allowed.
+    Argument(String),
+    /// An invalid sweep file.
+    SweepFile(SweepError),
+    /// A run that failed while stepping or writing.
+    Run(RunError),
+    /// A sweep, its report or the trade study failed.
+    Sweep(SweepError),
+    /// `silodem validate`: a check failed (the table says which).
+    ValidationsFailed,
+}
+
+impl CommandError {
+    /// The exit status: 2 for bad input, 1 for a failure of the work itself.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CommandError::Scene { .. }
+            | CommandError::Start { .. }
+            | CommandError::Argument(_)
+            | CommandError::SweepFile(_) => 2,
+            CommandError::Run(_) | CommandError::Sweep(_) | CommandError::ValidationsFailed => 1,
+        }
+    }
+}
+
+impl std::fmt::Display for CommandError {
+    /// The line printed on stderr.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CommandError::Scene { what, source } => write!(f, "error: {what}: {source}"),
+            CommandError::Start { what, source } => write!(f, "error: {what}: {source}"),
+            CommandError::Argument(m) => write!(f, "error: {m}"),
+            CommandError::SweepFile(e) | CommandError::Sweep(e) => write!(f, "error: {e}"),
+            CommandError::Run(e) => write!(f, "error: {e}"),
+            CommandError::ValidationsFailed => write!(f, "some validations failed"),
+        }
+    }
+}
+
+impl std::error::Error for CommandError {}
+
+impl From<RunError> for CommandError {
+    fn from(e: RunError) -> Self {
+        CommandError::Run(e)
+    }
+}
+
+impl From<SweepError> for CommandError {
+    fn from(e: SweepError) -> Self {
+        CommandError::Sweep(e)
+    }
+}
+
+/// `"-"` or the value with five decimals (for optional numbers in a summary line).
+fn five(x: Option<f64>) -> String {
+    x.map_or("-".to_string(), |v| format!("{v:.5}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unknown_preset_is_bad_input_with_the_message_users_see() {
+        let e = scene::scene(&scene::SceneArgs {
+            name: "nopreset".into(),
+        })
+        .unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert_eq!(
+            e.to_string(),
+            "error: no preset named \"nopreset\" (presets: default, paper, tiny)"
+        );
+    }
+
+    #[test]
+    fn a_missing_scene_file_is_bad_input_named_by_the_argument() {
+        let e = plan::plan(&plan::PlanArgs {
+            scene: "no-such-scene.toml".into(),
+        })
+        .unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(
+            e.to_string()
+                .starts_with("error: no-such-scene.toml: cannot read scene file"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn failures_of_the_work_exit_with_one_and_validations_without_prefix() {
+        let e = sweep::report(&sweep::ReportArgs {
+            dir: "no-such-sweep-folder".into(),
+        })
+        .unwrap_err();
+        assert_eq!(e.exit_code(), 1);
+        assert!(
+            e.to_string().starts_with("error: no-such-sweep-folder"),
+            "{e}"
+        );
+        assert_eq!(CommandError::ValidationsFailed.exit_code(), 1);
+        assert_eq!(
+            CommandError::ValidationsFailed.to_string(),
+            "some validations failed"
+        );
+    }
+}

@@ -1,0 +1,115 @@
+//! `silodem run` and `silodem resume`: start (or continue) a run on its domains until it
+//! is done or stopped, and print its summary line.
+
+use super::{five, install_ctrl_c, quiet, CommandError, STOP};
+use crate::run::{Run, RunOptions, Summary};
+use crate::scene::Scene;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `silodem run`.
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// Scene file, or a preset: default, paper, tiny.
+    #[arg(default_value = "default")]
+    pub scene: String,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Stop (resumably) after this many steps.
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Domains (threads) of the decomposition; results are identical for any count.
+    /// Default: the cores, but at least 5000 particles per domain.
+    #[arg(long)]
+    pub domains: Option<usize>,
+}
+
+/// Arguments of `silodem resume`.
+#[derive(clap::Args, Debug)]
+pub struct ResumeArgs {
+    /// The run's output folder.
+    pub dir: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Stop (resumably) after this many more steps.
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Domains (threads); results are identical for any count.
+    #[arg(long)]
+    pub domains: Option<usize>,
+}
+
+/// `silodem run`.
+pub fn run(a: &RunArgs) -> Result<(), CommandError> {
+    let scene_error = |source| CommandError::Scene {
+        what: a.scene.clone(),
+        source,
+    };
+    let (parsed, source) = Scene::load(&a.scene).map_err(scene_error)?;
+    install_ctrl_c();
+    let run = Run::start(parsed, &source, &a.out).map_err(|source| CommandError::Start {
+        what: a.scene.clone(),
+        source,
+    })?;
+    advance(run, a.domains, a.quiet, a.max_steps, &a.out)
+}
+
+/// `silodem resume`.
+pub fn resume(a: &ResumeArgs) -> Result<(), CommandError> {
+    install_ctrl_c();
+    let run = Run::resume(&a.dir).map_err(|source| CommandError::Start {
+        what: a.dir.display().to_string(),
+        source,
+    })?;
+    advance(run, a.domains, a.quiet, a.max_steps, &a.dir)
+}
+
+/// The default domain count: the cores, but at least 5000 particles per domain (below
+/// that the per-step synchronisation costs more than the second core gives).
+pub fn default_domains(particles: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    cores.min(particles / 5000).max(1)
+}
+
+/// Run (or continue) `run` on its domains until done or stopped, and print its line.
+fn advance(
+    mut run: Run,
+    domains: Option<usize>,
+    quiet_asked: bool,
+    max_steps: Option<u64>,
+    dir: &Path,
+) -> Result<(), CommandError> {
+    run.set_domains(domains.unwrap_or_else(|| default_domains(run.engine.len())));
+    let opts = RunOptions {
+        quiet: quiet(quiet_asked),
+        stop: Some(&STOP),
+        max_steps,
+    };
+    let summary = run.advance(&opts)?;
+    println!("{}", summary_line(&summary, dir));
+    Ok(())
+}
+
+/// The line `silodem run` prints at the end.
+pub fn summary_line(summary: &Summary, dir: &Path) -> String {
+    format!(
+        "{}: {} of {} particles out ({:.4} kg) in {:.3} s simulated; Q = {} ± {} kg/s; clogged: {}; \
+         {:.3e} particle-steps/s; state hash {}; {} -> {}",
+        summary.scene,
+        summary.discharged_count,
+        summary.particles,
+        summary.discharged_mass_kg,
+        summary.simulated_time_s,
+        five(summary.flow_rate_kg_per_s),
+        five(summary.flow_rate_ci95_kg_per_s),
+        summary.clogged,
+        summary.particle_steps_per_second,
+        summary.state_hash,
+        if summary.finished { "finished" } else { "interrupted (resume with `silodem resume`)" },
+        dir.display()
+    )
+}

@@ -1,5 +1,19 @@
 //! silodem: the runner library — scene files, runs (fill, discharge, outputs,
 //! checkpoints), flow-rate analysis, plots and the kernel's validation scenarios.
+//!
+//! The modules form layers; a module uses only lower layers, and inside a layer only the
+//! modules listed before it (`tests/layers.rs` fails on an import that points up;
+//! `docs/architecture.md` says where a change goes):
+//!
+//! | layer | modules | what |
+//! |---|---|---|
+//! | utilities | [`io`], [`stats`], [`rng`], [`ranges`], [`fpenv`], [`plot`], [`fit`] | files, statistics, random draws, range checks, the float environment, figures, fits |
+//! | domain | [`flow`], [`cg`], [`scene`], [`dump`], [`parallel`], [`engine`], [`validate`] | Q and clogs, coarse-graining, scene files, particle dumps, the domain decomposition and the engine over it, the kernel's validation scenes |
+//! | run | [`run`] | one run: its stages, observers, outputs, checkpoints |
+//! | studies | [`sweep`], [`trade`] | many runs: grids, their report, the speed–accuracy study |
+//! | commands | [`commands`] | one function per `silodem` command; `main.rs` is clap and the exit status |
+
+#![warn(missing_docs)]
 
 pub mod cg;
 pub mod commands;

@@ -1,4 +1,4 @@
-//! Tangential contact history ("springs"), keyed by identity (DESIGN, rule 4).
+//! Tangential contact history ("springs"), keyed by identity (docs/architecture.md, rule 4).
 //!
 //! Each particle owns the springs of its contacts with higher-id particles and with
 //! walls, in a fixed-capacity list: a full list is an error, never a silent drop. The

@@ -5,7 +5,7 @@
 //! (rim, plug) that may rotate about the silo axis, velocity Verlet for translation and
 //! Fincham's leap-frog for rotation.
 //!
-//! **Determinism contract** (see `DESIGN.md`): positions on an i64 lattice, forces and
+//! **Determinism contract** (see `docs/architecture.md`): positions on an i64 lattice, forces and
 //! torques accumulated as i128 fixed point, momenta as integers, pairs computed with the
 //! lower id first, history keyed by identity, only IEEE-exact operations and the pinned
 //! libm. A run gives the same [`World::state_hash`] on every platform and profile and

@@ -1,6 +1,6 @@
 //! Materials and the per-pair contact constants derived from them.
 //!
-//! Two parameterisations (DESIGN § Physics):
+//! Two parameterisations (docs/architecture.md § Physics):
 //! * [`ContactModel::Effective`]: the seed paper's — one effective Young's modulus Y and
 //!   shear modulus G, restitution e_n and friction μ for every pair and every wall;
 //! * [`ContactModel::Mixed`]: per-material (E, ν) combined as LIGGGHTS does

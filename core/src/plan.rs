@@ -1,5 +1,5 @@
 //! The Plan: a validated setup compiled into exactly what must be computed
-//! (DESIGN § Data flow). It decides what is modelled, derives the contact constants
+//! (docs/architecture.md § Data flow). It decides what is modelled, derives the contact constants
 //! and the time-step bounds, and refuses what cannot run correctly.
 
 use crate::config::{Config, ParticleInit};

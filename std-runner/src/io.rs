@@ -1,7 +1,7 @@
 //! File-system helpers of the runner: atomic writes, and reads and folder creation whose
 //! error carries the path it concerns ([`IoError`]).
 //!
-//! Every output file goes through [`write_atomically`] (determinism rule R7 of
+//! Every output file goes through [`write_atomically`] (determinism rule 13 of
 //! `docs/architecture.md`: a crash leaves the old file or the new one, never half of one).
 
 use std::io::Write as _;

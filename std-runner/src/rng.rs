@@ -1,7 +1,7 @@
 //! The runner's random numbers, all from one mixing function (splitmix64's finaliser):
 //! a sequential generator for test and validation scenes ([`Rng`]), the counter-based
 //! uniform that places particles ([`counter_uniform`]: the same number for the same
-//! (seed, id, k) whatever else happens in the run — determinism rule R5 of
+//! (seed, id, k) whatever else happens in the run — determinism rule 10 of
 //! `docs/architecture.md`), and the uniform point in a cylinder both the initial fill
 //! and recycling draw ([`cylinder_point`]).
 

@@ -2,8 +2,8 @@
 //! each at fixed points of the after-step order (`docs/architecture.md`, "After a
 //! step"): whether the coming step must record contact forces, after the step (before
 //! any particle is removed), after the step's exits are known, and when the outputs are
-//! written. An observer never changes the trajectory (determinism rule R4); what it
-//! must carry across a checkpoint lives in [`RunState`].
+//! written. An observer never changes the trajectory (determinism rule 9 of
+//! `docs/architecture.md`); what it must carry across a checkpoint lives in [`RunState`].
 //!
 //! A new observer is a new file implementing [`Observer`], pushed in [`observers_of`].
 

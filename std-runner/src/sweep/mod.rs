@@ -13,7 +13,11 @@
 //! seed = [1, 2]
 //! ```
 
+pub mod claims;
+pub mod data;
 pub mod error;
+pub mod figures;
+pub mod fits;
 pub mod report;
 
 pub use error::SweepError;

@@ -19,7 +19,9 @@
 //! sweep machinery's jobs (`OUT/runs/…`), so the study is resumable and a finished run is
 //! never redone.
 
-use crate::fit::ratio_ci;
+pub mod analysis;
+pub mod output;
+
 use crate::run::{Run, Summary};
 use crate::sweep::SweepError;
 use crate::sweep::{run_jobs, Job, SweepOptions};
@@ -27,7 +29,6 @@ use crate::validate::{
     energy_drift, glass_config, head_on_at, pair_hertz_time, PAPER_DENSITY, PAPER_RADIUS,
 };
 use silodem_core::{ParticleInit, Plan};
-use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -305,290 +306,6 @@ pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
     Ok(Trade { points: pts })
 }
 
-impl Trade {
-    /// The reference: the stiffest Y at its smallest dt that has a Q.
-    pub fn reference(&self) -> Option<&Point> {
-        let y = self
-            .points
-            .iter()
-            .filter(|p| p.q().is_some())
-            .map(|p| p.youngs)
-            .fold(f64::NAN, f64::max);
-        self.points
-            .iter()
-            .filter(|p| p.youngs == y && p.q().is_some())
-            .min_by(|a, b| a.dt.total_cmp(&b.dt))
-    }
-
-    /// (Q − Q_ref)/Q_ref and its 95 % half-width.
-    pub fn q_deviation(&self, p: &Point) -> Option<(f64, f64)> {
-        let (q, c) = p.q()?;
-        let (q0, c0) = self.reference()?.q()?;
-        let (r, e) = ratio_ci(q, c, q0, c0);
-        Some((r - 1.0, e))
-    }
-
-    /// Q's deviation when it is significant (|deviation| above its 95 % half-width), else 0.
-    fn significant_q_deviation(&self, p: &Point) -> Option<f64> {
-        let (d, e) = self.q_deviation(p)?;
-        Some(if d.abs() > e { d.abs() } else { 0.0 })
-    }
-
-    /// The worst of a point's errors: restitution error, energy drift, the mean contact
-    /// overlap in the silo over d (the departure from the paper's nearly rigid spheres;
-    /// the mean, as the largest overlap of one snapshot is one transient impact), and Q's
-    /// deviation where significant — the point's own, or that of its Y pooled over the
-    /// time steps (one run resolves ≈ ±13 %, the pool ≈ ±6 %).
-    pub fn worst_error(&self, p: &Point) -> Option<f64> {
-        let pooled = self
-            .pooled_q_deviation()
-            .into_iter()
-            .find(|x| x.0 == p.youngs)
-            .map_or(0.0, |(_, d, e)| if d.abs() > e { d.abs() } else { 0.0 });
-        Some(
-            p.restitution_error()?
-                .max(p.energy_drift?)
-                .max(p.silo_mean_overlap?)
-                .max(self.significant_q_deviation(p)?)
-                .max(pooled),
-        )
-    }
-
-    /// Per Y: (Y, deviation of the pooled Q from the stiffest Y's, its 95 % half-width).
-    pub fn pooled_q_deviation(&self) -> Vec<(f64, f64, f64)> {
-        let pooled = self.pooled_q();
-        let Some(&(_, q0, c0, _)) = pooled.first() else {
-            return Vec::new();
-        };
-        pooled
-            .iter()
-            .map(|&(y, q, c, _)| {
-                let (r, e) = ratio_ci(q, c, q0, c0);
-                (y, r - 1.0, e)
-            })
-            .collect()
-    }
-
-    /// Q pooled over every dt of one Y (dt barely matters once the restitution error is
-    /// small, so pooling resolves the Y dependence better): (Y, mean, 95 % half-width, runs).
-    pub fn pooled_q(&self) -> Vec<(f64, f64, f64, usize)> {
-        let mut ys: Vec<f64> = self.points.iter().map(|p| p.youngs).collect();
-        ys.dedup();
-        ys.into_iter()
-            .filter_map(|y| {
-                let qs: Vec<(f64, f64)> = self
-                    .points
-                    .iter()
-                    .filter(|p| p.youngs == y)
-                    .filter_map(Point::q)
-                    .collect();
-                let n = qs.len();
-                if n == 0 {
-                    return None;
-                }
-                let mean = qs.iter().map(|q| q.0).sum::<f64>() / n as f64;
-                // Independent runs: the half-widths add in quadrature.
-                let halves: Vec<f64> = qs.iter().map(|q| q.1).collect();
-                let ci = crate::stats::combined_ci95(&halves);
-                Some((y, mean, ci, n))
-            })
-            .collect()
-    }
-
-    /// The points that no other point beats on both wall time and worst error (the Pareto
-    /// front of cost against accuracy), cheapest first.
-    pub fn pareto(&self) -> Vec<&Point> {
-        let scored: Vec<(&Point, (f64, f64))> = self
-            .points
-            .iter()
-            .filter_map(|p| Some((p, (p.wall_s()?, self.worst_error(p)?))))
-            .collect();
-        let costs: Vec<(f64, f64)> = scored.iter().map(|s| s.1).collect();
-        pareto_front(&costs)
-            .into_iter()
-            .map(|k| scored[k].0)
-            .collect()
-    }
-
-    /// `results.csv`: one row per point.
-    pub fn csv(&self) -> String {
-        let mut s = String::from(
-            "youngs_modulus_pa,steps_per_hertz_time,dt_s,dt_max_s,refused,restitution,\
-             restitution_error,collision_overlap_over_d,energy_drift,energy_wall_s,\
-             flow_rate_kg_per_s,flow_rate_ci95_kg_per_s,q_deviation,q_deviation_ci95,\
-             discharge_wall_s,particle_steps_per_s,silo_overlap_over_d,silo_mean_overlap_over_d,\
-             state_hash\n",
-        );
-        let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
-        for p in &self.points {
-            let dev = self.q_deviation(p);
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                p.youngs,
-                p.divisor,
-                p.dt,
-                p.dt_max,
-                p.refused.is_some(),
-                num(p.restitution),
-                num(p.restitution_error()),
-                num(p.collision_overlap),
-                num(p.energy_drift),
-                num(p.energy_wall_s),
-                num(p.q().map(|q| q.0)),
-                num(p.q().map(|q| q.1)),
-                num(dev.map(|d| d.0)),
-                num(dev.map(|d| d.1)),
-                num(p.wall_s()),
-                num(p.discharge.as_ref().map(|s| s.particle_steps_per_second)),
-                num(p.silo_overlap),
-                num(p.silo_mean_overlap),
-                p.discharge
-                    .as_ref()
-                    .map_or(String::new(), |s| s.state_hash.clone()),
-            );
-        }
-        s
-    }
-
-    /// The Markdown tables: every point, then the Pareto front.
-    pub fn markdown(&self) -> String {
-        let mut md = String::new();
-        let pct = |x: Option<f64>| x.map_or("–".into(), |v| format!("{:.2} %", 100.0 * v));
-        let sci = |x: Option<f64>| x.map_or("–".into(), |v| format!("{v:.1e}"));
-        if let Some(r) = self.reference() {
-            let _ = writeln!(
-                md,
-                "Reference for Q: Y = {:.0e} Pa, dt = t_H/{:.0} = {:.2e} s, Q = {:.5} ± {:.5} kg/s.\n",
-                r.youngs,
-                r.divisor,
-                r.dt,
-                r.q().map_or(f64::NAN, |q| q.0),
-                r.q().map_or(f64::NAN, |q| q.1)
-            );
-        }
-        let _ = writeln!(
-            md,
-            "| Y (Pa) | t_H/dt | dt (s) | restitution error | overlap / d: collision max, silo max, silo mean | energy drift | Q deviation (95 %) | discharge wall time (s) |\n|---|---|---|---|---|---|---|---|"
-        );
-        for p in &self.points {
-            if let Some(why) = &p.refused {
-                let _ = writeln!(
-                    md,
-                    "| {:.0e} | {:.0} | {:.2e} | refused: {why} | | | | |",
-                    p.youngs, p.divisor, p.dt
-                );
-                continue;
-            }
-            let dev = self.q_deviation(p);
-            let _ = writeln!(
-                md,
-                "| {:.0e} | {}{:.1} | {:.2e} | {} | {}, {}, {} | {} | {} | {} |",
-                p.youngs,
-                if p.at_bound { "dt_max = " } else { "" },
-                p.divisor,
-                p.dt,
-                pct(p.restitution_error()),
-                sci(p.collision_overlap),
-                sci(p.silo_overlap),
-                sci(p.silo_mean_overlap),
-                sci(p.energy_drift),
-                dev.map_or("–".into(), |(d, e)| format!(
-                    "{:+.1} ± {:.1} %",
-                    100.0 * d,
-                    100.0 * e
-                )),
-                p.wall_s().map_or("–".into(), |w| format!("{w:.1}")),
-            );
-        }
-        let pooled = self.pooled_q();
-        if !pooled.is_empty() {
-            let _ = writeln!(md, "\nQ pooled over the time steps of each Y (deviation from the stiffest Y):\n\n| Y (Pa) | runs | Q (kg/s) | deviation (95 %) |\n|---|---|---|---|");
-            for (&(y, q, c, n), &(_, d, e)) in pooled.iter().zip(&self.pooled_q_deviation()) {
-                let _ = writeln!(
-                    md,
-                    "| {y:.0e} | {n} | {q:.5} ± {c:.5} | {:+.1} ± {:.1} % |",
-                    100.0 * d,
-                    100.0 * e
-                );
-            }
-        }
-        let front = self.pareto();
-        if !front.is_empty() {
-            let _ = writeln!(md, "\nPareto front (no other point is both faster and more accurate), cheapest first. Worst error = the largest of the restitution error, the energy drift, the mean contact overlap in the silo over d, and Q's deviation (the point's own or its Y's pooled one) where it exceeds its 95 % interval:\n\n| Y (Pa) | t_H/dt | dt (s) | wall time (s) | worst error |\n|---|---|---|---|---|");
-            for p in front {
-                let _ = writeln!(
-                    md,
-                    "| {:.0e} | {:.1} | {:.2e} | {:.1} | {:.2} % |",
-                    p.youngs,
-                    p.divisor,
-                    p.dt,
-                    p.wall_s().unwrap_or(f64::NAN),
-                    100.0 * self.worst_error(p).unwrap_or(f64::NAN)
-                );
-            }
-        }
-        md
-    }
-
-    /// The figure: accuracy against wall time, one line per Y (both axes log₁₀).
-    pub fn plot(&self, path: &Path) -> Result<(), crate::plot::PlotError> {
-        use crate::plot::{line_plot, LinePlot, Series};
-        let mut ys: Vec<f64> = self.points.iter().map(|p| p.youngs).collect();
-        ys.dedup();
-        let mut series = Vec::new();
-        let mut markers = Vec::new();
-        for y in ys {
-            let mut pts: Vec<(f64, f64)> = self
-                .points
-                .iter()
-                .filter(|p| p.youngs == y)
-                .filter_map(|p| {
-                    Some((
-                        p.wall_s()?.log10(),
-                        (100.0 * self.worst_error(p)?).max(1e-4).log10(),
-                    ))
-                })
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            series.push(Series {
-                label: format!("Y = {y:.0e} Pa, dt = t_H/k (k = 200 at the right)"),
-                points: pts.clone(),
-            });
-            markers.push(Series {
-                label: String::new(),
-                points: pts,
-            });
-        }
-        line_plot(
-            path,
-            &LinePlot {
-                title: "Accuracy against cost (500-sphere discharge, one core)",
-                x_label: "log₁₀ wall time of the discharge (s)",
-                y_label: "log₁₀ worst error (%)",
-                series: &series,
-                markers: &markers,
-                shaded_x: &[],
-            },
-        )
-    }
-}
-
-/// The indices of the (cost, error) pairs that no other pair beats on both (at least as
-/// good on both and better on one), by increasing cost.
-pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
-    let mut front: Vec<usize> = (0..points.len())
-        .filter(|&k| {
-            let a = points[k];
-            !points
-                .iter()
-                .any(|b| b.0 <= a.0 && b.1 <= a.1 && (b.0 < a.0 || b.1 < a.1))
-        })
-        .collect();
-    front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
-    front
-}
-
 /// Run the study and write `results.csv`, `trade.md` and `trade.png` into `out`.
 pub fn write_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
     crate::io::create_dir_all(out)?;
@@ -605,6 +322,7 @@ pub fn write_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError>
 
 #[cfg(test)]
 mod tests {
+    use super::analysis::pareto_front;
     use super::*;
 
     #[test]

@@ -1,0 +1,127 @@
+//! The analysis of the trade study: the reference point, each point's Q deviation and
+//! worst error, the pooled deviations per Y, and the Pareto front of cost against
+//! accuracy. Pure functions of the measured points.
+
+use super::{Point, Trade};
+use crate::fit::ratio_ci;
+
+impl Trade {
+    /// The reference: the stiffest Y at its smallest dt that has a Q.
+    pub fn reference(&self) -> Option<&Point> {
+        let y = self
+            .points
+            .iter()
+            .filter(|p| p.q().is_some())
+            .map(|p| p.youngs)
+            .fold(f64::NAN, f64::max);
+        self.points
+            .iter()
+            .filter(|p| p.youngs == y && p.q().is_some())
+            .min_by(|a, b| a.dt.total_cmp(&b.dt))
+    }
+
+    /// (Q − Q_ref)/Q_ref and its 95 % half-width.
+    pub fn q_deviation(&self, p: &Point) -> Option<(f64, f64)> {
+        let (q, c) = p.q()?;
+        let (q0, c0) = self.reference()?.q()?;
+        let (r, e) = ratio_ci(q, c, q0, c0);
+        Some((r - 1.0, e))
+    }
+
+    /// Q's deviation when it is significant (|deviation| above its 95 % half-width), else 0.
+    fn significant_q_deviation(&self, p: &Point) -> Option<f64> {
+        let (d, e) = self.q_deviation(p)?;
+        Some(if d.abs() > e { d.abs() } else { 0.0 })
+    }
+
+    /// The worst of a point's errors: restitution error, energy drift, the mean contact
+    /// overlap in the silo over d (the departure from the paper's nearly rigid spheres;
+    /// the mean, as the largest overlap of one snapshot is one transient impact), and Q's
+    /// deviation where significant — the point's own, or that of its Y pooled over the
+    /// time steps (one run resolves ≈ ±13 %, the pool ≈ ±6 %).
+    pub fn worst_error(&self, p: &Point) -> Option<f64> {
+        let pooled = self
+            .pooled_q_deviation()
+            .into_iter()
+            .find(|x| x.0 == p.youngs)
+            .map_or(0.0, |(_, d, e)| if d.abs() > e { d.abs() } else { 0.0 });
+        Some(
+            p.restitution_error()?
+                .max(p.energy_drift?)
+                .max(p.silo_mean_overlap?)
+                .max(self.significant_q_deviation(p)?)
+                .max(pooled),
+        )
+    }
+
+    /// Per Y: (Y, deviation of the pooled Q from the stiffest Y's, its 95 % half-width).
+    pub fn pooled_q_deviation(&self) -> Vec<(f64, f64, f64)> {
+        let pooled = self.pooled_q();
+        let Some(&(_, q0, c0, _)) = pooled.first() else {
+            return Vec::new();
+        };
+        pooled
+            .iter()
+            .map(|&(y, q, c, _)| {
+                let (r, e) = ratio_ci(q, c, q0, c0);
+                (y, r - 1.0, e)
+            })
+            .collect()
+    }
+
+    /// Q pooled over every dt of one Y (dt barely matters once the restitution error is
+    /// small, so pooling resolves the Y dependence better): (Y, mean, 95 % half-width, runs).
+    pub fn pooled_q(&self) -> Vec<(f64, f64, f64, usize)> {
+        let mut ys: Vec<f64> = self.points.iter().map(|p| p.youngs).collect();
+        ys.dedup();
+        ys.into_iter()
+            .filter_map(|y| {
+                let qs: Vec<(f64, f64)> = self
+                    .points
+                    .iter()
+                    .filter(|p| p.youngs == y)
+                    .filter_map(Point::q)
+                    .collect();
+                let n = qs.len();
+                if n == 0 {
+                    return None;
+                }
+                let mean = qs.iter().map(|q| q.0).sum::<f64>() / n as f64;
+                // Independent runs: the half-widths add in quadrature.
+                let halves: Vec<f64> = qs.iter().map(|q| q.1).collect();
+                let ci = crate::stats::combined_ci95(&halves);
+                Some((y, mean, ci, n))
+            })
+            .collect()
+    }
+
+    /// The points that no other point beats on both wall time and worst error (the Pareto
+    /// front of cost against accuracy), cheapest first.
+    pub fn pareto(&self) -> Vec<&Point> {
+        let scored: Vec<(&Point, (f64, f64))> = self
+            .points
+            .iter()
+            .filter_map(|p| Some((p, (p.wall_s()?, self.worst_error(p)?))))
+            .collect();
+        let costs: Vec<(f64, f64)> = scored.iter().map(|s| s.1).collect();
+        pareto_front(&costs)
+            .into_iter()
+            .map(|k| scored[k].0)
+            .collect()
+    }
+}
+
+/// The indices of the (cost, error) pairs that no other pair beats on both (at least as
+/// good on both and better on one), by increasing cost.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&k| {
+            let a = points[k];
+            !points
+                .iter()
+                .any(|b| b.0 <= a.0 && b.1 <= a.1 && (b.0 < a.0 || b.1 < a.1))
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    front
+}

@@ -1,0 +1,171 @@
+//! The outputs of the trade study: `results.csv`, the Markdown tables (`trade.md`) and
+//! the figure (`trade.png`).
+
+use super::Trade;
+use std::fmt::Write as _;
+use std::path::Path;
+
+impl Trade {
+    /// `results.csv`: one row per point.
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "youngs_modulus_pa,steps_per_hertz_time,dt_s,dt_max_s,refused,restitution,\
+             restitution_error,collision_overlap_over_d,energy_drift,energy_wall_s,\
+             flow_rate_kg_per_s,flow_rate_ci95_kg_per_s,q_deviation,q_deviation_ci95,\
+             discharge_wall_s,particle_steps_per_s,silo_overlap_over_d,silo_mean_overlap_over_d,\
+             state_hash\n",
+        );
+        let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
+        for p in &self.points {
+            let dev = self.q_deviation(p);
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                p.youngs,
+                p.divisor,
+                p.dt,
+                p.dt_max,
+                p.refused.is_some(),
+                num(p.restitution),
+                num(p.restitution_error()),
+                num(p.collision_overlap),
+                num(p.energy_drift),
+                num(p.energy_wall_s),
+                num(p.q().map(|q| q.0)),
+                num(p.q().map(|q| q.1)),
+                num(dev.map(|d| d.0)),
+                num(dev.map(|d| d.1)),
+                num(p.wall_s()),
+                num(p.discharge.as_ref().map(|s| s.particle_steps_per_second)),
+                num(p.silo_overlap),
+                num(p.silo_mean_overlap),
+                p.discharge
+                    .as_ref()
+                    .map_or(String::new(), |s| s.state_hash.clone()),
+            );
+        }
+        s
+    }
+
+    /// The Markdown tables: every point, then the Pareto front.
+    pub fn markdown(&self) -> String {
+        let mut md = String::new();
+        let pct = |x: Option<f64>| x.map_or("–".into(), |v| format!("{:.2} %", 100.0 * v));
+        let sci = |x: Option<f64>| x.map_or("–".into(), |v| format!("{v:.1e}"));
+        if let Some(r) = self.reference() {
+            let _ = writeln!(
+                md,
+                "Reference for Q: Y = {:.0e} Pa, dt = t_H/{:.0} = {:.2e} s, Q = {:.5} ± {:.5} kg/s.\n",
+                r.youngs,
+                r.divisor,
+                r.dt,
+                r.q().map_or(f64::NAN, |q| q.0),
+                r.q().map_or(f64::NAN, |q| q.1)
+            );
+        }
+        let _ = writeln!(
+            md,
+            "| Y (Pa) | t_H/dt | dt (s) | restitution error | overlap / d: collision max, silo max, silo mean | energy drift | Q deviation (95 %) | discharge wall time (s) |\n|---|---|---|---|---|---|---|---|"
+        );
+        for p in &self.points {
+            if let Some(why) = &p.refused {
+                let _ = writeln!(
+                    md,
+                    "| {:.0e} | {:.0} | {:.2e} | refused: {why} | | | | |",
+                    p.youngs, p.divisor, p.dt
+                );
+                continue;
+            }
+            let dev = self.q_deviation(p);
+            let _ = writeln!(
+                md,
+                "| {:.0e} | {}{:.1} | {:.2e} | {} | {}, {}, {} | {} | {} | {} |",
+                p.youngs,
+                if p.at_bound { "dt_max = " } else { "" },
+                p.divisor,
+                p.dt,
+                pct(p.restitution_error()),
+                sci(p.collision_overlap),
+                sci(p.silo_overlap),
+                sci(p.silo_mean_overlap),
+                sci(p.energy_drift),
+                dev.map_or("–".into(), |(d, e)| format!(
+                    "{:+.1} ± {:.1} %",
+                    100.0 * d,
+                    100.0 * e
+                )),
+                p.wall_s().map_or("–".into(), |w| format!("{w:.1}")),
+            );
+        }
+        let pooled = self.pooled_q();
+        if !pooled.is_empty() {
+            let _ = writeln!(md, "\nQ pooled over the time steps of each Y (deviation from the stiffest Y):\n\n| Y (Pa) | runs | Q (kg/s) | deviation (95 %) |\n|---|---|---|---|");
+            for (&(y, q, c, n), &(_, d, e)) in pooled.iter().zip(&self.pooled_q_deviation()) {
+                let _ = writeln!(
+                    md,
+                    "| {y:.0e} | {n} | {q:.5} ± {c:.5} | {:+.1} ± {:.1} % |",
+                    100.0 * d,
+                    100.0 * e
+                );
+            }
+        }
+        let front = self.pareto();
+        if !front.is_empty() {
+            let _ = writeln!(md, "\nPareto front (no other point is both faster and more accurate), cheapest first. Worst error = the largest of the restitution error, the energy drift, the mean contact overlap in the silo over d, and Q's deviation (the point's own or its Y's pooled one) where it exceeds its 95 % interval:\n\n| Y (Pa) | t_H/dt | dt (s) | wall time (s) | worst error |\n|---|---|---|---|---|");
+            for p in front {
+                let _ = writeln!(
+                    md,
+                    "| {:.0e} | {:.1} | {:.2e} | {:.1} | {:.2} % |",
+                    p.youngs,
+                    p.divisor,
+                    p.dt,
+                    p.wall_s().unwrap_or(f64::NAN),
+                    100.0 * self.worst_error(p).unwrap_or(f64::NAN)
+                );
+            }
+        }
+        md
+    }
+
+    /// The figure: accuracy against wall time, one line per Y (both axes log₁₀).
+    pub fn plot(&self, path: &Path) -> Result<(), crate::plot::PlotError> {
+        use crate::plot::{line_plot, LinePlot, Series};
+        let mut ys: Vec<f64> = self.points.iter().map(|p| p.youngs).collect();
+        ys.dedup();
+        let mut series = Vec::new();
+        let mut markers = Vec::new();
+        for y in ys {
+            let mut pts: Vec<(f64, f64)> = self
+                .points
+                .iter()
+                .filter(|p| p.youngs == y)
+                .filter_map(|p| {
+                    Some((
+                        p.wall_s()?.log10(),
+                        (100.0 * self.worst_error(p)?).max(1e-4).log10(),
+                    ))
+                })
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            series.push(Series {
+                label: format!("Y = {y:.0e} Pa, dt = t_H/k (k = 200 at the right)"),
+                points: pts.clone(),
+            });
+            markers.push(Series {
+                label: String::new(),
+                points: pts,
+            });
+        }
+        line_plot(
+            path,
+            &LinePlot {
+                title: "Accuracy against cost (500-sphere discharge, one core)",
+                x_label: "log₁₀ wall time of the discharge (s)",
+                y_label: "log₁₀ worst error (%)",
+                series: &series,
+                markers: &markers,
+                shaded_x: &[],
+            },
+        )
+    }
+}

@@ -4,6 +4,8 @@
 //! (`assets/DejaVuSans.ttf`, licence in `assets/DejaVuSans-LICENSE.txt`), so no system
 //! font library is needed.
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::ops::Range;
@@ -445,6 +447,38 @@ pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
         .map_err(|e| fail(&e))?;
     let (px, py) = chart.plotting_area().get_pixel_range();
     let (w, h) = ((px.end - px.start).max(1), (py.end - py.start).max(1));
+    let values = sample_pixels(map, w, h);
+    let (lo, hi) = colour_range(map, &values);
+    let screen = root.use_screen_coord();
+    for j in 0..h {
+        for i in 0..w {
+            let v = values[(j * w + i) as usize];
+            let c = colour(map.colour_map, (v - lo) / (hi - lo));
+            screen
+                .draw_pixel((px.start + i, py.start + j), &c)
+                .map_err(|e| fail(&e))?;
+        }
+    }
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(map.x_label)
+        .y_desc(map.y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    draw_lines(&mut chart, map).map_err(|e| fail(&e))?;
+    draw_colour_bar(&right, py, (lo, hi), map).map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
+}
+
+/// The map's value (log₁₀ with `log_scale`; NaN where undefined) at the centre of every
+/// pixel of a `w` × `h` plotting area, row by row from the top.
+fn sample_pixels(map: &FieldMap, w: i32, h: i32) -> Vec<f64> {
+    let (x0, x1) = map.x_range;
+    let (y0, y1) = map.y_range;
     let mut values = Vec::with_capacity((w * h) as usize);
     for j in 0..h {
         let y = y1 - (f64::from(j) + 0.5) / f64::from(h) * (y1 - y0);
@@ -462,6 +496,12 @@ pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
             });
         }
     }
+    values
+}
+
+/// The colour scale's (low, high): the map's `value_range` or the sampled values' range,
+/// symmetric about 0 for the diverging map, widened when empty.
+fn colour_range(map: &FieldMap, values: &[f64]) -> (f64, f64) {
     let range = map.value_range.map(|(a, b)| {
         if map.log_scale {
             (
@@ -492,37 +532,25 @@ pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
         }
         ColourMap::Viridis => (lo, hi),
     };
-    let (lo, hi) = if hi > lo {
+    if hi > lo {
         (lo, hi)
     } else {
         (
             lo - 0.5 * lo.abs().max(1e-12),
             hi + 0.5 * hi.abs().max(1e-12),
         )
-    };
-    let screen = root.use_screen_coord();
-    for j in 0..h {
-        for i in 0..w {
-            let v = values[(j * w + i) as usize];
-            let c = colour(map.colour_map, (v - lo) / (hi - lo));
-            screen
-                .draw_pixel((px.start + i, py.start + j), &c)
-                .map_err(|e| fail(&e))?;
-        }
     }
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(map.x_label)
-        .y_desc(map.y_label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 18))
-        .draw()
-        .map_err(|e| fail(&e))?;
+}
+
+type MapChart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;
+
+/// Streamlines (white, an arrow head at the middle), outlines (black) and dashed lines.
+fn draw_lines(chart: &mut MapChart, map: &FieldMap) -> Result<(), DrawError> {
+    let (y0, y1) = map.y_range;
     for line in map.streamlines {
-        chart
-            .draw_series(LineSeries::new(line.iter().copied(), WHITE.stroke_width(1)))
-            .map_err(|e| fail(&e))?;
+        chart.draw_series(LineSeries::new(line.iter().copied(), WHITE.stroke_width(1)))?;
         // Arrow head at the middle, 1.2 % of the height long.
         if line.len() >= 3 {
             let m = line.len() / 2;
@@ -537,47 +565,49 @@ pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
                     b,
                     (b.0 - ux + 0.5 * uy, b.1 - uy - 0.5 * ux),
                 ];
-                chart
-                    .draw_series(LineSeries::new(head, WHITE.stroke_width(2)))
-                    .map_err(|e| fail(&e))?;
+                chart.draw_series(LineSeries::new(head, WHITE.stroke_width(2)))?;
             }
         }
     }
     for line in map.outlines {
-        chart
-            .draw_series(LineSeries::new(line.iter().copied(), BLACK.stroke_width(3)))
-            .map_err(|e| fail(&e))?;
+        chart.draw_series(LineSeries::new(line.iter().copied(), BLACK.stroke_width(3)))?;
     }
     for line in map.dashed {
-        chart
-            .draw_series(DashedLineSeries::new(
-                line.iter().copied(),
-                6,
-                4,
-                BLACK.stroke_width(2),
-            ))
-            .map_err(|e| fail(&e))?;
+        chart.draw_series(DashedLineSeries::new(
+            line.iter().copied(),
+            6,
+            4,
+            BLACK.stroke_width(2),
+        ))?;
     }
-    // The colour bar, as tall as the plotting area.
+    Ok(())
+}
+
+/// The colour bar in `right`, as tall as the plotting area (pixel rows `py`), over
+/// `(lo, hi)`.
+fn draw_colour_bar(
+    right: &DrawingArea<BitMapBackend, Shift>,
+    py: std::ops::Range<i32>,
+    (lo, hi): (f64, f64),
+    map: &FieldMap,
+) -> Result<(), DrawError> {
     let top = (py.start - right.get_base_pixel().1).max(0) as u32;
     let bottom =
         (right.dim_in_pixel().1 as i32 - (py.end - right.get_base_pixel().1)).max(0) as u32;
-    let mut bar = ChartBuilder::on(&right)
+    let mut bar = ChartBuilder::on(right)
         .margin_top(top)
         .margin_bottom(bottom)
         .margin_left(8)
         .margin_right(8)
         .set_label_area_size(LabelAreaPosition::Right, 100)
-        .build_cartesian_2d(0.0..1.0, lo..hi)
-        .map_err(|e| fail(&e))?;
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
     let strips = 256;
     bar.draw_series((0..strips).map(|k| {
         let a = lo + (hi - lo) * k as f64 / strips as f64;
         let b = lo + (hi - lo) * (k + 1) as f64 / strips as f64;
         let c = colour(map.colour_map, (k as f64 + 0.5) / strips as f64);
         Rectangle::new([(0.0, a), (1.0, b)], c.filled())
-    }))
-    .map_err(|e| fail(&e))?;
+    }))?;
     bar.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
@@ -591,9 +621,7 @@ pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
                 format_tick(*v, hi - lo)
             }
         })
-        .draw()
-        .map_err(|e| fail(&e))?;
-    root.present().map_err(|e| fail(&e))?;
+        .draw()?;
     Ok(())
 }
 

@@ -530,6 +530,21 @@ impl Scene {
 
     /// Validate the scene's own fields (the kernel's Plan checks the physics).
     pub fn check_ranges(&self) -> Result<(), ConfigError> {
+        self.check_silo()?;
+        self.check_rotation()?;
+        self.check_particles()?;
+        self.check_fill()?;
+        self.check_discharge()?;
+        self.check_output()?;
+        self.check_time()?;
+        if let Some(cg) = &self.cg {
+            cg.check_ranges(self.silo.radius)?;
+        }
+        Ok(())
+    }
+
+    /// The ranges of `[silo]`.
+    fn check_silo(&self) -> Result<(), ConfigError> {
         let s = &self.silo;
         check(
             s.radius.is_finite() && s.radius > 0.0,
@@ -551,6 +566,11 @@ impl Scene {
             s.orifice_diameter,
             &format!("0 < D < 2 R_c = {} m", 2.0 * s.radius),
         )?;
+        Ok(())
+    }
+
+    /// The ranges of `[rotation]`.
+    fn check_rotation(&self) -> Result<(), ConfigError> {
         let r = &self.rotation;
         check(
             r.frequency.is_finite() && r.frequency.abs() <= 100.0,
@@ -570,6 +590,11 @@ impl Scene {
             self.gravity,
             "a finite acceleration >= 0 m/s² (pointing down)",
         )?;
+        Ok(())
+    }
+
+    /// The ranges of `[particles]`.
+    fn check_particles(&self) -> Result<(), ConfigError> {
         let p = &self.particles;
         if p.list.is_empty() && p.csv.is_none() {
             check(
@@ -579,6 +604,11 @@ impl Scene {
                 "1 to 10000000 particles",
             )?;
         }
+        Ok(())
+    }
+
+    /// The ranges of `[fill]`.
+    fn check_fill(&self) -> Result<(), ConfigError> {
         let f = &self.fill;
         check(
             f.settle_kinetic_energy.is_finite() && f.settle_kinetic_energy > 0.0,
@@ -598,6 +628,11 @@ impl Scene {
             f.check_interval,
             "a finite time > 0 s",
         )?;
+        Ok(())
+    }
+
+    /// The ranges of `[discharge]`.
+    fn check_discharge(&self) -> Result<(), ConfigError> {
         let d = &self.discharge;
         check(
             d.duration.is_finite() && d.duration >= 0.0,
@@ -629,6 +664,11 @@ impl Scene {
             d.min_remaining_fraction,
             "0 <= fraction < 1",
         )?;
+        Ok(())
+    }
+
+    /// The ranges of `[output]`.
+    fn check_output(&self) -> Result<(), ConfigError> {
         let o = &self.output;
         check(
             o.sample_interval.is_finite() && o.sample_interval > 0.0,
@@ -656,6 +696,11 @@ impl Scene {
                 "\"csv\" or \"vtu\"",
             )?;
         }
+        Ok(())
+    }
+
+    /// The ranges of the optional `[time]` values.
+    fn check_time(&self) -> Result<(), ConfigError> {
         if let Some(v) = self.time.impact_velocity {
             check(
                 v.is_finite() && v > 0.0,
@@ -671,9 +716,6 @@ impl Scene {
                 v,
                 "a finite length > 0 m",
             )?;
-        }
-        if let Some(cg) = &self.cg {
-            cg.check_ranges(self.silo.radius)?;
         }
         Ok(())
     }

@@ -2,6 +2,7 @@
 //! for its scene, a particle dump that cannot be read, or an output that cannot be
 //! written or drawn.
 
+use super::fields::DumpCsvError;
 use crate::io::IoError;
 use crate::plot::PlotError;
 use silodem_core::ConfigError;
@@ -26,7 +27,7 @@ pub enum CgError {
         /// The dump.
         path: PathBuf,
         /// What is wrong, with its line.
-        message: String,
+        source: DumpCsvError,
     },
     /// An output file.
     Io(IoError),
@@ -43,7 +44,7 @@ impl std::fmt::Display for CgError {
                 "cg.z_max = {z_max} m must lie above cg.z_min = {z_min} m"
             ),
             CgError::NoMaterial => write!(f, "particles.material names no material"),
-            CgError::Dump { path, message } => write!(f, "{}: {message}", path.display()),
+            CgError::Dump { path, source } => write!(f, "{}: {source}", path.display()),
             CgError::Io(e) => write!(f, "{e}"),
             CgError::Plot(e) => write!(f, "{e}"),
         }

@@ -37,6 +37,43 @@ use serde::{Deserialize, Serialize};
 use silodem_core::World;
 use std::f64::consts::PI;
 
+/// A particle dump that is not in the `particles_csv` format.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DumpCsvError {
+    /// The first line is not the expected header.
+    Header(String),
+    /// A cell that is not a number (1-based line).
+    Number {
+        /// The line.
+        line: usize,
+        /// The parser's complaint.
+        source: std::num::ParseFloatError,
+    },
+    /// A row without 11 columns.
+    Columns {
+        /// The line.
+        line: usize,
+        /// Columns found.
+        found: usize,
+    },
+}
+
+impl std::fmt::Display for DumpCsvError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DumpCsvError::Header(h) => {
+                write!(f, "header `{h}` is not `id,radius,x,y,z,vx,vy,vz,wx,wy,wz`")
+            }
+            DumpCsvError::Number { line, source } => write!(f, "line {line}: {source}"),
+            DumpCsvError::Columns { line, found } => {
+                write!(f, "line {line}: {found} columns, not 11")
+            }
+        }
+    }
+}
+
+impl std::error::Error for DumpCsvError {}
+
 /// Symmetric tensor components in storage order: xx, yy, zz, xy, xz, yz (or rr, θθ,
 /// zz, rθ, rz, θz).
 pub const SYM: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
@@ -114,13 +151,11 @@ impl Snapshot {
     /// A particle dump (`id,radius,x,y,z,vx,vy,vz,wx,wy,wz`, see `dump::particles_csv`)
     /// at time `time`, masses from the particle density (kg/m³). Dumps hold no forces:
     /// no contacts.
-    pub fn from_dump_csv(text: &str, density: f64, time: f64) -> Result<Snapshot, String> {
+    pub fn from_dump_csv(text: &str, density: f64, time: f64) -> Result<Snapshot, DumpCsvError> {
         let mut lines = text.lines();
         let header = lines.next().unwrap_or("").replace(' ', "");
         if header != "id,radius,x,y,z,vx,vy,vz,wx,wy,wz" {
-            return Err(format!(
-                "header `{header}` is not `id,radius,x,y,z,vx,vy,vz,wx,wy,wz`"
-            ));
+            return Err(DumpCsvError::Header(header));
         }
         let mut particles = Vec::new();
         for (k, line) in lines.enumerate() {
@@ -131,9 +166,15 @@ impl Snapshot {
                 .split(',')
                 .map(|c| c.trim().parse::<f64>())
                 .collect::<Result<_, _>>()
-                .map_err(|e| format!("line {}: {e}", k + 2))?;
+                .map_err(|source| DumpCsvError::Number {
+                    line: k + 2,
+                    source,
+                })?;
             if cols.len() != 11 {
-                return Err(format!("line {}: {} columns, not 11", k + 2, cols.len()));
+                return Err(DumpCsvError::Columns {
+                    line: k + 2,
+                    found: cols.len(),
+                });
             }
             particles.push(ParticleSample {
                 id: cols[0] as u32,

@@ -161,9 +161,9 @@ pub fn from_dumps(
             continue;
         }
         let snap = Snapshot::from_dump_csv(&read_to_string(path)?, sampler.particle_density, t)
-            .map_err(|message| CgError::Dump {
+            .map_err(|source| CgError::Dump {
                 path: path.clone(),
-                message,
+                source,
             })?;
         bins.add(&sampler.take(&snap));
         times.push(t);

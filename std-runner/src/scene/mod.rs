@@ -445,11 +445,10 @@ impl Scene {
         if let Some(text) = preset(path_or_preset) {
             return Ok((Scene::parse(text)?, text.to_string()));
         }
-        let text = std::fs::read_to_string(path_or_preset).map_err(|e| SceneError {
-            message: format!(
+        let text = std::fs::read_to_string(path_or_preset).map_err(|e| {
+            SceneError::unlocated(format!(
                 "cannot read scene file {path_or_preset}: {e} (presets: default, paper, tiny)"
-            ),
-            line: None,
+            ))
         })?;
         let mut scene = Scene::parse(&text)?;
         // A CSV particle list is relative to the scene file.

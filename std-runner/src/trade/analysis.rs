@@ -2,12 +2,12 @@
 //! worst error, the pooled deviations per Y, and the Pareto front of cost against
 //! accuracy. Pure functions of the measured points.
 
-use super::{Point, Trade};
+use super::{Trade, TradePoint};
 use crate::fit::ratio_ci;
 
 impl Trade {
     /// The reference: the stiffest Y at its smallest dt that has a Q.
-    pub fn reference(&self) -> Option<&Point> {
+    pub fn reference(&self) -> Option<&TradePoint> {
         let y = self
             .points
             .iter()
@@ -21,7 +21,7 @@ impl Trade {
     }
 
     /// (Q − Q_ref)/Q_ref and its 95 % half-width.
-    pub fn q_deviation(&self, p: &Point) -> Option<(f64, f64)> {
+    pub fn q_deviation(&self, p: &TradePoint) -> Option<(f64, f64)> {
         let (q, c) = p.q()?;
         let (q0, c0) = self.reference()?.q()?;
         let (r, e) = ratio_ci(q, c, q0, c0);
@@ -29,7 +29,7 @@ impl Trade {
     }
 
     /// Q's deviation when it is significant (|deviation| above its 95 % half-width), else 0.
-    fn significant_q_deviation(&self, p: &Point) -> Option<f64> {
+    fn significant_q_deviation(&self, p: &TradePoint) -> Option<f64> {
         let (d, e) = self.q_deviation(p)?;
         Some(if d.abs() > e { d.abs() } else { 0.0 })
     }
@@ -39,7 +39,7 @@ impl Trade {
     /// the mean, as the largest overlap of one snapshot is one transient impact), and Q's
     /// deviation where significant — the point's own, or that of its Y pooled over the
     /// time steps (one run resolves ≈ ±13 %, the pool ≈ ±6 %).
-    pub fn worst_error(&self, p: &Point) -> Option<f64> {
+    pub fn worst_error(&self, p: &TradePoint) -> Option<f64> {
         let pooled = self
             .pooled_q_deviation()
             .into_iter()
@@ -80,7 +80,7 @@ impl Trade {
                     .points
                     .iter()
                     .filter(|p| p.youngs == y)
-                    .filter_map(Point::q)
+                    .filter_map(TradePoint::q)
                     .collect();
                 let n = qs.len();
                 if n == 0 {
@@ -97,8 +97,8 @@ impl Trade {
 
     /// The points that no other point beats on both wall time and worst error (the Pareto
     /// front of cost against accuracy), cheapest first.
-    pub fn pareto(&self) -> Vec<&Point> {
-        let scored: Vec<(&Point, (f64, f64))> = self
+    pub fn pareto(&self) -> Vec<&TradePoint> {
+        let scored: Vec<(&TradePoint, (f64, f64))> = self
             .points
             .iter()
             .filter_map(|p| Some((p, (p.wall_s()?, self.worst_error(p)?))))

@@ -77,7 +77,7 @@ impl Default for TradeOptions<'_> {
 
 /// One (Y, dt) point.
 #[derive(Clone, Debug, Default)]
-pub struct Point {
+pub struct TradePoint {
     /// Young's modulus, Pa.
     pub youngs: f64,
     /// t_H / dt.
@@ -106,7 +106,7 @@ pub struct Point {
     pub silo_mean_overlap: Option<f64>,
 }
 
-impl Point {
+impl TradePoint {
     /// |e − e_n| / e_n.
     pub fn restitution_error(&self) -> Option<f64> {
         self.restitution
@@ -135,7 +135,7 @@ impl Point {
 #[derive(Clone, Debug, Default)]
 pub struct Trade {
     /// Every point, by Y (stiffest first) then dt (largest first).
-    pub points: Vec<Point>,
+    pub points: Vec<TradePoint>,
 }
 
 /// The discharge scene of a point.
@@ -197,7 +197,7 @@ fn pair_overlaps(world: &silodem_core::World) -> (f64, f64) {
 }
 
 /// The (Y, dt) points of the options, each with its refusal or measurement slots.
-fn points(opts: &TradeOptions) -> Vec<Point> {
+fn points(opts: &TradeOptions) -> Vec<TradePoint> {
     let mut out = Vec::new();
     for &y in &opts.youngs {
         let th = pair_hertz_time(y, IMPACT);
@@ -205,12 +205,12 @@ fn points(opts: &TradeOptions) -> Vec<Point> {
         let mut added_bound = false;
         for &k in &opts.divisors {
             let dt = th / k;
-            let mut p = Point {
+            let mut p = TradePoint {
                 youngs: y,
                 divisor: k,
                 dt,
                 dt_max: bound,
-                ..Point::default()
+                ..TradePoint::default()
             };
             if dt > bound {
                 p.refused = Some(format!(
@@ -220,13 +220,13 @@ fn points(opts: &TradeOptions) -> Vec<Point> {
                 out.push(p);
                 if !added_bound {
                     added_bound = true;
-                    out.push(Point {
+                    out.push(TradePoint {
                         youngs: y,
                         divisor: th / bound,
                         dt: bound,
                         dt_max: bound,
                         at_bound: true,
-                        ..Point::default()
+                        ..TradePoint::default()
                     });
                 }
             } else {

@@ -7,30 +7,37 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-/// A file-system failure and the path it concerns (shown as `PATH: cause`).
+/// A failure and the path it concerns (shown as `PATH: cause`).
 #[derive(Debug)]
-pub struct IoError {
+pub struct AtPath<E> {
     /// The file or folder the message names.
     pub path: PathBuf,
-    /// What the operating system said.
-    pub source: std::io::Error,
+    /// What went wrong there.
+    pub source: E,
 }
 
-impl std::fmt::Display for IoError {
+/// A file-system failure and the path it concerns.
+pub type IoError = AtPath<std::io::Error>;
+
+/// A JSON document that could not be parsed, and where it came from.
+pub type JsonError = AtPath<serde_json::Error>;
+
+impl<E: std::fmt::Display> std::fmt::Display for AtPath<E> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}: {}", self.path.display(), self.source)
     }
 }
 
-impl std::error::Error for IoError {
+impl<E: std::error::Error + 'static> std::error::Error for AtPath<E> {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         Some(&self.source)
     }
 }
 
-/// A `map_err` adapter: an [`std::io::Error`] becomes an [`IoError`] naming `path`.
-pub fn at(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
-    move |source| IoError {
+/// A `map_err` adapter: an error becomes an [`AtPath`] naming `path` (an [`IoError`]
+/// from an [`std::io::Error`], a [`JsonError`] from a [`serde_json::Error`]).
+pub fn at<E>(path: &Path) -> impl Fn(E) -> AtPath<E> + '_ {
+    move |source| AtPath {
         path: path.to_path_buf(),
         source,
     }
@@ -71,33 +78,4 @@ pub fn read(path: &Path) -> Result<Vec<u8>, IoError> {
 /// Create `dir` and its parents.
 pub fn create_dir_all(dir: &Path) -> Result<(), IoError> {
     std::fs::create_dir_all(dir).map_err(at(dir))
-}
-
-/// A JSON document that could not be parsed, and where it came from.
-#[derive(Debug)]
-pub struct JsonError {
-    /// The file (or folder) the message names.
-    pub path: PathBuf,
-    /// The parser's complaint.
-    pub source: serde_json::Error,
-}
-
-impl std::fmt::Display for JsonError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.path.display(), self.source)
-    }
-}
-
-impl std::error::Error for JsonError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        Some(&self.source)
-    }
-}
-
-/// A `map_err` adapter: a [`serde_json::Error`] becomes a [`JsonError`] naming `path`.
-pub fn json_at(path: &Path) -> impl Fn(serde_json::Error) -> JsonError + '_ {
-    move |source| JsonError {
-        path: path.to_path_buf(),
-        source,
-    }
 }

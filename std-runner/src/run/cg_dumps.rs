@@ -6,7 +6,7 @@
 
 use super::RunError;
 use crate::cg::{write_all, Bins, CgError, CgSpec, Geometry, KernelKind, Snapshot};
-use crate::io::{json_at, read_to_string, write_atomically};
+use crate::io::{at, read_to_string, write_atomically};
 use crate::scene::Scene;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -119,7 +119,7 @@ pub fn from_dumps(
     let sampler = scene.cg_sampler(&spec)?;
     let summary_path = dir.join("summary.json");
     let summary: serde_json::Value =
-        serde_json::from_str(&read_to_string(&summary_path)?).map_err(json_at(&summary_path))?;
+        serde_json::from_str(&read_to_string(&summary_path)?).map_err(at(&summary_path))?;
     let opened = summary["fill"]["opening_time_s"]
         .as_f64()
         .ok_or(RunError::NeverOpened)?;
@@ -138,7 +138,7 @@ pub fn from_dumps(
         });
     }
     let mut dumps: Vec<(u64, PathBuf)> = std::fs::read_dir(dir)
-        .map_err(crate::io::at(dir))?
+        .map_err(at(dir))?
         .filter_map(|e| {
             let p = e.ok()?.path();
             let name = p.file_name()?.to_str()?;

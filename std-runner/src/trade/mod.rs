@@ -295,7 +295,7 @@ pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
             let dir = out.join("runs").join(p.name());
             let text =
                 std::fs::read_to_string(dir.join("summary.json")).map_err(crate::io::at(&dir))?;
-            let s: Summary = serde_json::from_str(&text).map_err(crate::io::json_at(&dir))?;
+            let s: Summary = serde_json::from_str(&text).map_err(crate::io::at(&dir))?;
             let run = Run::resume(&dir)?;
             let (max, mean) = pair_overlaps(&run.engine.snapshot());
             p.silo_overlap = Some(max / (2.0 * PAPER_RADIUS));

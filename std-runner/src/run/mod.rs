@@ -1,0 +1,437 @@
+//! `silodem run`: fill, settle, open, discharge — with M(t), Q, clogs, dumps, plots,
+//! atomic checkpoints and resume.
+//!
+//! Everything the run needs to continue lives in the checkpoint (the kernel's state and,
+//! in its extra section, this module's [`RunState`] as JSON), so `silodem resume DIR`
+//! ends with the same state hash as an uninterrupted run.
+//!
+//! [`Run::advance`] steps the engine and, after each step, calls the stages below in
+//! this order (`docs/architecture.md`, "After a step"; the golden runner test pins it):
+//!
+//! 1. **fill** ([`fill`]) — while filling: open the orifice when the bed has settled;
+//! 2. **observe** ([`observer`]) — while discharging: each observer sees the state the
+//!    step produced (the coarse-graining samples its fields);
+//! 3. **outflow** ([`outflow`]) — remove the particles below the orifice, log their
+//!    exits, recycle them or stop measuring Q;
+//! 4. **observe exits** — each observer learns the step's exits;
+//! 5. **mass curve and end** ([`outflow`]) — M(t) samples, then the end reason;
+//! 6. **outputs** ([`outputs`]) — checkpoint, then particle dump (every phase);
+//! 7. **progress** ([`progress`]) — the progress bar.
+//!
+//! At the end of a session: a checkpoint, the observers' outputs, `summary.json`,
+//! `discharge.csv` and the plot ([`plot`]). [`plan`] compiles a scene and describes it.
+
+pub mod cg_dumps;
+pub mod error;
+pub mod fill;
+pub mod observer;
+pub mod outflow;
+pub mod outputs;
+pub mod plan;
+pub mod plot;
+mod progress;
+
+pub use error::{CheckpointCause, RunError};
+pub use fill::insert_particles;
+pub use observer::{observers_of, CgObserver, Observer};
+pub use plan::{describe_plan, plan_scene};
+
+use crate::engine::Engine;
+use crate::flow::Exit;
+use crate::io::{create_dir_all, read, read_to_string, write_atomically};
+use crate::scene::Scene;
+use progress::Progress;
+use serde::{Deserialize, Serialize};
+use silodem_core::World;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Where a run is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    /// Filling and settling with the plug in.
+    Fill,
+    /// The orifice is open.
+    Discharge,
+    /// Finished.
+    Done,
+}
+
+/// One M(t) sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MassSample {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Discharged mass, kg.
+    pub mass: f64,
+    /// Discharged particles.
+    pub count: u64,
+}
+
+/// How the fill ended.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FillOutcome {
+    /// Whether the kinetic-energy threshold was reached (else `max_time` ran out).
+    pub settled: bool,
+    /// When the orifice opened, s.
+    pub opening_time_s: f64,
+    /// Mean kinetic energy per particle at the opening, J.
+    pub mean_kinetic_energy_j: f64,
+    /// The threshold, J.
+    pub threshold_j: f64,
+    /// Top of the settled bed at the opening (highest z + r), m: recycled particles are
+    /// put back just above it (0 in checkpoints written before this field existed).
+    #[serde(default)]
+    pub bed_top_m: f64,
+}
+
+/// The runner's own state (saved in checkpoints next to the kernel's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunState {
+    /// Phase.
+    pub phase: Phase,
+    /// Particles at the start.
+    pub initial_count: usize,
+    /// Next fill check index (times k·check_interval).
+    pub next_check: u64,
+    /// The fill's outcome once the orifice is open.
+    pub fill: Option<FillOutcome>,
+    /// Exit events.
+    pub exits: Vec<Exit>,
+    /// M(t) samples.
+    pub samples: Vec<MassSample>,
+    /// Next sample index after the opening.
+    pub next_sample: u64,
+    /// Next checkpoint index.
+    pub next_checkpoint: u64,
+    /// Next dump index.
+    pub next_dump: u64,
+    /// Particles put back so far (recycling).
+    pub recycled: u64,
+    /// Time Q measurement stops (fewer than the minimum fraction left), s.
+    pub measure_until: Option<f64>,
+    /// Why the discharge ended.
+    pub end_reason: Option<String>,
+    /// Wall-clock seconds spent in earlier sessions of this run.
+    pub wall_time_s: f64,
+    /// Particle-steps done in earlier sessions.
+    pub particle_steps: f64,
+    /// Coarse-graining averages so far (with a `[cg]` table).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cg: Option<crate::cg::CgState>,
+}
+
+/// The summary written to `summary.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scene name.
+    pub scene: String,
+    /// silodem version.
+    pub software_version: String,
+    /// Particles at the start.
+    pub particles: usize,
+    /// Particles left in the silo.
+    pub particles_remaining: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Simulated time, s.
+    pub simulated_time_s: f64,
+    /// Wall-clock time of the whole run (all sessions), s.
+    pub wall_time_s: f64,
+    /// Particle-steps per wall-clock second.
+    pub particle_steps_per_second: f64,
+    /// Fill outcome.
+    pub fill: Option<FillOutcome>,
+    /// Q, kg/s.
+    pub flow_rate_kg_per_s: Option<f64>,
+    /// Half-width of Q's 95 % interval, kg/s.
+    pub flow_rate_ci95_kg_per_s: Option<f64>,
+    /// Q in particles/s.
+    pub flow_rate_particles_per_s: Option<f64>,
+    /// Half-width of its 95 % interval, particles/s.
+    pub flow_rate_ci95_particles_per_s: Option<f64>,
+    /// Flowing intervals used for Q, s.
+    pub flowing_intervals: Vec<[f64; 2]>,
+    /// Q_cg = −∫ ⟨P_z⟩ dA over z = 0 from the coarse-grained fields, kg/s.
+    #[serde(default)]
+    pub flow_rate_cg_kg_per_s: Option<f64>,
+    /// Half-width of Q_cg's 95 % interval (batch means over samples), kg/s.
+    #[serde(default)]
+    pub flow_rate_cg_ci95_kg_per_s: Option<f64>,
+    /// ⟨p^k⟩ = Tr⟨σ^k⟩ averaged over the cylinder r < R, 0 < z < R, Pa.
+    #[serde(default)]
+    pub kinetic_pressure_orifice_pa: Option<f64>,
+    /// Half-width of its 95 % interval (batch means over samples), Pa.
+    #[serde(default)]
+    pub kinetic_pressure_orifice_ci95_pa: Option<f64>,
+    /// Coarse-graining samples averaged (`null` without a `[cg]` table).
+    #[serde(default)]
+    pub cg_samples: Option<u64>,
+    /// Whether the run ended in a permanent clog.
+    pub clogged: bool,
+    /// When that clog began, s.
+    pub clog_time_s: Option<f64>,
+    /// Every gap of at least `clog_time` with no particle out.
+    pub clogs: Vec<crate::flow::Clog>,
+    /// Mass out, kg.
+    pub discharged_mass_kg: f64,
+    /// Particles out.
+    pub discharged_count: u64,
+    /// Particles put back at the top.
+    pub recycled_count: u64,
+    /// Why the discharge ended ("duration", "clogged", "empty", "interrupted", ...).
+    pub end_reason: Option<String>,
+    /// Whether the run finished (false: interrupted, resumable).
+    pub finished: bool,
+    /// Final state hash (hex).
+    pub state_hash: String,
+    /// Domains of the last session and their particle counts at the end.
+    pub domains: Vec<usize>,
+}
+
+/// Options of a run.
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// No progress bar.
+    pub quiet: bool,
+    /// Set to stop cleanly (Ctrl-C): checkpoint and summary are written.
+    pub stop: Option<&'a AtomicBool>,
+    /// Stop (resumably) after this many steps in this session.
+    pub max_steps: Option<u64>,
+}
+
+/// A run in progress: the world, the runner state and where outputs go.
+pub struct Run {
+    /// The scene.
+    pub scene: Scene,
+    /// Output folder.
+    pub dir: PathBuf,
+    /// The engine (serial or decomposed).
+    pub engine: Engine,
+    /// Runner state.
+    pub state: RunState,
+    /// The observers the scene asks for (the coarse-graining with a `[cg]` table).
+    observers: Vec<Box<dyn Observer>>,
+    /// Whether the engine records contact forces now (for a coming observer sample).
+    recording: bool,
+}
+
+impl Run {
+    /// Start a new run of `scene` (its TOML `source` is copied into `dir`).
+    pub fn start(scene: Scene, source: &str, dir: &Path) -> Result<Run, RunError> {
+        let plan = plan_scene(&scene, source)?;
+        let particles = if scene.particles.list.is_empty() && scene.particles.csv.is_none() {
+            insert_particles(&scene)?
+        } else {
+            scene.explicit_particles()?
+        };
+        let world = World::new(plan, &particles)?;
+        create_dir_all(dir)?;
+        let scene_path = dir.join("scene.toml");
+        match &scene.particles.csv {
+            // The run folder must be self-contained for `resume`: copy the particle list
+            // next to the scene and point the saved scene at the copy.
+            Some(csv) => {
+                let copy = dir.join("particles_input.csv");
+                std::fs::copy(csv, &copy).map_err(crate::io::at(&copy))?;
+                let mut saved = scene.clone();
+                saved.particles.csv = Some("particles_input.csv".into());
+                write_atomically(&scene_path, saved.to_toml().as_bytes())?;
+            }
+            None => write_atomically(&scene_path, source.as_bytes())?,
+        }
+        let observers = observers_of(&scene)?;
+        let mut state = RunState {
+            cg: None,
+            phase: Phase::Fill,
+            initial_count: world.len(),
+            next_check: 1,
+            fill: None,
+            exits: Vec::new(),
+            samples: Vec::new(),
+            next_sample: 0,
+            next_checkpoint: 1,
+            next_dump: 0,
+            recycled: 0,
+            measure_until: None,
+            end_reason: None,
+            wall_time_s: 0.0,
+            particle_steps: 0.0,
+        };
+        for o in &observers {
+            o.attach(&mut state);
+        }
+        Ok(Run {
+            scene,
+            dir: dir.to_path_buf(),
+            engine: Engine::Serial(world),
+            state,
+            observers,
+            recording: false,
+        })
+    }
+
+    /// Continue the run saved in `dir` (its `scene.toml` and `checkpoint.bin`).
+    pub fn resume(dir: &Path) -> Result<Run, RunError> {
+        let source = read_to_string(&dir.join("scene.toml"))?;
+        let mut scene = Scene::parse(&source)?;
+        if let Some(csv) = &scene.particles.csv {
+            scene.particles.csv = Some(dir.join(csv).to_string_lossy().into_owned());
+        }
+        let plan = plan_scene(&scene, &source)?;
+        let path = dir.join("checkpoint.bin");
+        let bytes = read(&path)?;
+        let (world, extra) = World::restore(plan, &bytes).map_err(|e| RunError::Checkpoint {
+            path: path.clone(),
+            cause: CheckpointCause::Image(e),
+        })?;
+        let mut state: RunState =
+            serde_json::from_slice(&extra).map_err(|e| RunError::Checkpoint {
+                path: path.clone(),
+                cause: CheckpointCause::RunnerState(e),
+            })?;
+        let observers = observers_of(&scene)?;
+        for o in &observers {
+            o.attach(&mut state);
+        }
+        Ok(Run {
+            scene,
+            dir: dir.to_path_buf(),
+            engine: Engine::Serial(world),
+            state,
+            observers,
+            recording: false,
+        })
+    }
+
+    /// Run on `n` domains from now on (1: serial). Results do not change.
+    pub fn set_domains(&mut self, n: usize) {
+        let placeholder = Engine::Serial(self.engine.empty_like());
+        let world = match std::mem::replace(&mut self.engine, placeholder) {
+            Engine::Serial(w) => w,
+            Engine::Parallel(d) => d.gather(),
+        };
+        self.engine = Engine::new(world, n);
+        // The new engine records nothing until asked.
+        self.recording = false;
+    }
+
+    /// Step until the run is done or stopped; write checkpoints, dumps and outputs.
+    /// After each step the stages run in the order of the module documentation.
+    pub fn advance(&mut self, opts: &RunOptions) -> Result<Summary, RunError> {
+        crate::fpenv::check_float_environment()?;
+        let started = Instant::now();
+        let steps_at_start = self.engine.steps();
+        let mut particle_steps = 0.0f64;
+        let mut progress = Progress::new(opts.quiet);
+        let fall_time = (2.0 * self.scene.fill_height().unwrap_or(self.scene.silo.height)
+            / self.scene.gravity.max(1e-9))
+        .sqrt();
+        let mut removed = Vec::new();
+        if self.state.next_dump == 0 && self.scene.output.dump_interval > 0.0 {
+            self.write_dump(0)?;
+            self.state.next_dump = 1;
+        }
+        // An interrupted run keeps its phase: the summary says `finished: false` and
+        // `silodem resume` continues from the checkpoint written below.
+        while !self.stops(opts, steps_at_start) {
+            self.prepare_contact_recording();
+            let refreshes = self.engine.refresh_count();
+            particle_steps += self.engine.len() as f64;
+            self.engine.step()?;
+            let records_complete = self.recording && self.engine.refresh_count() == refreshes;
+            let t = self.engine.time();
+            match self.state.phase {
+                Phase::Fill => self.fill_stage(t, fall_time)?,
+                Phase::Discharge => {
+                    for o in &self.observers {
+                        o.after_step(&mut self.state, &self.engine, records_complete);
+                    }
+                    self.outflow_stage(t, &mut removed)?;
+                    for o in &self.observers {
+                        o.after_exits(&self.scene, &mut self.state);
+                    }
+                    self.mass_curve_and_end_stage(t);
+                }
+                Phase::Done => {}
+            }
+            self.outputs_stage(t, started, particle_steps)?;
+            progress.update(self, t, particle_steps, started);
+        }
+        progress.finish();
+        let (wall, ps) = self.save(started, particle_steps)?;
+        self.write_outputs(wall, ps)
+    }
+
+    /// Whether to stop before the next step: done, asked to stop, or out of steps.
+    fn stops(&self, opts: &RunOptions, steps_at_start: u64) -> bool {
+        self.state.phase == Phase::Done
+            || opts.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+            || opts
+                .max_steps
+                .is_some_and(|m| self.engine.steps() - steps_at_start >= m)
+    }
+
+    /// Turn contact recording on for the coming step when an observer needs contact
+    /// forces at its end, off otherwise.
+    fn prepare_contact_recording(&mut self) {
+        let next = self.engine.time() + self.scene.time.dt;
+        let want = self
+            .observers
+            .iter()
+            .any(|o| o.wants_contacts(&self.state, next));
+        if want != self.recording {
+            self.engine.set_record_contacts(want);
+            self.recording = want;
+        }
+    }
+
+    /// The summary of the run so far.
+    pub fn summary(&self, wall: f64, particle_steps: f64) -> Summary {
+        let q = self.flow();
+        let (mass, count) = self.discharged();
+        let permanent = q.clogs.iter().find(|c| c.permanent);
+        let cg = self.state.cg.as_ref().map(|c| c.kept.results());
+        Summary {
+            scene: self.scene.name.clone(),
+            software_version: env!("CARGO_PKG_VERSION").to_string(),
+            particles: self.state.initial_count,
+            particles_remaining: self.engine.len(),
+            steps: self.engine.steps(),
+            dt: self.scene.time.dt,
+            simulated_time_s: self.engine.time(),
+            wall_time_s: wall,
+            particle_steps_per_second: if wall > 0.0 {
+                particle_steps / wall
+            } else {
+                0.0
+            },
+            fill: self.state.fill,
+            flow_rate_kg_per_s: q.mass_rate,
+            flow_rate_ci95_kg_per_s: q.mass_ci95,
+            flow_rate_particles_per_s: q.count_rate,
+            flow_rate_ci95_particles_per_s: q.count_ci95,
+            flowing_intervals: q.flowing.clone(),
+            flow_rate_cg_kg_per_s: cg.and_then(|r| r.flow_rate),
+            flow_rate_cg_ci95_kg_per_s: cg.and_then(|r| r.flow_rate_ci95),
+            kinetic_pressure_orifice_pa: cg.and_then(|r| r.kinetic_pressure),
+            kinetic_pressure_orifice_ci95_pa: cg.and_then(|r| r.kinetic_pressure_ci95),
+            cg_samples: cg.map(|r| r.samples),
+            clogged: self.state.phase != Phase::Fill
+                && permanent.is_some()
+                && self.particles_over_orifice(),
+            clog_time_s: permanent.map(|c| c.start),
+            clogs: q.clogs.clone(),
+            discharged_mass_kg: mass,
+            discharged_count: count,
+            recycled_count: self.state.recycled,
+            end_reason: self.state.end_reason.clone(),
+            finished: self.state.phase == Phase::Done,
+            state_hash: format!("{:016x}", self.engine.state_hash()),
+            domains: self.engine.balance(),
+        }
+    }
+}

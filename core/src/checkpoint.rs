@@ -6,8 +6,12 @@
 //! `magic "SILODEMK" | version u32 | config fingerprint u64 | steps u64 | walls u32 |
 //! per wall: plugged u8, rotation tag u8, 3 × f64 | flags u8 (bit0 orientation, bit1
 //! springs) | particles u64 | per particle: id u32, material u16, radius f64, pos 3×i64,
-//! mom 3×i128, ang 3×i128, force 3×i128, torque 3×i128, [quat 4×f64], [springs: n u8,
-//! n × (key u32, stamp u32, ξ 3×f64)] | extra length u64 | extra bytes | checksum u64`.
+//! mom 3×i128, ang 3×i128, force 3×i128, torque 3×i128, [quat 4×f64], [springs: n u32,
+//! n × (key u32, ξ 3×f64), sorted by key] | extra length u64 | extra bytes | checksum u64`.
+//!
+//! Version 2 (this one) came with the contact history beside the candidate lists. Version 1
+//! (springs `n u8, n × (key u32, stamp u32, ξ 3×f64)`, at most 24) is still read: a
+//! run checkpointed by an older build resumes with the same bits.
 //!
 //! Only stored state is written; everything derived (masses, velocities, gravity) is
 //! recomputed on restore with the same formulas, so a restored run continues with the

@@ -419,8 +419,8 @@ impl Plan {
             + size_of::<u8>() // flags
             + 2 * size_of::<f64>() // radius, mass
             + 2 * size_of::<[i64; 3]>() // position, position at the last build
-            + 5 * size_of::<[i128; 3]>() // momentum, angular momentum, force, torque, gravity
-            + 2 * size_of::<f64>() // velocity and angular velocity per momentum unit
+            + 4 * size_of::<[i128; 3]>() // momentum, angular momentum, force, torque
+            + size_of::<u32>() // species (gravity, velocity per momentum unit, … shared)
             + 2 * size_of::<glam::DVec3>() // velocity, angular velocity
             + if self.models.orientation { size_of::<glam::DQuat>() } else { 0 };
         let per_pair = size_of::<[u32; 2]>()

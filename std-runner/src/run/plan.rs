@@ -44,8 +44,8 @@ pub fn describe_plan(scene: &Scene, plan: &Plan) -> String {
         steps * n as f64
     ));
     s.push_str(&format!(
-        "  ≈ {:.0} s at 4e6 particle-steps/s (one core, measured on this kind of machine)\n",
-        steps * n as f64 / 4e6
+        "  ≈ {:.0} s at 6e6 particle-steps/s (one core, measured on this kind of machine)\n",
+        steps * n as f64 / 6e6
     ));
     if let Some(spec) = &scene.cg {
         describe_cg(&mut s, scene, spec);
@@ -126,10 +126,12 @@ fn describe_derived(s: &mut String, plan: &Plan, n: usize) {
         silodem_core::fixed::POS_BITS
     ));
     s.push_str(&format!("  Verlet skin: {:.4e} m\n", plan.skin));
-    let bytes = n * plan.bytes_per_particle();
+    let per_particle = plan.bytes_per_particle();
     s.push_str(&format!(
-        "  memory for particle state: ≈ {:.1} MiB\n",
-        bytes as f64 / 1048576.0
+        "  memory for kernel state: ≈ {:.1} MiB ({per_particle} B a particle: the real sizes of \
+         its arrays and of {} candidate-pair slots)\n",
+        (n * per_particle) as f64 / 1048576.0,
+        silodem_core::plan::PAIRS_PER_PARTICLE
     ));
 }
 

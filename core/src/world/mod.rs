@@ -77,6 +77,7 @@ pub struct World {
     visited: Vec<bool>,
     swaps: Vec<(u32, u32)>,
     scratch_slots: Vec<u32>,
+    scratch_ids: Vec<(u32, u32)>,
     /// Candidate pairs that touch, from the first pass of the force loop.
     touching: Vec<u32>,
     /// Whether any particle is a ghost or retired (the force loop checks flags only then).
@@ -164,6 +165,7 @@ impl World {
             visited: Vec::new(),
             swaps: Vec::new(),
             scratch_slots: Vec::new(),
+            scratch_ids: Vec::new(),
             touching: Vec::new(),
             special: false,
         }

@@ -68,11 +68,14 @@ impl World {
         let mut items = core::mem::take(&mut self.history.loose);
         if self.history.detached {
             // Keyed by owner id: find each owner's new slot (ids are unique).
-            let mut by_id: Vec<(u32, u32)> = order
-                .iter()
-                .enumerate()
-                .map(|(new, &old)| (self.p.id[old as usize], new as u32))
-                .collect();
+            let mut by_id = core::mem::take(&mut self.scratch_ids);
+            by_id.clear();
+            by_id.extend(
+                order
+                    .iter()
+                    .enumerate()
+                    .map(|(new, &old)| (self.p.id[old as usize], new as u32)),
+            );
             by_id.sort_unstable();
             items.retain_mut(
                 |(owner, _)| match by_id.binary_search_by_key(owner, |e| e.0) {
@@ -83,6 +86,7 @@ impl World {
                     Err(_) => false,
                 },
             );
+            self.scratch_ids = by_id;
         } else {
             let mut new_of_old = core::mem::take(&mut self.scratch_slots);
             new_of_old.clear();

@@ -132,11 +132,11 @@ impl Run {
     pub fn particles_over_orifice(&self) -> bool {
         let world = self.engine.snapshot();
         let frame = world.wall_frames()[BOTTOM_WALL];
-        let [ox, oy] = self.scene.silo.orifice_offset;
-        let centre = (
-            frame.cos * ox - frame.sin * oy,
-            frame.sin * ox + frame.cos * oy,
-        );
+        let silodem_core::WallShape::Bottom(bottom) = world.walls()[BOTTOM_WALL].shape else {
+            unreachable!("scene::BOTTOM_WALL is the bottom plate (tested in scene)");
+        };
+        let [cx, cy] = bottom.orifice_centre(&frame);
+        let centre = (cx, cy);
         let half = 0.5 * self.scene.silo.orifice_diameter;
         (0..world.len()).any(|k| {
             let x = world.relative_position(k);

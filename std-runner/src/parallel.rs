@@ -340,7 +340,9 @@ pub fn rank_step(
     Ok(refresh)
 }
 
-/// A decomposed world advanced by one thread per domain.
+/// A decomposed world advanced by one thread per domain: rank 0 on the caller's thread,
+/// ranks 1.. on persistent workers started once (they wait at a barrier between steps
+/// instead of being spawned every step).
 pub struct Decomposed {
     domains: Vec<Domain>,
     comm: ThreadComm,
@@ -349,6 +351,108 @@ pub struct Decomposed {
     pub times: Vec<RankTimes>,
     /// Refreshes (migration + rebalancing) so far.
     pub refreshes: u64,
+    results: Vec<Result<bool, StepError>>,
+    pool: Pool,
+}
+
+/// What the workers of one step work on: raw pointers into the [`Decomposed`] that
+/// started the step, valid from its `go` barrier to its `done` barrier, during which the
+/// caller holds `&mut Decomposed` and touches only rank 0's entries.
+#[derive(Clone, Copy)]
+struct Job {
+    domains: *mut Domain,
+    times: *mut RankTimes,
+    results: *mut Result<bool, StepError>,
+    comm: *const ThreadComm,
+    pending: bool,
+}
+
+/// The persistent workers and their two barriers.
+struct Pool {
+    shared: std::sync::Arc<PoolShared>,
+    handles: Vec<std::thread::JoinHandle<()>>,
+}
+
+struct PoolShared {
+    go: SpinBarrier,
+    done: SpinBarrier,
+    stop: std::sync::atomic::AtomicBool,
+    /// A worker panicked in the last step (its panic is re-raised on the caller's thread).
+    panicked: std::sync::atomic::AtomicBool,
+    job: std::cell::UnsafeCell<Job>,
+}
+
+// SAFETY: `job` is written only by the caller before the `go` barrier and read by the
+// workers only after it (the barrier's release/acquire orders the accesses); each worker
+// dereferences only its own rank's entries, which the caller does not touch until the
+// `done` barrier; `Domain`, `RankTimes` and the results are `Send`, `ThreadComm` is `Sync`.
+unsafe impl Sync for PoolShared {}
+unsafe impl Send for PoolShared {}
+
+impl Pool {
+    fn new(n: usize) -> Pool {
+        let shared = std::sync::Arc::new(PoolShared {
+            go: SpinBarrier::new(n),
+            done: SpinBarrier::new(n),
+            stop: std::sync::atomic::AtomicBool::new(false),
+            panicked: std::sync::atomic::AtomicBool::new(false),
+            job: std::cell::UnsafeCell::new(Job {
+                domains: std::ptr::null_mut(),
+                times: std::ptr::null_mut(),
+                results: std::ptr::null_mut(),
+                comm: std::ptr::null(),
+                pending: false,
+            }),
+        });
+        let handles = (1..n)
+            .map(|rank| {
+                let shared = std::sync::Arc::clone(&shared);
+                std::thread::Builder::new()
+                    .name(format!("silodem-domain-{rank}"))
+                    .spawn(move || worker(rank, &shared))
+                    .expect("start a domain thread")
+            })
+            .collect();
+        Pool { shared, handles }
+    }
+}
+
+fn worker(rank: usize, shared: &PoolShared) {
+    loop {
+        shared.go.wait();
+        if shared.stop.load(Ordering::Acquire) {
+            return;
+        }
+        // SAFETY: see `PoolShared`: between the barriers this rank's entries are ours.
+        let job = unsafe { *shared.job.get() };
+        let step = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe {
+            rank_step(
+                rank,
+                &mut *job.domains.add(rank),
+                &*job.comm,
+                job.pending,
+                &mut *job.times.add(rank),
+            )
+        }));
+        match step {
+            Ok(r) => unsafe { *job.results.add(rank) = r },
+            Err(_) => shared.panicked.store(true, Ordering::Release),
+        }
+        shared.done.wait();
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        if self.handles.is_empty() {
+            return;
+        }
+        self.shared.stop.store(true, Ordering::Release);
+        self.shared.go.wait();
+        for h in self.handles.drain(..) {
+            let _ = h.join();
+        }
+    }
 }
 
 impl Decomposed {
@@ -365,6 +469,8 @@ impl Decomposed {
             pending: false,
             times: vec![RankTimes::default(); n],
             refreshes: 0,
+            results: (0..n).map(|_| Ok(false)).collect(),
+            pool: Pool::new(n),
         }
     }
 
@@ -376,35 +482,41 @@ impl Decomposed {
     /// Advance one step on all domains in parallel.
     pub fn step(&mut self) -> Result<(), StepError> {
         let pending = std::mem::take(&mut self.pending);
-        let comm = &self.comm;
-        let mut results: Vec<Result<bool, StepError>> = Vec::with_capacity(self.domains.len());
-        std::thread::scope(|s| {
-            let mut handles = Vec::new();
-            let mut iter = self
-                .domains
-                .iter_mut()
-                .zip(self.times.iter_mut())
-                .enumerate();
-            let (_, (first, first_times)) = iter.next().expect("at least one domain");
-            for (rank, (dom, times)) in iter {
-                handles.push(s.spawn(move || rank_step(rank, dom, comm, pending, times)));
-            }
-            results.push(rank_step(0, first, comm, pending, first_times));
-            for h in handles {
-                results.push(h.join().expect("domain thread panicked"));
-            }
-        });
+        let job = Job {
+            domains: self.domains.as_mut_ptr(),
+            times: self.times.as_mut_ptr(),
+            results: self.results.as_mut_ptr(),
+            comm: &self.comm,
+            pending,
+        };
+        let shared = &self.pool.shared;
+        // SAFETY: no worker reads `job` before the `go` barrier below.
+        unsafe { *shared.job.get() = job };
+        shared.go.wait();
+        // Rank 0 here, through the same pointers the workers use (no other borrow of
+        // `self` is alive until the `done` barrier).
+        let first = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe {
+            rank_step(0, &mut *job.domains, &*job.comm, pending, &mut *job.times)
+        }));
+        shared.done.wait();
+        match first {
+            Ok(r) => self.results[0] = r,
+            Err(p) => std::panic::resume_unwind(p),
+        }
+        if shared.panicked.load(Ordering::Acquire) {
+            panic!("domain thread panicked");
+        }
         // Ranks that did not fail themselves report a placeholder (id u32::MAX): prefer
         // the failing rank's own error.
-        if let Some(e) = results
+        if let Some(e) = self
+            .results
             .iter()
             .filter_map(|r| r.as_ref().err())
             .min_by_key(|e| matches!(e, StepError::RunawayParticle { id: u32::MAX }))
         {
             return Err(*e);
         }
-        let refreshed = results.into_iter().any(|r| r.unwrap_or(false));
-        if refreshed {
+        if self.results.iter().any(|r| matches!(r, Ok(true))) {
             self.refreshes += 1;
         }
         Ok(())

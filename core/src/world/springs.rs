@@ -20,6 +20,40 @@ impl World {
         }
     }
 
+    /// The live springs of the list slots with their owner's storage slot (attached
+    /// history only): pairs first, then wall candidates.
+    fn live_springs(&self) -> impl Iterator<Item = (usize, Spring)> + '_ {
+        let h = &self.history;
+        let pairs = (0..h.pair_on.len()).filter(|&q| h.pair_on[q]).map(|q| {
+            let (i, j) = self.pair_owner(q);
+            let key = self.p.id[j];
+            (
+                i,
+                Spring {
+                    key,
+                    xi: h.pair_xi[q],
+                },
+            )
+        });
+        let walls = self
+            .grid
+            .walls
+            .iter()
+            .enumerate()
+            .filter(|(q, _)| h.wall_on[*q])
+            .map(|(q, &[k, w])| {
+                let key = WALL_KEY + w;
+                (
+                    k as usize,
+                    Spring {
+                        key,
+                        xi: h.wall_xi[q],
+                    },
+                )
+            });
+        pairs.chain(walls)
+    }
+
     /// Move the live springs from the list slots into the loose list (keyed by owner
     /// id), before storage changes. Idempotent.
     pub(crate) fn detach_springs(&mut self) {
@@ -28,29 +62,7 @@ impl World {
         }
         let mut loose = core::mem::take(&mut self.history.loose);
         loose.clear();
-        for q in 0..self.history.pair_on.len() {
-            if self.history.pair_on[q] {
-                let (i, j) = self.pair_owner(q);
-                loose.push((
-                    self.p.id[i],
-                    Spring {
-                        key: self.p.id[j],
-                        xi: self.history.pair_xi[q],
-                    },
-                ));
-            }
-        }
-        for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
-            if self.history.wall_on[q] {
-                loose.push((
-                    self.p.id[k as usize],
-                    Spring {
-                        key: WALL_KEY + w,
-                        xi: self.history.wall_xi[q],
-                    },
-                ));
-            }
-        }
+        loose.extend(self.live_springs().map(|(k, s)| (self.p.id[k], s)));
         let h = &mut self.history;
         h.loose = loose;
         h.pair_xi.clear();
@@ -95,29 +107,7 @@ impl World {
                 new_of_old[old as usize] = new as u32;
             }
             items.clear();
-            for q in 0..self.history.pair_on.len() {
-                if self.history.pair_on[q] {
-                    let (i, j) = self.pair_owner(q);
-                    items.push((
-                        new_of_old[i],
-                        Spring {
-                            key: self.p.id[j],
-                            xi: self.history.pair_xi[q],
-                        },
-                    ));
-                }
-            }
-            for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
-                if self.history.wall_on[q] {
-                    items.push((
-                        new_of_old[k as usize],
-                        Spring {
-                            key: WALL_KEY + w,
-                            xi: self.history.wall_xi[q],
-                        },
-                    ));
-                }
-            }
+            items.extend(self.live_springs().map(|(k, s)| (new_of_old[k], s)));
             self.scratch_slots = new_of_old;
         }
         self.history.bucket(n, &items);
@@ -176,29 +166,7 @@ impl World {
             }
             return out;
         }
-        for q in 0..self.history.pair_on.len() {
-            if self.history.pair_on[q] {
-                let (i, j) = self.pair_owner(q);
-                out.push((
-                    i,
-                    Spring {
-                        key: self.p.id[j],
-                        xi: self.history.pair_xi[q],
-                    },
-                ));
-            }
-        }
-        for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
-            if self.history.wall_on[q] {
-                out.push((
-                    k as usize,
-                    Spring {
-                        key: WALL_KEY + w,
-                        xi: self.history.wall_xi[q],
-                    },
-                ));
-            }
-        }
+        out.extend(self.live_springs());
         out
     }
 

@@ -82,15 +82,31 @@ impl Run {
 
     /// Put a removed particle back at the top at a free position (recycling).
     fn reinsert(&mut self, id: u32, radius: f64) -> Result<(), RunError> {
-        let world = self.engine.snapshot().into_owned();
-        // Just above the bed as it was at the opening — not above the highest particle,
-        // which is often one recycled a moment ago and still falling: stacking on that
-        // would build a column of falling particles ever higher and drain the bed.
-        let top = match self.state.fill.map(|f| f.bed_top_m) {
-            Some(t) if t > 0.0 => t,
-            _ => (0..world.len())
-                .map(|k| world.position(k).z + world.particles().radius[k])
-                .fold(0.0f64, f64::max),
+        // The new centre lies in the band z ∈ [top + r, top + 5 r] (below); only the
+        // particles within reach of that band can overlap it, so the attempts test those
+        // alone — the same test, on every particle it could fail for (the 1 µm margin
+        // covers rounding), instead of every particle for every attempt.
+        let (top, near) = {
+            let world = self.engine.snapshot();
+            // Just above the bed as it was at the opening — not above the highest
+            // particle, which is often one recycled a moment ago and still falling:
+            // stacking on that would build a column of falling particles ever higher
+            // and drain the bed.
+            let top = match self.state.fill.map(|f| f.bed_top_m) {
+                Some(t) if t > 0.0 => t,
+                _ => (0..world.len())
+                    .map(|k| world.position(k).z + world.particles().radius[k])
+                    .fold(0.0f64, f64::max),
+            };
+            let (lo, hi) = (top + radius, top + 5.0 * radius);
+            let near: Vec<(glam::DVec3, f64)> = (0..world.len())
+                .filter_map(|j| {
+                    let (p, rj) = (world.position(j), world.particles().radius[j]);
+                    let reach = rj + radius + 1e-6;
+                    (p.z > lo - reach && p.z < hi + reach).then_some((p, rj))
+                })
+                .collect();
+            (top, near)
         };
         let rc = self.scene.silo.radius;
         let n = self.state.recycled;
@@ -99,8 +115,7 @@ impl Run {
             let x = cylinder_point(self.scene.seed, id as u64, k, rc, radius, |w| {
                 top + radius * (1.0 + 4.0 * w)
             });
-            let free = (0..world.len())
-                .all(|j| (world.position(j) - x).length() >= world.particles().radius[j] + radius);
+            let free = near.iter().all(|&(p, rj)| (p - x).length() >= rj + radius);
             if free {
                 let init = ParticleInit {
                     id,

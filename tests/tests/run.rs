@@ -170,10 +170,13 @@ fn tiny_silo_fills_settles_and_discharges() {
         "clogged",
         "particle_steps_per_second",
         "state_hash",
+        "run_hash",
     ] {
         assert!(json.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(json["state_hash"].as_str().unwrap(), s.state_hash);
+    assert_eq!(json["run_hash"].as_str().unwrap(), s.run_hash);
+    assert_eq!(s.run_hash.len(), 16);
     // Dumps at t = 0, 1, 2 s: CSV rows and VTU points match the particles then present,
     // and the CSV reads back as a scene's particle list.
     let first = std::fs::read_to_string(dir.join("particles_000000.csv")).unwrap();
@@ -248,6 +251,7 @@ fn resume_after_an_interruption_reproduces_the_uninterrupted_hash() {
             .unwrap();
         assert!(done.finished);
         assert_eq!(done.state_hash, whole.state_hash, "stopped at step {stop}");
+        assert_eq!(done.run_hash, whole.run_hash, "stopped at step {stop}");
         assert_eq!(done.discharged_count, whole.discharged_count);
         assert_eq!(done.flow_rate_kg_per_s, whole.flow_rate_kg_per_s);
     }
@@ -261,6 +265,7 @@ fn the_same_scene_twice_gives_the_same_hash() {
     let (a, _) = run_scene(&scene, "twice-a", None);
     let (b, _) = run_scene(&scene, "twice-b", None);
     assert_eq!(a.state_hash, b.state_hash);
+    assert_eq!(a.run_hash, b.run_hash);
     assert_eq!(a.discharged_count, b.discharged_count);
 }
 
@@ -337,4 +342,22 @@ fn recycling_keeps_the_bed_full_at_a_steady_rate() {
         a > 50.0 && (b / a - 1.0).abs() < 0.25,
         "first half {a}, second half {b}"
     );
+}
+
+/// The run hash covers what the state hash leaves out: two runs of one scene that differ
+/// only in how often M(t) is sampled end with the same particles (state hash) but a
+/// different runner state (run hash).
+#[test]
+fn the_run_hash_sees_the_runner_state() {
+    let mut scene = tiny();
+    scene.discharge.duration = 0.3;
+    scene.output.plots = false;
+    let (a, _) = run_scene(&scene, "runhash-a", None);
+    scene.output.sample_interval *= 2.0;
+    let (b, _) = run_scene(&scene, "runhash-b", None);
+    assert_eq!(
+        a.state_hash, b.state_hash,
+        "sampling must not steer the run"
+    );
+    assert_ne!(a.run_hash, b.run_hash);
 }

@@ -186,8 +186,14 @@ pub struct Summary {
     pub end_reason: Option<String>,
     /// Whether the run finished (false: interrupted, resumable).
     pub finished: bool,
-    /// Final state hash (hex).
+    /// Final state hash (hex): the kernel's particle state.
     pub state_hash: String,
+    /// Hash of the whole run's state (hex): the kernel's state hash, the walls' runtime
+    /// state (plug, rotation schedule) and the runner's state (exits, M(t) samples,
+    /// recycling and fill records, coarse-graining sums; not the wall-clock time or how
+    /// the run was split into sessions). Equal runs have equal run hashes.
+    #[serde(default)]
+    pub run_hash: String,
     /// Domains of the last session and their particle counts at the end.
     pub domains: Vec<usize>,
 }
@@ -220,6 +226,53 @@ pub struct Run {
 }
 
 impl Run {
+    /// The run hash of [`Summary::run_hash`].
+    pub fn run_hash(&self) -> u64 {
+        let mut h = silodem_core::hash::StateHasher::new();
+        h.word(self.engine.state_hash());
+        let world = self.engine.snapshot();
+        for wall in world.walls() {
+            let plugged = matches!(wall.shape, silodem_core::WallShape::Bottom(b) if b.plugged);
+            h.word(plugged as u64);
+            match wall.rotation {
+                None => h.word(0),
+                Some(silodem_core::FrequencySchedule::Constant(f)) => {
+                    h.word(1);
+                    h.f64(f);
+                }
+                Some(silodem_core::FrequencySchedule::Step { start, frequency }) => {
+                    h.word(2);
+                    h.f64(start);
+                    h.f64(frequency);
+                }
+                Some(silodem_core::FrequencySchedule::Ramp {
+                    start,
+                    end,
+                    frequency,
+                }) => {
+                    h.word(3);
+                    h.f64(start);
+                    h.f64(end);
+                    h.f64(frequency);
+                }
+            }
+        }
+        // The runner's state as the checkpoint stores it (JSON: shortest round-trip
+        // decimals, the same text on every platform), less what depends on the clock
+        // or on where sessions were split.
+        let mut state = self.state.clone();
+        state.wall_time_s = 0.0;
+        state.particle_steps = 0.0;
+        let bytes = serde_json::to_vec(&state).expect("the runner state serialises");
+        h.word(bytes.len() as u64);
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            h.word(u64::from_le_bytes(w));
+        }
+        h.finish()
+    }
+
     /// Start a new run of `scene` (its TOML `source` is copied into `dir`).
     pub fn start(scene: Scene, source: &str, dir: &Path) -> Result<Run, RunError> {
         let plan = plan_scene(&scene, source)?;
@@ -431,6 +484,7 @@ impl Run {
             end_reason: self.state.end_reason.clone(),
             finished: self.state.phase == Phase::Done,
             state_hash: format!("{:016x}", self.engine.state_hash()),
+            run_hash: format!("{:016x}", self.run_hash()),
             domains: self.engine.balance(),
         }
     }

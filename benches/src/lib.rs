@@ -50,21 +50,9 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
         }
         layer += 1;
     }
-    let config = Config {
-        dt: 1e-6,
-        gravity: DVec3::new(0.0, 0.0, -9.81),
-        materials: vec![Material {
-            density: 2655.0,
-            youngs_modulus: 3e9,
-            poisson_ratio: 0.25,
-        }],
-        contact: ContactModel::Effective {
-            youngs_modulus: 3e9,
-            shear_modulus: 1e8,
-            restitution: 0.9,
-            friction: 0.5,
-        },
-        walls: vec![
+    lattice_world(
+        &particles,
+        vec![
             Wall::fixed(WallShape::Cylinder(Cylinder { radius: rc })),
             Wall {
                 shape: WallShape::Bottom(BottomPlate {
@@ -77,15 +65,8 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
                 material: 0,
             },
         ],
-        origin: DVec3::ZERO,
-        impact_velocity: 2.8,
-        skin: 0.0,
-        track_orientation: false,
-    };
-    let plan = Plan::for_particles(config, &particles)
-        .expect("benchmark scene is valid")
-        .with_accumulation(mode);
-    World::new(plan, &particles).expect("benchmark scene is valid")
+        mode,
+    )
 }
 
 /// `nx × ny × nz` spheres of the paper (d = 5.8 mm, Y = 3 GPa, dt = 1e-6 s) on a cubic
@@ -120,6 +101,27 @@ pub fn packed_box(nx: usize, ny: usize, nz: usize, mode: Accumulation) -> World 
         normal[axis] = sign;
         Wall::fixed(WallShape::Plane(Plane { point, normal }))
     };
+    lattice_world(
+        &particles,
+        vec![
+            Wall::fixed(WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: 0.0,
+                orifice_offset: [0.0, 0.0],
+                plugged: true,
+            })),
+            side(0, hx, 1.0),
+            side(0, hx, -1.0),
+            side(1, hy, 1.0),
+            side(1, hy, -1.0),
+        ],
+        mode,
+    )
+}
+
+/// The world of a benchmark lattice: the paper's material and contact law (Y = 3 GPa,
+/// G = 1e8 Pa, e_n = 0.9, μ = 0.5, ρ = 2655 kg/m³), dt = 1e-6 s, gravity, these walls.
+fn lattice_world(particles: &[ParticleInit], walls: Vec<Wall>, mode: Accumulation) -> World {
     let config = Config {
         dt: 1e-6,
         gravity: DVec3::new(0.0, 0.0, -9.81),
@@ -134,25 +136,14 @@ pub fn packed_box(nx: usize, ny: usize, nz: usize, mode: Accumulation) -> World 
             restitution: 0.9,
             friction: 0.5,
         },
-        walls: vec![
-            Wall::fixed(WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: 0.0,
-                orifice_offset: [0.0, 0.0],
-                plugged: true,
-            })),
-            side(0, hx, 1.0),
-            side(0, hx, -1.0),
-            side(1, hy, 1.0),
-            side(1, hy, -1.0),
-        ],
+        walls,
         origin: DVec3::ZERO,
         impact_velocity: 2.8,
         skin: 0.0,
         track_orientation: false,
     };
-    let plan = Plan::for_particles(config, &particles)
+    let plan = Plan::for_particles(config, particles)
         .expect("benchmark scene is valid")
         .with_accumulation(mode);
-    World::new(plan, &particles).expect("benchmark scene is valid")
+    World::new(plan, particles).expect("benchmark scene is valid")
 }

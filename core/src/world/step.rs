@@ -2,6 +2,7 @@
 //! phases a decomposition can exchange ghosts between; the neighbour rebuild.
 
 use super::particles::each_array;
+use super::particles::Species;
 use super::{add3, rel_metres, to_f64_3, World, GHOST};
 use crate::error::StepError;
 use crate::fixed::{round_small, sqrt, POS_SCALE, STEP_LIMIT};
@@ -92,10 +93,9 @@ impl World {
             if p.flags[k] != 0 {
                 continue;
             }
-            let mom = &mut p.mom[k];
-            add3(mom, &p.force[k]);
             let sp = &species[p.species[k] as usize];
-            add3(mom, &sp.grav);
+            let mom = &mut p.mom[k];
+            half_kick(mom, &p.force[k], sp);
             let v = to_f64_3(mom, sp.vel_per_mom);
             p.vel[k] = v;
             let d = v * drift_scale;
@@ -147,10 +147,9 @@ impl World {
             if p.flags[k] != 0 {
                 continue;
             }
-            let mom = &mut p.mom[k];
-            add3(mom, &p.force[k]);
             let sp = &species[p.species[k] as usize];
-            add3(mom, &sp.grav);
+            let mom = &mut p.mom[k];
+            half_kick(mom, &p.force[k], sp);
             if rotation {
                 let t = p.torque[k];
                 let two_t = [
@@ -171,6 +170,13 @@ impl World {
         }
         Ok(())
     }
+}
+
+/// Half kick: p += (F + m g)·Δt/2, in momentum units (both already integers: exact).
+#[inline(always)]
+fn half_kick(mom: &mut [i128; 3], force: &[i128; 3], sp: &Species) {
+    add3(mom, force);
+    add3(mom, &sp.grav);
 }
 
 /// Fincham's leap-frog for the orientation: q(t+Δt) = q(t) + Δt·q̇(t+Δt/2), with

@@ -8,6 +8,7 @@
 //! dt = 1e-6 s; the bottom has an open orifice D = 20 mm and turns at 1 Hz.
 
 use glam::DVec3;
+use silodem_core::world::pair_overlap;
 use silodem_core::{
     Accumulation, BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material,
     ParticleInit, Plan, Wall, WallShape, World,
@@ -188,14 +189,15 @@ pub fn at_rest_sorted(w: &World) -> Vec<ParticleInit> {
         .collect()
 }
 
-/// Pair contacts (overlapping pairs among the candidates; every radius is [`RADIUS`]).
+/// Pair contacts: the candidates that overlap by the kernel's own test (`pair_overlap`),
+/// so `contact_count() - pair_contacts` is exactly the wall contacts.
 pub fn pair_contacts(w: &World) -> usize {
-    let d2 = 4.0 * RADIUS * RADIUS;
+    let p = w.particles();
     w.candidate_pairs()
         .iter()
         .filter(|&&[a, b]| {
-            let s = w.position(a as usize) - w.position(b as usize);
-            s.dot(s) < d2
+            let (a, b) = (a as usize, b as usize);
+            pair_overlap(&p.pos[a], &p.pos[b], p.radius[a], p.radius[b]).is_some()
         })
         .count()
 }

@@ -230,8 +230,8 @@ impl Run {
     pub fn run_hash(&self) -> u64 {
         let mut h = silodem_core::hash::StateHasher::new();
         h.word(self.engine.state_hash());
-        let world = self.engine.snapshot();
-        for wall in world.walls() {
+        // Every domain holds the same walls: read them from the first (no gather).
+        for wall in self.engine.worlds()[0].walls() {
             let plugged = matches!(wall.shape, silodem_core::WallShape::Bottom(b) if b.plugged);
             h.word(plugged as u64);
             match wall.rotation {

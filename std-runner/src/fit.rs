@@ -38,7 +38,7 @@ pub struct Fit {
 impl Fit {
     /// Standard error of parameter k.
     pub fn std_error(&self, k: usize) -> f64 {
-        self.covariance[k][k].max(0.0).sqrt()
+        crate::maths::max(self.covariance[k][k], 0.0).sqrt()
     }
 }
 
@@ -143,10 +143,10 @@ pub fn levenberg_marquardt(
         let trial: Vec<f64> = p.iter().zip(&step).map(|(a, b)| a + b).collect();
         let t = chi2(&trial);
         if t.is_finite() && t <= current {
-            let converged = (current - t) <= 1e-14 * current.max(1e-300);
+            let converged = (current - t) <= 1e-14 * crate::maths::max(current, 1e-300);
             p = trial;
             current = t;
-            lambda = (lambda * 0.3).max(1e-12);
+            lambda = crate::maths::max(lambda * 0.3, 1e-12);
             if converged {
                 break;
             }
@@ -179,7 +179,7 @@ pub fn levenberg_marquardt(
 pub fn janda(d: f64, p: &[f64]) -> (f64, Vec<f64>) {
     let (c, a1, a2) = (p[0], p[1], p[2]);
     let d52 = d * d * d.sqrt();
-    let e = (-d / a2).exp();
+    let e = libm::exp(-d / a2);
     let q = c * (1.0 - a1 * e) * d52;
     (
         q,
@@ -202,11 +202,11 @@ pub fn fit_janda(data: &[Point], particle_diameter: f64) -> Option<Fit> {
 /// D_min = α₂ ln α₁ (zero flow) and its standard error from the fit's covariance.
 pub fn janda_d_min(fit: &Fit) -> (f64, f64) {
     let (a1, a2) = (fit.params[1], fit.params[2]);
-    let d = a2 * a1.ln();
-    let g = [a2 / a1, a1.ln()];
+    let d = a2 * libm::log(a1);
+    let g = [a2 / a1, libm::log(a1)];
     let c = &fit.covariance;
     let var = g[0] * g[0] * c[1][1] + 2.0 * g[0] * g[1] * c[1][2] + g[1] * g[1] * c[2][2];
-    (d, var.max(0.0).sqrt())
+    (d, crate::maths::max(var, 0.0).sqrt())
 }
 
 /// Beverloo's Q(D) = C ρ_b √g (D − k d)^{5/2}, gradient in (C, k).
@@ -217,7 +217,7 @@ pub fn beverloo(
 ) -> impl Fn(f64, &[f64]) -> (f64, Vec<f64>) {
     move |d: f64, p: &[f64]| {
         let (c, k) = (p[0], p[1]);
-        let e = (d - k * particle_diameter).max(0.0);
+        let e = crate::maths::max(d - k * particle_diameter, 0.0);
         let base = rho_b * g.sqrt();
         let q = c * base * e * e * e.sqrt();
         (
@@ -238,10 +238,8 @@ pub fn fit_beverloo(data: &[Point], rho_b: f64, g: f64, particle_diameter: f64) 
 /// r = a/b and the half-width of its 95 % interval from those of a and b (first order).
 pub fn ratio_ci(a: f64, a_ci: f64, b: f64, b_ci: f64) -> (f64, f64) {
     // |r| √((δa/a)² + (δb/b)²), written without dividing by a so that a = 0 works.
-    (
-        a / b,
-        ((a_ci / b).powi(2) + (a * b_ci / (b * b)).powi(2)).sqrt(),
-    )
+    let (da, db) = (a_ci / b, a * b_ci / (b * b));
+    (a / b, (da * da + db * db).sqrt())
 }
 
 #[cfg(test)]
@@ -254,8 +252,8 @@ mod tests {
         let mut next = || rng.next_unit();
         (0..n)
             .map(|_| {
-                let (u, v) = (next().max(1e-300), next());
-                (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+                let (u, v) = (crate::maths::max(next(), 1e-300), next());
+                (-2.0 * libm::log(u)).sqrt() * libm::cos(2.0 * std::f64::consts::PI * v)
             })
             .collect()
     }
@@ -290,7 +288,10 @@ mod tests {
         }
         for k in 0..3 {
             let mean = estimates.iter().map(|e| e[k]).sum::<f64>() / estimates.len() as f64;
-            let sd = (estimates.iter().map(|e| (e[k] - mean).powi(2)).sum::<f64>()
+            let sd = (estimates
+                .iter()
+                .map(|e| (e[k] - mean) * (e[k] - mean))
+                .sum::<f64>()
                 / (estimates.len() - 1) as f64)
                 .sqrt();
             let claim = claimed.iter().map(|c| c[k]).sum::<f64>() / claimed.len() as f64;
@@ -310,7 +311,7 @@ mod tests {
     #[test]
     fn d_min_and_ratio() {
         let fit = Fit {
-            params: vec![600.0, 0.8_f64.exp(), 0.01],
+            params: vec![600.0, libm::exp(0.8), 0.01],
             covariance: vec![vec![0.0; 3]; 3],
             chi2: 0.0,
             dof: 1,

@@ -7,7 +7,7 @@
 //!
 //! | layer | modules | what |
 //! |---|---|---|
-//! | utilities | [`io`], [`stats`], [`rng`], [`ranges`], [`fpenv`], [`plot`], [`fit`] | files, statistics, random draws, range checks, the float environment, figures, fits |
+//! | utilities | [`maths`], [`io`], [`stats`], [`rng`], [`ranges`], [`fpenv`], [`plot`], [`fit`] | platform-independent float helpers, files, statistics, random draws, range checks, the float environment, figures, fits |
 //! | domain | [`flow`], [`cg`], [`scene`], [`dump`], [`parallel`], [`engine`], [`validate`] | Q and clogs, coarse-graining, scene files, particle dumps, the domain decomposition and the engine over it, the kernel's validation scenes |
 //! | run | [`run`] | one run: its stages, observers, outputs, checkpoints |
 //! | studies | [`sweep`], [`trade`] | many runs: grids, their report, the speed–accuracy study |
@@ -23,6 +23,7 @@ pub mod fit;
 pub mod flow;
 pub mod fpenv;
 pub mod io;
+pub mod maths;
 pub mod parallel;
 pub mod plot;
 pub mod ranges;

@@ -4,6 +4,10 @@
 //! (`assets/DejaVuSans.ttf`, licence in `assets/DejaVuSans-LICENSE.txt`), so no system
 //! font library is needed.
 
+// Figures only: every float here sets where a pixel goes, never a number the runner
+// writes (std-runner/clippy.toml).
+#![allow(clippy::disallowed_methods)]
+
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -68,5 +68,5 @@ pub fn cylinder_point(
     );
     let rho = (rc - r * 1.001) * u.sqrt();
     let phi = 2.0 * std::f64::consts::PI * v;
-    DVec3::new(rho * phi.cos(), rho * phi.sin(), z(w))
+    DVec3::new(rho * libm::cos(phi), rho * libm::sin(phi), z(w))
 }

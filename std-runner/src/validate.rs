@@ -219,7 +219,7 @@ pub fn head_on_at(youngs: f64, v: f64, e: f64, dt: f64) -> Result<Collision, Con
     for _ in 0..limit {
         w.step().expect("collision is stable");
         let now = overlap(&w);
-        max_overlap = max_overlap.max(now);
+        max_overlap = crate::maths::max(max_overlap, now);
         let t = w.time();
         if prev <= 0.0 && now > 0.0 && t_in.is_none() {
             t_in = Some(t - dt * now / (now - prev));
@@ -361,7 +361,7 @@ pub fn spinning_plate() -> Vec<Check> {
     w.run((0.05 / dt) as u64).unwrap();
     let heading = |w: &World| {
         let v = w.velocity(0);
-        v.y.atan2(v.x)
+        libm::atan2(v.y, v.x)
     };
     let (t1, h1) = (w.time(), heading(&w));
     let mut turned = 0.0;
@@ -379,7 +379,7 @@ pub fn spinning_plate() -> Vec<Check> {
         }
         turned += d;
         last = h;
-        max_slip = max_slip.max(slip(&w));
+        max_slip = crate::maths::max(max_slip, slip(&w));
     }
     let rate = turned / (w.time() - t1);
     vec![
@@ -523,7 +523,7 @@ pub fn energy_drift(youngs: f64, dt: f64, impact: f64, steps: u64) -> Result<f64
         w.run(chunk.min(steps - done))
             .expect("elastic gas is stable");
         done += chunk.min(steps - done);
-        worst = worst.max((w.energies().total() - e0).abs());
+        worst = crate::maths::max(worst, (w.energies().total() - e0).abs());
     }
     Ok(worst / scale)
 }

@@ -9,7 +9,9 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, &[&str])] = &[
     (
         "utilities",
-        &["io", "stats", "rng", "ranges", "fpenv", "plot", "fit"],
+        &[
+            "maths", "io", "stats", "rng", "ranges", "fpenv", "plot", "fit",
+        ],
     ),
     (
         "domain",

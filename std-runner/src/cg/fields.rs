@@ -364,7 +364,11 @@ fn cartesian_particles<K: Kernel>(grid: &Grid, k: &K, snap: &Snapshot, f: &mut F
 fn segment_bounds(c: &ContactSample) -> (DVec3, DVec3) {
     let a = c.centre;
     let b = c.centre - c.branch;
-    (a.min(b), a.max(b))
+    let (min, max) = (crate::maths::min, crate::maths::max);
+    (
+        DVec3::new(min(a.x, b.x), min(a.y, b.y), min(a.z, b.z)),
+        DVec3::new(max(a.x, b.x), max(a.y, b.y), max(a.z, b.z)),
+    )
 }
 
 fn cartesian_contacts<K: Kernel>(grid: &Grid, k: &K, contacts: &[ContactSample], f: &mut Fields) {
@@ -472,16 +476,16 @@ fn axisymmetric_contacts<K: Kernel>(
         let oxy = glam::DVec2::new(p0.x, p0.y);
         let l2 = dxy.length_squared();
         let t = if l2 > 0.0 {
-            (-oxy.dot(dxy) / l2).clamp(0.0, 1.0)
+            crate::maths::clamp(-oxy.dot(dxy) / l2, 0.0, 1.0)
         } else {
             0.0
         };
         let r_min = (oxy + dxy * t).length();
-        let r_max = radial(p0).max(radial(p1));
-        let (z_lo, z_hi) = (p0.z.min(p1.z), p0.z.max(p1.z));
+        let r_max = crate::maths::max(radial(p0), radial(p1));
+        let (z_lo, z_hi) = (crate::maths::min(p0.z, p1.z), crate::maths::max(p0.z, p1.z));
         let mid = 0.5 * (p0 + p1);
         let rho_m = radial(mid);
-        let theta_m = mid.y.atan2(mid.x);
+        let theta_m = libm::atan2(mid.y, mid.x);
         let bound = cut + 0.5 * c.branch.length();
         for kk in grid.nodes_within(2, z_lo - cut, z_hi + cut) {
             let z = grid.coordinate(2, kk);
@@ -504,13 +508,13 @@ fn axisymmetric_contacts<K: Kernel>(
                     if kappa <= -1.0 {
                         PI
                     } else {
-                        kappa.acos()
+                        libm::acos(kappa)
                     }
                 };
                 let idx = grid.index(ii, 0, kk);
                 for (x, w) in quad.nodes.iter().zip(&quad.weights) {
                     let theta = theta_m + arc * x;
-                    let (sin, cos) = theta.sin_cos();
+                    let (sin, cos) = libm::sincos(theta);
                     let point = DVec3::new(ring * cos, ring * sin, z);
                     let l = segment_integral(k, point - c.centre, c.branch);
                     if l == 0.0 {

@@ -136,7 +136,7 @@ impl Grid {
         if last < 0.0 || first > (n - 1) as f64 || first > last {
             return 0..0;
         }
-        let first = first.max(0.0) as usize;
+        let first = crate::maths::max(first, 0.0) as usize;
         let last = (last as usize).min(n - 1);
         first..last + 1
     }
@@ -216,7 +216,14 @@ mod tests {
                 .enumerate()
                 .map(|(k, w)| {
                     let r = a.node(k)[0];
-                    w * if r < 1.0 { (1.0 - r * r).powi(4) } else { 0.0 }
+                    w * if r < 1.0 {
+                        {
+                            let s = 1.0 - r * r;
+                            (s * s) * (s * s)
+                        }
+                    } else {
+                        0.0
+                    }
                 })
                 .sum();
             errors.push((v - pi / 5.0).abs());

@@ -64,7 +64,7 @@ pub fn truncated_gaussian_normalisation(width: f64, cutoff: f64) -> f64 {
     let u = cutoff / width;
     let mass =
         libm::erf(u / std::f64::consts::SQRT_2) - (2.0 / PI).sqrt() * u * libm::exp(-0.5 * u * u);
-    1.0 / ((2.0 * PI * width * width).powf(1.5) * mass)
+    1.0 / (libm::pow(2.0 * PI * width * width, 1.5) * mass)
 }
 
 /// Truncated Gaussian: φ = A exp(−r²/2w²) for r < 3w, normalised over its support.
@@ -140,7 +140,7 @@ fn cube_of_distance_antiderivative(b2: f64, t: f64) -> f64 {
     let s = (t * t + b2).sqrt();
     let mut v = t * (2.0 * t * t + 5.0 * b2) * s / 8.0;
     if b2 > 0.0 {
-        v += 0.375 * b2 * b2 * (t / b2.sqrt()).asinh();
+        v += 0.375 * b2 * b2 * libm::asinh(t / b2.sqrt());
     }
     v
 }
@@ -282,14 +282,14 @@ pub fn segment_integral<K: Kernel>(k: &K, a: DVec3, d: DVec3) -> f64 {
     }
     let l = l2.sqrt();
     let t_a = a.dot(d) / l;
-    let b2 = (a2 - t_a * t_a).max(0.0);
+    let b2 = crate::maths::max(a2 - t_a * t_a, 0.0);
     let c2 = c * c;
     if b2 >= c2 {
         return 0.0;
     }
     let h = (c2 - b2).sqrt();
-    let t0 = t_a.max(-h);
-    let t1 = (t_a + l).min(h);
+    let t0 = crate::maths::max(t_a, -h);
+    let t1 = crate::maths::min(t_a + l, h);
     if t1 <= t0 {
         return 0.0;
     }
@@ -311,7 +311,7 @@ impl Quadrature {
         let mut nodes = vec![0.0; n];
         let mut weights = vec![0.0; n];
         for i in 0..n.div_ceil(2) {
-            let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut x = libm::cos(PI * (i as f64 + 0.75) / (n as f64 + 0.5));
             let mut dp = 1.0;
             for _ in 0..100 {
                 let (mut p0, mut p1) = (1.0, x);
@@ -361,13 +361,13 @@ pub fn ring_moments<K: Kernel>(k: &K, quad: &Quadrature, ring: f64, rho: f64, dz
     if kappa >= 1.0 {
         return [0.0; 3];
     }
-    let arc = if kappa <= -1.0 { PI } else { kappa.acos() };
+    let arc = if kappa <= -1.0 { PI } else { libm::acos(kappa) };
     let half = 0.5 * arc;
     let mut w = [0.0; 3];
     for (x, wt) in quad.nodes.iter().zip(&quad.weights) {
         let delta = half * (x + 1.0);
-        let cos = delta.cos();
-        let v = k.value((base - prod * cos).max(0.0)) * wt;
+        let cos = libm::cos(delta);
+        let v = k.value(crate::maths::max(base - prod * cos, 0.0)) * wt;
         w[0] += v;
         w[1] += v * cos;
         w[2] += v * (2.0 * cos * cos - 1.0);
@@ -412,7 +412,7 @@ mod tests {
             .nodes
             .iter()
             .zip(&q.weights)
-            .map(|(x, w)| w * x.powi(30))
+            .map(|(x, w)| w * libm::pow(*x, 30.0))
             .sum();
         assert!((s - 2.0 / 31.0).abs() < 1e-14, "{s}");
     }
@@ -517,11 +517,11 @@ mod tests {
                 let mut b = [0.0; 3];
                 for i in 0..n {
                     let d = -PI + 2.0 * PI * (i as f64 + 0.5) / n as f64;
-                    let r2 = ring * ring + rho * rho - 2.0 * ring * rho * d.cos() + dz * dz;
+                    let r2 = ring * ring + rho * rho - 2.0 * ring * rho * libm::cos(d) + dz * dz;
                     let v = k.value(r2) / n as f64;
                     b[0] += v;
-                    b[1] += v * d.cos();
-                    b[2] += v * (2.0 * d).cos();
+                    b[1] += v * libm::cos(d);
+                    b[2] += v * libm::cos(2.0 * d);
                 }
                 for m in 0..3 {
                     // The brute-force sum has the truncation jump: O(1/n) error.

@@ -238,7 +238,7 @@ pub fn streamlines(grid: &Grid, vr: &[f64], vz: &[f64], separation: f64) -> Vec<
     };
     let mut owner = vec![0usize; mr * mz];
     let mut tried = vec![false; mr * mz];
-    let step = 0.25 * grid.spacing[0].min(grid.spacing[2]);
+    let step = 0.25 * crate::maths::min(grid.spacing[0], grid.spacing[2]);
     let dir = |r: f64, z: f64| -> Option<(f64, f64)> {
         let (a, b) = (interpolate(grid, vr, r, z), interpolate(grid, vz, r, z));
         let n = (a * a + b * b).sqrt();
@@ -339,7 +339,7 @@ pub fn draw_maps(
     };
     let (vr_s, vz_s) = (hide(&vr), hide(&vz));
     // The log scale of the speed map spans three decades below the largest speed.
-    let top_speed = speed.iter().copied().fold(0.0, f64::max);
+    let top_speed = speed.iter().copied().fold(0.0, crate::maths::max);
     let z_range = (grid.origin[2] / rc, grid.coordinate(2, grid.n[2] - 1) / rc);
     let ro = sampler.orifice_radius / rc;
     let top = z_range.1;
@@ -384,7 +384,10 @@ pub fn draw_maps(
         let (stream, dashed, log) = (name == "speed", name == "pk", name == "speed");
         let value = mirrored(values, name != "phi");
         let range = match name.as_str() {
-            "phi" => Some((0.0, phi.iter().copied().fold(0.0, f64::max).max(0.1))),
+            "phi" => Some((
+                0.0,
+                crate::maths::max(phi.iter().copied().fold(0.0, crate::maths::max), 0.1),
+            )),
             "speed" if top_speed > 0.0 => Some((1e-3 * top_speed, top_speed)),
             _ => None,
         };

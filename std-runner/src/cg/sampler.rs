@@ -287,7 +287,7 @@ impl CgState {
     pub fn due(&self, sampler: &Sampler, t: f64, opened: f64, until: Option<f64>) -> bool {
         let next = opened + sampler.start + self.next_sample as f64 * sampler.spec.interval;
         let end = sampler.end.map_or(f64::INFINITY, |e| opened + e);
-        let end = until.map_or(end, |u| end.min(u));
+        let end = until.map_or(end, |u| crate::maths::min(end, u));
         t >= next && t <= end
     }
 
@@ -299,7 +299,7 @@ impl CgState {
             self.kept.add(s);
         }
         let k = ((s.time - opened - sampler.start) / sampler.spec.interval).floor();
-        self.next_sample = (k.max(0.0) as u64 + 1).max(self.next_sample + 1);
+        self.next_sample = (crate::maths::max(k, 0.0) as u64 + 1).max(self.next_sample + 1);
     }
 
     /// Examine new exits (time order): pending samples between two exits less than

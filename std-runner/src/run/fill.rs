@@ -116,7 +116,7 @@ impl Run {
         let bed_top_m = (0..world.len())
             .filter(|&k| !world.is_ghost(k))
             .map(|k| world.position(k).z + world.particles().radius[k])
-            .fold(0.0f64, f64::max);
+            .fold(0.0f64, crate::maths::max);
         self.state.fill = Some(FillOutcome {
             settled,
             opening_time_s: t,

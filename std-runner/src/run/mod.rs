@@ -381,7 +381,7 @@ impl Run {
         let mut particle_steps = 0.0f64;
         let mut progress = Progress::new(opts.quiet);
         let fall_time = (2.0 * self.scene.fill_height().unwrap_or(self.scene.silo.height)
-            / self.scene.gravity.max(1e-9))
+            / crate::maths::max(self.scene.gravity, 1e-9))
         .sqrt();
         let mut removed = Vec::new();
         if self.state.next_dump == 0 && self.scene.output.dump_interval > 0.0 {

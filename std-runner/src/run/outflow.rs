@@ -96,7 +96,7 @@ impl Run {
                 Some(t) if t > 0.0 => t,
                 _ => (0..world.len())
                     .map(|k| world.position(k).z + world.particles().radius[k])
-                    .fold(0.0f64, f64::max),
+                    .fold(0.0f64, crate::maths::max),
             };
             let (lo, hi) = (top + radius, top + 5.0 * radius);
             let near: Vec<(glam::DVec3, f64)> = (0..world.len())

@@ -43,16 +43,18 @@ impl Progress {
             .fill
             .opening_time
             .unwrap_or(run.scene.fill.max_time);
-        let total = fill_end.min(run.state.fill.map_or(fill_end, |f| f.opening_time_s))
-            + run.scene.discharge.duration;
+        let total = crate::maths::min(
+            fill_end,
+            run.state.fill.map_or(fill_end, |f| f.opening_time_s),
+        ) + run.scene.discharge.duration;
         self.bar
-            .set_position(((t / total) * 1000.0).min(1000.0) as u64);
+            .set_position(crate::maths::min((t / total) * 1000.0, 1000.0) as u64);
         let (mass, _) = run.discharged();
         let q = run
             .flow()
             .mass_rate
             .map_or("-".into(), |q| format!("{q:.4}"));
-        let rate = particle_steps / started.elapsed().as_secs_f64().max(1e-9);
+        let rate = particle_steps / crate::maths::max(started.elapsed().as_secs_f64(), 1e-9);
         self.bar.set_message(format!(
             "t = {t:.3} s  M = {mass:.4} kg  Q = {q} kg/s  {rate:.2e} p-steps/s  {:?}",
             run.state.phase

@@ -469,8 +469,11 @@ impl Scene {
         let p = &self.particles;
         if !p.list.is_empty() || p.csv.is_some() {
             let parts = self.explicit_particles()?;
-            let lo = parts.iter().map(|p| p.radius).fold(f64::INFINITY, f64::min);
-            let hi = parts.iter().map(|p| p.radius).fold(0.0, f64::max);
+            let lo = parts
+                .iter()
+                .map(|p| p.radius)
+                .fold(f64::INFINITY, crate::maths::min);
+            let hi = parts.iter().map(|p| p.radius).fold(0.0, crate::maths::max);
             return Ok((lo, hi));
         }
         match (p.diameter, p.diameter_min, p.diameter_max) {
@@ -839,7 +842,10 @@ impl Scene {
         let mean_r3 = (lo + hi) * (lo * lo + hi * hi) / 4.0; // ⟨r³⟩ for r uniform in [lo, hi]
         let volume = p.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * mean_r3;
         let area = std::f64::consts::PI * (self.silo.radius - hi) * (self.silo.radius - hi);
-        Ok((volume / (0.3 * area) + 2.0 * hi).max(self.silo.height))
+        Ok(crate::maths::max(
+            volume / (0.3 * area) + 2.0 * hi,
+            self.silo.height,
+        ))
     }
 
     /// The coarse-graining sampler of `spec` for this scene (its defaults resolved

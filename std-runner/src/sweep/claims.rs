@@ -130,12 +130,12 @@ pub fn static_clog_threshold(static_runs: &[(f64, bool)]) -> Claim {
         .iter()
         .filter(|r| r.1)
         .map(|r| r.0)
-        .fold(f64::NAN, f64::max);
+        .fold(f64::NAN, crate::maths::max);
     let flow_min = static_runs
         .iter()
         .filter(|r| !r.1)
         .map(|r| r.0)
-        .fold(f64::NAN, f64::min);
+        .fold(f64::NAN, crate::maths::min);
     let verdict = if clog_max.is_finite() && flow_min.is_finite() && clog_max < flow_min {
         // The threshold lies in [clog_max, flow_min]: does that meet the paper's?
         if clog_max <= 4.8 && flow_min >= 4.5 {
@@ -261,7 +261,11 @@ pub fn janda_constants(fits: &[(f64, &Fit)]) -> Claim {
         .collect();
     let w: f64 = c.iter().map(|x| 1.0 / (x.1 * x.1)).sum();
     let mean = c.iter().map(|x| x.0 / (x.1 * x.1)).sum::<f64>() / w;
-    let chi2 = c.iter().map(|x| ((x.0 - mean) / x.1).powi(2)).sum::<f64>() / (c.len() - 1) as f64;
+    let chi2 = c
+        .iter()
+        .map(|x| (x.0 - mean) / x.1 * ((x.0 - mean) / x.1))
+        .sum::<f64>()
+        / (c.len() - 1) as f64;
     let monotonic = |k: usize| {
         let v: Vec<f64> = fits.iter().map(|(_, fit)| fit.params[k]).collect();
         v.windows(2).all(|w| w[1] >= w[0]) || v.windows(2).all(|w| w[1] <= w[0])
@@ -531,7 +535,7 @@ mod tests {
         // D_min = α₂ ln α₁.
         let d_p = 0.005;
         let alpha1 = 2.0f64;
-        let alpha2 = 1.52 * d_p / alpha1.ln();
+        let alpha2 = 1.52 * d_p / libm::log(alpha1);
         let near = fit([600.0, alpha1, alpha2], [10.0, 0.01, 1e-5]);
         assert_eq!(static_d_min(Some(&near), d_p).verdict, "reproduced");
         let far = fit([600.0, alpha1, 3.0 * alpha2], [10.0, 0.01, 1e-5]);

@@ -166,7 +166,7 @@ pub fn flow_pattern_index(dir: &Path, silo_radius: f64) -> Option<f64> {
         if !(0.5..=1.0).contains(&z) {
             continue;
         }
-        let w = r.max(1e-3);
+        let w = crate::maths::max(r, 1e-3);
         let acc = if (0.6..=0.9).contains(&r) {
             &mut outer
         } else if r <= 0.3 {

@@ -92,8 +92,11 @@ fn q_vs_d(data: &SweepData, fits: &JandaFits, plots: &Path) -> Result<(), SweepE
             points: pts.iter().map(|p| (p.x / d_p, p.y)).collect(),
         });
         if let Some(fit) = fits.fits.get(f) {
-            let lo = pts.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
-            let hi = pts.iter().map(|p| p.x).fold(0.0, f64::max);
+            let lo = pts
+                .iter()
+                .map(|p| p.x)
+                .fold(f64::INFINITY, crate::maths::min);
+            let hi = pts.iter().map(|p| p.x).fold(0.0, crate::maths::max);
             series.push(Series {
                 label: format!("Janda fit, f = {} Hz", data.hz(*f)),
                 points: (0..=50)

@@ -63,7 +63,10 @@ fn janda_points(data: &SweepData, f: i64) -> Vec<Point> {
             })
         })
         .collect();
-    let widest = pts.iter().filter_map(|p| p.sigma).fold(f64::NAN, f64::max);
+    let widest = pts
+        .iter()
+        .filter_map(|p| p.sigma)
+        .fold(f64::NAN, crate::maths::max);
     pts.into_iter()
         .map(|p| Point {
             sigma: p.sigma.or(widest.is_finite().then_some(widest)),

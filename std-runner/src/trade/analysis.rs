@@ -13,7 +13,7 @@ impl Trade {
             .iter()
             .filter(|p| p.q().is_some())
             .map(|p| p.youngs)
-            .fold(f64::NAN, f64::max);
+            .fold(f64::NAN, crate::maths::max);
         self.points
             .iter()
             .filter(|p| p.youngs == y && p.q().is_some())
@@ -46,11 +46,14 @@ impl Trade {
             .find(|x| x.0 == p.youngs)
             .map_or(0.0, |(_, d, e)| if d.abs() > e { d.abs() } else { 0.0 });
         Some(
-            p.restitution_error()?
-                .max(p.energy_drift?)
-                .max(p.silo_mean_overlap?)
-                .max(self.significant_q_deviation(p)?)
-                .max(pooled),
+            [
+                p.energy_drift?,
+                p.silo_mean_overlap?,
+                self.significant_q_deviation(p)?,
+                pooled,
+            ]
+            .into_iter()
+            .fold(p.restitution_error()?, crate::maths::max),
         )
     }
 

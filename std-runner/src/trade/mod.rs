@@ -187,7 +187,7 @@ fn pair_overlaps(world: &silodem_core::World) -> (f64, f64) {
         for b in &live[k + 1..] {
             let overlap = a.1 + b.1 - (a.0 - b.0).length();
             if overlap > 0.0 {
-                worst = worst.max(overlap);
+                worst = crate::maths::max(worst, overlap);
                 sum += overlap;
                 n += 1;
             }

@@ -141,8 +141,8 @@ impl Trade {
                 .filter(|p| p.youngs == y)
                 .filter_map(|p| {
                     Some((
-                        p.wall_s()?.log10(),
-                        (100.0 * self.worst_error(p)?).max(1e-4).log10(),
+                        libm::log10(p.wall_s()?),
+                        libm::log10(crate::maths::max(100.0 * self.worst_error(p)?, 1e-4)),
                     ))
                 })
                 .collect();

@@ -27,6 +27,11 @@ impl Energies {
     }
 }
 
+/// The unit of [`World::kinetic_energy_fixed`]: 2^-100 J (≈ 7.9e-31 J).
+pub const KINETIC_ENERGY_UNIT: f64 = 1.0 / KINETIC_ENERGY_PER_UNIT;
+/// Units of [`World::kinetic_energy_fixed`] per joule: 2^100.
+const KINETIC_ENERGY_PER_UNIT: f64 = 1_267_650_600_228_229_401_496_703_205_376.0;
+
 impl World {
     /// Energies of the current state.
     pub fn energies(&self) -> Energies {
@@ -85,14 +90,36 @@ impl World {
         DVec3::new(s[0] as f64 * unit, s[1] as f64 * unit, s[2] as f64 * unit)
     }
 
-    /// Mean kinetic energy per particle (translational + rotational), J.
+    /// Mean kinetic energy per particle (translational + rotational), J, from the
+    /// exact integer sum [`World::kinetic_energy_fixed`]: the same bits whatever the
+    /// storage order or decomposition (a run's fill decides its opening time from it).
     pub fn mean_kinetic_energy(&self) -> f64 {
         let n = self.owned_count();
         if n == 0 {
             return 0.0;
         }
-        let e = self.energies();
-        (e.translational + e.rotational) / n as f64
+        self.kinetic_energy_fixed() as f64 * KINETIC_ENERGY_UNIT / n as f64
+    }
+
+    /// Kinetic energy (translational + rotational) of the owned particles in units of
+    /// [`KINETIC_ENERGY_UNIT`]: each particle's energy is rounded to the unit on its own
+    /// and the integers are added, so the sum is exact in any order and the sums of
+    /// several domains add up to the serial world's. Exact up to 2^126 units (≈ 6e7 J
+    /// in all), far above any granular bed; past that the sum wraps.
+    pub fn kinetic_energy_fixed(&self) -> i128 {
+        let p = self.particles();
+        let mut sum = 0i128;
+        for k in 0..self.len() {
+            if self.is_ghost(k) {
+                continue;
+            }
+            let m = p.mass[k];
+            let v = self.velocity(k);
+            let w = self.angular_velocity(k);
+            let e = 0.5 * m * v.dot(v) + 0.5 * 0.4 * m * p.radius[k] * p.radius[k] * w.dot(w);
+            sum = sum.wrapping_add((e * KINETIC_ENERGY_PER_UNIT) as i128);
+        }
+        sum
     }
 
     /// Largest pair or wall overlap relative to the smaller radius involved.

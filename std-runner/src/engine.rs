@@ -152,15 +152,6 @@ impl Engine {
         }
     }
 
-    /// Refreshes of a decomposition so far (0 when serial): a step that refreshes
-    /// rebuilds the domains and loses their contact records.
-    pub fn refresh_count(&self) -> u64 {
-        match self {
-            Engine::Serial(_) => 0,
-            Engine::Parallel(d) => d.refreshes,
-        }
-    }
-
     /// Owned particles per domain.
     pub fn balance(&self) -> Vec<usize> {
         match self {

@@ -308,7 +308,11 @@ pub fn rank_step(
         let all: Vec<RawParticle> = comm.all_gather(rank, dom.world.states()).concat();
         let plan = dom.world.plan().clone();
         let walls = dom.world.walls().to_vec();
+        let recording = dom.world.recording_contacts();
         *dom = Domain::build(&plan, dom.world.steps(), &walls, &all, rank, comm.size());
+        // The rebuilt world records this step's contacts too (the forces come below), so
+        // a sample due in a refreshing step is taken then, as in a serial run.
+        dom.world.record_contacts(recording);
     } else {
         let mut outgoing: Vec<GhostBatch> = std::mem::take(&mut dom.outbox);
         outgoing.resize_with(dom.send.len(), GhostBatch::default);
@@ -643,17 +647,16 @@ impl Decomposed {
         if n == 0 {
             return 0.0;
         }
-        let total: f64 = self
+        // Exact integers: the serial world's sum, whatever the boundaries.
+        let total = self
             .domains
             .iter()
-            .map(|d| d.world.mean_kinetic_energy() * d.world.owned_count() as f64)
-            .fold(0.0, |a, b| a + b);
-        total / n as f64
+            .fold(0i128, |a, d| a.wrapping_add(d.world.kinetic_energy_fixed()));
+        total as f64 * silodem_core::diagnostics::KINETIC_ENERGY_UNIT / n as f64
     }
 
-    /// Record contact forces on every domain from the next step on (`true`) or stop.
-    /// A refresh rebuilds the domains' worlds without recording: a step that refreshes
-    /// (see [`Decomposed::refreshes`]) has no records.
+    /// Record contact forces on every domain from the next step on (`true`) or stop
+    /// (a refresh keeps the setting).
     pub fn set_record_contacts(&mut self, on: bool) {
         for d in &mut self.domains {
             d.world.record_contacts(on);

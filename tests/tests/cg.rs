@@ -930,6 +930,66 @@ fn coarse_graining_survives_an_interruption_and_does_not_change_the_trajectory()
     assert!(p.flow_rate_cg_kg_per_s.is_none());
 }
 
+/// Run `scene` to its end on `domains` domains: the summary and the bytes of the field
+/// files.
+fn run_on_domains(scene: &Scene, name: &str, domains: usize) -> (Summary, Vec<Vec<u8>>) {
+    let text = scene.to_toml();
+    let dir = out_dir(name);
+    let mut run = Run::start(Scene::parse(&text).unwrap(), &text, &dir).unwrap();
+    run.set_domains(domains);
+    let s = run
+        .advance(&RunOptions {
+            quiet: true,
+            stop: None,
+            max_steps: None,
+        })
+        .unwrap();
+    let files = ["fields.csv", "cg_samples.csv", "orifice_profile.csv"]
+        .iter()
+        .map(|f| std::fs::read(dir.join("fields").join(f)).unwrap())
+        .collect();
+    let _ = std::fs::remove_dir_all(&dir);
+    (s, files)
+}
+
+#[test]
+fn coarse_grained_fields_are_the_same_bits_on_any_number_of_domains() {
+    // The bottom turns (particles migrate between slabs) and samples with contact stress
+    // are due every 40 steps, so many fall on steps that refresh the decomposition.
+    let mut scene = tiny();
+    scene.rotation.frequency = 1.0;
+    scene.discharge.duration = 0.25;
+    scene.discharge.skip_initial = 0.0;
+    scene.cg = Some(CgSpec {
+        interval: 2e-3,
+        grid: vec![8, 12],
+        contact_stress: true,
+        flowing_only: false,
+        ..CgSpec::default()
+    });
+    let (serial, serial_files) = run_on_domains(&scene, "cg-domains-1", 1);
+    let samples = serial.cg_samples.unwrap();
+    assert!(samples >= 100, "{samples} samples");
+    for domains in [2, 3] {
+        let (par, files) = run_on_domains(&scene, &format!("cg-domains-{domains}"), domains);
+        assert_eq!(par.state_hash, serial.state_hash, "{domains} domains");
+        assert_eq!(par.cg_samples, serial.cg_samples, "{domains} domains");
+        let bits = |s: &Summary| {
+            [
+                s.flow_rate_cg_kg_per_s,
+                s.flow_rate_cg_ci95_kg_per_s,
+                s.kinetic_pressure_orifice_pa,
+                s.kinetic_pressure_orifice_ci95_pa,
+            ]
+            .map(|x| x.map(f64::to_bits))
+        };
+        assert_eq!(bits(&par), bits(&serial), "{domains} domains");
+        for (k, (a, b)) in files.iter().zip(&serial_files).enumerate() {
+            assert!(a == b, "field file {k} differs on {domains} domains");
+        }
+    }
+}
+
 fn out_dir_keep(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("silodem-cg-{}-{name}", std::process::id()))
 }

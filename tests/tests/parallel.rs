@@ -68,6 +68,14 @@ fn decomposition_equals_serial_after_every_step() {
                 h,
                 "{n} domains differ from serial at step {step}"
             );
+            if step % 50 == 0 {
+                // The fill's settle test reads it: the same bits, not only close.
+                assert_eq!(
+                    p.mean_kinetic_energy().to_bits(),
+                    serial.mean_kinetic_energy().to_bits(),
+                    "{n} domains: kinetic energy differs at step {step}"
+                );
+            }
         }
     }
     assert!(

@@ -79,6 +79,11 @@ impl World {
         self.records = if on { Some(Vec::new()) } else { None };
     }
 
+    /// Whether contact forces are being recorded.
+    pub fn recording_contacts(&self) -> bool {
+        self.records.is_some()
+    }
+
     /// The contacts of the last evaluation (empty unless recording).
     pub fn contact_records(&self) -> &[ContactRecord] {
         self.records.as_deref().unwrap_or(&[])

@@ -118,7 +118,12 @@ impl Snapshot {
     /// The owned particles of `worlds` (one serial world, or the domains of a
     /// decomposition) and, with `contacts`, their recorded contacts
     /// ([`World::record_contacts`] must have been on during the last step).
+    ///
+    /// Particles are listed by id and contacts by (i, j), whatever the storage order or
+    /// the decomposition, so the float sums of a sample add in one order and the fields
+    /// are the same bits serially and on any number of domains.
     pub fn from_worlds(worlds: &[&World], contacts: bool) -> Snapshot {
+        let mut records = Vec::new();
         let mut s = Snapshot {
             time: worlds.first().map_or(0.0, |w| w.time()),
             particles: Vec::new(),
@@ -137,13 +142,23 @@ impl Snapshot {
                     mass: masses[k],
                 });
             }
-            if let Some(list) = s.contacts.as_mut() {
-                list.extend(w.contact_records().iter().map(|r| ContactSample {
-                    force: r.force,
-                    centre: r.centre_i,
-                    branch: r.centre_i - r.other,
-                }));
+            if contacts {
+                records.extend_from_slice(w.contact_records());
             }
+        }
+        s.particles.sort_unstable_by_key(|p| p.id);
+        if let Some(list) = s.contacts.as_mut() {
+            // (i, j) names a contact; the bits break ties, so equal keys with different
+            // values would still come out in one order.
+            records.sort_unstable_by_key(|r| {
+                let bits = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+                (r.i, r.j, bits(r.other), bits(r.force))
+            });
+            list.extend(records.iter().map(|r| ContactSample {
+                force: r.force,
+                centre: r.centre_i,
+                branch: r.centre_i - r.other,
+            }));
         }
         s
     }

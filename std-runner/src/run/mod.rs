@@ -392,10 +392,10 @@ impl Run {
         // `silodem resume` continues from the checkpoint written below.
         while !self.stops(opts, steps_at_start) {
             self.prepare_contact_recording();
-            let refreshes = self.engine.refresh_count();
             particle_steps += self.engine.len() as f64;
             self.engine.step()?;
-            let records_complete = self.recording && self.engine.refresh_count() == refreshes;
+            // Recording is set before the step and kept by a domain refresh.
+            let records_complete = self.recording;
             let t = self.engine.time();
             match self.state.phase {
                 Phase::Fill => self.fill_stage(t, fall_time)?,

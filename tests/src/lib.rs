@@ -3,6 +3,7 @@
 // The embedded scene is `no_std` code written against `alloc`.
 extern crate alloc;
 
+pub mod build;
 pub mod golden;
 
 /// The cross-platform reference scene, the very file the Cortex-M4F program compiles

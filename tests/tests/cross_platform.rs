@@ -14,10 +14,11 @@
 //! starting with `SKIPPED:` (to the process's stderr, past the test harness's capture)
 //! and returns; `.ci/run` installs both so that in CI it really runs.
 
+use silodem_tests::build::{clean_command, output_text, runs, std_installed};
 use silodem_tests::{embedded_scene, golden};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::time::Instant;
 
 const TARGET: &str = "thumbv7em-none-eabihf";
@@ -31,72 +32,12 @@ fn embedded_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../embedded")
 }
 
-/// A command with the host's build settings removed: any RUSTFLAGS (a host
-/// `-C target-cpu=native` would not even compile for ARM), and the CARGO_* variables
-/// that select a target, target dir, profile or flags, or describe the outer package.
-fn clean_command(program: &str) -> Command {
-    let mut cmd = Command::new(program);
-    for (key, _) in std::env::vars_os() {
-        let Some(key) = key.to_str() else { continue };
-        let drop = matches!(
-            key,
-            "RUSTFLAGS"
-                | "RUSTDOCFLAGS"
-                | "CARGO_ENCODED_RUSTFLAGS"
-                | "CARGO_ENCODED_RUSTDOCFLAGS"
-                | "CARGO_TARGET_DIR"
-                | "CARGO_INCREMENTAL"
-        ) || [
-            "CARGO_BUILD_",
-            "CARGO_TARGET_",
-            "CARGO_PROFILE_",
-            "CARGO_PKG_",
-            "CARGO_BIN_",
-            "CARGO_CRATE_",
-            "CARGO_MANIFEST_",
-            "CARGO_CFG_",
-            "CARGO_PRIMARY_",
-        ]
-        .iter()
-        .any(|p| key.starts_with(p));
-        if drop {
-            cmd.env_remove(key);
-        }
-    }
-    cmd
-}
-
-fn output_text(out: &Output) -> String {
-    format!(
-        "status {}\n--- stdout\n{}\n--- stderr\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
-
 /// Why the check cannot run here, if it cannot.
 fn missing_tools() -> Option<String> {
-    let qemu = Command::new("qemu-system-arm").arg("--version").output();
-    if !matches!(&qemu, Ok(o) if o.status.success()) {
+    if !runs("qemu-system-arm") {
         return Some("qemu-system-arm is not installed (apt-get install qemu-system-arm)".into());
     }
-    let sysroot = clean_command("rustc")
-        .args(["--print", "sysroot"])
-        .current_dir(embedded_dir())
-        .output();
-    let installed = match &sysroot {
-        Ok(o) if o.status.success() => {
-            let root = String::from_utf8_lossy(&o.stdout).trim().to_string();
-            Path::new(&root)
-                .join("lib/rustlib")
-                .join(TARGET)
-                .join("lib")
-                .is_dir()
-        }
-        _ => false,
-    };
-    if !installed {
+    if !std_installed(TARGET, &embedded_dir()) {
         return Some(format!(
             "the {TARGET} standard library is not installed (rustup target add {TARGET})"
         ));

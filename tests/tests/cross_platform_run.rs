@@ -1,0 +1,221 @@
+//! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end) and
+//! on the default scene (past the opening, into the discharge with the bottom turning)
+//! must give, on an aarch64 Linux emulated by `qemu-aarch64`, the same `state_hash` and
+//! `run_hash`, the same `summary.json` (every field but the wall-clock ones), and
+//! byte-identical `discharge.csv` and checkpoint (the kernel's bytes and the runner
+//! state, wall time masked) as on the host.
+//!
+//! This covers what the kernel's Cortex-M4F test (`cross_platform.rs`) does not: the
+//! scene parser, the insertion and recycling draws, the fill's settle test, M(t), the
+//! flow-rate analysis and the JSON and CSV writers. PNG figures are not compared (they are
+//! pictures; `plot.rs` may use std's maths, `std-runner/clippy.toml`).
+//!
+//! The host side calls the `silodem run` command function in this process; the aarch64
+//! side is the `silodem` binary built with
+//! `cargo build --release -p silodem --target aarch64-unknown-linux-gnu` into
+//! `target/aarch64` (linker `aarch64-linux-gnu-gcc`; the host's RUSTFLAGS and CARGO_*
+//! settings removed) and run with `qemu-aarch64 -L /usr/aarch64-linux-gnu`.
+//!
+//! Without `qemu-aarch64`, the cross linker or the aarch64 standard library it prints a
+//! line starting with `SKIPPED:` (past the test harness's capture) and returns; `.ci/run`
+//! installs them (Debian `qemu-user`, `gcc-aarch64-linux-gnu`, `libc6-dev-arm64-cross`;
+//! `rustup target add aarch64-unknown-linux-gnu`) so that in CI it really runs.
+
+use silodem::commands::run::{run, RunArgs};
+use silodem::run::plan_scene;
+use silodem::scene::Scene;
+use silodem_core::World;
+use silodem_tests::build::{clean_command, output_text, runs, std_installed};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+const TARGET: &str = "aarch64-unknown-linux-gnu";
+/// Where Debian's cross packages put the aarch64 C library and loader.
+const SYSROOT: &str = "/usr/aarch64-linux-gnu";
+/// The default scene's steps: its bed opens at 0.34 s (17 000 steps of 2e-5 s); 5 000
+/// steps of discharge follow.
+const DEFAULT_STEPS: u64 = 22_000;
+
+fn loud(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn missing_tools() -> Option<String> {
+    if !runs("qemu-aarch64") {
+        return Some("qemu-aarch64 is not installed (apt-get install qemu-user)".into());
+    }
+    if !runs("aarch64-linux-gnu-gcc") {
+        return Some(
+            "the aarch64 linker is not installed (apt-get install gcc-aarch64-linux-gnu)".into(),
+        );
+    }
+    if !Path::new(SYSROOT).join("lib").is_dir() {
+        return Some(format!(
+            "no aarch64 C library in {SYSROOT} (apt-get install libc6-dev-arm64-cross)"
+        ));
+    }
+    if !std_installed(TARGET, &workspace()) {
+        return Some(format!(
+            "the {TARGET} standard library is not installed (rustup target add {TARGET})"
+        ));
+    }
+    None
+}
+
+/// Build the aarch64 `silodem`; its path.
+fn build_aarch64() -> PathBuf {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let target_dir = workspace().join("target/aarch64");
+    let t0 = Instant::now();
+    let out = clean_command(&cargo)
+        .args(["build", "--release", "-p", "silodem", "--target", TARGET])
+        .arg("--target-dir")
+        .arg(&target_dir)
+        .env(
+            "CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER",
+            "aarch64-linux-gnu-gcc",
+        )
+        .current_dir(workspace())
+        .output()
+        .expect("cargo runs");
+    assert!(
+        out.status.success(),
+        "the aarch64 build failed\n{}",
+        output_text(&out)
+    );
+    println!("aarch64 build: {:.0} s", t0.elapsed().as_secs_f64().round());
+    let bin = target_dir.join(TARGET).join("release/silodem");
+    assert!(bin.is_file(), "no binary at {}", bin.display());
+    bin
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("silodem-xrun-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// `silodem run SCENE` on the host, in this process.
+fn run_host(scene: &str, max_steps: Option<u64>, dir: &Path) {
+    run(&RunArgs {
+        scene: scene.into(),
+        out: dir.to_path_buf(),
+        quiet: true,
+        max_steps,
+        domains: Some(1),
+    })
+    .unwrap_or_else(|e| panic!("host run of {scene}: {e}"));
+}
+
+/// `silodem run SCENE` under qemu-aarch64.
+fn run_aarch64(bin: &Path, scene: &str, max_steps: Option<u64>, dir: &Path) -> f64 {
+    let t0 = Instant::now();
+    let mut cmd = Command::new("timeout");
+    cmd.arg("600")
+        .args(["qemu-aarch64", "-L", SYSROOT])
+        .arg(bin)
+        .args(["run", scene, "--quiet", "--domains", "1", "--out"])
+        .arg(dir);
+    if let Some(m) = max_steps {
+        cmd.args(["--max-steps", &m.to_string()]);
+    }
+    let out = cmd.output().expect("timeout and qemu-aarch64 run");
+    assert!(
+        out.status.success(),
+        "the aarch64 run of {scene} failed (124: timed out after 600 s)\n{}",
+        output_text(&out)
+    );
+    t0.elapsed().as_secs_f64()
+}
+
+/// summary.json without the fields that measure the machine, not the run.
+fn results_of(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let o = v.as_object_mut().expect("summary.json is an object");
+    for k in ["wall_time_s", "particle_steps_per_second"] {
+        assert!(o.remove(k).is_some(), "summary.json lacks {k}");
+    }
+    v
+}
+
+/// A run folder's checkpoint as (the kernel's bytes, the runner state with its wall
+/// time masked): the wall time is the one field that measures the machine.
+fn checkpoint_parts(dir: &Path) -> (Vec<u8>, String) {
+    let text = std::fs::read_to_string(dir.join("scene.toml")).unwrap();
+    let scene = Scene::parse(&text).unwrap();
+    let plan = plan_scene(&scene, &text).unwrap();
+    let bytes = std::fs::read(dir.join("checkpoint.bin")).unwrap();
+    let (world, extra) = World::restore(plan, &bytes).unwrap();
+    let mut state: serde_json::Value = serde_json::from_slice(&extra).unwrap();
+    let wall = state
+        .pointer_mut("/wall_time_s")
+        .expect("the runner state has wall_time_s");
+    *wall = serde_json::Value::Null;
+    (world.checkpoint(&[]), state.to_string())
+}
+
+/// Compare the two runs' outputs; the hashes for the log.
+fn assert_same(scene: &str, host: &Path, arm: &Path) -> (String, String) {
+    let (h, a) = (results_of(host), results_of(arm));
+    for key in ["state_hash", "run_hash"] {
+        assert!(h[key].is_string(), "{scene}: summary.json lacks {key}");
+        assert_eq!(h[key], a[key], "{scene}: {key} differs (x86_64 vs aarch64)");
+    }
+    assert_eq!(
+        h, a,
+        "{scene}: summary.json differs between x86_64 and aarch64"
+    );
+    assert!(
+        checkpoint_parts(host) == checkpoint_parts(arm),
+        "{scene}: checkpoint.bin differs between x86_64 and aarch64"
+    );
+    for f in ["discharge.csv", "scene.toml"] {
+        let (x, y) = (
+            std::fs::read(host.join(f)).unwrap(),
+            std::fs::read(arm.join(f)).unwrap(),
+        );
+        assert!(x == y, "{scene}: {f} differs between x86_64 and aarch64");
+    }
+    (
+        h["state_hash"].as_str().unwrap().to_string(),
+        h["run_hash"].as_str().unwrap().to_string(),
+    )
+}
+
+#[test]
+fn x86_64_and_aarch64_runs_give_the_same_bytes() {
+    if let Some(why) = missing_tools() {
+        loud(&format!(
+            "SKIPPED: x86_64 vs aarch64 whole-run reproducibility not checked: {why}"
+        ));
+        return;
+    }
+    let bin = build_aarch64();
+    for (scene, steps) in [("tiny", None), ("default", Some(DEFAULT_STEPS))] {
+        let (host, arm) = (
+            out_dir(&format!("{scene}-x86_64")),
+            out_dir(&format!("{scene}-aarch64")),
+        );
+        run_host(scene, steps, &host);
+        let secs = run_aarch64(&bin, scene, steps, &arm);
+        let (state, run) = assert_same(scene, &host, &arm);
+        let csv = std::fs::read_to_string(host.join("discharge.csv")).unwrap();
+        assert!(
+            csv.lines().count() > 10,
+            "{scene}: discharge.csv has no curve"
+        );
+        println!(
+            "{scene}: state_hash {state}, run_hash {run} on x86_64 and aarch64 \
+             ({secs:.0} s under qemu-aarch64)"
+        );
+        let _ = std::fs::remove_dir_all(&host);
+        let _ = std::fs::remove_dir_all(&arm);
+    }
+}

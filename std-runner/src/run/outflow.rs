@@ -83,10 +83,11 @@ impl Run {
     /// Put a removed particle back at the top at a free position (recycling).
     fn reinsert(&mut self, id: u32, radius: f64) -> Result<(), RunError> {
         // The new centre lies in the band z ∈ [top + r, top + 5 r] (below); only the
-        // particles within reach of that band can overlap it, so the attempts test those
-        // alone — the same test, on every particle it could fail for (the 1 µm margin
-        // covers rounding), instead of every particle for every attempt.
-        let (top, near) = {
+        // particles within reach of that band can overlap it. Those are binned on a
+        // square grid in (x, y) of side `cell` (the largest reach), so an attempt tests
+        // only the 3 × 3 cells around it — the same test, on every particle it could
+        // fail for (the 1 µm margin covers rounding), instead of every particle.
+        let (top, near, cell) = {
             let world = self.engine.snapshot();
             // Just above the bed as it was at the opening — not above the highest
             // particle, which is often one recycled a moment ago and still falling:
@@ -99,14 +100,22 @@ impl Run {
                     .fold(0.0f64, crate::maths::max),
             };
             let (lo, hi) = (top + radius, top + 5.0 * radius);
-            let near: Vec<(glam::DVec3, f64)> = (0..world.len())
+            let r_max = world
+                .particles()
+                .radius
+                .iter()
+                .copied()
+                .fold(radius, crate::maths::max);
+            let cell = r_max + radius + 1e-6;
+            let mut near: Vec<((i64, i64), glam::DVec3, f64)> = (0..world.len())
                 .filter_map(|j| {
                     let (p, rj) = (world.position(j), world.particles().radius[j]);
                     let reach = rj + radius + 1e-6;
-                    (p.z > lo - reach && p.z < hi + reach).then_some((p, rj))
+                    (p.z > lo - reach && p.z < hi + reach).then_some((cell_of(p, cell), p, rj))
                 })
                 .collect();
-            (top, near)
+            near.sort_unstable_by_key(|e| e.0);
+            (top, near, cell)
         };
         let rc = self.scene.silo.radius;
         let n = self.state.recycled;
@@ -115,7 +124,14 @@ impl Run {
             let x = cylinder_point(self.scene.seed, id as u64, k, rc, radius, |w| {
                 top + radius * (1.0 + 4.0 * w)
             });
-            let free = near.iter().all(|&(p, rj)| (p - x).length() >= rj + radius);
+            let (cx, cy) = cell_of(x, cell);
+            let free = (cx - 1..=cx + 1).all(|i| {
+                let from = near.partition_point(|e| e.0 < (i, cy - 1));
+                let to = near.partition_point(|e| e.0 <= (i, cy + 1));
+                near[from..to]
+                    .iter()
+                    .all(|&(_, p, rj)| (p - x).length() >= rj + radius)
+            });
             if free {
                 let init = ParticleInit {
                     id,
@@ -189,4 +205,9 @@ impl Run {
         .clogs;
         q
     }
+}
+
+/// The recycling grid's cell of `p`: (⌊x / side⌋, ⌊y / side⌋).
+fn cell_of(p: glam::DVec3, side: f64) -> (i64, i64) {
+    ((p.x / side).floor() as i64, (p.y / side).floor() as i64)
 }

@@ -115,3 +115,123 @@ fn a_stopped_sweep_restarts_without_redoing_finished_runs() {
         .unwrap();
     assert_eq!(resumed["state_hash"].as_str().unwrap(), s.state_hash);
 }
+
+/// The tiny scene cut short for sweeps (0.3 s of discharge, no plots).
+fn short_tiny() -> String {
+    TINY_SCENE
+        .replacen("duration = 2.0", "duration = 0.3", 1)
+        .replacen("plots = true", "plots = false", 1)
+}
+
+#[test]
+fn runs_sharing_a_fill_branch_from_one_bed_and_end_as_if_done_alone() {
+    let dir = std::env::temp_dir().join(format!("silodem-branch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("base.toml"), short_tiny()).unwrap();
+    std::fs::write(
+        dir.join("sweep.toml"),
+        "name = \"branch\"\nbase = \"base.toml\"\nparallel = 2\n[grid]\n\"silo.orifice_diameter\" = [0.0348, 0.029]\n\"rotation.frequency\" = [0.0, 1.0]\n",
+    )
+    .unwrap();
+    let spec = load(&dir.join("sweep.toml")).unwrap();
+    let all = jobs(&spec, &dir).unwrap();
+    let out = dir.join("out");
+    let r = run_sweep(
+        &spec,
+        &dir,
+        &out,
+        &SweepOptions {
+            quiet: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.ran.len(), 4, "{r:?}");
+    // One fill for the four runs (orifice and rotation from the opening are not seen
+    // by the fill), settled once: three fills saved.
+    assert_eq!((r.fill.beds, r.fill.branched), (1, 4), "{r:?}");
+    assert!(r.fill.saved_wall_s > 0.0 && r.fill.saved_particle_steps > 0.0);
+    let beds: Vec<_> = std::fs::read_dir(out.join("beds")).unwrap().collect();
+    assert_eq!(beds.len(), 1);
+    let bed = beds[0].as_ref().unwrap().path();
+    assert!(bed.join("bed.json").exists() && bed.join("checkpoint.bin").exists());
+
+    // A branched run ends with the state hash and run hash of the same run done alone
+    // (the smaller orifice with rotation, and the larger one without).
+    for name in ["f=1.0_D=0.029", "f=0.0_D=0.0348"] {
+        let job = all.iter().find(|j| j.name == name).unwrap();
+        let branched: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("runs").join(name).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        let mut alone = silodem::run::Run::start(
+            silodem::scene::Scene::parse(&job.scene_toml).unwrap(),
+            &job.scene_toml,
+            &dir.join("alone").join(name),
+        )
+        .unwrap();
+        let s = alone
+            .advance(&silodem::run::RunOptions {
+                quiet: true,
+                stop: None,
+                max_steps: None,
+            })
+            .unwrap();
+        assert_eq!(
+            branched["state_hash"].as_str().unwrap(),
+            s.state_hash,
+            "{name}"
+        );
+        assert_eq!(branched["run_hash"].as_str().unwrap(), s.run_hash, "{name}");
+        assert!(s.discharged_count > 0, "{name}: nothing came out");
+    }
+
+    // A second session redoes nothing and reports the same sharing.
+    let again = run_sweep(
+        &spec,
+        &dir,
+        &out,
+        &SweepOptions {
+            quiet: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(again.skipped.len(), 4);
+    assert_eq!(again.fill, r.fill);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_fill_key_follows_what_the_fill_reads() {
+    use silodem::run::fill::fill_key;
+    use silodem::scene::Scene;
+    let key = |edit: &dyn Fn(&mut Scene)| {
+        let mut s = Scene::parse(TINY_SCENE).unwrap();
+        edit(&mut s);
+        fill_key(&s).unwrap()
+    };
+    let base = key(&|_| {});
+    // Not read by the fill: the orifice (plugged), the rotation from the opening, the
+    // discharge, the M(t) interval, the name.
+    assert_eq!(base, key(&|s| s.silo.orifice_diameter = 0.029));
+    assert_eq!(base, key(&|s| s.rotation.frequency = 1.0));
+    assert_eq!(base, key(&|s| s.discharge.duration = 9.0));
+    assert_eq!(base, key(&|s| s.output.sample_interval = 0.02));
+    assert_eq!(base, key(&|s| s.name = "other".into()));
+    // Read by it.
+    assert_ne!(base, key(&|s| s.seed = 2));
+    assert_ne!(base, key(&|s| s.particles.count = 300));
+    assert_ne!(base, key(&|s| s.silo.radius = 0.031));
+    assert_ne!(base, key(&|s| s.materials[0].density = 2500.0));
+    assert_ne!(base, key(&|s| s.fill.max_time = 0.5));
+    assert_ne!(base, key(&|s| s.time.dt = 4e-5));
+    assert_ne!(
+        base,
+        key(&|s| {
+            s.rotation.frequency = 1.0;
+            s.rotation.during_fill = true;
+        })
+    );
+}

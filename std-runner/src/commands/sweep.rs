@@ -51,6 +51,19 @@ pub fn sweep(a: &SweepArgs) -> Result<(), CommandError> {
         r.unfinished.len(),
         out.join("results.csv").display()
     );
+    let f = &r.fill;
+    if f.beds > 0 {
+        println!(
+            "fill once, branch many: {} runs start from {} settled beds ({}): {} fills saved, \
+             {:.1} s of fill wall time, {:.3e} particle-steps",
+            f.branched,
+            f.beds,
+            out.join("beds").display(),
+            f.branched - f.beds,
+            f.saved_wall_s,
+            f.saved_particle_steps
+        );
+    }
     Ok(())
 }
 

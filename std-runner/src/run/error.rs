@@ -52,6 +52,13 @@ pub enum RunError {
     },
     /// A run folder whose summary has no opening time: nothing to average.
     NeverOpened,
+    /// A settled bed a run cannot start from.
+    Bed {
+        /// The bed's folder.
+        dir: PathBuf,
+        /// Why.
+        problem: &'static str,
+    },
     /// A run folder without particle dumps.
     NoDumps {
         /// The run folder.
@@ -105,6 +112,9 @@ impl std::fmt::Display for RunError {
                 f,
                 "summary.json has no fill.opening_time_s: the run never opened the orifice"
             ),
+            RunError::Bed { dir, problem } => {
+                write!(f, "bed {}: {problem}", dir.display())
+            }
             RunError::NoDumps { dir } => write!(
                 f,
                 "{}: output.dump_interval = 0: the run wrote no particle dumps",

@@ -2,7 +2,7 @@
 //! the orifice opens (settled bed, or the scene's fixed opening time), and what opening
 //! does (plug out, rotation on, the bed top kept for recycling).
 
-use super::{FillOutcome, MassSample, Phase, Run, RunError};
+use super::{FillOutcome, MassSample, PendingOpening, Phase, Run, RunError};
 use crate::rng::{counter_uniform, cylinder_point};
 use crate::scene::{Scene, SceneError, BOTTOM_WALL};
 use glam::DVec3;
@@ -76,6 +76,36 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
     Ok(out)
 }
 
+/// The key of a scene's fill: a hash of what the fill starts from and reads — the
+/// scene's fill scene ([`Scene::fill_scene`], every field but those acting only from the
+/// opening on), the particles it starts with, exactly as drawn, and the software
+/// version. Runs with equal keys settle the same bed, whatever their orifice, rotation
+/// (from the opening), discharge and coarse-graining.
+pub fn fill_key(scene: &Scene) -> Result<u64, super::RunError> {
+    let fill = scene.fill_scene();
+    let particles = if fill.particles.list.is_empty() && fill.particles.csv.is_none() {
+        insert_particles(&fill)?
+    } else {
+        fill.explicit_particles()?
+    };
+    let mut h = silodem_core::hash::StateHasher::new();
+    for text in [env!("CARGO_PKG_VERSION"), &fill.to_toml()] {
+        super::hash_bytes(&mut h, text.as_bytes());
+    }
+    h.word(particles.len() as u64);
+    for p in &particles {
+        h.word(u64::from(p.id));
+        h.word(u64::from(p.material));
+        h.f64(p.radius);
+        for v in [p.position, p.velocity, p.angular_velocity] {
+            for x in v.to_array() {
+                h.f64(x);
+            }
+        }
+    }
+    Ok(h.finish())
+}
+
 impl Run {
     /// Stage 1 of the after-step order (`fill`): while filling, open the orifice when the
     /// bed has settled (checked every `fill.check_interval`, not before the free-fall
@@ -85,7 +115,7 @@ impl Run {
         match (self.state.phase, fill.opening_time) {
             (Phase::Fill, Some(opening)) if t >= opening => {
                 let ke = self.engine.mean_kinetic_energy();
-                self.open(ke < fill.settle_kinetic_energy, ke)?;
+                self.open_or_defer(ke < fill.settle_kinetic_energy, ke)?;
             }
             (Phase::Fill, None) => {
                 let check_at = self.state.next_check as f64 * fill.check_interval;
@@ -94,7 +124,7 @@ impl Run {
                     let ke = self.engine.mean_kinetic_energy();
                     let settled = t >= fall_time && ke < self.scene.fill.settle_kinetic_energy;
                     if settled || t >= self.scene.fill.max_time {
-                        self.open(settled, ke)?;
+                        self.open_or_defer(settled, ke)?;
                     }
                 }
             }
@@ -103,8 +133,22 @@ impl Run {
         Ok(())
     }
 
+    /// Open now, or, when settling a bed, note the opening and leave it to the run
+    /// that starts from the bed.
+    fn open_or_defer(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
+        if self.until_opening {
+            self.state.opening = Some(PendingOpening {
+                settled,
+                mean_kinetic_energy_j: ke,
+            });
+            Ok(())
+        } else {
+            self.open(settled, ke)
+        }
+    }
+
     /// Open the orifice now: remove the plug and start the rotation.
-    fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
+    pub(super) fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
         let t = self.engine.time();
         self.engine.set_plugged(false);
         let r = &self.scene.rotation;

@@ -86,6 +86,16 @@ pub struct FillOutcome {
     pub bed_top_m: f64,
 }
 
+/// An opening the fill decided on but has not done: a settled bed saved for branching
+/// (`Run::settle_bed`); the run that continues from it opens first thing.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PendingOpening {
+    /// Whether the kinetic-energy threshold was reached.
+    pub settled: bool,
+    /// Mean kinetic energy per particle when the fill decided, J.
+    pub mean_kinetic_energy_j: f64,
+}
+
 /// The runner's own state (saved in checkpoints next to the kernel's).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunState {
@@ -120,6 +130,10 @@ pub struct RunState {
     /// Coarse-graining averages so far (with a `[cg]` table).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cg: Option<crate::cg::CgState>,
+    /// A bed waiting at its opening (only in beds; absent from every other run's state,
+    /// so their checkpoints and run hashes are unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub opening: Option<PendingOpening>,
 }
 
 /// The summary written to `summary.json`.
@@ -198,6 +212,36 @@ pub struct Summary {
     pub domains: Vec<usize>,
 }
 
+/// Add a byte string to a hash: its length, then little-endian 8-byte words (the last
+/// one padded with zeros).
+pub(crate) fn hash_bytes(h: &mut silodem_core::hash::StateHasher, bytes: &[u8]) {
+    h.word(bytes.len() as u64);
+    for chunk in bytes.chunks(8) {
+        let mut w = [0u8; 8];
+        w[..chunk.len()].copy_from_slice(chunk);
+        h.word(u64::from_le_bytes(w));
+    }
+}
+
+/// Write `scene.toml` into the run folder `dir` (created). The folder must be
+/// self-contained for `resume`: a CSV particle list is copied next to the scene and the
+/// saved scene points at the copy.
+fn save_scene(scene: &Scene, source: &str, dir: &Path) -> Result<(), RunError> {
+    create_dir_all(dir)?;
+    let scene_path = dir.join("scene.toml");
+    match &scene.particles.csv {
+        Some(csv) => {
+            let copy = dir.join("particles_input.csv");
+            std::fs::copy(csv, &copy).map_err(crate::io::at(&copy))?;
+            let mut saved = scene.clone();
+            saved.particles.csv = Some("particles_input.csv".into());
+            write_atomically(&scene_path, saved.to_toml().as_bytes())?;
+        }
+        None => write_atomically(&scene_path, source.as_bytes())?,
+    }
+    Ok(())
+}
+
 /// Options of a run.
 #[derive(Default)]
 pub struct RunOptions<'a> {
@@ -223,6 +267,8 @@ pub struct Run {
     observers: Vec<Box<dyn Observer>>,
     /// Whether the engine records contact forces now (for a coming observer sample).
     recording: bool,
+    /// Stop when the fill decides to open, without opening (a bed for branching).
+    until_opening: bool,
 }
 
 impl Run {
@@ -264,12 +310,7 @@ impl Run {
         state.wall_time_s = 0.0;
         state.particle_steps = 0.0;
         let bytes = serde_json::to_vec(&state).expect("the runner state serialises");
-        h.word(bytes.len() as u64);
-        for chunk in bytes.chunks(8) {
-            let mut w = [0u8; 8];
-            w[..chunk.len()].copy_from_slice(chunk);
-            h.word(u64::from_le_bytes(w));
-        }
+        hash_bytes(&mut h, &bytes);
         h.finish()
     }
 
@@ -282,20 +323,7 @@ impl Run {
             scene.explicit_particles()?
         };
         let world = World::new(plan, &particles)?;
-        create_dir_all(dir)?;
-        let scene_path = dir.join("scene.toml");
-        match &scene.particles.csv {
-            // The run folder must be self-contained for `resume`: copy the particle list
-            // next to the scene and point the saved scene at the copy.
-            Some(csv) => {
-                let copy = dir.join("particles_input.csv");
-                std::fs::copy(csv, &copy).map_err(crate::io::at(&copy))?;
-                let mut saved = scene.clone();
-                saved.particles.csv = Some("particles_input.csv".into());
-                write_atomically(&scene_path, saved.to_toml().as_bytes())?;
-            }
-            None => write_atomically(&scene_path, source.as_bytes())?,
-        }
+        save_scene(&scene, source, dir)?;
         let observers = observers_of(&scene)?;
         let mut state = RunState {
             cg: None,
@@ -313,6 +341,7 @@ impl Run {
             end_reason: None,
             wall_time_s: 0.0,
             particle_steps: 0.0,
+            opening: None,
         };
         for o in &observers {
             o.attach(&mut state);
@@ -324,6 +353,95 @@ impl Run {
             state,
             observers,
             recording: false,
+            until_opening: false,
+        })
+    }
+
+    /// Start a run of `scene` from the bed settled in `bed_dir` by [`Run::settle_bed`]
+    /// for its fill scene: it opens where the bed's fill decided to and ends with the
+    /// same state hash and run hash as the run done alone. The bed's scene must be the
+    /// run's fill scene, and the bed's kernel image the run's configuration with only
+    /// the orifice (closed by the plug) different; the image is then re-addressed to the
+    /// run's configuration. The bed's particle dumps are copied into `dir`.
+    pub fn branch(bed_dir: &Path, scene: Scene, source: &str, dir: &Path) -> Result<Run, RunError> {
+        let plan = plan_scene(&scene, source)?;
+        let mut fill = scene.fill_scene();
+        if fill.particles.csv.is_some() {
+            // The bed keeps its own copy of the list (`save_scene`); the key hashed its rows.
+            fill.particles.csv = Some("particles_input.csv".into());
+        }
+        let bed_scene_path = bed_dir.join("scene.toml");
+        let bed_scene = Scene::parse(&read_to_string(&bed_scene_path)?).map_err(|source| {
+            RunError::SceneFile {
+                path: bed_scene_path.clone(),
+                source,
+            }
+        })?;
+        let path = bed_dir.join("checkpoint.bin");
+        let mismatch = || RunError::Bed {
+            dir: bed_dir.to_path_buf(),
+            problem: "it was settled for another fill",
+        };
+        if bed_scene != fill {
+            return Err(mismatch());
+        }
+        let mut bytes = read(&path)?;
+        let mut as_bed = plan.config.clone();
+        if let silodem_core::WallShape::Bottom(b) =
+            &mut as_bed.walls[crate::scene::BOTTOM_WALL].shape
+        {
+            b.orifice_diameter = fill.silo.orifice_diameter;
+            b.orifice_offset = fill.silo.orifice_offset;
+        }
+        // Image layout: magic (8 bytes), version (4), config fingerprint (8), ..., checksum (8).
+        use silodem_core::checkpoint::{checksum, config_fingerprint};
+        let n = bytes.len();
+        if n >= 28 {
+            let stored = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+            if stored != config_fingerprint(&as_bed) {
+                return Err(mismatch());
+            }
+            bytes[12..20].copy_from_slice(&config_fingerprint(&plan.config).to_le_bytes());
+            let sum = checksum(&bytes[..n - 8]);
+            bytes[n - 8..].copy_from_slice(&sum.to_le_bytes());
+        }
+        let (world, extra) = World::restore(plan, &bytes).map_err(|e| RunError::Checkpoint {
+            path: path.clone(),
+            cause: CheckpointCause::Image(e),
+        })?;
+        let mut state: RunState =
+            serde_json::from_slice(&extra).map_err(|e| RunError::Checkpoint {
+                path: path.clone(),
+                cause: CheckpointCause::RunnerState(e),
+            })?;
+        if state.phase != Phase::Fill || state.opening.is_none() {
+            return Err(RunError::Bed {
+                dir: bed_dir.to_path_buf(),
+                problem: "its fill has not reached the opening",
+            });
+        }
+        save_scene(&scene, source, dir)?;
+        if scene.output.dump_interval > 0.0 {
+            for k in 0..state.next_dump {
+                for fmt in &scene.output.dump_formats {
+                    let name = format!("particles_{k:06}.{fmt}");
+                    let to = dir.join(&name);
+                    std::fs::copy(bed_dir.join(&name), &to).map_err(crate::io::at(&to))?;
+                }
+            }
+        }
+        let observers = observers_of(&scene)?;
+        for o in &observers {
+            o.attach(&mut state);
+        }
+        Ok(Run {
+            scene,
+            dir: dir.to_path_buf(),
+            engine: Engine::Serial(world),
+            state,
+            observers,
+            recording: false,
+            until_opening: false,
         })
     }
 
@@ -357,6 +475,7 @@ impl Run {
             state,
             observers,
             recording: false,
+            until_opening: false,
         })
     }
 
@@ -375,6 +494,13 @@ impl Run {
     /// Step until the run is done or stopped; write checkpoints, dumps and outputs.
     /// After each step the stages run in the order of the module documentation.
     pub fn advance(&mut self, opts: &RunOptions) -> Result<Summary, RunError> {
+        let (wall, ps) = self.step_until_stop(opts)?;
+        self.write_outputs(wall, ps)
+    }
+
+    /// The stepping loop of [`Run::advance`], ending with the checkpoint; returns the
+    /// run's wall-clock seconds and particle-steps over all sessions.
+    fn step_until_stop(&mut self, opts: &RunOptions) -> Result<(f64, f64), RunError> {
         crate::fpenv::check_float_environment()?;
         let started = Instant::now();
         let steps_at_start = self.engine.steps();
@@ -384,6 +510,14 @@ impl Run {
             / self.scene.gravity.max(1e-9))
         .sqrt();
         let mut removed = Vec::new();
+        if !self.until_opening {
+            if let Some(p) = self.state.opening.take() {
+                // Branched from a bed: the opening its fill decided on, then the rest
+                // of that step's stages, as the run done alone does them.
+                self.open(p.settled, p.mean_kinetic_energy_j)?;
+                self.outputs_stage(self.engine.time(), started, 0.0)?;
+            }
+        }
         if self.state.next_dump == 0 && self.scene.output.dump_interval > 0.0 {
             self.write_dump(0)?;
             self.state.next_dump = 1;
@@ -398,7 +532,13 @@ impl Run {
             let records_complete = self.recording && self.engine.refresh_count() == refreshes;
             let t = self.engine.time();
             match self.state.phase {
-                Phase::Fill => self.fill_stage(t, fall_time)?,
+                Phase::Fill => {
+                    self.fill_stage(t, fall_time)?;
+                    if self.state.opening.is_some() {
+                        // A bed: saved as it is when the fill decides to open.
+                        break;
+                    }
+                }
                 Phase::Discharge => {
                     for o in &self.observers {
                         o.after_step(&mut self.state, &self.engine, records_complete);
@@ -415,13 +555,26 @@ impl Run {
             progress.update(self, t, particle_steps, started);
         }
         progress.finish();
-        let (wall, ps) = self.save(started, particle_steps)?;
-        self.write_outputs(wall, ps)
+        self.save(started, particle_steps)
+    }
+
+    /// Fill until the fill decides to open, and stop there without opening: the
+    /// checkpoint is then a bed every run with the same fill scene can start from
+    /// ([`Run::branch`]). Resumable like any run; writes only `checkpoint.bin`.
+    /// Returns the fill's wall-clock seconds and particle-steps (all sessions) once the
+    /// bed is ready, `None` when stopped before the opening.
+    pub fn settle_bed(&mut self, opts: &RunOptions) -> Result<Option<(f64, f64)>, RunError> {
+        self.until_opening = true;
+        let result = self.step_until_stop(opts);
+        self.until_opening = false;
+        let cost = result?;
+        Ok(self.state.opening.is_some().then_some(cost))
     }
 
     /// Whether to stop before the next step: done, asked to stop, or out of steps.
     fn stops(&self, opts: &RunOptions, steps_at_start: u64) -> bool {
         self.state.phase == Phase::Done
+            || (self.until_opening && self.state.opening.is_some())
             || opts.stop.is_some_and(|s| s.load(Ordering::Relaxed))
             || opts
                 .max_steps

@@ -811,6 +811,36 @@ impl Scene {
         })
     }
 
+    /// The scene as the fill sees it: this scene less what acts only from the opening
+    /// on, set to fixed values — the orifice (the plug closes it: `BottomPlate::touch`
+    /// and `near` do not read it while plugged), the rotation unless it runs during the
+    /// fill, `[discharge]`, `[cg]`, the M(t) interval, the plots and the name. Everything
+    /// else (seed, particles, silo, materials, contact, time, fill, planes, checkpoint
+    /// and dump intervals, and any field added later) is kept, so two scenes with the
+    /// same fill scene settle the same bed (`run::fill::fill_key`).
+    pub fn fill_scene(&self) -> Scene {
+        let mut s = self.clone();
+        s.name = "fill".into();
+        s.silo.orifice_diameter = s.silo.radius;
+        s.silo.orifice_offset = [0.0, 0.0];
+        if !s.rotation.during_fill {
+            s.rotation = RotationSpec::default();
+        }
+        s.discharge = DischargeSpec {
+            duration: 0.0,
+            removal_depth: 1.0,
+            recycle: false,
+            clog_time: default_clog(),
+            stop_at_clog: true,
+            skip_initial: 0.0,
+            min_remaining_fraction: default_remaining(),
+        };
+        s.cg = None;
+        s.output.sample_interval = default_sample();
+        s.output.plots = false;
+        s
+    }
+
     /// The bottom's schedule when the rotation starts at `t0`.
     pub fn schedule_from(&self, t0: f64) -> FrequencySchedule {
         let r = &self.rotation;

@@ -1,7 +1,8 @@
 //! `silodem sweep SWEEP.toml`: a grid of runs over any scene fields (orifice, rotation,
 //! seed, ...), several at once, each in its own folder, resumable: a finished run is
 //! never redone, an interrupted one continues from its checkpoint, and a killed sweep
-//! loses no finished run. The results table is rebuilt from the run folders.
+//! loses no finished run. The results table is rebuilt from the run folders. Runs that
+//! share a fill start from one bed settled once in `beds/KEY/` ([`run_jobs`]).
 //!
 //! ```toml
 //! name = "scaled"
@@ -23,9 +24,10 @@ pub mod report;
 pub use error::SweepError;
 
 use crate::io::write_atomically;
+use crate::run::fill::fill_key;
 use crate::run::{Run, RunError, RunOptions, Summary};
 use crate::scene::Scene;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -66,6 +68,8 @@ pub struct SweepOutcome {
     pub skipped: Vec<String>,
     /// Runs left unfinished (stopped).
     pub unfinished: Vec<String>,
+    /// The shared fills (beds) and the fill time they saved.
+    pub fill: FillSharing,
 }
 
 fn set_path(value: &mut toml::Value, path: &str, v: toml::Value) -> Result<(), SweepError> {
@@ -181,9 +185,100 @@ pub fn run_sweep(
     report
 }
 
+/// Fill once, branch many: the beds of a sweep and what they saved.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FillSharing {
+    /// Beds ready (distinct fills that two runs or more of the grid share).
+    pub beds: usize,
+    /// Runs of the grid that start from those beds.
+    pub branched: usize,
+    /// Fill wall-clock time not spent: for each bed, (its runs − 1) × its fill time, s.
+    pub saved_wall_s: f64,
+    /// Particle-steps not computed, counted the same way.
+    pub saved_particle_steps: f64,
+}
+
+/// `beds/KEY/bed.json`: written once a bed is ready (its `checkpoint.bin` stops where
+/// the fill decided to open).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BedRecord {
+    /// The fill key (`run::fill::fill_key`), hex.
+    pub key: String,
+    /// Wall-clock time of the fill (all sessions), s.
+    pub fill_wall_time_s: f64,
+    /// Particle-steps of the fill.
+    pub fill_particle_steps: f64,
+    /// The runs of the grid sharing it.
+    pub runs: Vec<String>,
+}
+
+/// Run `work` on each item, `workers` at once, until done or `stop` is set.
+fn in_parallel<T: Sync>(
+    items: &[T],
+    workers: usize,
+    stop: Option<&AtomicBool>,
+    work: impl Fn(&T) + Sync,
+) {
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..workers.min(items.len().max(1)) {
+            s.spawn(|| loop {
+                if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                    break;
+                }
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                let Some(item) = items.get(k) else { break };
+                work(item);
+            });
+        }
+    });
+}
+
+fn bed_record(dir: &Path) -> Option<BedRecord> {
+    let text = std::fs::read_to_string(dir.join("bed.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Settle (or continue settling) the bed of `scene`'s fill in `dir`; write `bed.json`
+/// when it is ready. Returns whether it is.
+fn settle(
+    scene: &Scene,
+    key: u64,
+    runs: Vec<String>,
+    dir: &Path,
+    stop: Option<&AtomicBool>,
+) -> Result<bool, RunError> {
+    let mut run = if dir.join("checkpoint.bin").exists() {
+        Run::resume(dir)?
+    } else {
+        let fill = scene.fill_scene();
+        let text = fill.to_toml();
+        Run::start(fill, &text, dir)?
+    };
+    let opts = RunOptions {
+        quiet: true,
+        stop,
+        max_steps: None,
+    };
+    let Some((wall, ps)) = run.settle_bed(&opts)? else {
+        return Ok(false);
+    };
+    let record = BedRecord {
+        key: format!("{key:016x}"),
+        fill_wall_time_s: wall,
+        fill_particle_steps: ps,
+        runs,
+    };
+    let json = serde_json::to_string_pretty(&record).expect("bed record serialises");
+    write_atomically(&dir.join("bed.json"), json.as_bytes())?;
+    Ok(true)
+}
+
 /// Run (or continue) any list of jobs into `out/runs/NAME`, `parallel` at once (the
 /// options' `parallel` wins; default: the cores). Finished runs are skipped, interrupted
-/// ones resume from their checkpoints.
+/// ones resume from their checkpoints. Fill once, branch many: jobs with the same fill
+/// (`run::fill::fill_key`) start from one bed settled in `out/beds/KEY/` (settled first,
+/// resumable, kept), and end as they would alone.
 pub fn run_jobs(
     jobs: &[Job],
     out: &Path,
@@ -201,15 +296,34 @@ pub fn run_jobs(
             }
         }
     }
-    let todo: Vec<(Job, PathBuf)> = jobs
+    let scenes: Vec<Scene> = jobs
         .iter()
-        .filter_map(|j| {
+        .map(|j| Scene::parse(&j.scene_toml))
+        .collect::<Result<_, _>>()?;
+    let mut groups: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
+    for (k, scene) in scenes.iter().enumerate() {
+        groups.entry(fill_key(scene)?).or_default().push(k);
+    }
+    let bed_dir = |key: u64| out.join("beds").join(format!("{key:016x}"));
+    // A fill two jobs share gets a bed (or one a bed already exists for).
+    let mut bed_of: Vec<Option<u64>> = vec![None; jobs.len()];
+    for (&key, members) in &groups {
+        if members.len() > 1 || bed_record(&bed_dir(key)).is_some() {
+            for &k in members {
+                bed_of[k] = Some(key);
+            }
+        }
+    }
+    let todo: Vec<(usize, PathBuf)> = jobs
+        .iter()
+        .enumerate()
+        .filter_map(|(k, j)| {
             let dir = out.join("runs").join(&j.name);
             if finished(&dir).is_some() {
                 report.lock().expect("report").skipped.push(j.name.clone());
                 None
             } else {
-                Some((j.clone(), dir))
+                Some((k, dir))
             }
         })
         .collect();
@@ -218,7 +332,28 @@ pub fn run_jobs(
         .or(parallel)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
-    let next = AtomicUsize::new(0);
+    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+    // The beds the remaining jobs start from, settled first.
+    let mut beds: Vec<(u64, usize)> = Vec::new();
+    for (k, dir) in &todo {
+        if let Some(key) = bed_of[*k] {
+            let needed = !dir.join("checkpoint.bin").exists();
+            if needed && bed_record(&bed_dir(key)).is_none() && !beds.iter().any(|b| b.0 == key) {
+                beds.push((key, *k));
+            }
+        }
+    }
+    in_parallel(&beds, workers, opts.stop, |&(key, k)| {
+        let runs = groups[&key].iter().map(|&m| jobs[m].name.clone()).collect();
+        if let Err(e) = settle(&scenes[k], key, runs, &bed_dir(key), opts.stop) {
+            errors
+                .lock()
+                .expect("errors")
+                .push(format!("bed {key:016x} (for {}): {e}", jobs[k].name));
+        }
+    });
+
     let bar = if opts.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -228,48 +363,45 @@ pub fn run_jobs(
         )
     };
     bar.set_position((jobs.len() - todo.len()) as u64);
-    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..workers.min(todo.len().max(1)) {
-            s.spawn(|| loop {
-                if opts.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
-                    break;
+    in_parallel(&todo, workers, opts.stop, |(k, dir)| {
+        let job = &jobs[*k];
+        let outcome = (|| -> Result<bool, RunError> {
+            let mut run = if dir.join("checkpoint.bin").exists() {
+                Run::resume(dir)?
+            } else if let Some(key) = bed_of[*k] {
+                let bed = bed_dir(key);
+                if bed_record(&bed).is_none() {
+                    // Its bed was stopped before the opening: left for the next session.
+                    return Ok(false);
                 }
-                let k = next.fetch_add(1, Ordering::SeqCst);
-                let Some((job, dir)) = todo.get(k) else { break };
-                let outcome = (|| -> Result<bool, RunError> {
-                    let mut run = if dir.join("checkpoint.bin").exists() {
-                        Run::resume(dir)?
-                    } else {
-                        let scene = Scene::parse(&job.scene_toml)?;
-                        Run::start(scene, &job.scene_toml, dir)?
-                    };
-                    let summary = run.advance(&RunOptions {
-                        quiet: true,
-                        stop: opts.stop,
-                        max_steps: None,
-                    })?;
-                    Ok(summary.finished)
-                })();
-                match outcome {
-                    Ok(true) => {
-                        report.lock().expect("report").ran.push(job.name.clone());
-                        bar.inc(1);
-                        if let Some(f) = opts.on_finished {
-                            f(&job.name);
-                        }
-                    }
-                    Ok(false) => report
-                        .lock()
-                        .expect("report")
-                        .unfinished
-                        .push(job.name.clone()),
-                    Err(e) => errors
-                        .lock()
-                        .expect("errors")
-                        .push(format!("{}: {e}", job.name)),
+                Run::branch(&bed, scenes[*k].clone(), &job.scene_toml, dir)?
+            } else {
+                Run::start(scenes[*k].clone(), &job.scene_toml, dir)?
+            };
+            let summary = run.advance(&RunOptions {
+                quiet: true,
+                stop: opts.stop,
+                max_steps: None,
+            })?;
+            Ok(summary.finished)
+        })();
+        match outcome {
+            Ok(true) => {
+                report.lock().expect("report").ran.push(job.name.clone());
+                bar.inc(1);
+                if let Some(f) = opts.on_finished {
+                    f(&job.name);
                 }
-            });
+            }
+            Ok(false) => report
+                .lock()
+                .expect("report")
+                .unfinished
+                .push(job.name.clone()),
+            Err(e) => errors
+                .lock()
+                .expect("errors")
+                .push(format!("{}: {e}", job.name)),
         }
     });
     bar.finish_and_clear();
@@ -278,9 +410,22 @@ pub fn run_jobs(
         return Err(SweepError::RunsFailed(errors));
     }
     let mut report = report.into_inner().expect("report");
-    for (j, _) in &todo {
-        if !report.ran.contains(&j.name) && !report.unfinished.contains(&j.name) {
-            report.unfinished.push(j.name.clone());
+    for (k, _) in &todo {
+        let name = &jobs[*k].name;
+        if !report.ran.contains(name) && !report.unfinished.contains(name) {
+            report.unfinished.push(name.clone());
+        }
+    }
+    let mut shared: Vec<u64> = bed_of.iter().flatten().copied().collect();
+    shared.sort_unstable();
+    shared.dedup();
+    for key in shared {
+        if let Some(bed) = bed_record(&bed_dir(key)) {
+            let users = groups[&key].len();
+            report.fill.beds += 1;
+            report.fill.branched += users;
+            report.fill.saved_wall_s += (users - 1) as f64 * bed.fill_wall_time_s;
+            report.fill.saved_particle_steps += (users - 1) as f64 * bed.fill_particle_steps;
         }
     }
     Ok(report)

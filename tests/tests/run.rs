@@ -361,3 +361,70 @@ fn the_run_hash_sees_the_runner_state() {
     );
     assert_ne!(a.run_hash, b.run_hash);
 }
+
+#[test]
+fn run_to_the_end_ends_only_in_a_permanent_clog_and_says_so() {
+    let mut scene = narrow(0.0);
+    scene.discharge.clog_time = 0.3;
+    scene.discharge.until_end = true;
+    scene.discharge.permanent_clog_time = Some(1.0);
+    let (s, _) = run_scene(&scene, "to-end-clog", None);
+    assert_eq!(s.end_reason.as_deref(), Some("clogged"), "{s:?}");
+    assert!(s.clogged);
+    assert_eq!(s.permanent_clog_time_s, Some(1.0));
+    let clog = s.clog_time_s.expect("the clog's start");
+    assert!(s.simulated_time_s - clog >= 1.0, "{s:?}");
+    let json = serde_json::to_string(&s).unwrap();
+    assert!(json.contains("\"permanent_clog_time_s\":1.0"), "{json}");
+    // A run in a window leaves the field out of summary.json.
+    let (w, _) = run_scene(&narrow(0.0), "window-clog", None);
+    assert!(!serde_json::to_string(&w)
+        .unwrap()
+        .contains("permanent_clog_time_s"));
+}
+
+#[test]
+fn run_to_the_end_goes_on_until_nothing_comes_out() {
+    let mut scene = tiny();
+    scene.discharge.duration = 20.0;
+    scene.discharge.until_end = true;
+    scene.discharge.permanent_clog_time = Some(0.5);
+    scene.output.checkpoint_interval = 0.0;
+    scene.output.plots = false;
+    let (s, _) = run_scene(&scene, "to-end-drain", None);
+    // Not the cap: the run ended when nothing had come out for 0.5 s (a flat bottom
+    // keeps a dead zone, so the silo drains rather than empties).
+    let reason = s.end_reason.as_deref();
+    assert!(
+        matches!(reason, Some("drained" | "empty" | "clogged")),
+        "{s:?}"
+    );
+    assert!(s.simulated_time_s < 20.0);
+    assert!(s.simulated_time_s - s.clog_time_s.unwrap() >= 0.5, "{s:?}");
+    assert_eq!(s.clogged, reason == Some("clogged"));
+    assert!(s.discharged_count as usize * 2 > s.particles, "{s:?}");
+}
+
+#[test]
+fn run_to_the_end_needs_a_permanent_clog_time_in_range() {
+    let with = |extra: &str| error_of(&TINY_SCENE.replacen("clog_time = 0.5", extra, 1));
+    let msg = with("clog_time = 0.5\nuntil_end = true");
+    assert!(
+        msg.contains("discharge.permanent_clog_time = missing")
+            && msg.contains("required with discharge.until_end = true"),
+        "{msg}"
+    );
+    let msg = with("clog_time = 0.5\nuntil_end = true\npermanent_clog_time = 0.2");
+    assert!(
+        msg.contains("discharge.permanent_clog_time = 0.2")
+            && msg.contains(">= discharge.clog_time (0.5 s) and < discharge.duration (2 s"),
+        "{msg}"
+    );
+    assert!(msg.starts_with("line 44: "), "{msg}");
+    let msg = with("clog_time = 0.5\npermanent_clog_time = 1");
+    assert!(
+        msg.contains("discharge.permanent_clog_time = 1")
+            && msg.contains("only with discharge.until_end = true"),
+        "{msg}"
+    );
+}

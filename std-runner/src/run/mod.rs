@@ -188,6 +188,10 @@ pub struct Summary {
     pub clogged: bool,
     /// When that clog began, s.
     pub clog_time_s: Option<f64>,
+    /// With `discharge.until_end`: the criterion of a permanent clog (no particle out
+    /// for this long), s; `clogged` then means the run ended in one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub permanent_clog_time_s: Option<f64>,
     /// Every gap of at least `clog_time` with no particle out.
     pub clogs: Vec<crate::flow::Clog>,
     /// Mass out, kg.
@@ -600,6 +604,7 @@ impl Run {
         let q = self.flow();
         let (mass, count) = self.discharged();
         let permanent = q.clogs.iter().find(|c| c.permanent);
+        let d = &self.scene.discharge;
         let cg = self.state.cg.as_ref().map(|c| c.kept.results());
         Summary {
             scene: self.scene.name.clone(),
@@ -626,10 +631,15 @@ impl Run {
             kinetic_pressure_orifice_pa: cg.and_then(|r| r.kinetic_pressure),
             kinetic_pressure_orifice_ci95_pa: cg.and_then(|r| r.kinetic_pressure_ci95),
             cg_samples: cg.map(|r| r.samples),
-            clogged: self.state.phase != Phase::Fill
-                && permanent.is_some()
-                && self.particles_over_orifice(),
+            clogged: if d.until_end {
+                self.state.end_reason.as_deref() == Some("clogged")
+            } else {
+                self.state.phase != Phase::Fill
+                    && permanent.is_some()
+                    && self.particles_over_orifice()
+            },
             clog_time_s: permanent.map(|c| c.start),
+            permanent_clog_time_s: d.permanent_clog_time.filter(|_| d.until_end),
             clogs: q.clogs.clone(),
             discharged_mass_kg: mass,
             discharged_count: count,

@@ -65,11 +65,21 @@ impl Run {
     fn end_reason(&self, t: f64, opened: f64) -> Option<&'static str> {
         let d = &self.scene.discharge;
         let last_exit = self.state.exits.last().map_or(opened, |e| e.time);
+        let gap = t - last_exit;
         if t >= opened + d.duration {
             Some("duration")
         } else if self.engine.is_empty() {
             Some("empty")
-        } else if d.stop_at_clog && t - last_exit >= d.clog_time {
+        } else if let (true, Some(permanent)) = (d.until_end, d.permanent_clog_time) {
+            // Run to the end: only a permanent clog (or a drained silo) ends it.
+            (gap >= permanent).then(|| {
+                if self.particles_over_orifice() {
+                    "clogged"
+                } else {
+                    "drained"
+                }
+            })
+        } else if d.stop_at_clog && gap >= d.clog_time {
             Some(if self.particles_over_orifice() {
                 "clogged"
             } else {

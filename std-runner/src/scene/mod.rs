@@ -280,6 +280,15 @@ pub struct DischargeSpec {
     /// Without recycling, stop measuring Q once fewer than this fraction remain.
     #[serde(default = "default_remaining")]
     pub min_remaining_fraction: f64,
+    /// Run to the end, as the paper does: until the silo is empty (or drained to its
+    /// dead zones) or permanently clogged — no particle out for `permanent_clog_time`
+    /// with particles over the orifice. Shorter gaps (≥ `clog_time`) are clogs the flow
+    /// came back from; `duration` is only a cap, `stop_at_clog` is not used.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub until_end: bool,
+    /// With `until_end`: no particle out for this long is a permanent clog, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub permanent_clog_time: Option<f64>,
 }
 
 fn default_clog() -> f64 {
@@ -663,6 +672,32 @@ impl Scene {
             d.min_remaining_fraction,
             "0 <= fraction < 1",
         )?;
+        let window = format!(
+            "a finite time >= discharge.clog_time ({} s) and < discharge.duration ({} s, the cap)",
+            d.clog_time, d.duration
+        );
+        match (d.until_end, d.permanent_clog_time) {
+            (true, None) => {
+                return Err(ConfigError::new(
+                    "discharge.permanent_clog_time",
+                    "missing",
+                    format!("{window}, required with discharge.until_end = true"),
+                ))
+            }
+            (false, Some(t)) => check(
+                false,
+                "discharge.permanent_clog_time",
+                t,
+                "only with discharge.until_end = true",
+            )?,
+            (true, Some(t)) => check(
+                t.is_finite() && t >= d.clog_time && t < d.duration,
+                "discharge.permanent_clog_time",
+                t,
+                &window,
+            )?,
+            (false, None) => {}
+        }
         Ok(())
     }
 
@@ -834,6 +869,8 @@ impl Scene {
             stop_at_clog: true,
             skip_initial: 0.0,
             min_remaining_fraction: default_remaining(),
+            until_end: false,
+            permanent_clog_time: None,
         };
         s.cg = None;
         s.output.sample_interval = default_sample();

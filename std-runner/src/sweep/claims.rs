@@ -29,11 +29,11 @@ fn row(claim: &str, here: impl Into<String>, verdict: impl Into<String>) -> Clai
 /// Every claim of the report, in its order.
 pub fn all(data: &SweepData, janda: &JandaFits, pattern: &[(f64, f64)]) -> Vec<Claim> {
     let f0 = key(0.0);
-    let static_runs: Vec<(f64, bool)> = data
+    let static_runs: Vec<StaticOrifice> = data
         .by_fd
         .iter()
         .filter(|((f, _), _)| *f == f0)
-        .map(|((_, d), p)| (data.dd(*d), p.iter().all(|r| r.summary.clogged)))
+        .map(|((_, d), p)| static_orifice(data.dd(*d), p))
         .collect();
     let small_rot: Vec<&RunPoint> = data
         .runs
@@ -119,13 +119,66 @@ fn trend_pair(
     ]
 }
 
-/// "f = 0: permanent clogs below ≈ 4.5–4.8 d", from (D/d, all seeds clogged) of the
-/// static runs.
-pub fn static_clog_threshold(static_runs: &[(f64, bool)]) -> Claim {
+/// One static orifice of the threshold claim, over its seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StaticOrifice {
+    /// D/d.
+    pub dd: f64,
+    /// Whether every seed's run ended permanently clogged.
+    pub clogged: bool,
+    /// For runs to the end (`discharge.until_end`): their permanent-clog criterion (no
+    /// exit for this long), s; `None` for runs in a fixed window.
+    pub to_end: Option<f64>,
+    /// Time from the opening to the start of each clogged run's permanent clog, s.
+    pub clog_after_s: Vec<f64>,
+}
+
+/// The [`StaticOrifice`] of the runs of one static D: its runs to the end when it has
+/// any (the paper's definition of a clog), else all its runs.
+pub fn static_orifice(dd: f64, runs: &[&RunPoint]) -> StaticOrifice {
+    let to_end: Vec<&RunPoint> = runs
+        .iter()
+        .copied()
+        .filter(|r| r.summary.permanent_clog_time_s.is_some())
+        .collect();
+    let used: Vec<&RunPoint> = if to_end.is_empty() {
+        runs.to_vec()
+    } else {
+        to_end
+    };
+    StaticOrifice {
+        dd,
+        clogged: used.iter().all(|r| r.summary.clogged),
+        to_end: used
+            .iter()
+            .filter_map(|r| r.summary.permanent_clog_time_s)
+            .reduce(f64::max),
+        clog_after_s: used
+            .iter()
+            .filter(|r| r.summary.clogged)
+            .filter_map(|r| {
+                let opened = r.summary.fill?.opening_time_s;
+                Some(r.summary.clog_time_s? - opened)
+            })
+            .collect(),
+    }
+}
+
+/// "f = 0: permanent clogs below ≈ 4.5–4.8 d", from the static orifices: judged on those
+/// run to the end when there are any (the paper's "until empty or clogged"; the clog
+/// criterion and each clog's time after the opening are stated), else on all.
+pub fn static_clog_threshold(orifices: &[StaticOrifice]) -> Claim {
     const CLAIM: &str = "f = 0: permanent clogs below ≈ 4.5–4.8 d";
-    if static_runs.is_empty() {
+    if orifices.is_empty() {
         return row(CLAIM, "no f = 0 runs", "not evaluated");
     }
+    let to_end: Vec<&StaticOrifice> = orifices.iter().filter(|o| o.to_end.is_some()).collect();
+    let used: Vec<&StaticOrifice> = if to_end.is_empty() {
+        orifices.iter().collect()
+    } else {
+        to_end
+    };
+    let static_runs: Vec<(f64, bool)> = used.iter().map(|o| (o.dd, o.clogged)).collect();
     let clog_max = static_runs
         .iter()
         .filter(|r| r.1)
@@ -152,11 +205,26 @@ pub fn static_clog_threshold(static_runs: &[(f64, bool)]) -> Claim {
     } else {
         "not evaluated".to_string()
     };
-    row(
-        CLAIM,
-        format!("clogged up to {clog_max:.2} d, flowing from {flow_min:.2} d"),
-        verdict,
-    )
+    let mut here = format!("clogged up to {clog_max:.2} d, flowing from {flow_min:.2} d");
+    if let Some(criterion) = used.iter().filter_map(|o| o.to_end).reduce(f64::max) {
+        let times: Vec<String> = used
+            .iter()
+            .filter(|o| !o.clog_after_s.is_empty())
+            .map(|o| {
+                let t: Vec<String> = o.clog_after_s.iter().map(|t| format!("{t:.2}")).collect();
+                format!("{:.2} d after {} s", o.dd, t.join(", "))
+            })
+            .collect();
+        here = format!(
+            "run to the end (permanent clog: no exit for {criterion} s): {here}{}",
+            if times.is_empty() {
+                String::new()
+            } else {
+                format!("; clogs: {}", times.join("; "))
+            }
+        );
+    }
+    row(CLAIM, here, verdict)
 }
 
 /// "rotation keeps D ≈ 2 d flowing", from how many of the `total` rotating runs below
@@ -423,9 +491,21 @@ mod tests {
         assert_eq!(trend_verdict(&flat, false, 1.0), Trend::No);
     }
 
+    fn window(dd: f64, clogged: bool) -> StaticOrifice {
+        StaticOrifice {
+            dd,
+            clogged,
+            to_end: None,
+            clog_after_s: if clogged { vec![0.5] } else { Vec::new() },
+        }
+    }
+
     #[test]
     fn the_static_threshold_must_bracket_the_papers() {
-        let v = |runs: &[(f64, bool)]| static_clog_threshold(runs).verdict;
+        let v = |runs: &[(f64, bool)]| {
+            let o: Vec<StaticOrifice> = runs.iter().map(|&(d, c)| window(d, c)).collect();
+            static_clog_threshold(&o).verdict
+        };
         assert_eq!(v(&[]), "not evaluated");
         assert_eq!(v(&[(4.0, true), (5.0, false)]), "reproduced");
         assert_eq!(
@@ -440,8 +520,37 @@ mod tests {
             v(&[(3.0, true)]),
             "not evaluated (the grid does not bracket the threshold)"
         );
-        let c = static_clog_threshold(&[(4.0, true), (5.0, false)]);
+        let c = static_clog_threshold(&[window(4.0, true), window(5.0, false)]);
         assert_eq!(c.here, "clogged up to 4.00 d, flowing from 5.00 d");
+    }
+
+    #[test]
+    fn the_static_threshold_uses_the_runs_to_the_end_when_present() {
+        let to_end = |dd, clogged, after: &[f64]| StaticOrifice {
+            dd,
+            clogged,
+            to_end: Some(5.0),
+            clog_after_s: after.to_vec(),
+        };
+        // In a window, 3.5 d flowed; run to the end, 4 d clogged too (after 3.1 s).
+        let c = static_clog_threshold(&[
+            window(3.0, true),
+            window(3.5, false),
+            window(4.0, false),
+            window(5.0, false),
+            to_end(3.0, true, &[0.4, 0.7]),
+            to_end(4.0, true, &[3.1]),
+            to_end(5.0, false, &[]),
+        ]);
+        assert_eq!(c.verdict, "reproduced");
+        assert_eq!(
+            c.here,
+            "run to the end (permanent clog: no exit for 5 s): clogged up to 4.00 d, \
+             flowing from 5.00 d; clogs: 3.00 d after 0.40, 0.70 s; 4.00 d after 3.10 s"
+        );
+        // The window runs alone give the lower threshold.
+        let w = static_clog_threshold(&[window(3.0, true), window(3.5, false)]);
+        assert!(w.verdict.starts_with("partly"), "{}", w.verdict);
     }
 
     #[test]

@@ -3,7 +3,9 @@
 //! reproduced", "not evaluated", ...). [`all`] gathers them in the report's order from
 //! the data and the fits; every other function takes plain numbers and is unit-tested.
 
-use super::data::{key, long_time_q, mean_pk, Ratios, RunPoint, SeedMean, SweepData};
+use super::data::{
+    key, long_time_q, mean_orifice_centre, mean_pk, Ratios, RunPoint, SeedMean, SweepData,
+};
 use super::fits::{well_determined, JandaFits};
 use crate::fit::{janda_d_min, Fit};
 
@@ -63,6 +65,7 @@ pub fn all(data: &SweepData, janda: &JandaFits, pattern: &[(f64, f64)]) -> Vec<C
     ));
     out.push(janda_constants(&fits));
     out.push(static_d_min(janda.fits.get(&f0), data.d_p));
+    out.push(orifice_fields(&orifice_centres(data, 3.3)));
     // ⟨p^k⟩: rising with f for small orifices; a shallow minimum (≈ 95 %) for large ones.
     out.extend(trend_pair(
         data,
@@ -412,6 +415,142 @@ pub fn funnel_to_mass_flow(pattern: &[(f64, f64)]) -> Claim {
     }
 }
 
+/// One orifice's centre values over f: (f in Hz, mean over seeds, 95 % half-width) by
+/// increasing f, of φ, P_z (kg/(m² s)) and V_z (m/s) at r = 0, z = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrificeCentre {
+    /// D/d.
+    pub dd: f64,
+    /// Volume fraction φ.
+    pub phi: Vec<(f64, f64, f64)>,
+    /// Vertical momentum density P_z.
+    pub pz: Vec<(f64, f64, f64)>,
+    /// Vertical velocity V_z.
+    pub vz: Vec<(f64, f64, f64)>,
+}
+
+/// The orifice-centre values of every D above `dd_above` d with φ, P_z and V_z at three
+/// frequencies or more (runs with a `[cg]` table).
+fn orifice_centres(data: &SweepData, dd_above: f64) -> Vec<OrificeCentre> {
+    data.ds
+        .iter()
+        .filter(|&&d| data.dd(d) > dd_above)
+        .filter_map(|&d| {
+            let series = |column: &'static str| -> Vec<(f64, f64, f64)> {
+                data.freqs
+                    .iter()
+                    .filter_map(|&f| {
+                        let (v, c) = data.mean(f, d, &|p| mean_orifice_centre(p, column))?;
+                        Some((data.hz(f), v, c))
+                    })
+                    .collect()
+            };
+            let c = OrificeCentre {
+                dd: data.dd(d),
+                phi: series("volume_fraction"),
+                pz: series("momentum_z_kg_m2s"),
+                vz: series("velocity_z_m_s"),
+            };
+            (c.phi.len() >= 3 && c.pz.len() >= 3 && c.vz.len() >= 3).then_some(c)
+        })
+        .collect()
+}
+
+/// How a value's course over f, (f, value, 95 % half-width) by increasing f, bears on
+/// monotonicity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Course {
+    /// Some intermediate f lies below (or above) an f before it and one after it
+    /// beyond the 95 % intervals: non-monotonic, shown.
+    NonMonotonic,
+    /// The values themselves go down and up (or up and down), within the intervals.
+    Unresolved,
+    /// The values are monotonic in f.
+    Monotonic,
+}
+
+/// The [`Course`] of `v`: (f, value, 95 % half-width) by increasing f.
+pub fn course(v: &[(f64, f64, f64)]) -> Course {
+    let n = v.len();
+    let beyond = |j: usize, below: bool| {
+        let apart = |a: &(f64, f64, f64), b: &(f64, f64, f64)| {
+            if below {
+                a.1 + a.2 < b.1 - b.2
+            } else {
+                a.1 - a.2 > b.1 + b.2
+            }
+        };
+        v[..j].iter().any(|a| apart(&v[j], a)) && v[j + 1..].iter().any(|b| apart(&v[j], b))
+    };
+    let point = |j: usize, below: bool| {
+        let apart = |a: f64, b: f64| if below { a < b } else { a > b };
+        v[..j].iter().any(|a| apart(v[j].1, a.1)) && v[j + 1..].iter().any(|b| apart(v[j].1, b.1))
+    };
+    if n >= 3 && (1..n - 1).any(|j| beyond(j, true) || beyond(j, false)) {
+        Course::NonMonotonic
+    } else if n >= 3 && (1..n - 1).any(|j| point(j, true) || point(j, false)) {
+        Course::Unresolved
+    } else {
+        Course::Monotonic
+    }
+}
+
+/// "large D: orifice φ and P_z non-monotonic in f, V_z monotonic" (§III.B, Fig. 6: P_z
+/// and φ at the orifice larger at f = 0 and 1 Hz than at 0.3 Hz; the velocity changes
+/// less, monotonically), from the orifice-centre values of each large D. Per D: shown
+/// when φ and P_z are non-monotonic beyond the 95 % intervals ([`course`]) and V_z is
+/// not; reproduced when shown at every such D.
+pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
+    const CLAIM: &str = "large D: orifice φ and P_z non-monotonic in f, V_z monotonic";
+    if per_d.is_empty() {
+        return row(
+            CLAIM,
+            "needs fields/orifice_profile.csv ([cg] runs) at 3 or more f for D > 3.3 d",
+            "not evaluated",
+        );
+    }
+    let list = |v: &[(f64, f64, f64)], digits: usize| {
+        v.iter()
+            .map(|x| format!("{:.*}±{:.*}", digits, x.1, digits, x.2))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut lines = Vec::new();
+    let mut shown = Vec::new();
+    for c in per_d {
+        let (phi, pz, vz) = (course(&c.phi), course(&c.pz), course(&c.vz));
+        let freqs: Vec<String> = c.phi.iter().map(|x| x.0.to_string()).collect();
+        lines.push(format!(
+            "{:.2} d at f = {} Hz: φ {} ({phi:?}); P_z {} kg/(m² s) ({pz:?}); V_z {} m/s ({vz:?})",
+            c.dd,
+            freqs.join(", "),
+            list(&c.phi, 3),
+            list(&c.pz, 1),
+            list(&c.vz, 3),
+        ));
+        shown.push(match (phi, pz, vz) {
+            (Course::NonMonotonic, Course::NonMonotonic, v) if v != Course::NonMonotonic => {
+                Trend::Yes
+            }
+            (Course::NonMonotonic, _, _) | (_, Course::NonMonotonic, _) => Trend::Partly,
+            (Course::Unresolved, _, _) | (_, Course::Unresolved, _) => Trend::Unresolved,
+            _ => Trend::No,
+        });
+    }
+    let verdict = if shown.iter().all(|&t| t == Trend::Yes) {
+        "reproduced"
+    } else if shown.iter().any(|&t| t == Trend::Yes || t == Trend::Partly) {
+        "partly"
+    } else if shown.iter().all(|&t| t == Trend::Unresolved) {
+        "not resolved (95 % intervals too wide for the effect)"
+    } else if shown.contains(&Trend::Unresolved) {
+        "not resolved or not reproduced (see the orifices)"
+    } else {
+        "not reproduced"
+    };
+    row(CLAIM, lines.join("; "), verdict)
+}
+
 /// How one D's ratios r(f) = value(f)/value(f_ref) bear out a claimed trend.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Trend {
@@ -551,6 +690,87 @@ mod tests {
         // The window runs alone give the lower threshold.
         let w = static_clog_threshold(&[window(3.0, true), window(3.5, false)]);
         assert!(w.verdict.starts_with("partly"), "{}", w.verdict);
+    }
+
+    #[test]
+    fn monotonicity_needs_the_reversal_beyond_the_intervals() {
+        // The paper's P_z: larger (in magnitude) at 0 and 1 Hz than at 0.3 Hz.
+        let dip = [(0.0, -330.0, 5.0), (0.3, -310.0, 5.0), (1.0, -335.0, 5.0)];
+        assert_eq!(course(&dip), Course::NonMonotonic);
+        let wide = [
+            (0.0, -330.0, 15.0),
+            (0.3, -310.0, 15.0),
+            (1.0, -335.0, 15.0),
+        ];
+        assert_eq!(course(&wide), Course::Unresolved);
+        // Beyond one end only: not shown.
+        let one_end = [(0.0, -315.0, 5.0), (0.3, -310.0, 5.0), (1.0, -335.0, 5.0)];
+        assert_eq!(course(&one_end), Course::Unresolved);
+        let mono = [
+            (0.0, -0.40, 0.01),
+            (0.3, -0.41, 0.01),
+            (0.6, -0.41, 0.01),
+            (1.0, -0.43, 0.01),
+        ];
+        assert_eq!(course(&mono), Course::Monotonic);
+        // A bump is as non-monotonic as a dip; undefined intervals resolve nothing.
+        let bump = [(0.0, 0.30, 0.002), (0.3, 0.33, 0.002), (1.0, 0.31, 0.002)];
+        assert_eq!(course(&bump), Course::NonMonotonic);
+        let nan = [
+            (0.0, 0.30, f64::NAN),
+            (0.3, 0.33, f64::NAN),
+            (1.0, 0.31, f64::NAN),
+        ];
+        assert_eq!(course(&nan), Course::Unresolved);
+    }
+
+    #[test]
+    fn the_orifice_fields_claim_wants_phi_and_pz_non_monotonic_and_vz_monotonic() {
+        let c = |phi: [f64; 3], pz: [f64; 3], vz: [f64; 3], ci: [f64; 3]| OrificeCentre {
+            dd: 5.0,
+            phi: (0..3)
+                .map(|k| ([0.0, 0.3, 1.0][k], phi[k], ci[0]))
+                .collect(),
+            pz: (0..3).map(|k| ([0.0, 0.3, 1.0][k], pz[k], ci[1])).collect(),
+            vz: (0..3).map(|k| ([0.0, 0.3, 1.0][k], vz[k], ci[2])).collect(),
+        };
+        let paper = c(
+            [0.31, 0.29, 0.315],
+            [-330.0, -310.0, -335.0],
+            [-0.40, -0.405, -0.41],
+            [0.005, 5.0, 0.01],
+        );
+        let v = |cs: &[OrificeCentre]| orifice_fields(cs).verdict;
+        assert_eq!(v(std::slice::from_ref(&paper)), "reproduced");
+        assert!(orifice_fields(std::slice::from_ref(&paper))
+            .here
+            .starts_with("5.00 d at f = 0, 0.3, 1 Hz: φ 0.310±0.005, 0.290±0.005, 0.315±0.005"));
+        // The velocity non-monotonic too: partly; everything within wide intervals.
+        let vz_too = c(
+            [0.31, 0.29, 0.315],
+            [-330.0, -310.0, -335.0],
+            [-0.40, -0.30, -0.41],
+            [0.005, 5.0, 0.01],
+        );
+        assert_eq!(v(&[vz_too]), "partly");
+        let wide = c(
+            [0.31, 0.29, 0.315],
+            [-330.0, -310.0, -335.0],
+            [-0.40, -0.405, -0.41],
+            [0.05, 50.0, 0.1],
+        );
+        assert_eq!(
+            v(&[wide]),
+            "not resolved (95 % intervals too wide for the effect)"
+        );
+        let monotonic = c(
+            [0.29, 0.30, 0.31],
+            [-300.0, -310.0, -320.0],
+            [-0.40, -0.405, -0.41],
+            [0.005, 5.0, 0.01],
+        );
+        assert_eq!(v(&[monotonic]), "not reproduced");
+        assert_eq!(v(&[]), "not evaluated");
     }
 
     #[test]

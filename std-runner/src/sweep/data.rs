@@ -114,7 +114,28 @@ pub fn mean_ci(
     points: &[&RunPoint],
     value: impl Fn(&Summary) -> Option<(f64, f64)>,
 ) -> Option<(f64, f64)> {
-    let qs: Vec<(f64, f64)> = points.iter().filter_map(|p| value(&p.summary)).collect();
+    combine(points.iter().filter_map(|p| value(&p.summary)).collect())
+}
+
+/// The orifice-centre value (first row: r = 0) of a column of the runs'
+/// `fields/orifice_profile.csv` (`volume_fraction`, `momentum_z_kg_m2s`,
+/// `velocity_z_m_s`) over the seeds of one (D, f), with its 95 % half-width as in
+/// [`mean_ci`] (a run has no interval of its own for it: the seeds' spread gives it).
+pub fn mean_orifice_centre(points: &[&RunPoint], column: &str) -> Option<(f64, f64)> {
+    combine(
+        points
+            .iter()
+            .filter_map(|p| {
+                let profile = CsvTable::read(&p.dir.join("fields").join("orifice_profile.csv"))?;
+                let v = profile.first(column)?;
+                v.is_finite().then_some((v, f64::NAN))
+            })
+            .collect(),
+    )
+}
+
+/// The mean of per-run (value, own 95 % half-width) pairs, as [`mean_ci`] describes.
+fn combine(qs: Vec<(f64, f64)>) -> Option<(f64, f64)> {
     match qs.len() {
         0 => None,
         1 => Some(qs[0]),

@@ -429,29 +429,36 @@ pub struct OrificeCentre {
     pub vz: Vec<(f64, f64, f64)>,
 }
 
-/// The orifice-centre values of every D above `dd_above` d with φ, P_z and V_z at three
-/// frequencies or more (runs with a `[cg]` table).
+/// The orifice-centre values of every D above `dd_above` d at the frequencies where φ,
+/// P_z and V_z are all known (flowing runs with a `[cg]` table), when there are three
+/// or more.
 fn orifice_centres(data: &SweepData, dd_above: f64) -> Vec<OrificeCentre> {
     data.ds
         .iter()
         .filter(|&&d| data.dd(d) > dd_above)
         .filter_map(|&d| {
-            let series = |column: &'static str| -> Vec<(f64, f64, f64)> {
-                data.freqs
-                    .iter()
-                    .filter_map(|&f| {
-                        let (v, c) = data.mean(f, d, &|p| mean_orifice_centre(p, column))?;
-                        Some((data.hz(f), v, c))
-                    })
-                    .collect()
-            };
-            let c = OrificeCentre {
+            let mut c = OrificeCentre {
                 dd: data.dd(d),
-                phi: series("volume_fraction"),
-                pz: series("momentum_z_kg_m2s"),
-                vz: series("velocity_z_m_s"),
+                phi: Vec::new(),
+                pz: Vec::new(),
+                vz: Vec::new(),
             };
-            (c.phi.len() >= 3 && c.pz.len() >= 3 && c.vz.len() >= 3).then_some(c)
+            for &f in &data.freqs {
+                let at = |column: &'static str| {
+                    let (v, ci) = data.mean(f, d, &|p| mean_orifice_centre(p, column))?;
+                    Some((data.hz(f), v, ci))
+                };
+                if let (Some(phi), Some(pz), Some(vz)) = (
+                    at("volume_fraction"),
+                    at("momentum_z_kg_m2s"),
+                    at("velocity_z_m_s"),
+                ) {
+                    c.phi.push(phi);
+                    c.pz.push(pz);
+                    c.vz.push(vz);
+                }
+            }
+            (c.phi.len() >= 3).then_some(c)
         })
         .collect()
 }
@@ -467,6 +474,17 @@ pub enum Course {
     Unresolved,
     /// The values are monotonic in f.
     Monotonic,
+}
+
+impl Course {
+    /// How the report writes it.
+    pub fn word(self) -> &'static str {
+        match self {
+            Course::NonMonotonic => "non-monotonic",
+            Course::Unresolved => "unresolved",
+            Course::Monotonic => "monotonic",
+        }
+    }
 }
 
 /// The [`Course`] of `v`: (f, value, 95 % half-width) by increasing f.
@@ -521,12 +539,15 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
         let (phi, pz, vz) = (course(&c.phi), course(&c.pz), course(&c.vz));
         let freqs: Vec<String> = c.phi.iter().map(|x| x.0.to_string()).collect();
         lines.push(format!(
-            "{:.2} d at f = {} Hz: φ {} ({phi:?}); P_z {} kg/(m² s) ({pz:?}); V_z {} m/s ({vz:?})",
+            "{:.2} d at f = {} Hz: φ {} ({}); P_z {} kg/(m² s) ({}); V_z {} m/s ({})",
             c.dd,
             freqs.join(", "),
             list(&c.phi, 3),
+            phi.word(),
             list(&c.pz, 1),
+            pz.word(),
             list(&c.vz, 3),
+            vz.word(),
         ));
         shown.push(match (phi, pz, vz) {
             (Course::NonMonotonic, Course::NonMonotonic, v) if v != Course::NonMonotonic => {
@@ -744,7 +765,9 @@ mod tests {
         assert_eq!(v(std::slice::from_ref(&paper)), "reproduced");
         assert!(orifice_fields(std::slice::from_ref(&paper))
             .here
-            .starts_with("5.00 d at f = 0, 0.3, 1 Hz: φ 0.310±0.005, 0.290±0.005, 0.315±0.005"));
+            .starts_with(
+            "5.00 d at f = 0, 0.3, 1 Hz: φ 0.310±0.005, 0.290±0.005, 0.315±0.005 (non-monotonic)"
+        ));
         // The velocity non-monotonic too: partly; everything within wide intervals.
         let vz_too = c(
             [0.31, 0.29, 0.315],

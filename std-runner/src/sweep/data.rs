@@ -121,10 +121,12 @@ pub fn mean_ci(
 /// `fields/orifice_profile.csv` (`volume_fraction`, `momentum_z_kg_m2s`,
 /// `velocity_z_m_s`) over the seeds of one (D, f), with its 95 % half-width as in
 /// [`mean_ci`] (a run has no interval of its own for it: the seeds' spread gives it).
+/// Runs that ended clogged are left out: their averages hold no steady flow.
 pub fn mean_orifice_centre(points: &[&RunPoint], column: &str) -> Option<(f64, f64)> {
     combine(
         points
             .iter()
+            .filter(|p| !p.summary.clogged)
             .filter_map(|p| {
                 let profile = CsvTable::read(&p.dir.join("fields").join("orifice_profile.csv"))?;
                 let v = profile.first(column)?;

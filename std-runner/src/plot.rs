@@ -1,4 +1,5 @@
-//! Small PNG line plots and colour maps of fields (built on `plotters`' bitmap backend).
+//! Small PNG line plots, colour maps of fields and slice pictures of the silo (PNG and
+//! animated GIF), built on `plotters`' bitmap backend.
 //!
 //! Text is rendered with the DejaVu Sans font embedded in the binary
 //! (`assets/DejaVuSans.ttf`, licence in `assets/DejaVuSans-LICENSE.txt`), so no system
@@ -648,6 +649,196 @@ fn format_tick(v: f64, span: f64) -> String {
     }
 }
 
+/// A particle cut by the plane of a [`SlicePicture`]: the circle where the plane cuts
+/// the sphere (centre in the plane, radius √(r² − y²) for a centre at distance y from
+/// it) and the particle's speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc {
+    /// Horizontal coordinate in the plane, m.
+    pub x: f64,
+    /// Height, m.
+    pub z: f64,
+    /// Radius of the cut circle, m.
+    pub radius: f64,
+    /// Speed |v|, m/s.
+    pub speed: f64,
+}
+
+/// A vertical slice through the silo's axis: the cut particles to scale, coloured by
+/// speed, the walls and the orifice.
+#[derive(Clone, Debug)]
+pub struct SlicePicture<'a> {
+    /// Caption above the picture.
+    pub title: &'a str,
+    /// The particles the plane cuts.
+    pub discs: &'a [Disc],
+    /// The silo's radius R_c, m: the side walls at x = ±R_c.
+    pub silo_radius: f64,
+    /// Where the plane crosses the orifice along the bottom, (x_left, x_right), m.
+    pub orifice: Option<(f64, f64)>,
+    /// Whether the plug closes the orifice (drawn grey across it).
+    pub plugged: bool,
+    /// Heights shown, m (the bottom at z = 0).
+    pub z_range: (f64, f64),
+    /// Top of the colour scale, m/s (0 at the bottom).
+    pub speed_max: f64,
+}
+
+/// Plotting-area height of a slice picture, pixels.
+const SLICE_PLOT_H: u32 = 640;
+
+/// The image size of `pic` (the scales of both axes equal, room for the colour bar).
+pub fn slice_size(pic: &SlicePicture) -> (u32, u32) {
+    let (z0, z1) = pic.z_range;
+    let width = 2.2 * pic.silo_radius;
+    let plot_w =
+        ((f64::from(SLICE_PLOT_H) * width / (z1 - z0).max(1e-9)).round() as u32).clamp(200, 1400);
+    let title_w = (10.5 * pic.title.chars().count() as f64) as u32 + 40;
+    (
+        (plot_w + 100).max(title_w) + 150,
+        SLICE_PLOT_H + 40 + 56 + 30,
+    )
+}
+
+/// Draws `pic` as a PNG at `path`.
+///
+/// # Errors
+/// A message naming `path` when the image cannot be drawn or written.
+pub fn slice_png(path: &Path, pic: &SlicePicture) -> Result<(), PlotError> {
+    let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
+    ensure_font().map_err(|e| fail(&e))?;
+    check_slice(pic).map_err(|e| fail(&e))?;
+    let root = BitMapBackend::new(path, slice_size(pic)).into_drawing_area();
+    draw_slice(&root, pic).map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
+}
+
+/// Draws `frames` as an animated GIF at `path`, `delay_ms` per frame (the size of the
+/// first frame for all).
+///
+/// # Errors
+/// A message naming `path` when there is no frame or the image cannot be drawn or written.
+pub fn slice_gif(path: &Path, frames: &[SlicePicture], delay_ms: u32) -> Result<(), PlotError> {
+    let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
+    ensure_font().map_err(|e| fail(&e))?;
+    let first = frames.first().ok_or_else(|| fail(&"no frames"))?;
+    let root = BitMapBackend::gif(path, slice_size(first), delay_ms)
+        .map_err(|e| fail(&e))?
+        .into_drawing_area();
+    for pic in frames {
+        check_slice(pic).map_err(|e| fail(&e))?;
+        draw_slice(&root, pic).map_err(|e| fail(&e))?;
+        root.present().map_err(|e| fail(&e))?;
+    }
+    Ok(())
+}
+
+fn check_slice(pic: &SlicePicture) -> Result<(), &'static str> {
+    let (z0, z1) = pic.z_range;
+    if pic.silo_radius.is_finite() && pic.silo_radius > 0.0 && z1 > z0 && z0.is_finite() {
+        Ok(())
+    } else {
+        Err("empty slice range")
+    }
+}
+
+/// The picture on `root`: the discs (filled by speed, thin dark rims), the walls (black),
+/// the orifice edges (red ticks) or the plug (grey), and the speed bar on the right.
+fn draw_slice<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    pic: &SlicePicture,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let (w, _) = root.dim_in_pixel();
+    let (left, right) = root.split_horizontally(w - 150);
+    let r = pic.silo_radius;
+    let (z0, z1) = pic.z_range;
+    let mut chart = ChartBuilder::on(&left)
+        .caption(pic.title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(56)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-1.1 * r..1.1 * r, z0..z1)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("z (m)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()?;
+    let (px, _) = chart.plotting_area().get_pixel_range();
+    let per_m = f64::from(px.end - px.start) / (2.2 * r);
+    let top = pic.speed_max.max(1e-12);
+    for d in pic.discs {
+        if !(d.x.is_finite() && d.z.is_finite() && d.radius > 0.0) {
+            continue;
+        }
+        let size = ((d.radius * per_m).round() as i32).max(1);
+        let c = colour(ColourMap::Viridis, d.speed / top);
+        chart.draw_series(std::iter::once(Circle::new((d.x, d.z), size, c.filled())))?;
+        if size >= 3 {
+            chart.draw_series(std::iter::once(Circle::new(
+                (d.x, d.z),
+                size,
+                BLACK.mix(0.35).stroke_width(1),
+            )))?;
+        }
+    }
+    let wall = BLACK.stroke_width(3);
+    for x in [-r, r] {
+        chart.draw_series(LineSeries::new([(x, 0.0), (x, z1)], wall))?;
+    }
+    match pic.orifice {
+        Some((a, b)) => {
+            chart.draw_series(LineSeries::new([(-r, 0.0), (a, 0.0)], wall))?;
+            chart.draw_series(LineSeries::new([(b, 0.0), (r, 0.0)], wall))?;
+            let tick = 0.04 * (z1 - z0);
+            let edge = RGBColor(214, 39, 40).stroke_width(3);
+            for x in [a, b] {
+                chart.draw_series(LineSeries::new([(x, -tick), (x, tick)], edge))?;
+            }
+            if pic.plugged {
+                chart.draw_series(LineSeries::new(
+                    [(a, 0.0), (b, 0.0)],
+                    RGBColor(150, 150, 150).stroke_width(3),
+                ))?;
+            }
+        }
+        None => {
+            chart.draw_series(LineSeries::new([(-r, 0.0), (r, 0.0)], wall))?;
+        }
+    }
+    let (_, py) = chart.plotting_area().get_pixel_range();
+    let base = right.get_base_pixel().1;
+    let top_margin = (py.start - base).max(0) as u32;
+    let bottom_margin = (right.dim_in_pixel().1 as i32 - (py.end - base)).max(0) as u32;
+    let mut bar = ChartBuilder::on(&right)
+        .margin_top(top_margin)
+        .margin_bottom(bottom_margin)
+        .margin_left(8)
+        .margin_right(8)
+        .set_label_area_size(LabelAreaPosition::Right, 100)
+        .build_cartesian_2d(0.0..1.0, 0.0..top)?;
+    let strips = 128;
+    bar.draw_series((0..strips).map(|k| {
+        let a = top * k as f64 / strips as f64;
+        let b = top * (k + 1) as f64 / strips as f64;
+        let c = colour(ColourMap::Viridis, (k as f64 + 0.5) / strips as f64);
+        Rectangle::new([(0.0, a), (1.0, b)], c.filled())
+    }))?;
+    bar.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc("speed |v| (m/s)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .y_label_formatter(&|v| format_tick(*v, top))
+        .draw()?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -831,6 +1022,56 @@ mod tests {
         assert_eq!(format_tick(12.4, 40.0), "12");
         assert_eq!(format_log_tick(-2.0), "0.010");
         assert_eq!(format_log_tick(0.0), "1.0");
+    }
+
+    fn slice(discs: &[Disc], plugged: bool) -> SlicePicture<'_> {
+        SlicePicture {
+            title: "slice",
+            discs,
+            silo_radius: 0.03,
+            orifice: Some((-0.0174, 0.0174)),
+            plugged,
+            z_range: (-0.01, 0.06),
+            speed_max: 0.5,
+        }
+    }
+
+    #[test]
+    fn slice_pictures_draw_discs_to_scale_as_png_and_gif() {
+        let dir = TempDir::new();
+        let discs: Vec<Disc> = (0..40)
+            .map(|k| Disc {
+                x: -0.027 + 0.0014 * k as f64,
+                z: 0.003 + 0.001 * (k % 7) as f64,
+                radius: 0.0029 * (0.3 + 0.7 * (k % 3) as f64 / 2.0),
+                speed: 0.0125 * k as f64,
+            })
+            .collect();
+        let path = dir.0.join("slice.png");
+        slice_png(&path, &slice(&discs, false)).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(bytes.starts_with(&PNG_SIGNATURE) && bytes.len() > 4096);
+        // Equal scales: 2.2 R_c wide over 0.07 m high.
+        let (w, h) = slice_size(&slice(&discs, false));
+        let plot_w = w - 150 - 100;
+        assert!((f64::from(plot_w) / f64::from(SLICE_PLOT_H) - 2.2 * 0.03 / 0.07).abs() < 0.01);
+        assert_eq!(h, SLICE_PLOT_H + 126);
+        let gif = dir.0.join("slice.gif");
+        let frames = [
+            slice(&discs, true),
+            slice(&discs[..10], false),
+            slice(&[], false),
+        ];
+        slice_gif(&gif, &frames, 80).unwrap();
+        let bytes = std::fs::read(&gif).unwrap();
+        assert!(bytes.starts_with(b"GIF89a"), "not a GIF");
+        // Three frames: three image descriptors after the global header.
+        let frames_in = bytes.windows(2).filter(|w| w == &[0x21, 0xF9]).count();
+        assert!(frames_in >= 3, "{frames_in} graphic control blocks");
+        assert!(slice_gif(&gif, &[], 80).is_err());
+        let mut bad = slice(&discs, false);
+        bad.z_range = (1.0, 0.0);
+        assert!(slice_png(&path, &bad).is_err());
     }
 
     #[test]

@@ -428,3 +428,36 @@ fn run_to_the_end_needs_a_permanent_clog_time_in_range() {
         "{msg}"
     );
 }
+
+#[test]
+fn slice_pictures_and_the_animation_change_no_bit() {
+    let mut scene = tiny();
+    scene.discharge.duration = 0.4;
+    scene.output.checkpoint_interval = 0.0;
+    let text = scene.to_toml();
+    let dir = out_dir("slices");
+    let mut run = Run::start(Scene::parse(&text).unwrap(), &text, &dir).unwrap();
+    run.animate(0.1).unwrap();
+    let s = run
+        .advance(&RunOptions {
+            quiet: true,
+            stop: None,
+            max_steps: None,
+        })
+        .unwrap();
+    for f in [
+        "slice_opening.png",
+        "slice_mid.png",
+        "slice_end.png",
+        "slice.gif",
+    ] {
+        let bytes = std::fs::read(dir.join("plots").join(f)).unwrap();
+        assert!(bytes.len() > 4096, "{f}: {} bytes", bytes.len());
+    }
+    // Observers never steer: the same run without pictures ends with the same hashes.
+    scene.output.plots = false;
+    let (plain, plain_dir) = run_scene(&scene, "slices-none", None);
+    assert_eq!(plain.state_hash, s.state_hash);
+    assert_eq!(plain.run_hash, s.run_hash);
+    assert!(!plain_dir.join("plots").join("slice_opening.png").exists());
+}

@@ -25,6 +25,13 @@ pub struct RunArgs {
     /// Default: the cores, but at least 5000 particles per domain.
     #[arg(long)]
     pub domains: Option<usize>,
+    /// Also write `plots/slice.gif`: the vertical slice through the axis, animated over
+    /// the discharge (results do not change).
+    #[arg(long)]
+    pub animate: bool,
+    /// Simulated time between the animation's frames, s.
+    #[arg(long, default_value_t = 0.02, requires = "animate")]
+    pub frame_interval: f64,
 }
 
 /// Arguments of `silodem resume`.
@@ -50,11 +57,24 @@ pub fn run(a: &RunArgs) -> Result<(), CommandError> {
         source,
     };
     let (parsed, source) = Scene::load(&a.scene).map_err(scene_error)?;
+    if a.animate && !(a.frame_interval.is_finite() && a.frame_interval > 0.0) {
+        return Err(CommandError::Argument(format!(
+            "--frame-interval {}: allowed a finite interval > 0 s",
+            a.frame_interval
+        )));
+    }
     install_ctrl_c();
-    let run = Run::start(parsed, &source, &a.out).map_err(|source| CommandError::Start {
+    let mut run = Run::start(parsed, &source, &a.out).map_err(|source| CommandError::Start {
         what: a.scene.clone(),
         source,
     })?;
+    if a.animate {
+        run.animate(a.frame_interval)
+            .map_err(|source| CommandError::Start {
+                what: a.scene.clone(),
+                source,
+            })?;
+    }
     advance(run, a.domains, a.quiet, a.max_steps, &a.out)
 }
 

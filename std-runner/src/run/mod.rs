@@ -30,6 +30,7 @@ pub mod outputs;
 pub mod plan;
 pub mod plot;
 mod progress;
+pub mod slice;
 
 pub use error::{CheckpointCause, RunError};
 pub use fill::insert_particles;
@@ -328,7 +329,7 @@ impl Run {
         };
         let world = World::new(plan, &particles)?;
         save_scene(&scene, source, dir)?;
-        let observers = observers_of(&scene)?;
+        let observers = observers_of(&scene, dir)?;
         let mut state = RunState {
             cg: None,
             phase: Phase::Fill,
@@ -434,7 +435,7 @@ impl Run {
                 }
             }
         }
-        let observers = observers_of(&scene)?;
+        let observers = observers_of(&scene, dir)?;
         for o in &observers {
             o.attach(&mut state);
         }
@@ -468,7 +469,7 @@ impl Run {
                 path: path.clone(),
                 cause: CheckpointCause::RunnerState(e),
             })?;
-        let observers = observers_of(&scene)?;
+        let observers = observers_of(&scene, dir)?;
         for o in &observers {
             o.attach(&mut state);
         }
@@ -481,6 +482,15 @@ impl Run {
             recording: false,
             until_opening: false,
         })
+    }
+
+    /// Keep a slice frame every `frame_interval` s of the discharge from now on and write
+    /// them as `plots/slice.gif` at the end of the session (`silodem run --animate`).
+    /// Results do not change (an observer, rule 9).
+    pub fn animate(&mut self, frame_interval: f64) -> Result<(), RunError> {
+        let animation = slice::Animation::new(&self.scene, frame_interval)?;
+        self.observers.push(Box::new(animation));
+        Ok(())
     }
 
     /// Run on `n` domains from now on (1: serial). Results do not change.

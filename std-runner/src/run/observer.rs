@@ -28,25 +28,31 @@ pub trait Observer: Send {
     fn after_step(&self, _state: &mut RunState, _engine: &Engine, _records_complete: bool) {}
     /// After the step's exits were appended to `state.exits`.
     fn after_exits(&self, _scene: &Scene, _state: &mut RunState) {}
-    /// At the end of a session, before `summary.json`: write this observer's outputs.
+    /// At the end of a session, before `summary.json`: write this observer's outputs
+    /// (`engine`: the state at the end of the session).
     fn write_outputs(
         &self,
         _dir: &Path,
         _scene: &Scene,
         _state: &RunState,
+        _engine: &Engine,
     ) -> Result<(), RunError> {
         Ok(())
     }
 }
 
-/// The observers a scene asks for, in the order they are called.
-pub fn observers_of(scene: &Scene) -> Result<Vec<Box<dyn Observer>>, RunError> {
+/// The observers a scene asks for, in the order they are called, for a run in `dir`:
+/// the coarse-graining with a `[cg]` table, the slice snapshots with `output.plots`.
+pub fn observers_of(scene: &Scene, dir: &Path) -> Result<Vec<Box<dyn Observer>>, RunError> {
     let mut out: Vec<Box<dyn Observer>> = Vec::new();
     if let Some(spec) = &scene.cg {
         let sampler = scene
             .cg_sampler(spec)
             .map_err(|e| RunError::Scene(e.into()))?;
         out.push(Box::new(CgObserver(sampler)));
+    }
+    if scene.output.plots {
+        out.push(Box::new(super::slice::Snapshots::new(scene, dir)?));
     }
     Ok(out)
 }
@@ -102,7 +108,13 @@ impl Observer for CgObserver {
         }
     }
 
-    fn write_outputs(&self, dir: &Path, scene: &Scene, state: &RunState) -> Result<(), RunError> {
+    fn write_outputs(
+        &self,
+        dir: &Path,
+        scene: &Scene,
+        state: &RunState,
+        _engine: &Engine,
+    ) -> Result<(), RunError> {
         if let Some(st) = &state.cg {
             let label = scene.cg_label(st.kept.samples(), self.0.spec.flowing_only);
             write_all(dir, &self.0, &st.kept, scene.output.plots, &label)?;

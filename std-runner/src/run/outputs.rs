@@ -76,7 +76,7 @@ impl Run {
     ) -> Result<Summary, RunError> {
         let summary = self.summary(wall, particle_steps);
         for o in &self.observers {
-            o.write_outputs(&self.dir, &self.scene, &self.state)?;
+            o.write_outputs(&self.dir, &self.scene, &self.state, &self.engine)?;
         }
         let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
         write_atomically(&self.dir.join("summary.json"), json.as_bytes())?;

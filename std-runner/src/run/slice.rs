@@ -1,0 +1,280 @@
+//! Pictures of the flow: a vertical slice through the silo's axis (the plane y = 0),
+//! the particles it cuts drawn to scale and coloured by speed, with the walls and the
+//! orifice. Two observers take them (they read the state, never steer, rule 9):
+//! [`Snapshots`] writes `plots/slice_opening.png`, `slice_mid.png` and `slice_end.png`
+//! for every run with `output.plots`; [`Animation`] (`silodem run --animate`) keeps a
+//! frame every `frame_interval` of the discharge and writes `plots/slice.gif`.
+
+use super::{Observer, RunError, RunState};
+use crate::engine::Engine;
+use crate::plot::{slice_gif, slice_png, Disc, PlotError, SlicePicture};
+use crate::scene::{Scene, BOTTOM_WALL};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// One slice: the time, the cut particles and where the plane crosses the orifice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Simulated time, s.
+    pub time: f64,
+    /// The particles the plane y = 0 cuts.
+    pub discs: Vec<Disc>,
+    /// The orifice's chord along the bottom in the plane, (x_left, x_right), m.
+    pub orifice: Option<(f64, f64)>,
+    /// Whether the plug is in.
+    pub plugged: bool,
+}
+
+/// The slice of the engine's state now.
+pub fn capture(engine: &Engine, orifice_diameter: f64) -> Frame {
+    let world = engine.snapshot();
+    let mut discs = Vec::new();
+    for k in 0..world.len() {
+        if world.is_ghost(k) {
+            continue;
+        }
+        let x = world.relative_position(k);
+        let r = world.particles().radius[k];
+        if x.y.abs() < r {
+            discs.push(Disc {
+                x: x.x,
+                z: x.z,
+                radius: (r * r - x.y * x.y).sqrt(),
+                speed: world.velocity(k).length(),
+            });
+        }
+    }
+    let frame = world.wall_frames()[BOTTOM_WALL];
+    let (orifice, plugged) = match world.walls()[BOTTOM_WALL].shape {
+        silodem_core::WallShape::Bottom(b) => {
+            let [cx, cy] = b.orifice_centre(&frame);
+            let half = 0.5 * orifice_diameter;
+            let chord = (half * half - cy * cy).max(0.0).sqrt();
+            (
+                (cy.abs() < half).then_some((cx - chord, cx + chord)),
+                b.plugged,
+            )
+        }
+        _ => (None, false),
+    };
+    Frame {
+        time: engine.time(),
+        discs,
+        orifice,
+        plugged,
+    }
+}
+
+/// What every picture of one run shares: the frame of the scene.
+#[derive(Clone, Debug)]
+struct View {
+    caption: String,
+    silo_radius: f64,
+    orifice_diameter: f64,
+    removal_depth: f64,
+    speed_max: f64,
+    z_top: f64,
+}
+
+impl View {
+    fn of(scene: &Scene) -> Result<View, RunError> {
+        let d = scene.silo.orifice_diameter;
+        let depth = scene.discharge.removal_depth;
+        Ok(View {
+            caption: format!(
+                "{}: D = {} mm, f = {} Hz",
+                scene.name,
+                1e3 * d,
+                scene.rotation.frequency
+            ),
+            silo_radius: scene.silo.radius,
+            orifice_diameter: d,
+            removal_depth: depth,
+            // The speed of a fall from one orifice diameter above the bottom to the
+            // removal depth: the colour scale of every picture of the run.
+            speed_max: (2.0 * scene.gravity * (d + depth)).sqrt(),
+            z_top: scene.fill_height()?,
+        })
+    }
+
+    /// The caption of a picture of `what` at `time` (`opened`: the opening time).
+    fn title(&self, what: &str, time: f64, opened: f64) -> String {
+        format!(
+            "{} — {what}, t − t_open = {:.2} s",
+            self.caption,
+            time - opened
+        )
+    }
+
+    fn picture<'a>(&self, title: &'a str, frame: &'a Frame, z_top: f64) -> SlicePicture<'a> {
+        SlicePicture {
+            title,
+            discs: &frame.discs,
+            silo_radius: self.silo_radius,
+            orifice: frame.orifice,
+            plugged: frame.plugged,
+            z_range: (-self.removal_depth, z_top),
+            speed_max: self.speed_max,
+        }
+    }
+
+    /// The top of the pictures: just above the bed at the opening (else the insertion
+    /// height).
+    fn top(&self, state: &RunState) -> f64 {
+        let r = 0.5 * self.orifice_diameter;
+        match state.fill.map(|f| f.bed_top_m) {
+            Some(t) if t > 0.0 => t + 0.1 * r.max(0.05 * t),
+            _ => self.z_top,
+        }
+    }
+}
+
+/// The three snapshots of a run: at the opening (the first discharge step),
+/// mid-discharge (when half the particles are out or half of `discharge.duration` has
+/// passed, whichever comes first) and at the end. A snapshot whose file exists is not
+/// taken again (a resumed run keeps those of its earlier sessions).
+pub struct Snapshots {
+    dir: PathBuf,
+    view: View,
+    duration: f64,
+    taken: Mutex<[bool; 2]>,
+    failed: Mutex<Option<PlotError>>,
+}
+
+/// The snapshot files, in `plots/`.
+pub const SNAPSHOTS: [&str; 3] = ["slice_opening.png", "slice_mid.png", "slice_end.png"];
+
+impl Snapshots {
+    /// The snapshots of a run of `scene` in `dir`.
+    pub fn new(scene: &Scene, dir: &Path) -> Result<Snapshots, RunError> {
+        let plots = dir.join("plots");
+        Ok(Snapshots {
+            dir: plots.clone(),
+            view: View::of(scene)?,
+            duration: scene.discharge.duration,
+            taken: Mutex::new([0, 1].map(|k| plots.join(SNAPSHOTS[k]).exists())),
+            failed: Mutex::new(None),
+        })
+    }
+
+    fn write(&self, k: usize, what: &str, frame: &Frame, state: &RunState) -> Result<(), RunError> {
+        crate::io::create_dir_all(&self.dir)?;
+        let opened = state.fill.map_or(0.0, |f| f.opening_time_s);
+        let title = self.view.title(what, frame.time, opened);
+        let pic = self.view.picture(&title, frame, self.view.top(state));
+        Ok(slice_png(&self.dir.join(SNAPSHOTS[k]), &pic)?)
+    }
+}
+
+impl Observer for Snapshots {
+    fn attach(&self, _state: &mut RunState) {}
+
+    fn after_step(&self, state: &mut RunState, engine: &Engine, _records_complete: bool) {
+        let Some(fill) = state.fill else { return };
+        let mut taken = self.taken.lock().expect("snapshots");
+        let half_out = 2 * state.exits.len() >= state.initial_count;
+        let half_time = engine.time() >= fill.opening_time_s + 0.5 * self.duration;
+        for (k, what, due) in [
+            (0, "opening", true),
+            (1, "mid-discharge", half_out || half_time),
+        ] {
+            if !taken[k] && due {
+                taken[k] = true;
+                let frame = capture(engine, self.view.orifice_diameter);
+                if let Err(e) = self.write(k, what, &frame, state) {
+                    self.failed
+                        .lock()
+                        .expect("snapshots")
+                        .get_or_insert(match e {
+                            RunError::Plot(p) => p,
+                            other => PlotError {
+                                path: self.dir.join(SNAPSHOTS[k]),
+                                message: other.to_string(),
+                            },
+                        });
+                }
+            }
+        }
+    }
+
+    fn write_outputs(
+        &self,
+        _dir: &Path,
+        _scene: &Scene,
+        state: &RunState,
+        engine: &Engine,
+    ) -> Result<(), RunError> {
+        if let Some(e) = self.failed.lock().expect("snapshots").take() {
+            return Err(e.into());
+        }
+        if state.phase == super::Phase::Done && state.fill.is_some() {
+            let frame = capture(engine, self.view.orifice_diameter);
+            self.write(2, "end", &frame, state)?;
+        }
+        Ok(())
+    }
+}
+
+/// The animated slice of `silodem run --animate`: a frame every `frame_interval` of
+/// simulated time from the opening, written as `plots/slice.gif` at the end of the
+/// session (the frames of this session: a resumed run's GIF starts where it resumed).
+pub struct Animation {
+    view: View,
+    frame_interval: f64,
+    /// The frames so far and the index of the next one (due at index × interval).
+    frames: Mutex<(Vec<Frame>, u64)>,
+}
+
+impl Animation {
+    /// An animation of a run of `scene`, a frame every `frame_interval` s.
+    pub fn new(scene: &Scene, frame_interval: f64) -> Result<Animation, RunError> {
+        Ok(Animation {
+            view: View::of(scene)?,
+            frame_interval,
+            frames: Mutex::new((Vec::new(), 0)),
+        })
+    }
+}
+
+impl Observer for Animation {
+    fn attach(&self, _state: &mut RunState) {}
+
+    fn after_step(&self, state: &mut RunState, engine: &Engine, _records_complete: bool) {
+        let Some(fill) = state.fill else { return };
+        let mut frames = self.frames.lock().expect("frames");
+        let since = engine.time() - fill.opening_time_s;
+        if since >= frames.1 as f64 * self.frame_interval {
+            frames.0.push(capture(engine, self.view.orifice_diameter));
+            frames.1 = (since / self.frame_interval).floor() as u64 + 1;
+        }
+    }
+
+    fn write_outputs(
+        &self,
+        dir: &Path,
+        _scene: &Scene,
+        state: &RunState,
+        _engine: &Engine,
+    ) -> Result<(), RunError> {
+        let frames = &self.frames.lock().expect("frames").0;
+        if frames.is_empty() {
+            return Ok(());
+        }
+        let plots = dir.join("plots");
+        crate::io::create_dir_all(&plots)?;
+        let opened = state.fill.map_or(0.0, |f| f.opening_time_s);
+        let titles: Vec<String> = frames
+            .iter()
+            .map(|f| self.view.title("discharge", f.time, opened))
+            .collect();
+        let top = self.view.top(state);
+        let pics: Vec<SlicePicture> = titles
+            .iter()
+            .zip(frames)
+            .map(|(t, f)| self.view.picture(t, f, top))
+            .collect();
+        // Half speed: each frame shows for twice the simulated time between frames.
+        let delay = (2000.0 * self.frame_interval).round().clamp(40.0, 1000.0) as u32;
+        Ok(slice_gif(&plots.join("slice.gif"), &pics, delay)?)
+    }
+}

@@ -210,6 +210,23 @@ fn legend_corner(
 /// # Errors
 /// A message naming `path` when the image cannot be drawn or written.
 pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
+    line_plot_with_error_bars(path, plot, &[], false)
+}
+
+/// [`line_plot`] with vertical error bars on the markers: `errors[i][k]` is the
+/// half-height of the bar of point k of marker set i (missing, NaN or ≤ 0: no bar). The
+/// y range covers the bars. `paired`: marker set i takes the colour of line series i
+/// (data and its fit in one colour; give a line series an empty label and no points to
+/// keep the pairing where a set has no line), instead of the colours after the lines'.
+///
+/// # Errors
+/// A message naming `path` when the image cannot be drawn or written.
+pub fn line_plot_with_error_bars(
+    path: &Path,
+    plot: &LinePlot,
+    errors: &[Vec<f64>],
+    paired: bool,
+) -> Result<(), PlotError> {
     let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
     ensure_font().map_err(|e| fail(&e))?;
 
@@ -223,6 +240,26 @@ pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
         .iter()
         .map(|s| (s.label.as_str(), finite_points(s)))
         .collect();
+    // (x, low, high) of every bar, per marker set.
+    let bars: Vec<Vec<(f64, f64, f64)>> = plot
+        .markers
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            s.points
+                .iter()
+                .enumerate()
+                .filter_map(|(k, &(x, y))| {
+                    let e = *errors.get(i)?.get(k)?;
+                    (x.is_finite() && y.is_finite() && e.is_finite() && e > 0.0).then_some((
+                        x,
+                        y - e,
+                        y + e,
+                    ))
+                })
+                .collect()
+        })
+        .collect();
     let bands = finite_intervals(plot.shaded_x);
 
     let all = || lines.iter().chain(&points).flat_map(|(_, p)| p.iter());
@@ -231,7 +268,11 @@ pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
             .map(|p| p.0)
             .chain(bands.iter().flat_map(|&(a, b)| [a, b])),
     );
-    let y_range = axis_range(all().map(|p| p.1));
+    let y_range = axis_range(
+        all()
+            .map(|p| p.1)
+            .chain(bars.iter().flatten().flat_map(|b| [b.1, b.2])),
+    );
 
     let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
@@ -284,7 +325,21 @@ pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
         }
     }
     for (i, (label, pts)) in points.iter().enumerate() {
-        let colour = PALETTE[(lines.len() + i) % PALETTE.len()];
+        let colour = PALETTE[(if paired { i } else { lines.len() + i }) % PALETTE.len()];
+        // Bars first, the points on top; caps 1 % of the x range wide.
+        let cap = 0.01 * (x_range.end - x_range.start);
+        for &(x, lo, hi) in &bars[i] {
+            let style = colour.stroke_width(2);
+            for seg in [
+                [(x, lo), (x, hi)],
+                [(x - cap, lo), (x + cap, lo)],
+                [(x - cap, hi), (x + cap, hi)],
+            ] {
+                chart
+                    .draw_series(LineSeries::new(seg, style))
+                    .map_err(|e| fail(&e))?;
+            }
+        }
         let anno = chart
             .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
             .map_err(|e| fail(&e))?;
@@ -911,6 +966,30 @@ mod tests {
             markers: &[series("clogs", vec![(3.0, 76.0), (7.0, 44.0)])],
             shaded_x: &[(1.0, 2.5), (6.0, 4.0)],
         });
+    }
+
+    #[test]
+    fn error_bars_widen_the_y_range_and_skip_bad_values() {
+        let dir = TempDir::new();
+        let path = dir.0.join("bars.png");
+        let markers = [series("Q", vec![(1.0, 1.0), (2.0, 2.0), (3.0, 3.0)])];
+        let plot = LinePlot {
+            title: "bars",
+            x_label: "x",
+            y_label: "y",
+            series: &[],
+            markers: &markers,
+            shaded_x: &[],
+        };
+        line_plot_with_error_bars(&path, &plot, &[vec![0.5, f64::NAN, -1.0]], false).unwrap();
+        let with = std::fs::read(&path).unwrap();
+        assert!(with.starts_with(&PNG_SIGNATURE));
+        line_plot_with_error_bars(&path, &plot, &[], false).unwrap();
+        let without = std::fs::read(&path).unwrap();
+        // The bar at x = 1 changes the picture (it widens the y range to 0.5).
+        assert_ne!(with, without);
+        line_plot(&path, &plot).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), without);
     }
 
     #[test]

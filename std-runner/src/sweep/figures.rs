@@ -1,11 +1,11 @@
 //! The figures of a sweep report (PNG under `SWEEP_DIR/plots/`), drawn from the data and
 //! the fits; each returns what the Markdown needs to point at it.
 
-use super::data::{discharge_curve, flow_pattern_index, mean_pk, mean_q, SweepData};
+use super::data::{discharge_curve, flow_pattern_index, key, mean_pk, mean_q, SweepData};
 use super::fits::JandaFits;
 use super::{CsvTable, SweepError};
 use crate::fit::{janda, ratio_ci};
-use crate::plot::{line_plot, LinePlot, Series};
+use crate::plot::{line_plot, line_plot_with_error_bars, LinePlot, Series};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
@@ -20,6 +20,8 @@ const PROFILES: [(&str, &str, &str); 3] = [
 pub struct Figures {
     /// `m_t_fF.png` per frequency drawn: (f in Hz, file name).
     pub mass_curves: Vec<(f64, String)>,
+    /// `m_t_dX.png` (one curve per f) per orifice drawn: (D/d, file name).
+    pub mass_curves_by_d: Vec<(f64, String)>,
     /// Whether `d_min_vs_f.png` was drawn.
     pub d_min: bool,
     /// Whether `pk_vs_f.png` and `pk_ratio_vs_f.png` were drawn.
@@ -50,6 +52,7 @@ pub fn draw_all(data: &SweepData, janda: &JandaFits, plots: &Path) -> Result<Fig
     q_ratio_vs_f(data, plots)?;
     Ok(Figures {
         mass_curves: mass_curves(data, plots)?,
+        mass_curves_by_d: mass_curves_by_d(data, plots)?,
         d_min,
         kinetic_pressure: kinetic_pressure(data, plots)?,
         largest: match data.largest_orifice() {
@@ -81,20 +84,43 @@ fn plot(
     Ok(())
 }
 
-/// `q_vs_d.png`: mean Q per D and f, with the Janda curves.
+/// `q_vs_d.png`: mean Q per D and f with its 95 % interval as an error bar, and the
+/// Janda curves.
 fn q_vs_d(data: &SweepData, fits: &JandaFits, plots: &Path) -> Result<(), SweepError> {
     let d_p = data.d_p;
     let mut series = Vec::new();
     let mut markers = Vec::new();
-    for (f, pts) in &fits.points {
+    let mut errors = Vec::new();
+    let n = fits.points.len();
+    for (i, (f, pts)) in fits.points.iter().enumerate() {
+        // Each f's points a little to the side, so that the bars at one D stay apart.
+        let dx = 0.03 * (i as f64 - 0.5 * (n as f64 - 1.0));
         markers.push(Series {
-            label: format!("f = {} Hz", data.hz(*f)),
-            points: pts.iter().map(|p| (p.x / d_p, p.y)).collect(),
+            label: format!("f = {} Hz (95 % intervals)", data.hz(*f)),
+            points: pts.iter().map(|p| (p.x / d_p + dx, p.y)).collect(),
         });
+        // The points' own intervals (not the fit's weights: a point without one is
+        // weighted like the widest there, but drawn without a bar).
+        errors.push(
+            pts.iter()
+                .map(|p| {
+                    let runs = data.by_fd.get(&(*f, key(p.x)));
+                    let flowing: Vec<_> = runs
+                        .into_iter()
+                        .flatten()
+                        .copied()
+                        .filter(|r| !r.summary.clogged)
+                        .collect();
+                    mean_q(&flowing).map_or(f64::NAN, |(_, ci)| ci)
+                })
+                .collect(),
+        );
+        // One line per marker set (empty without a fit), so each f keeps one colour.
+        series.push(Series::default());
         if let Some(fit) = fits.fits.get(f) {
             let lo = pts.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
             let hi = pts.iter().map(|p| p.x).fold(0.0, f64::max);
-            series.push(Series {
+            *series.last_mut().expect("pushed") = Series {
                 label: format!("Janda fit, f = {} Hz", data.hz(*f)),
                 points: (0..=50)
                     .map(|k| {
@@ -102,17 +128,23 @@ fn q_vs_d(data: &SweepData, fits: &JandaFits, plots: &Path) -> Result<(), SweepE
                         (x / d_p, janda(x, &fit.params).0)
                     })
                     .collect(),
-            });
+            };
         }
     }
-    plot(
+    line_plot_with_error_bars(
         &plots.join("q_vs_d.png"),
-        "Q vs D with Janda fits",
-        "D / d",
-        "Q (kg/s)",
-        &series,
-        &markers,
-    )
+        &LinePlot {
+            title: "Q vs D with Janda fits",
+            x_label: "D / d",
+            y_label: "Q (kg/s)",
+            series: &series,
+            markers: &markers,
+            shaded_x: &[],
+        },
+        &errors,
+        true,
+    )?;
+    Ok(())
 }
 
 /// `d_min_vs_f.png` (when there is a fit).
@@ -197,6 +229,50 @@ fn mass_curves(data: &SweepData, plots: &Path) -> Result<Vec<(f64, String)>, Swe
             &[],
         )?;
         out.push((data.hz(f), name));
+    }
+    Ok(out)
+}
+
+/// `m_t_dX.png`: M(t) at the smallest, a middle and the largest orifice, one curve per
+/// frequency (first seed), each labelled with its f (colours in the order of f, the same
+/// in every such figure).
+fn mass_curves_by_d(data: &SweepData, plots: &Path) -> Result<Vec<(f64, String)>, SweepError> {
+    let ds = &data.ds;
+    let mut picks = vec![ds[0], ds[ds.len() / 2], ds[ds.len() - 1]];
+    picks.dedup();
+    let mut out = Vec::new();
+    for d in picks {
+        let series: Vec<Series> = data
+            .freqs
+            .iter()
+            .filter_map(|&f| {
+                let r = data.first_run(f, d)?;
+                Some(Series {
+                    label: format!(
+                        "f = {} Hz{}",
+                        data.hz(f),
+                        if r.summary.clogged { " (clogged)" } else { "" }
+                    ),
+                    points: discharge_curve(&r.dir)?,
+                })
+            })
+            .collect();
+        if series.len() < 2 {
+            continue;
+        }
+        let name = format!("m_t_d{:.2}.png", data.dd(d));
+        plot(
+            &plots.join(&name),
+            &format!(
+                "M(t) at D = {:.2} d, one curve per f (first seed)",
+                data.dd(d)
+            ),
+            "t − t_open (s)",
+            "M (kg)",
+            &series,
+            &[],
+        )?;
+        out.push((data.dd(d), name));
     }
     Ok(out)
 }

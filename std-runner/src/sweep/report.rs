@@ -70,6 +70,9 @@ fn markdown(
     for (f, name) in &figures.mass_curves {
         let _ = writeln!(md, "![M(t) at f = {f} Hz](plots/{name})\n");
     }
+    for (dd, name) in &figures.mass_curves_by_d {
+        let _ = writeln!(md, "![M(t) at D = {dd:.2} d per f](plots/{name})\n");
+    }
     if figures.kinetic_pressure {
         let _ = writeln!(md, "## Kinetic pressure at the orifice\n\n![pk vs f](plots/pk_vs_f.png)\n\n![pk ratio vs f](plots/pk_ratio_vs_f.png)\n");
     }

@@ -739,20 +739,32 @@ pub struct SlicePicture<'a> {
     pub speed_max: f64,
 }
 
-/// Plotting-area height of a slice picture, pixels.
+/// Largest plotting-area height of a slice picture, pixels.
 const SLICE_PLOT_H: u32 = 640;
+/// Largest plotting-area width of a slice picture, pixels.
+const SLICE_PLOT_W: u32 = 1400;
+/// Height of a slice picture's caption band, pixels.
+const SLICE_TITLE_H: u32 = 40;
 
-/// The image size of `pic` (the scales of both axes equal, room for the colour bar).
-pub fn slice_size(pic: &SlicePicture) -> (u32, u32) {
+/// The plotting area (w, h) of `pic`, pixels: the scales of both axes equal, at most
+/// `SLICE_PLOT_W` × `SLICE_PLOT_H`.
+fn slice_plot_area(pic: &SlicePicture) -> (u32, u32) {
     let (z0, z1) = pic.z_range;
-    let width = 2.2 * pic.silo_radius;
-    let plot_w =
-        ((f64::from(SLICE_PLOT_H) * width / (z1 - z0).max(1e-9)).round() as u32).clamp(200, 1400);
+    let aspect = 2.2 * pic.silo_radius / (z1 - z0).max(1e-12);
+    let w = f64::from(SLICE_PLOT_H) * aspect;
+    if w <= f64::from(SLICE_PLOT_W) {
+        ((w.round() as u32).max(1), SLICE_PLOT_H)
+    } else {
+        let h = f64::from(SLICE_PLOT_W) / aspect;
+        (SLICE_PLOT_W, (h.round() as u32).max(1))
+    }
+}
+
+/// The image size of `pic`: the plotting area, the axes, the caption band and the colour bar.
+pub fn slice_size(pic: &SlicePicture) -> (u32, u32) {
+    let (w, h) = slice_plot_area(pic);
     let title_w = (10.5 * pic.title.chars().count() as f64) as u32 + 40;
-    (
-        (plot_w + 100).max(title_w) + 150,
-        SLICE_PLOT_H + 40 + 56 + 30,
-    )
+    ((w + 100).max(title_w) + 150, h + SLICE_TITLE_H + 56 + 15)
 }
 
 /// Draws `pic` as a PNG at `path`.
@@ -806,12 +818,27 @@ fn draw_slice<DB: DrawingBackend>(
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let (w, _) = root.dim_in_pixel();
-    let (left, right) = root.split_horizontally(w - 150);
+    let (plot_w, _) = slice_plot_area(pic);
+    let (top_band, body) = root.split_vertically(SLICE_TITLE_H);
+    let centred = plotters::style::text_anchor::Pos::new(
+        plotters::style::text_anchor::HPos::Center,
+        plotters::style::text_anchor::VPos::Center,
+    );
+    top_band.draw_text(
+        pic.title,
+        &("sans-serif", 20).into_font().color(&BLACK).pos(centred),
+        ((w / 2) as i32, (SLICE_TITLE_H / 2) as i32),
+    )?;
+    let (left, right) = body.split_horizontally(w - 150);
+    // What the caption needs beyond the picture goes to the side margins: equal scales.
+    let extra = (w - 150).saturating_sub(plot_w + 100);
     let r = pic.silo_radius;
     let (z0, z1) = pic.z_range;
     let mut chart = ChartBuilder::on(&left)
-        .caption(pic.title, ("sans-serif", 20))
         .margin(15)
+        .margin_top(0)
+        .margin_left(15 + extra / 2)
+        .margin_right(15 + extra - extra / 2)
         .x_label_area_size(56)
         .y_label_area_size(70)
         .build_cartesian_2d(-1.1 * r..1.1 * r, z0..z1)?;
@@ -823,8 +850,13 @@ fn draw_slice<DB: DrawingBackend>(
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 18))
         .draw()?;
-    let (px, _) = chart.plotting_area().get_pixel_range();
+    let (px, py) = chart.plotting_area().get_pixel_range();
     let per_m = f64::from(px.end - px.start) / (2.2 * r);
+    let per_m_z = f64::from(py.end - py.start) / (z1 - z0);
+    debug_assert!(
+        (per_m / per_m_z - 1.0).abs() < 0.02,
+        "slice scales differ: {per_m} px/m across, {per_m_z} px/m up"
+    );
     let top = pic.speed_max.max(1e-12);
     for d in pic.discs {
         if !(d.x.is_finite() && d.z.is_finite() && d.radius > 0.0) {
@@ -1130,11 +1162,21 @@ mod tests {
         slice_png(&path, &slice(&discs, false)).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         assert!(bytes.starts_with(&PNG_SIGNATURE) && bytes.len() > 4096);
-        // Equal scales: 2.2 R_c wide over 0.07 m high.
-        let (w, h) = slice_size(&slice(&discs, false));
-        let plot_w = w - 150 - 100;
-        assert!((f64::from(plot_w) / f64::from(SLICE_PLOT_H) - 2.2 * 0.03 / 0.07).abs() < 0.01);
-        assert_eq!(h, SLICE_PLOT_H + 126);
+        // Equal scales: 2.2 R_c wide over 0.07 m high, however long the caption.
+        let (w, h) = slice_plot_area(&slice(&discs, false));
+        assert!((f64::from(w) / f64::from(h) - 2.2 * 0.03 / 0.07).abs() < 0.01);
+        assert_eq!(h, SLICE_PLOT_H);
+        let mut tall = slice(&discs, false);
+        tall.z_range = (0.0, 0.7);
+        tall.title = "a caption much wider than the narrow picture of a tall silo below it";
+        let (w, h) = slice_plot_area(&tall);
+        assert!((f64::from(w) / f64::from(h) - 2.2 * 0.03 / 0.7).abs() < 0.01);
+        assert!(slice_size(&tall).0 > w + 250);
+        slice_png(&path, &tall).unwrap();
+        let mut wide = slice(&discs, false);
+        wide.z_range = (0.0, 0.01);
+        assert_eq!(slice_plot_area(&wide).0, SLICE_PLOT_W);
+        slice_png(&path, &wide).unwrap();
         let gif = dir.0.join("slice.gif");
         let frames = [
             slice(&discs, true),

@@ -829,16 +829,16 @@ fn draw_slice<DB: DrawingBackend>(
         &("sans-serif", 20).into_font().color(&BLACK).pos(centred),
         ((w / 2) as i32, (SLICE_TITLE_H / 2) as i32),
     )?;
-    let (left, right) = body.split_horizontally(w - 150);
-    // What the caption needs beyond the picture goes to the side margins: equal scales.
+    // What the caption needs beyond the picture and its bar goes to the sides: equal
+    // scales, the bar beside the picture.
     let extra = (w - 150).saturating_sub(plot_w + 100);
+    let body = body.margin(0, 0, extra / 2, extra - extra / 2);
+    let (left, right) = body.split_horizontally(plot_w + 100);
     let r = pic.silo_radius;
     let (z0, z1) = pic.z_range;
     let mut chart = ChartBuilder::on(&left)
         .margin(15)
         .margin_top(0)
-        .margin_left(15 + extra / 2)
-        .margin_right(15 + extra - extra / 2)
         .x_label_area_size(56)
         .y_label_area_size(70)
         .build_cartesian_2d(-1.1 * r..1.1 * r, z0..z1)?;

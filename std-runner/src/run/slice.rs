@@ -7,7 +7,7 @@
 
 use super::{Observer, RunError, RunState};
 use crate::engine::Engine;
-use crate::plot::{slice_gif, slice_png, Disc, PlotError, SlicePicture};
+use crate::plot::{slice_gif, slice_png, Disc, SlicePicture};
 use crate::scene::{Scene, BOTTOM_WALL};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -118,12 +118,11 @@ impl View {
         }
     }
 
-    /// The top of the pictures: just above the bed at the opening (else the insertion
+    /// The top of the pictures: 5 % above the bed at the opening (else the insertion
     /// height).
     fn top(&self, state: &RunState) -> f64 {
-        let r = 0.5 * self.orifice_diameter;
         match state.fill.map(|f| f.bed_top_m) {
-            Some(t) if t > 0.0 => t + 0.1 * r.max(0.05 * t),
+            Some(t) if t > 0.0 => 1.05 * t,
             _ => self.z_top,
         }
     }
@@ -138,7 +137,8 @@ pub struct Snapshots {
     view: View,
     duration: f64,
     taken: Mutex<[bool; 2]>,
-    failed: Mutex<Option<PlotError>>,
+    /// A snapshot that could not be written (reported at the end of the session).
+    failed: Mutex<Option<RunError>>,
 }
 
 /// The snapshot files, in `plots/`.
@@ -182,16 +182,7 @@ impl Observer for Snapshots {
                 taken[k] = true;
                 let frame = capture(engine, self.view.orifice_diameter);
                 if let Err(e) = self.write(k, what, &frame, state) {
-                    self.failed
-                        .lock()
-                        .expect("snapshots")
-                        .get_or_insert(match e {
-                            RunError::Plot(p) => p,
-                            other => PlotError {
-                                path: self.dir.join(SNAPSHOTS[k]),
-                                message: other.to_string(),
-                            },
-                        });
+                    self.failed.lock().expect("snapshots").get_or_insert(e);
                 }
             }
         }
@@ -205,7 +196,7 @@ impl Observer for Snapshots {
         engine: &Engine,
     ) -> Result<(), RunError> {
         if let Some(e) = self.failed.lock().expect("snapshots").take() {
-            return Err(e.into());
+            return Err(e);
         }
         if state.phase == super::Phase::Done && state.fill.is_some() {
             let frame = capture(engine, self.view.orifice_diameter);

@@ -235,3 +235,49 @@ fn the_fill_key_follows_what_the_fill_reads() {
         })
     );
 }
+
+#[test]
+fn a_bed_stopped_mid_fill_resumes_and_branches_to_the_runs_hash() {
+    use silodem::run::{Run, RunOptions};
+    use silodem::scene::Scene;
+    let dir = std::env::temp_dir().join(format!("silodem-bed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut scene = Scene::parse(&short_tiny()).unwrap();
+    scene.output.checkpoint_interval = 0.1;
+    scene.silo.orifice_diameter = 0.029;
+    scene.rotation.frequency = 0.5;
+    let text = scene.to_toml();
+    let opts = |max_steps| RunOptions {
+        quiet: true,
+        stop: None,
+        max_steps,
+    };
+    // Settle the bed in two sessions: stopped mid-fill, then resumed from its checkpoint.
+    let fill = scene.fill_scene();
+    let bed = dir.join("bed");
+    let mut first = Run::start(fill.clone(), &fill.to_toml(), &bed).unwrap();
+    assert_eq!(first.settle_bed(&opts(Some(2000))).unwrap(), None);
+    let mut again = Run::resume(&bed).unwrap();
+    let (wall, particle_steps) = again.settle_bed(&opts(None)).unwrap().expect("ready");
+    assert!(wall > 0.0 && particle_steps > 2000.0 * 360.0);
+    // Settling a ready bed again does nothing.
+    let mut ready = Run::resume(&bed).unwrap();
+    assert!(ready.settle_bed(&opts(None)).unwrap().is_some());
+    assert_eq!(ready.engine.steps(), again.engine.steps());
+
+    let mut branched = Run::branch(&bed, scene.clone(), &text, &dir.join("branched")).unwrap();
+    let b = branched.advance(&opts(None)).unwrap();
+    let mut alone = Run::start(scene.clone(), &text, &dir.join("alone")).unwrap();
+    let a = alone.advance(&opts(None)).unwrap();
+    assert_eq!((b.state_hash, b.run_hash), (a.state_hash, a.run_hash));
+
+    // A bed of another fill is refused, naming the bed.
+    let mut other = scene.clone();
+    other.seed = 2;
+    let err = Run::branch(&bed, other.clone(), &other.to_toml(), &dir.join("other"))
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(err.contains("settled for another fill"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -368,6 +368,11 @@ fn run_to_the_end_ends_only_in_a_permanent_clog_and_says_so() {
     scene.discharge.clog_time = 0.3;
     scene.discharge.until_end = true;
     scene.discharge.permanent_clog_time = Some(1.0);
+    let text = scene.to_toml();
+    let plan = silodem::run::plan_scene(&scene, &text).unwrap();
+    assert!(silodem::run::describe_plan(&scene, &plan).contains(
+        "discharge: to the end — until empty, drained or permanently clogged (no exit for 1 s), at most 14 s"
+    ));
     let (s, _) = run_scene(&scene, "to-end-clog", None);
     assert_eq!(s.end_reason.as_deref(), Some("clogged"), "{s:?}");
     assert!(s.clogged);

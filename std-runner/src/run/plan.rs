@@ -47,6 +47,13 @@ pub fn describe_plan(scene: &Scene, plan: &Plan) -> String {
         "  ≈ {:.0} s at 6e6 particle-steps/s (one core, measured on this kind of machine)\n",
         steps * n as f64 / 6e6
     ));
+    let d = &scene.discharge;
+    if let (true, Some(t)) = (d.until_end, d.permanent_clog_time) {
+        s.push_str(&format!(
+            "discharge: to the end — until empty, drained or permanently clogged (no exit for {t} s), at most {} s\n",
+            d.duration
+        ));
+    }
     if let Some(spec) = &scene.cg {
         describe_cg(&mut s, scene, spec);
     }

@@ -80,6 +80,7 @@ fn a_stopped_sweep_restarts_without_redoing_finished_runs() {
         "clogs",
         "kinetic_pressure_orifice_pa",
         "volume_fraction_orifice_centre",
+        "permanent_clog_time_s",
     ] {
         assert!(head.split(',').any(|c| c == col), "{col} missing: {head}");
     }

@@ -433,8 +433,9 @@ pub fn run_jobs(
 
 /// `results.csv`: one row per finished run — its grid values, Q with its interval,
 /// clogging, the coarse-grained Q_cg and ⟨p^k⟩ with their intervals, the orifice-centre
-/// values of φ, P_z and V_z, and the run's hash (cg columns are empty for runs without
-/// a `[cg]` table). `profiles.csv`: the orifice profiles of every run in one long table
+/// values of φ, P_z and V_z, the run's hash, and the permanent-clog criterion of runs to
+/// the end (cg columns are empty for runs without a `[cg]` table, the last one for runs
+/// in a window). `profiles.csv`: the orifice profiles of every run in one long table
 /// (grid values, run, then the columns of each run's `fields/orifice_profile.csv`).
 pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
     let fields: Vec<String> = jobs
@@ -451,7 +452,8 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
          clog_time_s,clogs,discharged_count,particles,flow_rate_cg_kg_per_s,\
          flow_rate_cg_ci95_kg_per_s,kinetic_pressure_orifice_pa,\
          kinetic_pressure_orifice_ci95_pa,cg_samples,volume_fraction_orifice_centre,\
-         momentum_z_orifice_centre_kg_m2s,velocity_z_orifice_centre_m_s,state_hash\n",
+         momentum_z_orifice_centre_kg_m2s,velocity_z_orifice_centre_m_s,state_hash,\
+         permanent_clog_time_s\n",
     );
     let mut profiles = String::new();
     let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
@@ -469,7 +471,7 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
         let centre = |col: &str| profile.as_ref().and_then(|p| p.first(col));
         csv.push_str(&values);
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             j.name,
             num(s.flow_rate_kg_per_s),
             num(s.flow_rate_ci95_kg_per_s),
@@ -487,7 +489,8 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
             num(centre("volume_fraction")),
             num(centre("momentum_z_kg_m2s")),
             num(centre("velocity_z_m_s")),
-            s.state_hash
+            s.state_hash,
+            num(s.permanent_clog_time_s)
         ));
         if let Some(p) = profile {
             if profiles.is_empty() {

@@ -282,3 +282,49 @@ fn a_bed_stopped_mid_fill_resumes_and_branches_to_the_runs_hash() {
     assert!(err.contains("settled for another fill"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn runs_with_a_fill_of_their_own_run_beside_the_beds() {
+    let dir = std::env::temp_dir().join(format!("silodem-mixed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("base.toml"), short_tiny()).unwrap();
+    // Rotating during the fill makes the fill depend on f: (during_fill, f) = (false, 0)
+    // and (false, 1) share a bed, (true, 0) and (true, 1) fill on their own.
+    std::fs::write(
+        dir.join("sweep.toml"),
+        "name = \"mixed\"\nbase = \"base.toml\"\nparallel = 2\n[grid]\n\"rotation.during_fill\" = [false, true]\n\"rotation.frequency\" = [0.0, 1.0]\n",
+    )
+    .unwrap();
+    let spec = load(&dir.join("sweep.toml")).unwrap();
+    let out = dir.join("out");
+    let r = run_sweep(
+        &spec,
+        &dir,
+        &out,
+        &SweepOptions {
+            quiet: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.ran.len(), 4, "{r:?}");
+    assert_eq!((r.fill.beds, r.fill.branched), (1, 2), "{r:?}");
+    let hash = |name: &str| {
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("runs").join(name).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        s["state_hash"].as_str().unwrap().to_string()
+    };
+    // f = 0 with and without `during_fill` is the same run (nothing rotates).
+    assert_eq!(
+        hash("during_fill=false_f=0.0"),
+        hash("during_fill=true_f=0.0")
+    );
+    assert_ne!(
+        hash("during_fill=false_f=1.0"),
+        hash("during_fill=true_f=1.0")
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

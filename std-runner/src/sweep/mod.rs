@@ -212,6 +212,13 @@ pub struct BedRecord {
     pub runs: Vec<String>,
 }
 
+/// One piece of a sweep's work: settle the bed of a fill key (for job k), or run job k
+/// in its folder.
+enum Work<'a> {
+    Bed(u64, usize),
+    Job(usize, &'a Path),
+}
+
 /// Run `work` on each item, `workers` at once, until done or `stop` is set.
 fn in_parallel<T: Sync>(
     items: &[T],
@@ -278,7 +285,8 @@ fn settle(
 /// options' `parallel` wins; default: the cores). Finished runs are skipped, interrupted
 /// ones resume from their checkpoints. Fill once, branch many: jobs with the same fill
 /// (`run::fill::fill_key`) start from one bed settled in `out/beds/KEY/` (settled first,
-/// resumable, kept), and end as they would alone.
+/// with the jobs that need no bed beside them; resumable, kept), and end as they would
+/// alone.
 pub fn run_jobs(
     jobs: &[Job],
     out: &Path,
@@ -344,16 +352,6 @@ pub fn run_jobs(
             }
         }
     }
-    in_parallel(&beds, workers, opts.stop, |&(key, k)| {
-        let runs = groups[&key].iter().map(|&m| jobs[m].name.clone()).collect();
-        if let Err(e) = settle(&scenes[k], key, runs, &bed_dir(key), opts.stop) {
-            errors
-                .lock()
-                .expect("errors")
-                .push(format!("bed {key:016x} (for {}): {e}", jobs[k].name));
-        }
-    });
-
     let bar = if opts.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -363,20 +361,29 @@ pub fn run_jobs(
         )
     };
     bar.set_position((jobs.len() - todo.len()) as u64);
-    in_parallel(&todo, workers, opts.stop, |(k, dir)| {
-        let job = &jobs[*k];
+    let settle_bed = |key: u64, k: usize| {
+        let runs = groups[&key].iter().map(|&m| jobs[m].name.clone()).collect();
+        if let Err(e) = settle(&scenes[k], key, runs, &bed_dir(key), opts.stop) {
+            errors
+                .lock()
+                .expect("errors")
+                .push(format!("bed {key:016x} (for {}): {e}", jobs[k].name));
+        }
+    };
+    let run_job = |k: usize, dir: &Path| {
+        let job = &jobs[k];
         let outcome = (|| -> Result<bool, RunError> {
             let mut run = if dir.join("checkpoint.bin").exists() {
                 Run::resume(dir)?
-            } else if let Some(key) = bed_of[*k] {
+            } else if let Some(key) = bed_of[k] {
                 let bed = bed_dir(key);
                 if bed_record(&bed).is_none() {
                     // Its bed was stopped before the opening: left for the next session.
                     return Ok(false);
                 }
-                Run::branch(&bed, scenes[*k].clone(), &job.scene_toml, dir)?
+                Run::branch(&bed, scenes[k].clone(), &job.scene_toml, dir)?
             } else {
-                Run::start(scenes[*k].clone(), &job.scene_toml, dir)?
+                Run::start(scenes[k].clone(), &job.scene_toml, dir)?
             };
             let summary = run.advance(&RunOptions {
                 quiet: true,
@@ -403,7 +410,27 @@ pub fn run_jobs(
                 .expect("errors")
                 .push(format!("{}: {e}", job.name)),
         }
-    });
+    };
+    // First the beds, with the jobs that need none beside them (idle workers take
+    // those), then the jobs that start from a bed.
+    let waits = |k: usize, dir: &Path| bed_of[k].is_some() && !dir.join("checkpoint.bin").exists();
+    let mut first: Vec<Work> = beds.iter().map(|&(key, k)| Work::Bed(key, k)).collect();
+    first.extend(
+        todo.iter()
+            .filter(|(k, dir)| !waits(*k, dir))
+            .map(|(k, dir)| Work::Job(*k, dir)),
+    );
+    let second: Vec<Work> = todo
+        .iter()
+        .filter(|(k, dir)| waits(*k, dir))
+        .map(|(k, dir)| Work::Job(*k, dir))
+        .collect();
+    let work = |w: &Work| match *w {
+        Work::Bed(key, k) => settle_bed(key, k),
+        Work::Job(k, dir) => run_job(k, dir),
+    };
+    in_parallel(&first, workers, opts.stop, work);
+    in_parallel(&second, workers, opts.stop, work);
     bar.finish_and_clear();
     let errors = errors.into_inner().expect("errors");
     if !errors.is_empty() {

@@ -30,7 +30,8 @@ enum Command {
     /// (kinetic fields only: dumps hold no forces); writes OUT/fields, OUT/plots and
     /// OUT/cg_summary.json.
     Cg(cg::CgArgs),
-    /// Run a grid of scenes (resumable: finished runs are skipped) and write results.csv.
+    /// Run a grid of scenes (resumable: finished runs are skipped; runs sharing a fill
+    /// start from one bed settled in OUT/beds) and write results.csv.
     Sweep(sweep::SweepArgs),
     /// Fits, figures and a Markdown report (with the paper's claims) of a sweep folder.
     Report(sweep::ReportArgs),

@@ -109,6 +109,8 @@ fn run_host(scene: &str, max_steps: Option<u64>, dir: &Path) {
         quiet: true,
         max_steps,
         domains: Some(1),
+        animate: false,
+        frame_interval: 0.02,
     })
     .unwrap_or_else(|e| panic!("host run of {scene}: {e}"));
 }

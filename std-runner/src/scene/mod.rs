@@ -280,6 +280,15 @@ pub struct DischargeSpec {
     /// Without recycling, stop measuring Q once fewer than this fraction remain.
     #[serde(default = "default_remaining")]
     pub min_remaining_fraction: f64,
+    /// Run to the end, as the paper does: until the silo is empty (or drained to its
+    /// dead zones) or permanently clogged — no particle out for `permanent_clog_time`
+    /// with particles over the orifice. Shorter gaps (≥ `clog_time`) are clogs the flow
+    /// came back from; `duration` is only a cap, `stop_at_clog` is not used.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub until_end: bool,
+    /// With `until_end`: no particle out for this long is a permanent clog, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub permanent_clog_time: Option<f64>,
 }
 
 fn default_clog() -> f64 {
@@ -666,6 +675,32 @@ impl Scene {
             d.min_remaining_fraction,
             "0 <= fraction < 1",
         )?;
+        let window = format!(
+            "a finite time >= discharge.clog_time ({} s) and < discharge.duration ({} s, the cap)",
+            d.clog_time, d.duration
+        );
+        match (d.until_end, d.permanent_clog_time) {
+            (true, None) => {
+                return Err(ConfigError::new(
+                    "discharge.permanent_clog_time",
+                    "missing",
+                    format!("{window}, required with discharge.until_end = true"),
+                ))
+            }
+            (false, Some(t)) => check(
+                false,
+                "discharge.permanent_clog_time",
+                t,
+                "only with discharge.until_end = true",
+            )?,
+            (true, Some(t)) => check(
+                t.is_finite() && t >= d.clog_time && t < d.duration,
+                "discharge.permanent_clog_time",
+                t,
+                &window,
+            )?,
+            (false, None) => {}
+        }
         Ok(())
     }
 
@@ -812,6 +847,38 @@ impl Scene {
             skin: self.time.skin.unwrap_or(0.0),
             track_orientation: false,
         })
+    }
+
+    /// The scene as the fill sees it: this scene less what acts only from the opening
+    /// on, set to fixed values — the orifice (the plug closes it: `BottomPlate::touch`
+    /// and `near` do not read it while plugged), the rotation unless it runs during the
+    /// fill, `[discharge]`, `[cg]`, the M(t) interval, the plots and the name. Everything
+    /// else (seed, particles, silo, materials, contact, time, fill, planes, checkpoint
+    /// and dump intervals, and any field added later) is kept, so two scenes with the
+    /// same fill scene settle the same bed (`run::fill::fill_key`).
+    pub fn fill_scene(&self) -> Scene {
+        let mut s = self.clone();
+        s.name = "fill".into();
+        s.silo.orifice_diameter = s.silo.radius;
+        s.silo.orifice_offset = [0.0, 0.0];
+        if !s.rotation.during_fill {
+            s.rotation = RotationSpec::default();
+        }
+        s.discharge = DischargeSpec {
+            duration: 0.0,
+            removal_depth: 1.0,
+            recycle: false,
+            clog_time: default_clog(),
+            stop_at_clog: true,
+            skip_initial: 0.0,
+            min_remaining_fraction: default_remaining(),
+            until_end: false,
+            permanent_clog_time: None,
+        };
+        s.cg = None;
+        s.output.sample_interval = default_sample();
+        s.output.plots = false;
+        s
     }
 
     /// The bottom's schedule when the rotation starts at `t0`.

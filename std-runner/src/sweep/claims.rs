@@ -3,7 +3,9 @@
 //! reproduced", "not evaluated", ...). [`all`] gathers them in the report's order from
 //! the data and the fits; every other function takes plain numbers and is unit-tested.
 
-use super::data::{key, long_time_q, mean_pk, Ratios, RunPoint, SeedMean, SweepData};
+use super::data::{
+    key, long_time_q, mean_orifice_centre, mean_pk, Ratios, RunPoint, SeedMean, SweepData,
+};
 use super::fits::{well_determined, JandaFits};
 use crate::fit::{janda_d_min, Fit};
 
@@ -29,11 +31,11 @@ fn row(claim: &str, here: impl Into<String>, verdict: impl Into<String>) -> Clai
 /// Every claim of the report, in its order.
 pub fn all(data: &SweepData, janda: &JandaFits, pattern: &[(f64, f64)]) -> Vec<Claim> {
     let f0 = key(0.0);
-    let static_runs: Vec<(f64, bool)> = data
+    let static_runs: Vec<StaticOrifice> = data
         .by_fd
         .iter()
         .filter(|((f, _), _)| *f == f0)
-        .map(|((_, d), p)| (data.dd(*d), p.iter().all(|r| r.summary.clogged)))
+        .map(|((_, d), p)| static_orifice(data.dd(*d), p))
         .collect();
     let small_rot: Vec<&RunPoint> = data
         .runs
@@ -63,6 +65,7 @@ pub fn all(data: &SweepData, janda: &JandaFits, pattern: &[(f64, f64)]) -> Vec<C
     ));
     out.push(janda_constants(&fits));
     out.push(static_d_min(janda.fits.get(&f0), data.d_p));
+    out.push(orifice_fields(&orifice_centres(data, 3.3)));
     // ⟨p^k⟩: rising with f for small orifices; a shallow minimum (≈ 95 %) for large ones.
     out.extend(trend_pair(
         data,
@@ -119,13 +122,66 @@ fn trend_pair(
     ]
 }
 
-/// "f = 0: permanent clogs below ≈ 4.5–4.8 d", from (D/d, all seeds clogged) of the
-/// static runs.
-pub fn static_clog_threshold(static_runs: &[(f64, bool)]) -> Claim {
+/// One static orifice of the threshold claim, over its seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StaticOrifice {
+    /// D/d.
+    pub dd: f64,
+    /// Whether every seed's run ended permanently clogged.
+    pub clogged: bool,
+    /// For runs to the end (`discharge.until_end`): their permanent-clog criterion (no
+    /// exit for this long), s; `None` for runs in a fixed window.
+    pub to_end: Option<f64>,
+    /// Time from the opening to the start of each clogged run's permanent clog, s.
+    pub clog_after_s: Vec<f64>,
+}
+
+/// The [`StaticOrifice`] of the runs of one static D: its runs to the end when it has
+/// any (the paper's definition of a clog), else all its runs.
+pub fn static_orifice(dd: f64, runs: &[&RunPoint]) -> StaticOrifice {
+    let to_end: Vec<&RunPoint> = runs
+        .iter()
+        .copied()
+        .filter(|r| r.summary.permanent_clog_time_s.is_some())
+        .collect();
+    let used: Vec<&RunPoint> = if to_end.is_empty() {
+        runs.to_vec()
+    } else {
+        to_end
+    };
+    StaticOrifice {
+        dd,
+        clogged: used.iter().all(|r| r.summary.clogged),
+        to_end: used
+            .iter()
+            .filter_map(|r| r.summary.permanent_clog_time_s)
+            .reduce(crate::maths::max),
+        clog_after_s: used
+            .iter()
+            .filter(|r| r.summary.clogged)
+            .filter_map(|r| {
+                let opened = r.summary.fill?.opening_time_s;
+                Some(r.summary.clog_time_s? - opened)
+            })
+            .collect(),
+    }
+}
+
+/// "f = 0: permanent clogs below ≈ 4.5–4.8 d", from the static orifices: judged on those
+/// run to the end when there are any (the paper's "until empty or clogged"; the clog
+/// criterion and each clog's time after the opening are stated), else on all.
+pub fn static_clog_threshold(orifices: &[StaticOrifice]) -> Claim {
     const CLAIM: &str = "f = 0: permanent clogs below ≈ 4.5–4.8 d";
-    if static_runs.is_empty() {
+    if orifices.is_empty() {
         return row(CLAIM, "no f = 0 runs", "not evaluated");
     }
+    let to_end: Vec<&StaticOrifice> = orifices.iter().filter(|o| o.to_end.is_some()).collect();
+    let used: Vec<&StaticOrifice> = if to_end.is_empty() {
+        orifices.iter().collect()
+    } else {
+        to_end
+    };
+    let static_runs: Vec<(f64, bool)> = used.iter().map(|o| (o.dd, o.clogged)).collect();
     let clog_max = static_runs
         .iter()
         .filter(|r| r.1)
@@ -152,11 +208,30 @@ pub fn static_clog_threshold(static_runs: &[(f64, bool)]) -> Claim {
     } else {
         "not evaluated".to_string()
     };
-    row(
-        CLAIM,
-        format!("clogged up to {clog_max:.2} d, flowing from {flow_min:.2} d"),
-        verdict,
-    )
+    let mut here = format!("clogged up to {clog_max:.2} d, flowing from {flow_min:.2} d");
+    if let Some(criterion) = used
+        .iter()
+        .filter_map(|o| o.to_end)
+        .reduce(crate::maths::max)
+    {
+        let times: Vec<String> = used
+            .iter()
+            .filter(|o| !o.clog_after_s.is_empty())
+            .map(|o| {
+                let t: Vec<String> = o.clog_after_s.iter().map(|t| format!("{t:.2}")).collect();
+                format!("{:.2} d after {} s", o.dd, t.join(", "))
+            })
+            .collect();
+        here = format!(
+            "run to the end (permanent clog: no exit for {criterion} s): {here}{}",
+            if times.is_empty() {
+                String::new()
+            } else {
+                format!("; clogs: {}", times.join("; "))
+            }
+        );
+    }
+    row(CLAIM, here, verdict)
 }
 
 /// "rotation keeps D ≈ 2 d flowing", from how many of the `total` rotating runs below
@@ -348,6 +423,163 @@ pub fn funnel_to_mass_flow(pattern: &[(f64, f64)]) -> Claim {
     }
 }
 
+/// One orifice's centre values over f: (f in Hz, mean over seeds, 95 % half-width) by
+/// increasing f, of φ, P_z (kg/(m² s)) and V_z (m/s) at r = 0, z = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrificeCentre {
+    /// D/d.
+    pub dd: f64,
+    /// Volume fraction φ.
+    pub phi: Vec<(f64, f64, f64)>,
+    /// Vertical momentum density P_z.
+    pub pz: Vec<(f64, f64, f64)>,
+    /// Vertical velocity V_z.
+    pub vz: Vec<(f64, f64, f64)>,
+}
+
+/// The orifice-centre values of every D above `dd_above` d at the frequencies where φ,
+/// P_z and V_z are all known (flowing runs with a `[cg]` table), when there are three
+/// or more.
+fn orifice_centres(data: &SweepData, dd_above: f64) -> Vec<OrificeCentre> {
+    data.ds
+        .iter()
+        .filter(|&&d| data.dd(d) > dd_above)
+        .filter_map(|&d| {
+            let mut c = OrificeCentre {
+                dd: data.dd(d),
+                phi: Vec::new(),
+                pz: Vec::new(),
+                vz: Vec::new(),
+            };
+            for &f in &data.freqs {
+                let at = |column: &'static str| {
+                    let (v, ci) = data.mean(f, d, &|p| mean_orifice_centre(p, column))?;
+                    Some((data.hz(f), v, ci))
+                };
+                if let (Some(phi), Some(pz), Some(vz)) = (
+                    at("volume_fraction"),
+                    at("momentum_z_kg_m2s"),
+                    at("velocity_z_m_s"),
+                ) {
+                    c.phi.push(phi);
+                    c.pz.push(pz);
+                    c.vz.push(vz);
+                }
+            }
+            (c.phi.len() >= 3).then_some(c)
+        })
+        .collect()
+}
+
+/// How a value's course over f, (f, value, 95 % half-width) by increasing f, bears on
+/// monotonicity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Course {
+    /// Some intermediate f lies below (or above) an f before it and one after it
+    /// beyond the 95 % intervals: non-monotonic, shown.
+    NonMonotonic,
+    /// The values themselves go down and up (or up and down), within the intervals.
+    Unresolved,
+    /// The values are monotonic in f.
+    Monotonic,
+}
+
+impl Course {
+    /// How the report writes it.
+    pub fn word(self) -> &'static str {
+        match self {
+            Course::NonMonotonic => "non-monotonic",
+            Course::Unresolved => "unresolved",
+            Course::Monotonic => "monotonic",
+        }
+    }
+}
+
+/// The [`Course`] of `v`: (f, value, 95 % half-width) by increasing f.
+pub fn course(v: &[(f64, f64, f64)]) -> Course {
+    let n = v.len();
+    let beyond = |j: usize, below: bool| {
+        let apart = |a: &(f64, f64, f64), b: &(f64, f64, f64)| {
+            if below {
+                a.1 + a.2 < b.1 - b.2
+            } else {
+                a.1 - a.2 > b.1 + b.2
+            }
+        };
+        v[..j].iter().any(|a| apart(&v[j], a)) && v[j + 1..].iter().any(|b| apart(&v[j], b))
+    };
+    let point = |j: usize, below: bool| {
+        let apart = |a: f64, b: f64| if below { a < b } else { a > b };
+        v[..j].iter().any(|a| apart(v[j].1, a.1)) && v[j + 1..].iter().any(|b| apart(v[j].1, b.1))
+    };
+    if n >= 3 && (1..n - 1).any(|j| beyond(j, true) || beyond(j, false)) {
+        Course::NonMonotonic
+    } else if n >= 3 && (1..n - 1).any(|j| point(j, true) || point(j, false)) {
+        Course::Unresolved
+    } else {
+        Course::Monotonic
+    }
+}
+
+/// "large D: orifice φ and P_z non-monotonic in f, V_z monotonic" (§III.B, Fig. 6: P_z
+/// and φ at the orifice larger at f = 0 and 1 Hz than at 0.3 Hz; the velocity changes
+/// less, monotonically), from the orifice-centre values of each large D. Per D: shown
+/// when φ and P_z are non-monotonic beyond the 95 % intervals ([`course`]) and V_z is
+/// not; reproduced when shown at every such D.
+pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
+    const CLAIM: &str = "large D: orifice φ and P_z non-monotonic in f, V_z monotonic";
+    if per_d.is_empty() {
+        return row(
+            CLAIM,
+            "needs fields/orifice_profile.csv ([cg] runs) at 3 or more f for D > 3.3 d",
+            "not evaluated",
+        );
+    }
+    let list = |v: &[(f64, f64, f64)], digits: usize| {
+        v.iter()
+            .map(|x| format!("{:.*}±{:.*}", digits, x.1, digits, x.2))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut lines = Vec::new();
+    let mut shown = Vec::new();
+    for c in per_d {
+        let (phi, pz, vz) = (course(&c.phi), course(&c.pz), course(&c.vz));
+        let freqs: Vec<String> = c.phi.iter().map(|x| x.0.to_string()).collect();
+        lines.push(format!(
+            "{:.2} d at f = {} Hz: φ {} ({}); P_z {} kg/(m² s) ({}); V_z {} m/s ({})",
+            c.dd,
+            freqs.join(", "),
+            list(&c.phi, 3),
+            phi.word(),
+            list(&c.pz, 1),
+            pz.word(),
+            list(&c.vz, 3),
+            vz.word(),
+        ));
+        shown.push(match (phi, pz, vz) {
+            (Course::NonMonotonic, Course::NonMonotonic, v) if v != Course::NonMonotonic => {
+                Trend::Yes
+            }
+            (Course::NonMonotonic, _, _) | (_, Course::NonMonotonic, _) => Trend::Partly,
+            (Course::Unresolved, _, _) | (_, Course::Unresolved, _) => Trend::Unresolved,
+            _ => Trend::No,
+        });
+    }
+    let verdict = if shown.iter().all(|&t| t == Trend::Yes) {
+        "reproduced"
+    } else if shown.iter().any(|&t| t == Trend::Yes || t == Trend::Partly) {
+        "partly"
+    } else if shown.iter().all(|&t| t == Trend::Unresolved) {
+        "not resolved (95 % intervals too wide for the effect)"
+    } else if shown.contains(&Trend::Unresolved) {
+        "not resolved or not reproduced (see the orifices)"
+    } else {
+        "not reproduced"
+    };
+    row(CLAIM, lines.join("; "), verdict)
+}
+
 /// How one D's ratios r(f) = value(f)/value(f_ref) bear out a claimed trend.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Trend {
@@ -427,9 +659,21 @@ mod tests {
         assert_eq!(trend_verdict(&flat, false, 1.0), Trend::No);
     }
 
+    fn window(dd: f64, clogged: bool) -> StaticOrifice {
+        StaticOrifice {
+            dd,
+            clogged,
+            to_end: None,
+            clog_after_s: if clogged { vec![0.5] } else { Vec::new() },
+        }
+    }
+
     #[test]
     fn the_static_threshold_must_bracket_the_papers() {
-        let v = |runs: &[(f64, bool)]| static_clog_threshold(runs).verdict;
+        let v = |runs: &[(f64, bool)]| {
+            let o: Vec<StaticOrifice> = runs.iter().map(|&(d, c)| window(d, c)).collect();
+            static_clog_threshold(&o).verdict
+        };
         assert_eq!(v(&[]), "not evaluated");
         assert_eq!(v(&[(4.0, true), (5.0, false)]), "reproduced");
         assert_eq!(
@@ -444,8 +688,120 @@ mod tests {
             v(&[(3.0, true)]),
             "not evaluated (the grid does not bracket the threshold)"
         );
-        let c = static_clog_threshold(&[(4.0, true), (5.0, false)]);
+        let c = static_clog_threshold(&[window(4.0, true), window(5.0, false)]);
         assert_eq!(c.here, "clogged up to 4.00 d, flowing from 5.00 d");
+    }
+
+    #[test]
+    fn the_static_threshold_uses_the_runs_to_the_end_when_present() {
+        let to_end = |dd, clogged, after: &[f64]| StaticOrifice {
+            dd,
+            clogged,
+            to_end: Some(5.0),
+            clog_after_s: after.to_vec(),
+        };
+        // In a window, 3.5 d flowed; run to the end, 4 d clogged too (after 3.1 s).
+        let c = static_clog_threshold(&[
+            window(3.0, true),
+            window(3.5, false),
+            window(4.0, false),
+            window(5.0, false),
+            to_end(3.0, true, &[0.4, 0.7]),
+            to_end(4.0, true, &[3.1]),
+            to_end(5.0, false, &[]),
+        ]);
+        assert_eq!(c.verdict, "reproduced");
+        assert_eq!(
+            c.here,
+            "run to the end (permanent clog: no exit for 5 s): clogged up to 4.00 d, \
+             flowing from 5.00 d; clogs: 3.00 d after 0.40, 0.70 s; 4.00 d after 3.10 s"
+        );
+        // The window runs alone give the lower threshold.
+        let w = static_clog_threshold(&[window(3.0, true), window(3.5, false)]);
+        assert!(w.verdict.starts_with("partly"), "{}", w.verdict);
+    }
+
+    #[test]
+    fn monotonicity_needs_the_reversal_beyond_the_intervals() {
+        // The paper's P_z: larger (in magnitude) at 0 and 1 Hz than at 0.3 Hz.
+        let dip = [(0.0, -330.0, 5.0), (0.3, -310.0, 5.0), (1.0, -335.0, 5.0)];
+        assert_eq!(course(&dip), Course::NonMonotonic);
+        let wide = [
+            (0.0, -330.0, 15.0),
+            (0.3, -310.0, 15.0),
+            (1.0, -335.0, 15.0),
+        ];
+        assert_eq!(course(&wide), Course::Unresolved);
+        // Beyond one end only: not shown.
+        let one_end = [(0.0, -315.0, 5.0), (0.3, -310.0, 5.0), (1.0, -335.0, 5.0)];
+        assert_eq!(course(&one_end), Course::Unresolved);
+        let mono = [
+            (0.0, -0.40, 0.01),
+            (0.3, -0.41, 0.01),
+            (0.6, -0.41, 0.01),
+            (1.0, -0.43, 0.01),
+        ];
+        assert_eq!(course(&mono), Course::Monotonic);
+        // A bump is as non-monotonic as a dip; undefined intervals resolve nothing.
+        let bump = [(0.0, 0.30, 0.002), (0.3, 0.33, 0.002), (1.0, 0.31, 0.002)];
+        assert_eq!(course(&bump), Course::NonMonotonic);
+        let nan = [
+            (0.0, 0.30, f64::NAN),
+            (0.3, 0.33, f64::NAN),
+            (1.0, 0.31, f64::NAN),
+        ];
+        assert_eq!(course(&nan), Course::Unresolved);
+    }
+
+    #[test]
+    fn the_orifice_fields_claim_wants_phi_and_pz_non_monotonic_and_vz_monotonic() {
+        let c = |phi: [f64; 3], pz: [f64; 3], vz: [f64; 3], ci: [f64; 3]| OrificeCentre {
+            dd: 5.0,
+            phi: (0..3)
+                .map(|k| ([0.0, 0.3, 1.0][k], phi[k], ci[0]))
+                .collect(),
+            pz: (0..3).map(|k| ([0.0, 0.3, 1.0][k], pz[k], ci[1])).collect(),
+            vz: (0..3).map(|k| ([0.0, 0.3, 1.0][k], vz[k], ci[2])).collect(),
+        };
+        let paper = c(
+            [0.31, 0.29, 0.315],
+            [-330.0, -310.0, -335.0],
+            [-0.40, -0.405, -0.41],
+            [0.005, 5.0, 0.01],
+        );
+        let v = |cs: &[OrificeCentre]| orifice_fields(cs).verdict;
+        assert_eq!(v(std::slice::from_ref(&paper)), "reproduced");
+        assert!(orifice_fields(std::slice::from_ref(&paper))
+            .here
+            .starts_with(
+            "5.00 d at f = 0, 0.3, 1 Hz: φ 0.310±0.005, 0.290±0.005, 0.315±0.005 (non-monotonic)"
+        ));
+        // The velocity non-monotonic too: partly; everything within wide intervals.
+        let vz_too = c(
+            [0.31, 0.29, 0.315],
+            [-330.0, -310.0, -335.0],
+            [-0.40, -0.30, -0.41],
+            [0.005, 5.0, 0.01],
+        );
+        assert_eq!(v(&[vz_too]), "partly");
+        let wide = c(
+            [0.31, 0.29, 0.315],
+            [-330.0, -310.0, -335.0],
+            [-0.40, -0.405, -0.41],
+            [0.05, 50.0, 0.1],
+        );
+        assert_eq!(
+            v(&[wide]),
+            "not resolved (95 % intervals too wide for the effect)"
+        );
+        let monotonic = c(
+            [0.29, 0.30, 0.31],
+            [-300.0, -310.0, -320.0],
+            [-0.40, -0.405, -0.41],
+            [0.005, 5.0, 0.01],
+        );
+        assert_eq!(v(&[monotonic]), "not reproduced");
+        assert_eq!(v(&[]), "not evaluated");
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! `silodem sweep SWEEP.toml`: a grid of runs over any scene fields (orifice, rotation,
 //! seed, ...), several at once, each in its own folder, resumable: a finished run is
 //! never redone, an interrupted one continues from its checkpoint, and a killed sweep
-//! loses no finished run. The results table is rebuilt from the run folders.
+//! loses no finished run. The results table is rebuilt from the run folders. Runs that
+//! share a fill start from one bed settled once in `beds/KEY/` ([`run_jobs`]).
 //!
 //! ```toml
 //! name = "scaled"
@@ -23,9 +24,10 @@ pub mod report;
 pub use error::SweepError;
 
 use crate::io::write_atomically;
+use crate::run::fill::fill_key;
 use crate::run::{Run, RunError, RunOptions, Summary};
 use crate::scene::Scene;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -66,6 +68,8 @@ pub struct SweepOutcome {
     pub skipped: Vec<String>,
     /// Runs left unfinished (stopped).
     pub unfinished: Vec<String>,
+    /// The shared fills (beds) and the fill time they saved.
+    pub fill: FillSharing,
 }
 
 fn set_path(value: &mut toml::Value, path: &str, v: toml::Value) -> Result<(), SweepError> {
@@ -181,9 +185,108 @@ pub fn run_sweep(
     report
 }
 
+/// Fill once, branch many: the beds of a sweep and what they saved.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FillSharing {
+    /// Beds ready (distinct fills that two runs or more of the grid share).
+    pub beds: usize,
+    /// Runs of the grid that start from those beds.
+    pub branched: usize,
+    /// Fill wall-clock time not spent: for each bed, (its runs − 1) × its fill time, s.
+    pub saved_wall_s: f64,
+    /// Particle-steps not computed, counted the same way.
+    pub saved_particle_steps: f64,
+}
+
+/// `beds/KEY/bed.json`: written once a bed is ready (its `checkpoint.bin` stops where
+/// the fill decided to open).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BedRecord {
+    /// The fill key (`run::fill::fill_key`), hex.
+    pub key: String,
+    /// Wall-clock time of the fill (all sessions), s.
+    pub fill_wall_time_s: f64,
+    /// Particle-steps of the fill.
+    pub fill_particle_steps: f64,
+    /// The runs of the grid sharing it.
+    pub runs: Vec<String>,
+}
+
+/// One piece of a sweep's work: settle the bed of a fill key (for job k), or run job k
+/// in its folder.
+enum Work<'a> {
+    Bed(u64, usize),
+    Job(usize, &'a Path),
+}
+
+/// Run `work` on each item, `workers` at once, until done or `stop` is set.
+fn in_parallel<T: Sync>(
+    items: &[T],
+    workers: usize,
+    stop: Option<&AtomicBool>,
+    work: impl Fn(&T) + Sync,
+) {
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..workers.min(items.len().max(1)) {
+            s.spawn(|| loop {
+                if stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                    break;
+                }
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                let Some(item) = items.get(k) else { break };
+                work(item);
+            });
+        }
+    });
+}
+
+fn bed_record(dir: &Path) -> Option<BedRecord> {
+    let text = std::fs::read_to_string(dir.join("bed.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Settle (or continue settling) the bed of `scene`'s fill in `dir`; write `bed.json`
+/// when it is ready. Returns whether it is.
+fn settle(
+    scene: &Scene,
+    key: u64,
+    runs: Vec<String>,
+    dir: &Path,
+    stop: Option<&AtomicBool>,
+) -> Result<bool, RunError> {
+    let mut run = if dir.join("checkpoint.bin").exists() {
+        Run::resume(dir)?
+    } else {
+        let fill = scene.fill_scene();
+        let text = fill.to_toml();
+        Run::start(fill, &text, dir)?
+    };
+    let opts = RunOptions {
+        quiet: true,
+        stop,
+        max_steps: None,
+    };
+    let Some((wall, ps)) = run.settle_bed(&opts)? else {
+        return Ok(false);
+    };
+    let record = BedRecord {
+        key: format!("{key:016x}"),
+        fill_wall_time_s: wall,
+        fill_particle_steps: ps,
+        runs,
+    };
+    let json = serde_json::to_string_pretty(&record).expect("bed record serialises");
+    write_atomically(&dir.join("bed.json"), json.as_bytes())?;
+    Ok(true)
+}
+
 /// Run (or continue) any list of jobs into `out/runs/NAME`, `parallel` at once (the
 /// options' `parallel` wins; default: the cores). Finished runs are skipped, interrupted
-/// ones resume from their checkpoints.
+/// ones resume from their checkpoints. Fill once, branch many: jobs with the same fill
+/// (`run::fill::fill_key`) start from one bed settled in `out/beds/KEY/` (settled first,
+/// with the jobs that need no bed beside them; resumable, kept), and end as they would
+/// alone.
 pub fn run_jobs(
     jobs: &[Job],
     out: &Path,
@@ -201,15 +304,34 @@ pub fn run_jobs(
             }
         }
     }
-    let todo: Vec<(Job, PathBuf)> = jobs
+    let scenes: Vec<Scene> = jobs
         .iter()
-        .filter_map(|j| {
+        .map(|j| Scene::parse(&j.scene_toml))
+        .collect::<Result<_, _>>()?;
+    let mut groups: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
+    for (k, scene) in scenes.iter().enumerate() {
+        groups.entry(fill_key(scene)?).or_default().push(k);
+    }
+    let bed_dir = |key: u64| out.join("beds").join(format!("{key:016x}"));
+    // A fill two jobs share gets a bed (or one a bed already exists for).
+    let mut bed_of: Vec<Option<u64>> = vec![None; jobs.len()];
+    for (&key, members) in &groups {
+        if members.len() > 1 || bed_record(&bed_dir(key)).is_some() {
+            for &k in members {
+                bed_of[k] = Some(key);
+            }
+        }
+    }
+    let todo: Vec<(usize, PathBuf)> = jobs
+        .iter()
+        .enumerate()
+        .filter_map(|(k, j)| {
             let dir = out.join("runs").join(&j.name);
             if finished(&dir).is_some() {
                 report.lock().expect("report").skipped.push(j.name.clone());
                 None
             } else {
-                Some((j.clone(), dir))
+                Some((k, dir))
             }
         })
         .collect();
@@ -218,7 +340,18 @@ pub fn run_jobs(
         .or(parallel)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
-    let next = AtomicUsize::new(0);
+    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+    // The beds the remaining jobs start from, settled first.
+    let mut beds: Vec<(u64, usize)> = Vec::new();
+    for (k, dir) in &todo {
+        if let Some(key) = bed_of[*k] {
+            let needed = !dir.join("checkpoint.bin").exists();
+            if needed && bed_record(&bed_dir(key)).is_none() && !beds.iter().any(|b| b.0 == key) {
+                beds.push((key, *k));
+            }
+        }
+    }
     let bar = if opts.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -228,59 +361,98 @@ pub fn run_jobs(
         )
     };
     bar.set_position((jobs.len() - todo.len()) as u64);
-    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..workers.min(todo.len().max(1)) {
-            s.spawn(|| loop {
-                if opts.stop.is_some_and(|f| f.load(Ordering::Relaxed)) {
-                    break;
-                }
-                let k = next.fetch_add(1, Ordering::SeqCst);
-                let Some((job, dir)) = todo.get(k) else { break };
-                let outcome = (|| -> Result<bool, RunError> {
-                    let mut run = if dir.join("checkpoint.bin").exists() {
-                        Run::resume(dir)?
-                    } else {
-                        let scene = Scene::parse(&job.scene_toml)?;
-                        Run::start(scene, &job.scene_toml, dir)?
-                    };
-                    let summary = run.advance(&RunOptions {
-                        quiet: true,
-                        stop: opts.stop,
-                        max_steps: None,
-                    })?;
-                    Ok(summary.finished)
-                })();
-                match outcome {
-                    Ok(true) => {
-                        report.lock().expect("report").ran.push(job.name.clone());
-                        bar.inc(1);
-                        if let Some(f) = opts.on_finished {
-                            f(&job.name);
-                        }
-                    }
-                    Ok(false) => report
-                        .lock()
-                        .expect("report")
-                        .unfinished
-                        .push(job.name.clone()),
-                    Err(e) => errors
-                        .lock()
-                        .expect("errors")
-                        .push(format!("{}: {e}", job.name)),
-                }
-            });
+    let settle_bed = |key: u64, k: usize| {
+        let runs = groups[&key].iter().map(|&m| jobs[m].name.clone()).collect();
+        if let Err(e) = settle(&scenes[k], key, runs, &bed_dir(key), opts.stop) {
+            errors
+                .lock()
+                .expect("errors")
+                .push(format!("bed {key:016x} (for {}): {e}", jobs[k].name));
         }
-    });
+    };
+    let run_job = |k: usize, dir: &Path| {
+        let job = &jobs[k];
+        let outcome = (|| -> Result<bool, RunError> {
+            let mut run = if dir.join("checkpoint.bin").exists() {
+                Run::resume(dir)?
+            } else if let Some(key) = bed_of[k] {
+                let bed = bed_dir(key);
+                if bed_record(&bed).is_none() {
+                    // Its bed was stopped before the opening: left for the next session.
+                    return Ok(false);
+                }
+                Run::branch(&bed, scenes[k].clone(), &job.scene_toml, dir)?
+            } else {
+                Run::start(scenes[k].clone(), &job.scene_toml, dir)?
+            };
+            let summary = run.advance(&RunOptions {
+                quiet: true,
+                stop: opts.stop,
+                max_steps: None,
+            })?;
+            Ok(summary.finished)
+        })();
+        match outcome {
+            Ok(true) => {
+                report.lock().expect("report").ran.push(job.name.clone());
+                bar.inc(1);
+                if let Some(f) = opts.on_finished {
+                    f(&job.name);
+                }
+            }
+            Ok(false) => report
+                .lock()
+                .expect("report")
+                .unfinished
+                .push(job.name.clone()),
+            Err(e) => errors
+                .lock()
+                .expect("errors")
+                .push(format!("{}: {e}", job.name)),
+        }
+    };
+    // First the beds, with the jobs that need none beside them (idle workers take
+    // those), then the jobs that start from a bed.
+    let waits = |k: usize, dir: &Path| bed_of[k].is_some() && !dir.join("checkpoint.bin").exists();
+    let mut first: Vec<Work> = beds.iter().map(|&(key, k)| Work::Bed(key, k)).collect();
+    first.extend(
+        todo.iter()
+            .filter(|(k, dir)| !waits(*k, dir))
+            .map(|(k, dir)| Work::Job(*k, dir)),
+    );
+    let second: Vec<Work> = todo
+        .iter()
+        .filter(|(k, dir)| waits(*k, dir))
+        .map(|(k, dir)| Work::Job(*k, dir))
+        .collect();
+    let work = |w: &Work| match *w {
+        Work::Bed(key, k) => settle_bed(key, k),
+        Work::Job(k, dir) => run_job(k, dir),
+    };
+    in_parallel(&first, workers, opts.stop, work);
+    in_parallel(&second, workers, opts.stop, work);
     bar.finish_and_clear();
     let errors = errors.into_inner().expect("errors");
     if !errors.is_empty() {
         return Err(SweepError::RunsFailed(errors));
     }
     let mut report = report.into_inner().expect("report");
-    for (j, _) in &todo {
-        if !report.ran.contains(&j.name) && !report.unfinished.contains(&j.name) {
-            report.unfinished.push(j.name.clone());
+    for (k, _) in &todo {
+        let name = &jobs[*k].name;
+        if !report.ran.contains(name) && !report.unfinished.contains(name) {
+            report.unfinished.push(name.clone());
+        }
+    }
+    let mut shared: Vec<u64> = bed_of.iter().flatten().copied().collect();
+    shared.sort_unstable();
+    shared.dedup();
+    for key in shared {
+        if let Some(bed) = bed_record(&bed_dir(key)) {
+            let users = groups[&key].len();
+            report.fill.beds += 1;
+            report.fill.branched += users;
+            report.fill.saved_wall_s += (users - 1) as f64 * bed.fill_wall_time_s;
+            report.fill.saved_particle_steps += (users - 1) as f64 * bed.fill_particle_steps;
         }
     }
     Ok(report)
@@ -288,8 +460,9 @@ pub fn run_jobs(
 
 /// `results.csv`: one row per finished run — its grid values, Q with its interval,
 /// clogging, the coarse-grained Q_cg and ⟨p^k⟩ with their intervals, the orifice-centre
-/// values of φ, P_z and V_z, and the run's hash (cg columns are empty for runs without
-/// a `[cg]` table). `profiles.csv`: the orifice profiles of every run in one long table
+/// values of φ, P_z and V_z, the run's hash, and the permanent-clog criterion of runs to
+/// the end (cg columns are empty for runs without a `[cg]` table, the last one for runs
+/// in a window). `profiles.csv`: the orifice profiles of every run in one long table
 /// (grid values, run, then the columns of each run's `fields/orifice_profile.csv`).
 pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
     let fields: Vec<String> = jobs
@@ -306,7 +479,8 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
          clog_time_s,clogs,discharged_count,particles,flow_rate_cg_kg_per_s,\
          flow_rate_cg_ci95_kg_per_s,kinetic_pressure_orifice_pa,\
          kinetic_pressure_orifice_ci95_pa,cg_samples,volume_fraction_orifice_centre,\
-         momentum_z_orifice_centre_kg_m2s,velocity_z_orifice_centre_m_s,state_hash\n",
+         momentum_z_orifice_centre_kg_m2s,velocity_z_orifice_centre_m_s,state_hash,\
+         permanent_clog_time_s\n",
     );
     let mut profiles = String::new();
     let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
@@ -324,7 +498,7 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
         let centre = |col: &str| profile.as_ref().and_then(|p| p.first(col));
         csv.push_str(&values);
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             j.name,
             num(s.flow_rate_kg_per_s),
             num(s.flow_rate_ci95_kg_per_s),
@@ -342,7 +516,8 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
             num(centre("volume_fraction")),
             num(centre("momentum_z_kg_m2s")),
             num(centre("velocity_z_m_s")),
-            s.state_hash
+            s.state_hash,
+            num(s.permanent_clog_time_s)
         ));
         if let Some(p) = profile {
             if profiles.is_empty() {

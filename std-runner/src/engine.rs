@@ -1,7 +1,7 @@
 //! The run's simulation engine: the serial world or its domain decomposition, behind
 //! one interface (both give the same bits; see `parallel`).
 
-use crate::parallel::Decomposed;
+use crate::parallel::{Decomposed, Distributed};
 use silodem_core::world::Removed;
 use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, World};
 use std::borrow::Cow;
@@ -14,6 +14,9 @@ pub enum Engine {
     Serial(World),
     /// Slabs along z, one thread each.
     Parallel(Decomposed),
+    /// This process's slab of a decomposition over processes (MPI ranks): every rank
+    /// runs the same runner, and what needs other ranks' particles is a collective.
+    Distributed(Distributed),
 }
 
 impl Engine {
@@ -30,6 +33,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.step(),
             Engine::Parallel(d) => d.step(),
+            Engine::Distributed(d) => d.step(),
         }
     }
     /// Simulated time, s.
@@ -37,6 +41,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.time(),
             Engine::Parallel(d) => d.time(),
+            Engine::Distributed(d) => d.time(),
         }
     }
     /// Steps taken.
@@ -44,6 +49,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.steps(),
             Engine::Parallel(d) => d.steps(),
+            Engine::Distributed(d) => d.steps(),
         }
     }
     /// Particles.
@@ -51,6 +57,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.len(),
             Engine::Parallel(d) => d.len(),
+            Engine::Distributed(d) => d.len(),
         }
     }
     /// Whether no particle is left.
@@ -62,6 +69,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.mean_kinetic_energy(),
             Engine::Parallel(d) => d.mean_kinetic_energy(),
+            Engine::Distributed(d) => d.mean_kinetic_energy(),
         }
     }
     /// Remove particles (appended to `out` sorted by id, so totals add up in the same
@@ -75,6 +83,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.remove_where(pred, out),
             Engine::Parallel(d) => d.remove_where(pred, out),
+            Engine::Distributed(d) => d.remove_where(pred, out),
         }
         out[from..].sort_unstable_by_key(|r| r.id);
     }
@@ -83,6 +92,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.insert(init),
             Engine::Parallel(d) => d.insert(init),
+            Engine::Distributed(d) => d.insert(init),
         }
     }
     /// Plug or unplug the bottom.
@@ -90,6 +100,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.set_plugged(plugged),
             Engine::Parallel(d) => d.set_plugged(plugged),
+            Engine::Distributed(d) => d.set_plugged(plugged),
         }
     }
     /// Set a wall's rotation.
@@ -101,6 +112,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.set_wall_rotation(index, r),
             Engine::Parallel(d) => d.set_wall_rotation(index, r),
+            Engine::Distributed(d) => d.set_wall_rotation(index, r),
         }
     }
     /// The state hash (the same for both).
@@ -108,20 +120,26 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.state_hash(),
             Engine::Parallel(d) => d.state_hash(),
+            Engine::Distributed(d) => d.state_hash(),
         }
     }
     /// A checkpoint image (always the serial format: restarts with any domain count).
+    /// Over processes it is a collective and only rank 0 gets the image (the others an
+    /// empty one: only rank 0 writes).
     pub fn checkpoint(&self, extra: &[u8]) -> Vec<u8> {
         match self {
             Engine::Serial(w) => w.checkpoint(extra),
             Engine::Parallel(d) => d.gather().checkpoint(extra),
+            Engine::Distributed(d) => d.checkpoint(extra),
         }
     }
-    /// The whole state as one world, for reading (a gather when decomposed).
+    /// The whole state as one world, for reading (a gather when decomposed; a
+    /// collective over processes).
     pub fn snapshot(&self) -> Cow<'_, World> {
         match self {
             Engine::Serial(w) => Cow::Borrowed(w),
             Engine::Parallel(d) => Cow::Owned(d.gather()),
+            Engine::Distributed(d) => Cow::Owned(d.gather()),
         }
     }
     /// A world with the same plan, clock and walls but no particles.
@@ -129,6 +147,7 @@ impl Engine {
         let w = match self {
             Engine::Serial(w) => w,
             Engine::Parallel(d) => d.domain_world(0),
+            Engine::Distributed(d) => d.world(),
         };
         World::from_states(w.plan().clone(), w.steps(), w.walls(), &[], &[])
     }
@@ -139,16 +158,19 @@ impl Engine {
         match self {
             Engine::Serial(w) => w.record_contacts(on),
             Engine::Parallel(d) => d.set_record_contacts(on),
+            Engine::Distributed(d) => d.set_record_contacts(on),
         }
     }
 
     /// The worlds holding the particles: the serial world, or every domain's (whose
     /// owned particles, `!is_ghost`, partition the particles, and whose contact records
-    /// together are the serial world's).
+    /// together are the serial world's). Over processes: only this rank's, which holds
+    /// a share of them (so observers that read them are refused with `--mpi`).
     pub fn worlds(&self) -> Vec<&World> {
         match self {
             Engine::Serial(w) => vec![w],
             Engine::Parallel(d) => (0..d.domain_count()).map(|r| d.domain_world(r)).collect(),
+            Engine::Distributed(d) => vec![d.world()],
         }
     }
 
@@ -158,6 +180,7 @@ impl Engine {
         match self {
             Engine::Serial(_) => 0,
             Engine::Parallel(d) => d.refreshes,
+            Engine::Distributed(d) => d.refreshes,
         }
     }
 
@@ -166,6 +189,7 @@ impl Engine {
         match self {
             Engine::Serial(w) => vec![w.len()],
             Engine::Parallel(d) => d.balance(),
+            Engine::Distributed(d) => d.balance(),
         }
     }
 }

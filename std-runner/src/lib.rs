@@ -8,7 +8,7 @@
 //! | layer | modules | what |
 //! |---|---|---|
 //! | utilities | [`io`], [`stats`], [`rng`], [`ranges`], [`fpenv`], [`plot`], [`fit`] | files, statistics, random draws, range checks, the float environment, figures, fits |
-//! | domain | [`flow`], [`cg`], [`scene`], [`dump`], [`parallel`], [`engine`], [`validate`] | Q and clogs, coarse-graining, scene files, particle dumps, the domain decomposition and the engine over it, the kernel's validation scenes |
+//! | domain | [`flow`], [`cg`], [`scene`], [`dump`], [`parallel`], `mpi_comm`, [`engine`], [`validate`] | Q and clogs, coarse-graining, scene files, particle dumps, the domain decomposition, its MPI communication (feature `mpi`) and the engine over it, the kernel's validation scenes |
 //! | run | [`run`] | one run: its stages, observers, outputs, checkpoints |
 //! | studies | [`sweep`], [`trade`] | many runs: grids, their report, the speed–accuracy study |
 //! | commands | [`commands`] | one function per `silodem` command; `main.rs` is clap and the exit status |
@@ -23,6 +23,8 @@ pub mod fit;
 pub mod flow;
 pub mod fpenv;
 pub mod io;
+#[cfg(feature = "mpi")]
+pub mod mpi_comm;
 pub mod parallel;
 pub mod plot;
 pub mod ranges;

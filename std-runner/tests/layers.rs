@@ -14,7 +14,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     (
         "domain",
         &[
-            "flow", "cg", "scene", "dump", "parallel", "engine", "validate",
+            "flow", "cg", "scene", "dump", "parallel", "mpi_comm", "engine", "validate",
         ],
     ),
     ("run", &["run"]),

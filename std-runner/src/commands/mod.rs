@@ -7,6 +7,7 @@
 
 pub mod cg;
 pub mod plan;
+pub mod ranks;
 pub mod run;
 pub mod scene;
 pub mod sweep;
@@ -65,6 +66,21 @@ pub enum CommandError {
     Sweep(SweepError),
     /// `silodem validate`: a check failed (the table says which).
     ValidationsFailed,
+    /// On one MPI rank that failed where rank 0 did not.
+    OnRank {
+        /// This rank.
+        rank: usize,
+        /// What failed.
+        source: Box<CommandError>,
+    },
+    /// On an MPI rank other than 0: the error every rank met, printed by rank 0 (the
+    /// exit status is the one rank 0 exits with).
+    ReportedByRankZero {
+        /// This rank.
+        rank: usize,
+        /// Rank 0's exit status.
+        code: u8,
+    },
 }
 
 impl CommandError {
@@ -76,6 +92,8 @@ impl CommandError {
             | CommandError::Argument(_)
             | CommandError::SweepFile(_) => 2,
             CommandError::Run(_) | CommandError::Sweep(_) | CommandError::ValidationsFailed => 1,
+            CommandError::ReportedByRankZero { code, .. } => *code,
+            CommandError::OnRank { source, .. } => source.exit_code(),
         }
     }
 }
@@ -90,6 +108,10 @@ impl std::fmt::Display for CommandError {
             CommandError::SweepFile(e) | CommandError::Sweep(e) => write!(f, "error: {e}"),
             CommandError::Run(e) => write!(f, "error: {e}"),
             CommandError::ValidationsFailed => write!(f, "some validations failed"),
+            CommandError::OnRank { rank, source } => write!(f, "rank {rank}: {source}"),
+            CommandError::ReportedByRankZero { rank, .. } => {
+                write!(f, "rank {rank}: stopped on the error rank 0 reports")
+            }
         }
     }
 }

@@ -25,6 +25,11 @@ pub struct RunArgs {
     /// Default: the cores, but at least 5000 particles per domain.
     #[arg(long)]
     pub domains: Option<usize>,
+    /// One domain per MPI rank: start with `mpirun -n N silodem run SCENE --mpi`
+    /// (results are identical for any N; rank 0 writes the outputs). Needs a build with
+    /// `--features mpi`.
+    #[arg(long)]
+    pub mpi: bool,
 }
 
 /// Arguments of `silodem resume`.
@@ -41,10 +46,17 @@ pub struct ResumeArgs {
     /// Domains (threads); results are identical for any count.
     #[arg(long)]
     pub domains: Option<usize>,
+    /// One domain per MPI rank (`mpirun -n N silodem resume DIR --mpi`; a build with
+    /// `--features mpi`). A run resumes on any number of ranks, threads or serially.
+    #[arg(long)]
+    pub mpi: bool,
 }
 
 /// `silodem run`.
 pub fn run(a: &RunArgs) -> Result<(), CommandError> {
+    if a.mpi {
+        return super::ranks::run(a);
+    }
     let scene_error = |source| CommandError::Scene {
         what: a.scene.clone(),
         source,
@@ -60,6 +72,9 @@ pub fn run(a: &RunArgs) -> Result<(), CommandError> {
 
 /// `silodem resume`.
 pub fn resume(a: &ResumeArgs) -> Result<(), CommandError> {
+    if a.mpi {
+        return super::ranks::resume(a);
+    }
     install_ctrl_c();
     let run = Run::resume(&a.dir).map_err(|source| CommandError::Start {
         what: a.dir.display().to_string(),

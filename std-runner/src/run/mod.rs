@@ -39,6 +39,7 @@ pub use plan::{describe_plan, plan_scene};
 use crate::engine::Engine;
 use crate::flow::Exit;
 use crate::io::{create_dir_all, read, read_to_string, write_atomically};
+use crate::parallel::{Comm, Distributed};
 use crate::scene::Scene;
 use progress::Progress;
 use serde::{Deserialize, Serialize};
@@ -223,6 +224,9 @@ pub struct Run {
     observers: Vec<Box<dyn Observer>>,
     /// Whether the engine records contact forces now (for a coming observer sample).
     recording: bool,
+    /// Whether this process writes the run's files (false on MPI ranks other than 0,
+    /// which compute the same run in lock-step).
+    writes: bool,
 }
 
 impl Run {
@@ -275,6 +279,17 @@ impl Run {
 
     /// Start a new run of `scene` (its TOML `source` is copied into `dir`).
     pub fn start(scene: Scene, source: &str, dir: &Path) -> Result<Run, RunError> {
+        Run::start_writing(scene, source, dir, true)
+    }
+
+    /// [`Run::start`], writing the run's files only when `writes` (on one MPI rank of
+    /// several: the others compute the same run and write nothing).
+    pub fn start_writing(
+        scene: Scene,
+        source: &str,
+        dir: &Path,
+        writes: bool,
+    ) -> Result<Run, RunError> {
         let plan = plan_scene(&scene, source)?;
         let particles = if scene.particles.list.is_empty() && scene.particles.csv.is_none() {
             insert_particles(&scene)?
@@ -282,9 +297,12 @@ impl Run {
             scene.explicit_particles()?
         };
         let world = World::new(plan, &particles)?;
-        create_dir_all(dir)?;
         let scene_path = dir.join("scene.toml");
+        if writes {
+            create_dir_all(dir)?;
+        }
         match &scene.particles.csv {
+            _ if !writes => {}
             // The run folder must be self-contained for `resume`: copy the particle list
             // next to the scene and point the saved scene at the copy.
             Some(csv) => {
@@ -324,6 +342,7 @@ impl Run {
             state,
             observers,
             recording: false,
+            writes,
         })
     }
 
@@ -357,19 +376,51 @@ impl Run {
             state,
             observers,
             recording: false,
+            writes: true,
         })
     }
 
     /// Run on `n` domains from now on (1: serial). Results do not change.
     pub fn set_domains(&mut self, n: usize) {
-        let placeholder = Engine::Serial(self.engine.empty_like());
-        let world = match std::mem::replace(&mut self.engine, placeholder) {
-            Engine::Serial(w) => w,
-            Engine::Parallel(d) => d.gather(),
-        };
+        let world = self.take_world();
         self.engine = Engine::new(world, n);
         // The new engine records nothing until asked.
         self.recording = false;
+    }
+
+    /// Run as rank `rank` of the processes `comm` connects, one domain each, from now on
+    /// (every rank calls it on the same run, and then advances it in lock-step; only
+    /// rank 0 writes files). Results do not change. Refused for scenes whose observers
+    /// read the particles of every domain (the coarse-graining, `[cg]`).
+    pub fn set_ranks(&mut self, comm: Box<dyn Comm>, rank: usize) -> Result<(), RunError> {
+        if self.scene.cg.is_some() {
+            return Err(RunError::Scene(crate::scene::SceneError::unlocated(
+                "cg: a [cg] table is not supported on MPI ranks (its fields are sampled \
+                 from every domain of one process): run it serially or with --domains"
+                    .to_string(),
+            )));
+        }
+        let world = self.take_world();
+        self.engine = Engine::Distributed(Distributed::new(&world, comm, rank));
+        self.recording = false;
+        self.writes = rank == 0;
+        Ok(())
+    }
+
+    /// The whole state as one world, leaving a placeholder in the engine (a collective
+    /// over processes).
+    fn take_world(&mut self) -> World {
+        let placeholder = Engine::Serial(self.engine.empty_like());
+        match std::mem::replace(&mut self.engine, placeholder) {
+            Engine::Serial(w) => w,
+            Engine::Parallel(d) => d.gather(),
+            Engine::Distributed(d) => d.gather(),
+        }
+    }
+
+    /// Whether this process writes the run's files.
+    pub fn writes(&self) -> bool {
+        self.writes
     }
 
     /// Step until the run is done or stopped; write checkpoints, dumps and outputs.
@@ -419,10 +470,22 @@ impl Run {
         self.write_outputs(wall, ps)
     }
 
-    /// Whether to stop before the next step: done, asked to stop, or out of steps.
-    fn stops(&self, opts: &RunOptions, steps_at_start: u64) -> bool {
+    /// Whether to stop before the next step: done, asked to stop, or out of steps. Over
+    /// processes a stop asked on one rank (its Ctrl-C flag) is told to the others in the
+    /// next step, and all stop after that same step.
+    fn stops(&mut self, opts: &RunOptions, steps_at_start: u64) -> bool {
+        let asked = opts.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let stopped = match &mut self.engine {
+            Engine::Distributed(d) => {
+                if asked {
+                    d.ask_stop();
+                }
+                d.stop_agreed()
+            }
+            _ => asked,
+        };
         self.state.phase == Phase::Done
-            || opts.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+            || stopped
             || opts
                 .max_steps
                 .is_some_and(|m| self.engine.steps() - steps_at_start >= m)

@@ -49,6 +49,9 @@ impl Run {
     fn write_checkpoint(&self) -> Result<(), RunError> {
         let extra = serde_json::to_vec(&self.state).expect("run state serialises");
         let image = self.engine.checkpoint(&extra);
+        if !self.writes {
+            return Ok(());
+        }
         Ok(write_atomically(&self.dir.join("checkpoint.bin"), &image)?)
     }
 
@@ -57,6 +60,9 @@ impl Run {
         for fmt in &self.scene.output.dump_formats {
             let path = self.dir.join(format!("particles_{index:06}.{fmt}"));
             let world = self.engine.snapshot();
+            if !self.writes {
+                continue;
+            }
             let text = if fmt == "vtu" {
                 particles_vtu(&world)
             } else {
@@ -75,6 +81,9 @@ impl Run {
         particle_steps: f64,
     ) -> Result<Summary, RunError> {
         let summary = self.summary(wall, particle_steps);
+        if !self.writes {
+            return Ok(summary);
+        }
         for o in &self.observers {
             o.write_outputs(&self.dir, &self.scene, &self.state)?;
         }

@@ -13,8 +13,10 @@
 //! moved half a Verlet skin since the last refresh (the same criterion as a neighbour
 //! rebuild), or particles were removed or inserted. Between refreshes each step sends
 //! only the ghosts' new states. All communication goes through the [`Comm`] trait;
-//! [`ThreadComm`] implements it for threads of one process, and an MPI implementation
-//! can run the same per-rank code ([`rank_step`]) as separate processes.
+//! [`ThreadComm`] implements it for threads of one process ([`Decomposed`]), and
+//! `mpi_comm::MpiComm` (feature `mpi`) for processes, each of which holds one domain as
+//! a [`Distributed`] and runs the same per-rank code ([`rank_step`]). What processes
+//! send each other is encoded by [`wire`].
 
 use silodem_core::fixed::POS_SCALE;
 use silodem_core::world::{hash_states, GhostUpdate, RawParticle, Removed};
@@ -23,8 +25,14 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// The collective operations a decomposition needs, seen from one rank.
-pub trait Comm: Sync {
+mod distributed;
+pub mod wire;
+
+pub use distributed::{Distributed, RankStats};
+
+/// The collective operations a decomposition needs, seen from one rank. Every rank
+/// calls each operation in the same order.
+pub trait Comm {
     /// Number of ranks.
     fn size(&self) -> usize;
     /// Bitwise OR of `flags` over all ranks.
@@ -36,6 +44,12 @@ pub trait Comm: Sync {
     fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>>;
     /// Sum of `x` over ranks, added in rank order (diagnostics).
     fn sum(&self, rank: usize, x: f64) -> f64;
+    /// Every rank's `mine`, in rank order (removed particles, counts, fingerprints).
+    fn all_gather_words(&self, rank: usize, mine: Vec<u64>) -> Vec<Vec<u64>>;
+    /// Bytes this rank has sent to other ranks so far (0 where ranks share memory).
+    fn bytes_sent(&self) -> u64 {
+        0
+    }
 }
 
 /// Ghost updates for one rank (no springs: each side keeps a boundary pair's spring in
@@ -94,6 +108,7 @@ pub struct ThreadComm {
     values: Mutex<Vec<f64>>,
     mail: Vec<Mutex<Vec<GhostBatch>>>,
     gathered: Mutex<Vec<Vec<RawParticle>>>,
+    words: Mutex<Vec<Vec<u64>>>,
 }
 
 impl ThreadComm {
@@ -106,6 +121,7 @@ impl ThreadComm {
             values: Mutex::new(vec![0.0; n]),
             mail: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             gathered: Mutex::new(vec![Vec::new(); n]),
+            words: Mutex::new(vec![Vec::new(); n]),
         }
     }
 }
@@ -153,6 +169,13 @@ impl Comm for ThreadComm {
         self.barrier.wait();
         all
     }
+    fn all_gather_words(&self, rank: usize, mine: Vec<u64>) -> Vec<Vec<u64>> {
+        self.words.lock().expect("comm lock")[rank] = mine;
+        self.barrier.wait();
+        let all = self.words.lock().expect("comm lock").clone();
+        self.barrier.wait();
+        all
+    }
     fn sum(&self, rank: usize, x: f64) -> f64 {
         self.values.lock().expect("comm lock")[rank] = x;
         self.barrier.wait();
@@ -178,6 +201,8 @@ pub struct Domain {
     /// Reused message buffers.
     outbox: Vec<GhostBatch>,
     inbox: Vec<GhostBatch>,
+    /// Particles owned by all domains together when this one was built.
+    total: usize,
 }
 
 /// Width of the ghost layer, lattice steps: every candidate partner of an owned particle
@@ -265,6 +290,7 @@ impl Domain {
             ghost_slots,
             outbox: Vec::new(),
             inbox: Vec::new(),
+            total: all.len(),
         }
     }
 }
@@ -278,25 +304,38 @@ pub struct RankTimes {
     pub exchange: Duration,
 }
 
+/// What a step of [`rank_step`] agreed on among the ranks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepOutcome {
+    /// The decomposition was refreshed (migration, rebalancing).
+    pub refreshed: bool,
+    /// Some rank asked to stop (its `stop` argument): every rank learns it at the same
+    /// step, so separate processes stop together.
+    pub stop: bool,
+}
+
 /// One step of one rank. Every rank must call it for the same step; `pending` tells
-/// that particles were removed or inserted since the last step.
+/// that particles were removed or inserted since the last step, `stop` that this rank
+/// wants the run to stop after it (told to every rank in the outcome).
 pub fn rank_step(
     rank: usize,
     dom: &mut Domain,
     comm: &dyn Comm,
     pending: bool,
+    stop: bool,
     times: &mut RankTimes,
-) -> Result<bool, StepError> {
+) -> Result<StepOutcome, StepError> {
     let t0 = Instant::now();
     const FAILED: u8 = 1;
     const REFRESH: u8 = 2;
+    const STOP: u8 = 4;
     let begin = dom.world.step_begin();
     let t1 = Instant::now();
     let mine = match begin {
         Err(_) => FAILED,
         Ok(moved) if moved || pending => REFRESH,
         Ok(_) => 0,
-    };
+    } | if stop { STOP } else { 0 };
     let flags = comm.any(rank, mine);
     if flags & FAILED != 0 {
         // Every rank stops here; the failing one reports its own error.
@@ -337,7 +376,10 @@ pub fn rank_step(
     let t3 = Instant::now();
     times.compute += (t1 - t0) + (t3 - t2);
     times.exchange += t2 - t1;
-    Ok(refresh)
+    Ok(StepOutcome {
+        refreshed: refresh,
+        stop: flags & STOP != 0,
+    })
 }
 
 /// A decomposed world advanced by one thread per domain: rank 0 on the caller's thread,
@@ -351,7 +393,7 @@ pub struct Decomposed {
     pub times: Vec<RankTimes>,
     /// Refreshes (migration + rebalancing) so far.
     pub refreshes: u64,
-    results: Vec<Result<bool, StepError>>,
+    results: Vec<Result<StepOutcome, StepError>>,
     pool: Pool,
 }
 
@@ -362,7 +404,7 @@ pub struct Decomposed {
 struct Job {
     domains: *mut Domain,
     times: *mut RankTimes,
-    results: *mut Result<bool, StepError>,
+    results: *mut Result<StepOutcome, StepError>,
     comm: *const ThreadComm,
     pending: bool,
 }
@@ -431,6 +473,7 @@ fn worker(rank: usize, shared: &PoolShared) {
                 &mut *job.domains.add(rank),
                 &*job.comm,
                 job.pending,
+                false,
                 &mut *job.times.add(rank),
             )
         }));
@@ -469,7 +512,7 @@ impl Decomposed {
             pending: false,
             times: vec![RankTimes::default(); n],
             refreshes: 0,
-            results: (0..n).map(|_| Ok(false)).collect(),
+            results: (0..n).map(|_| Ok(StepOutcome::default())).collect(),
             pool: Pool::new(n),
         }
     }
@@ -496,7 +539,14 @@ impl Decomposed {
         // Rank 0 here, through the same pointers the workers use (no other borrow of
         // `self` is alive until the `done` barrier).
         let first = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| unsafe {
-            rank_step(0, &mut *job.domains, &*job.comm, pending, &mut *job.times)
+            rank_step(
+                0,
+                &mut *job.domains,
+                &*job.comm,
+                pending,
+                false,
+                &mut *job.times,
+            )
         }));
         shared.done.wait();
         match first {
@@ -516,7 +566,11 @@ impl Decomposed {
         {
             return Err(*e);
         }
-        if self.results.iter().any(|r| matches!(r, Ok(true))) {
+        if self
+            .results
+            .iter()
+            .any(|r| matches!(r, Ok(o) if o.refreshed))
+        {
             self.refreshes += 1;
         }
         Ok(())

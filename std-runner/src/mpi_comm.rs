@@ -1,0 +1,190 @@
+//! [`Comm`] over MPI (feature `mpi`): one process per rank, one domain each
+//! (`parallel::Distributed`). Messages are the `u64` words of `parallel::wire`; the
+//! ghosts of a step travel in one all-to-all, migration and removals in all-gathers.
+//!
+//! MPI is initialised once per process ([`Mpi::init`]) and finalised when the [`Mpi`]
+//! is dropped; the communicators it hands out must not outlive it.
+
+use crate::parallel::{wire, Comm, GhostBatch};
+use mpi::collective::SystemOperation;
+use mpi::datatype::{Partition, PartitionMut};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use mpi::Count;
+use silodem_core::world::RawParticle;
+use std::cell::{Cell, RefCell};
+
+/// The MPI environment of this process.
+pub struct Mpi {
+    universe: mpi::environment::Universe,
+}
+
+impl Mpi {
+    /// Initialise MPI (once per process).
+    pub fn init() -> Result<Mpi, String> {
+        mpi::initialize()
+            .map(|universe| Mpi { universe })
+            .ok_or_else(|| "--mpi: MPI is already initialised in this process".to_string())
+    }
+
+    /// This process's rank.
+    pub fn rank(&self) -> usize {
+        self.universe.world().rank() as usize
+    }
+
+    /// Number of ranks.
+    pub fn size(&self) -> usize {
+        self.universe.world().size() as usize
+    }
+
+    /// A [`Comm`] over every rank.
+    pub fn comm(&self) -> MpiComm {
+        MpiComm {
+            world: self.universe.world(),
+            bytes: Cell::new(0),
+            send: RefCell::new(Vec::new()),
+            recv: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// Every rank's `mine`, in rank order.
+    pub fn all_gather_words(&self, mine: Vec<u64>) -> Vec<Vec<u64>> {
+        self.comm().all_gather_words(self.rank(), mine)
+    }
+
+    /// Stop every rank now with exit status `code` (a rank failed alone: the others
+    /// would wait for it forever).
+    pub fn abort(&self, code: i32) -> ! {
+        self.universe.world().abort(code)
+    }
+}
+
+/// [`Comm`] over the ranks of `MPI_COMM_WORLD`.
+pub struct MpiComm {
+    world: SimpleCommunicator,
+    /// Bytes sent to other ranks so far.
+    bytes: Cell<u64>,
+    /// Reused buffers of the ghost exchange.
+    send: RefCell<Vec<u64>>,
+    recv: RefCell<Vec<u64>>,
+}
+
+/// Offsets of consecutive parts of the given sizes.
+fn displacements(counts: &[Count]) -> Vec<Count> {
+    counts
+        .iter()
+        .scan(0, |at, &c| {
+            let d = *at;
+            *at += c;
+            Some(d)
+        })
+        .collect()
+}
+
+/// A count of words as MPI's `int`.
+fn count(words: usize) -> Count {
+    Count::try_from(words).expect("an MPI message of fewer than 2^31 words")
+}
+
+impl MpiComm {
+    fn sent(&self, words: usize) {
+        self.bytes.set(self.bytes.get() + 8 * words as u64);
+    }
+}
+
+impl Comm for MpiComm {
+    fn size(&self) -> usize {
+        self.world.size() as usize
+    }
+
+    fn any(&self, _rank: usize, flags: u8) -> u8 {
+        let mut all = 0u8;
+        self.world
+            .all_reduce_into(&flags, &mut all, SystemOperation::bitwise_or());
+        self.sent(1);
+        all
+    }
+
+    fn exchange(&self, rank: usize, outgoing: &mut [GhostBatch], incoming: &mut Vec<GhostBatch>) {
+        let n = self.size();
+        let mut send = self.send.borrow_mut();
+        let mut recv = self.recv.borrow_mut();
+        send.clear();
+        let mut send_counts = vec![0 as Count; n];
+        for (to, batch) in outgoing.iter().enumerate() {
+            if to == rank {
+                continue;
+            }
+            let before = send.len();
+            for u in &batch.updates {
+                wire::put_ghost(&mut send, u);
+            }
+            send_counts[to] = count(send.len() - before);
+        }
+        let mut recv_counts = vec![0 as Count; n];
+        self.world
+            .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
+        let (send_displs, recv_displs) = (displacements(&send_counts), displacements(&recv_counts));
+        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
+        recv.clear();
+        recv.resize(total, 0);
+        {
+            let out = Partition::new(&send[..], &send_counts[..], &send_displs[..]);
+            let mut into = PartitionMut::new(&mut recv[..], &recv_counts[..], &recv_displs[..]);
+            self.world.all_to_all_varcount_into(&out, &mut into);
+        }
+        self.sent(send.len() + n);
+        incoming.clear();
+        for (&c, &d) in recv_counts.iter().zip(&recv_displs) {
+            if c == 0 {
+                continue;
+            }
+            let mut batch = GhostBatch::default();
+            let words = &recv[d as usize..(d + c) as usize];
+            wire::ghosts(words, &mut batch.updates).unwrap_or_else(|e| panic!("{e}"));
+            incoming.push(batch);
+        }
+    }
+
+    fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>> {
+        let mut words = Vec::with_capacity(mine.len() * wire::PARTICLE_WORDS);
+        for p in &mine {
+            wire::put_particle(&mut words, p);
+        }
+        self.all_gather_words(rank, words)
+            .iter()
+            .map(|w| wire::particles(w).unwrap_or_else(|e| panic!("{e}")))
+            .collect()
+    }
+
+    fn sum(&self, _rank: usize, x: f64) -> f64 {
+        let mut all = vec![0.0f64; self.size()];
+        self.world.all_gather_into(&x, &mut all[..]);
+        self.sent(self.size() - 1);
+        all.iter().fold(0.0, |a, b| a + b)
+    }
+
+    fn all_gather_words(&self, _rank: usize, mine: Vec<u64>) -> Vec<Vec<u64>> {
+        let n = self.size();
+        let mut counts = vec![0 as Count; n];
+        self.world
+            .all_gather_into(&count(mine.len()), &mut counts[..]);
+        let displs = displacements(&counts);
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        let mut all = vec![0u64; total];
+        {
+            let mut into = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
+            self.world.all_gather_varcount_into(&mine[..], &mut into);
+        }
+        self.sent((mine.len() + 1) * (n - 1));
+        counts
+            .iter()
+            .zip(&displs)
+            .map(|(&c, &d)| all[d as usize..(d + c) as usize].to_vec())
+            .collect()
+    }
+
+    fn bytes_sent(&self) -> u64 {
+        self.bytes.get()
+    }
+}

@@ -1,0 +1,335 @@
+//! One rank's share of a decomposition whose ranks do not share memory (MPI processes):
+//! this rank's [`Domain`] and its [`Comm`]. Every rank runs the whole runner (the same
+//! stages, the same runner state) and calls every method below at the same point of the
+//! run: the methods that need the other ranks' particles are collectives, so what each
+//! returns is the same on every rank and equal to what the serial world returns.
+
+use super::wire;
+use super::{rank_step, Comm, Domain, RankTimes};
+use silodem_core::world::{hash_states, RawParticle, Removed};
+use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, World};
+
+/// One rank's communication and timing ([`Distributed::stats`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RankStats {
+    /// Bytes sent to other ranks.
+    pub bytes: u64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Time in kicks, drift and forces.
+    pub compute: std::time::Duration,
+    /// Time in communication (exchange, collectives, refreshes).
+    pub exchange: std::time::Duration,
+    /// Refreshes.
+    pub refreshes: u64,
+}
+
+/// This rank's domain and its communication with the other ranks.
+pub struct Distributed {
+    dom: Domain,
+    comm: Box<dyn Comm>,
+    rank: usize,
+    /// Particles were removed or inserted since the last step (the next one refreshes).
+    pending: bool,
+    /// Particles owned by all ranks together.
+    count: usize,
+    /// A stop asked on this rank, not yet told to the others.
+    stop_asked: bool,
+    /// Some rank asked to stop, agreed by all at the last step.
+    stop_agreed: bool,
+    /// Refreshes (migration + rebalancing) so far.
+    pub refreshes: u64,
+    /// Steps taken since this rank's domain was set up.
+    pub steps_here: u64,
+    /// This rank's timing since it was set up.
+    pub times: RankTimes,
+}
+
+impl Distributed {
+    /// Rank `rank`'s domain of `world` (every rank holds the same `world`, e.g. read
+    /// from the same checkpoint, and keeps only its slab).
+    pub fn new(world: &World, comm: Box<dyn Comm>, rank: usize) -> Distributed {
+        let n = comm.size();
+        let all = world.states();
+        let dom = Domain::build(world.plan(), world.steps(), world.walls(), &all, rank, n);
+        Distributed {
+            dom,
+            comm,
+            rank,
+            pending: false,
+            count: all.len(),
+            stop_asked: false,
+            stop_agreed: false,
+            refreshes: 0,
+            steps_here: 0,
+            times: RankTimes::default(),
+        }
+    }
+
+    /// This rank.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Number of ranks.
+    pub fn size(&self) -> usize {
+        self.comm.size()
+    }
+
+    /// Bytes this rank has sent to the others so far.
+    pub fn bytes_sent(&self) -> u64 {
+        self.comm.bytes_sent()
+    }
+
+    /// Ask to stop: told to every rank during the next step (see [`Self::stop_agreed`]).
+    pub fn ask_stop(&mut self) {
+        self.stop_asked = true;
+    }
+
+    /// Whether some rank asked to stop by the last step (the same on every rank).
+    pub fn stop_agreed(&self) -> bool {
+        self.stop_agreed
+    }
+
+    /// One step on every rank (collective).
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let pending = std::mem::take(&mut self.pending);
+        let stop = self.stop_asked;
+        let outcome = rank_step(
+            self.rank,
+            &mut self.dom,
+            &*self.comm,
+            pending,
+            stop,
+            &mut self.times,
+        );
+        self.steps_here += 1;
+        match outcome {
+            Ok(o) => {
+                if o.refreshed {
+                    self.refreshes += 1;
+                    self.count = self.dom.total;
+                }
+                self.stop_agreed |= o.stop;
+                Ok(())
+            }
+            Err(e) => Err(self.agreed_error(e)),
+        }
+    }
+
+    /// The failing rank's own error on every rank (the others only know that one
+    /// failed): the error of the lowest failing rank, sent as words.
+    fn agreed_error(&self, e: StepError) -> StepError {
+        let placeholder = StepError::RunawayParticle { id: u32::MAX };
+        let mine = match e {
+            _ if e == placeholder => vec![],
+            StepError::ForceOutOfRange { id, partner } => vec![0, id as u64, partner as u64],
+            StepError::RunawayParticle { id } => vec![1, id as u64],
+        };
+        let all = self.comm.all_gather_words(self.rank, mine);
+        all.iter()
+            .find_map(|w| match w.as_slice() {
+                [0, id, partner] => Some(StepError::ForceOutOfRange {
+                    id: *id as u32,
+                    partner: *partner as u32,
+                }),
+                [1, id] => Some(StepError::RunawayParticle { id: *id as u32 }),
+                _ => None,
+            })
+            .unwrap_or(e)
+    }
+
+    /// Every owned particle of every rank, in rank order (collective).
+    pub fn all_states(&self) -> Vec<RawParticle> {
+        self.comm
+            .all_gather(self.rank, self.dom.world.states())
+            .concat()
+    }
+
+    /// A serial world with every particle, the same on every rank (collective). The
+    /// states are put in id order first, so the world (and the order its diagnostics sum
+    /// in) does not depend on the rank count.
+    pub fn gather(&self) -> World {
+        let mut all = self.all_states();
+        all.sort_unstable_by_key(|p| p.id);
+        let w = &self.dom.world;
+        World::from_states(w.plan().clone(), w.steps(), w.walls(), &all, &[])
+    }
+
+    /// The serial state hash (collective).
+    pub fn state_hash(&self) -> u64 {
+        let mut all = self.all_states();
+        let w = &self.dom.world;
+        hash_states(w.steps(), &mut all, &w.plan().models)
+    }
+
+    /// A checkpoint image in the serial format on rank 0 (collective; empty elsewhere).
+    pub fn checkpoint(&self, extra: &[u8]) -> Vec<u8> {
+        let all = self.all_states();
+        if self.rank != 0 {
+            return Vec::new();
+        }
+        let w = &self.dom.world;
+        World::from_states(w.plan().clone(), w.steps(), w.walls(), &all, &[]).checkpoint(extra)
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.dom.world.steps()
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.dom.world.time()
+    }
+
+    /// Particles owned by all ranks.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Whether no particle is left.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Owned particles per rank (collective).
+    pub fn balance(&self) -> Vec<usize> {
+        let mine = vec![self.dom.world.owned_count() as u64];
+        self.comm
+            .all_gather_words(self.rank, mine)
+            .iter()
+            .map(|w| w.first().copied().unwrap_or(0) as usize)
+            .collect()
+    }
+
+    /// Mean kinetic energy per particle, J (collective: from the gathered world).
+    pub fn mean_kinetic_energy(&self) -> f64 {
+        self.gather().mean_kinetic_energy()
+    }
+
+    /// Remove, on every rank, the particles for which `pred` holds on their owner, and
+    /// append all of them (every rank's) to `out` (collective). As in
+    /// [`super::Decomposed::remove_where`] they are retired in place, as owned
+    /// particles and as ghosts, until the next step's refresh.
+    pub fn remove_where(
+        &mut self,
+        mut pred: impl FnMut(&World, usize) -> bool,
+        out: &mut Vec<Removed>,
+    ) {
+        let w = &mut self.dom.world;
+        let mut mine = Vec::new();
+        for k in 0..w.len() {
+            if !w.is_ghost(k) && pred(w, k) {
+                let p = w.particles();
+                let r = Removed {
+                    id: p.id[k],
+                    mass: p.mass[k],
+                    radius: p.radius[k],
+                    position: w.position(k),
+                    velocity: w.velocity(k),
+                };
+                wire::put_removed(&mut mine, &r);
+                w.retire(k);
+            }
+        }
+        let all = self.comm.all_gather_words(self.rank, mine);
+        let mut gone = 0;
+        for words in &all {
+            // Every rank runs the same build (checked at the start): words that do not
+            // decode are a bug, not an input error.
+            let removed = wire::removed(words).unwrap_or_else(|e| panic!("{e}"));
+            for r in removed {
+                if let Ok(k) = self.dom.ghost_slots.binary_search_by_key(&r.id, |e| e.0) {
+                    let slot = self.dom.ghost_slots[k].1;
+                    self.dom.world.retire(slot);
+                }
+                out.push(r);
+                gone += 1;
+            }
+        }
+        self.count -= gone;
+    }
+
+    /// Insert a particle (collective: every rank calls it with the same `init`). The
+    /// lowest rank whose storage does not hold the id (a particle removed this step
+    /// stays there, retired, until the next refresh) holds it until the next step's
+    /// refresh gives it to its slab. Refused, on every rank alike, when the id is owned
+    /// anywhere or when its values are out of range.
+    pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
+        let w = &self.dom.world;
+        let slot = w.slots_of(&[init.id])[0];
+        let mine = vec![
+            slot.is_some_and(|s| !w.is_ghost(s)) as u64,
+            slot.is_some() as u64,
+        ];
+        let all = self.comm.all_gather_words(self.rank, mine);
+        let in_use = all.iter().any(|f| f.first() == Some(&1));
+        let holder = all.iter().position(|f| f.get(1) == Some(&0));
+        let Some(holder) = holder.filter(|_| !in_use) else {
+            return Err(ConfigError::new(
+                "particles.id",
+                init.id,
+                "an id not in use",
+            ));
+        };
+        if self.rank == holder {
+            self.dom.world.insert(init)?;
+        } else {
+            // The checks the holder's insert makes, on a world with the same plan, so
+            // every rank returns the same result.
+            let w = &self.dom.world;
+            World::from_states(w.plan().clone(), w.steps(), w.walls(), &[], &[]).insert(init)?;
+        }
+        self.count += 1;
+        self.pending = true;
+        Ok(())
+    }
+
+    /// Plug or unplug the bottom.
+    pub fn set_plugged(&mut self, plugged: bool) {
+        self.dom.world.set_plugged(plugged);
+    }
+
+    /// Set a wall's rotation.
+    pub fn set_wall_rotation(
+        &mut self,
+        index: usize,
+        rotation: Option<FrequencySchedule>,
+    ) -> Result<(), ConfigError> {
+        self.dom.world.set_wall_rotation(index, rotation)
+    }
+
+    /// Record contact forces on this rank's domain from the next step on.
+    pub fn set_record_contacts(&mut self, on: bool) {
+        self.dom.world.record_contacts(on);
+    }
+
+    /// Every rank's communication and timing since it was set up, in rank order
+    /// (collective).
+    pub fn stats(&self) -> Vec<RankStats> {
+        let mine = vec![
+            self.comm.bytes_sent(),
+            self.steps_here,
+            self.times.compute.as_nanos() as u64,
+            self.times.exchange.as_nanos() as u64,
+            self.refreshes,
+        ];
+        self.comm
+            .all_gather_words(self.rank, mine)
+            .iter()
+            .map(|w| RankStats {
+                bytes: w[0],
+                steps: w[1],
+                compute: std::time::Duration::from_nanos(w[2]),
+                exchange: std::time::Duration::from_nanos(w[3]),
+                refreshes: w[4],
+            })
+            .collect()
+    }
+
+    /// This rank's world (its owned particles and ghosts).
+    pub fn world(&self) -> &World {
+        &self.dom.world
+    }
+}

@@ -166,6 +166,40 @@ mod tests {
         );
     }
 
+    #[cfg(not(feature = "mpi"))]
+    #[test]
+    fn mpi_in_a_build_without_the_feature_says_how_to_build_it() {
+        let e = run::run(&run::RunArgs {
+            scene: "tiny".into(),
+            out: "no-such-run-folder".into(),
+            quiet: true,
+            max_steps: Some(1),
+            domains: None,
+            mpi: true,
+        })
+        .unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let m = e.to_string();
+        assert!(
+            m.starts_with("error: --mpi: this silodem was built without MPI"),
+            "{m}"
+        );
+        assert!(
+            m.contains("cargo build --release -p silodem --features mpi"),
+            "{m}"
+        );
+        assert!(!std::path::Path::new("no-such-run-folder").exists());
+        let e = run::resume(&run::ResumeArgs {
+            dir: "no-such-run-folder".into(),
+            quiet: true,
+            max_steps: None,
+            domains: None,
+            mpi: true,
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("--features mpi"), "{e}");
+    }
+
     #[test]
     fn failures_of_the_work_exit_with_one_and_validations_without_prefix() {
         let e = sweep::report(&sweep::ReportArgs {

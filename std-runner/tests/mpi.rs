@@ -1,0 +1,218 @@
+//! `silodem run --mpi` under `mpirun` gives the serial bits: the same state hash, run
+//! hash and `discharge.csv` for 1, 2, 3 and 4 ranks, through a fill, the opening, a
+//! discharge through the orifice (particles removed) with a rotating bottom and
+//! particles migrating between the ranks' slabs; checkpoints cross between serial and
+//! MPI both ways; ranks that read different scenes are refused.
+//!
+//! MPI initialises once per process, so each case launches the binary under `mpirun`.
+//! Built only with `--features mpi` (`cargo test -p silodem --features mpi --test mpi`;
+//! `.ci/run` installs OpenMPI first); it needs `mpirun` on the PATH and fails without it.
+#![cfg(feature = "mpi")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_silodem");
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("silodem-mpi-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The tiny preset made to do everything in 5000 steps: the orifice opens at 0.1 s, the
+/// bottom turns at 1 Hz, the discharge lasts 0.15 s, a checkpoint every 0.05 s.
+fn scene(dir: &Path) -> PathBuf {
+    let mut text = silodem::scene::TINY_SCENE.to_string();
+    for (from, to) in [
+        ("name = \"tiny\"", "name = \"tiny-mpi\""),
+        ("frequency = 0.0", "frequency = 1.0"),
+        ("max_time = 0.6", "max_time = 0.6\nopening_time = 0.1"),
+        ("duration = 2.0", "duration = 0.15"),
+        ("checkpoint_interval = 0.5", "checkpoint_interval = 0.05"),
+    ] {
+        assert!(text.contains(from), "the tiny preset has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `mpirun` with what running here needs: root allowed (CI runs as root), more ranks
+/// than cores, no single-copy shared memory (fails in containers).
+fn mpirun(n: usize) -> Command {
+    let mut c = Command::new("mpirun");
+    c.args(["--oversubscribe", "--bind-to", "none", "-n", &n.to_string()])
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_btl_vader_single_copy_mechanism", "none");
+    c
+}
+
+fn output(c: &mut Command) -> Output {
+    let out = c.output().unwrap_or_else(|e| {
+        panic!("cannot start {c:?}: {e} (install OpenMPI: libopenmpi-dev openmpi-bin)")
+    });
+    out
+}
+
+fn ok(c: &mut Command) -> Output {
+    let out = output(c);
+    assert!(
+        out.status.success(),
+        "{c:?} failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn serial(args: &[&str]) -> Output {
+    ok(Command::new(BIN).args(args))
+}
+
+fn on_ranks(n: usize, args: &[&str]) -> Output {
+    ok(mpirun(n).arg(BIN).args(args).arg("--mpi"))
+}
+
+/// (state hash, run hash, particles out, finished) of a run folder.
+fn summary(dir: &Path) -> (String, String, u64, bool) {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    (
+        v["state_hash"].as_str().unwrap().to_string(),
+        v["run_hash"].as_str().unwrap().to_string(),
+        v["discharged_count"].as_u64().unwrap(),
+        v["finished"].as_bool().unwrap(),
+    )
+}
+
+/// The refreshes (migrations) and bytes per step rank `r` reports on stderr.
+fn rank_line(out: &Output, r: usize) -> (u64, f64) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with(&format!("mpi rank {r} of")))
+        .unwrap_or_else(|| panic!("no line of rank {r} in:\n{err}"));
+    let word_before = |what: &str| -> f64 {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let k = words.iter().position(|w| w.starts_with(what)).unwrap();
+        words[k - 1].parse().unwrap()
+    };
+    (word_before("refreshes") as u64, word_before("bytes"))
+}
+
+#[test]
+fn one_to_four_ranks_give_the_serial_bits_and_write_once() {
+    let dir = scratch("ranks");
+    let scene = scene(&dir);
+    let scene = scene.to_str().unwrap();
+    let reference = dir.join("serial");
+    serial(&[
+        "run",
+        scene,
+        "--quiet",
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    let want = summary(&reference);
+    assert!(want.3, "the serial run finished");
+    assert!(
+        want.2 > 20,
+        "particles left through the orifice: {}",
+        want.2
+    );
+    let csv = std::fs::read(reference.join("discharge.csv")).unwrap();
+    for n in 1..=4 {
+        let out_dir = dir.join(format!("ranks{n}"));
+        let out = on_ranks(
+            n,
+            &["run", scene, "--quiet", "--out", out_dir.to_str().unwrap()],
+        );
+        assert_eq!(summary(&out_dir), want, "{n} ranks vs serial");
+        assert_eq!(
+            std::fs::read(out_dir.join("discharge.csv")).unwrap(),
+            csv,
+            "discharge.csv on {n} ranks"
+        );
+        // Rank 0 alone prints the summary line.
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(stdout.matches("state hash").count(), 1, "{stdout}");
+        for r in 0..n {
+            let (refreshes, bytes) = rank_line(&out, r);
+            assert!(refreshes > 10, "rank {r} of {n}: {refreshes} refreshes");
+            if n > 1 {
+                assert!(bytes > 100.0, "rank {r} of {n} sent {bytes} bytes per step");
+            }
+        }
+    }
+}
+
+#[test]
+fn checkpoints_cross_between_serial_and_mpi_both_ways() {
+    let dir = scratch("resume");
+    let scene = scene(&dir);
+    let scene = scene.to_str().unwrap();
+    let reference = dir.join("serial");
+    serial(&[
+        "run",
+        scene,
+        "--quiet",
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    let want = summary(&reference);
+    // Started serially, interrupted in the fill, resumed on 3 ranks.
+    let a = dir.join("serial-then-mpi");
+    let a = a.to_str().unwrap();
+    serial(&["run", scene, "--quiet", "--max-steps", "1700", "--out", a]);
+    assert!(!summary(Path::new(a)).3);
+    on_ranks(3, &["resume", a, "--quiet"]);
+    assert_eq!(summary(Path::new(a)), want, "serial, then 3 ranks");
+    // Started on 2 ranks, interrupted in the discharge, resumed serially.
+    let b = dir.join("mpi-then-serial");
+    let b = b.to_str().unwrap();
+    on_ranks(
+        2,
+        &["run", scene, "--quiet", "--max-steps", "3100", "--out", b],
+    );
+    assert!(!summary(Path::new(b)).3);
+    serial(&["resume", b, "--quiet"]);
+    assert_eq!(summary(Path::new(b)), want, "2 ranks, then serially");
+}
+
+#[test]
+fn ranks_that_read_different_scenes_are_refused() {
+    let dir = scratch("refused");
+    let scene = scene(&dir);
+    let other = dir.join("other.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(&other, text.replacen("seed = 1", "seed = 2", 1)).unwrap();
+    let out = dir.join("out");
+    let mut c = mpirun(1);
+    c.arg(BIN)
+        .args(["run", scene.to_str().unwrap(), "--mpi", "--quiet", "--out"]);
+    c.arg(&out).args([":", "-n", "1", BIN, "run"]).arg(&other);
+    c.args(["--mpi", "--quiet", "--out"]).arg(&out);
+    let o = output(&mut c);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "different scenes ran:\n{err}");
+    assert!(
+        err.contains("rank(s) [1] of 2 read another scene or state than rank 0"),
+        "{err}"
+    );
+    assert!(!out.join("summary.json").exists());
+    // --domains is for threads; with --mpi the ranks are the domains.
+    let o = output(
+        mpirun(2)
+            .arg(BIN)
+            .args(["run", "tiny", "--mpi", "--domains", "2", "--out"])
+            .arg(&out),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("--domains 2: not with --mpi"), "{err}");
+}

@@ -2,7 +2,7 @@
 //! completes without redoing or losing finished runs.
 
 use silodem::scene::TINY_SCENE;
-use silodem::sweep::{jobs, load, run_sweep, SweepOptions};
+use silodem::sweep::{jobs, load, run_sweep, Shard, SweepOptions};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 #[test]
@@ -114,4 +114,82 @@ fn a_stopped_sweep_restarts_without_redoing_finished_runs() {
         })
         .unwrap();
     assert_eq!(resumed["state_hash"].as_str().unwrap(), s.state_hash);
+}
+
+#[test]
+fn the_shards_of_a_grid_together_write_the_unsharded_results() {
+    let dir = std::env::temp_dir().join(format!("silodem-shards-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // Short runs: the orifice opens at 0.1 s, the discharge lasts 0.1 s.
+    let base = TINY_SCENE
+        .replacen("max_time = 0.6", "max_time = 0.6\nopening_time = 0.1", 1)
+        .replacen("duration = 2.0", "duration = 0.1", 1)
+        .replacen("plots = true", "plots = false", 1);
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    std::fs::write(
+        dir.join("sweep.toml"),
+        "name = \"shards\"\nbase = \"base.toml\"\nparallel = 2\n[grid]\nseed = [1, 2, 3]\n\"rotation.frequency\" = [0.0, 1.0]\n",
+    )
+    .unwrap();
+    let spec = load(&dir.join("sweep.toml")).unwrap();
+    let names: Vec<String> = jobs(&spec, &dir)
+        .unwrap()
+        .into_iter()
+        .map(|j| j.name)
+        .collect();
+    assert_eq!(names.len(), 6);
+    let opts = |shard: Option<&str>| SweepOptions {
+        quiet: true,
+        shard: shard.map(|s| Shard::parse(s).unwrap()),
+        ..Default::default()
+    };
+    let whole = dir.join("whole");
+    run_sweep(&spec, &dir, &whole, &opts(None)).unwrap();
+    let want = std::fs::read_to_string(whole.join("results.csv")).unwrap();
+    assert_eq!(want.lines().count(), 7, "{want}");
+
+    // Three shards into one folder, as the tasks of a job array would.
+    let sharded = dir.join("sharded");
+    // Runs finish in any order: compare the sets.
+    let sorted = |mut v: Vec<String>| {
+        v.sort();
+        v
+    };
+    let share = |a: usize, b: usize| sorted(vec![names[a].clone(), names[b].clone()]);
+    let first = run_sweep(&spec, &dir, &sharded, &opts(Some("1/3"))).unwrap();
+    assert_eq!(sorted(first.ran), share(0, 3));
+    let partial = std::fs::read_to_string(sharded.join("results.csv")).unwrap();
+    assert_eq!(partial.lines().count(), 3, "{partial}");
+    let third = run_sweep(&spec, &dir, &sharded, &opts(Some("3/3"))).unwrap();
+    assert_eq!(sorted(third.ran), share(2, 5));
+    let second = run_sweep(&spec, &dir, &sharded, &opts(Some("2/3"))).unwrap();
+    assert_eq!(sorted(second.ran), share(1, 4));
+    assert_eq!(
+        std::fs::read_to_string(sharded.join("results.csv")).unwrap(),
+        want
+    );
+    // A shard whose runs are done redoes nothing.
+    let again = run_sweep(&spec, &dir, &sharded, &opts(Some("2/3"))).unwrap();
+    assert!(
+        again.ran.is_empty() && again.skipped.len() == 2,
+        "{again:?}"
+    );
+
+    // A bad share is bad input naming the value and the range.
+    let e = silodem::commands::sweep::sweep(&silodem::commands::sweep::SweepArgs {
+        file: dir.join("sweep.toml"),
+        out: Some(dir.join("never")),
+        parallel: None,
+        quiet: true,
+        shard: Some("4/3".into()),
+    })
+    .unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    assert_eq!(
+        e.to_string(),
+        "error: --shard 4/3: K = 4 is outside 1..=3 (K/N: 1 ≤ K ≤ N)"
+    );
+    assert!(!dir.join("never").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,7 +1,7 @@
 //! `silodem sweep` (a grid of runs) and `silodem report` (its fits, figures and claims).
 
 use super::{install_ctrl_c, quiet, CommandError, STOP};
-use crate::sweep::{load, run_sweep, SweepOptions};
+use crate::sweep::{load, run_sweep, Shard, SweepOptions};
 use std::path::PathBuf;
 
 /// Arguments of `silodem sweep`.
@@ -18,6 +18,11 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Run only share K of N of the grid (1 ≤ K ≤ N): the runs whose index i in the
+    /// grid's order has i mod N = K − 1, for the tasks of a job array. Shards may share
+    /// one --out folder; results.csv lists every run finished there.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
 }
 
 /// Arguments of `silodem report`.
@@ -29,6 +34,12 @@ pub struct ReportArgs {
 
 /// `silodem sweep`.
 pub fn sweep(a: &SweepArgs) -> Result<(), CommandError> {
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map_err(CommandError::Argument)?;
     let spec = load(&a.file).map_err(CommandError::SweepFile)?;
     install_ctrl_c();
     let out = a
@@ -41,11 +52,13 @@ pub fn sweep(a: &SweepArgs) -> Result<(), CommandError> {
         stop: Some(&STOP),
         on_finished: None,
         quiet: quiet(a.quiet),
+        shard,
     };
     let r = run_sweep(&spec, &base, &out, &opts)?;
     println!(
-        "{}: {} runs finished now, {} already done, {} unfinished -> {}",
+        "{}{}: {} runs finished now, {} already done, {} unfinished -> {}",
         spec.name,
+        shard.map_or(String::new(), |s| format!(" (share {s})")),
         r.ran.len(),
         r.skipped.len(),
         r.unfinished.len(),

@@ -19,8 +19,10 @@ pub mod error;
 pub mod figures;
 pub mod fits;
 pub mod report;
+pub mod shard;
 
 pub use error::SweepError;
+pub use shard::Shard;
 
 use crate::io::write_atomically;
 use crate::run::{Run, RunError, RunOptions, Summary};
@@ -165,6 +167,9 @@ pub struct SweepOptions<'a> {
     pub on_finished: Option<&'a (dyn Fn(&str) + Sync)>,
     /// No progress bar.
     pub quiet: bool,
+    /// Run only this share of the grid ([`Shard`]; `results.csv` still has every run
+    /// finished in `out`).
+    pub shard: Option<Shard>,
 }
 
 /// Run (or continue) a sweep into `out`; then write `results.csv`.
@@ -175,8 +180,12 @@ pub fn run_sweep(
     opts: &SweepOptions,
 ) -> Result<SweepOutcome, SweepError> {
     let jobs = jobs(spec, sweep_dir)?;
+    let mine = match opts.shard {
+        Some(shard) => shard.select(&jobs),
+        None => jobs.clone(),
+    };
     // The table is written even when a run failed: finished runs are never lost.
-    let report = run_jobs(&jobs, out, spec.parallel, opts);
+    let report = run_jobs(&mine, out, spec.parallel, opts);
     write_results(&jobs, out)?;
     report
 }

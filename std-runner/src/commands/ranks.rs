@@ -39,6 +39,7 @@ mod with_mpi {
     use super::*;
     use crate::engine::Engine;
     use crate::mpi_comm::Mpi;
+    use crate::parallel::wire;
     use crate::run::{Run, RunError, RunOptions};
     use crate::scene::Scene;
     use std::path::Path;
@@ -190,13 +191,17 @@ mod with_mpi {
                 if rank == 0 {
                     println!("{}", summary_line(&summary, dir));
                     for (r, s) in stats.iter().enumerate() {
+                        let ghost_bytes = s.ghost_updates * 8 * wire::GHOST_WORDS as u64;
                         eprintln!(
-                            "mpi rank {r} of {size}: {} steps, {:.0} bytes sent per step, \
-                             compute {:.3} s, communication {:.3} s, {} refreshes",
+                            "mpi rank {r} of {size}: {} steps, {:.0} bytes sent per step \
+                             ({:.0} in ghost updates), compute {:.3} s, communication {:.3} s \
+                             ({:.3} s in {} refreshes)",
                             s.steps,
                             s.bytes as f64 / s.steps.max(1) as f64,
+                            ghost_bytes as f64 / s.steps.max(1) as f64,
                             s.compute.as_secs_f64(),
                             s.exchange.as_secs_f64(),
+                            s.refresh_time.as_secs_f64(),
                             s.refreshes
                         );
                     }

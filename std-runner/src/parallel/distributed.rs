@@ -22,6 +22,10 @@ pub struct RankStats {
     pub exchange: std::time::Duration,
     /// Refreshes.
     pub refreshes: u64,
+    /// Ghost updates sent on the steps without a refresh.
+    pub ghost_updates: u64,
+    /// Communication time of the steps that refreshed (gather, rebuild of the domain).
+    pub refresh_time: std::time::Duration,
 }
 
 /// This rank's domain and its communication with the other ranks.
@@ -43,6 +47,10 @@ pub struct Distributed {
     pub steps_here: u64,
     /// This rank's timing since it was set up.
     pub times: RankTimes,
+    /// Ghost updates sent on the steps without a refresh.
+    ghost_updates: u64,
+    /// Communication time of the steps that refreshed.
+    refresh_time: std::time::Duration,
 }
 
 impl Distributed {
@@ -63,6 +71,8 @@ impl Distributed {
             refreshes: 0,
             steps_here: 0,
             times: RankTimes::default(),
+            ghost_updates: 0,
+            refresh_time: std::time::Duration::ZERO,
         }
     }
 
@@ -95,6 +105,8 @@ impl Distributed {
     pub fn step(&mut self) -> Result<(), StepError> {
         let pending = std::mem::take(&mut self.pending);
         let stop = self.stop_asked;
+        let ghosts: usize = self.dom.send.iter().map(Vec::len).sum();
+        let exchange = self.times.exchange;
         let outcome = rank_step(
             self.rank,
             &mut self.dom,
@@ -109,6 +121,9 @@ impl Distributed {
                 if o.refreshed {
                     self.refreshes += 1;
                     self.count = self.dom.total;
+                    self.refresh_time += self.times.exchange - exchange;
+                } else {
+                    self.ghost_updates += ghosts as u64;
                 }
                 self.stop_agreed |= o.stop;
                 Ok(())
@@ -314,6 +329,8 @@ impl Distributed {
             self.times.compute.as_nanos() as u64,
             self.times.exchange.as_nanos() as u64,
             self.refreshes,
+            self.ghost_updates,
+            self.refresh_time.as_nanos() as u64,
         ];
         self.comm
             .all_gather_words(self.rank, mine)
@@ -324,6 +341,8 @@ impl Distributed {
                 compute: std::time::Duration::from_nanos(w[2]),
                 exchange: std::time::Duration::from_nanos(w[3]),
                 refreshes: w[4],
+                ghost_updates: w[5],
+                refresh_time: std::time::Duration::from_nanos(w[6]),
             })
             .collect()
     }

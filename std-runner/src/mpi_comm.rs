@@ -52,6 +52,24 @@ impl Mpi {
         self.comm().all_gather_words(self.rank(), mine)
     }
 
+    /// Send `words` to rank `to` (blocking until MPI holds them).
+    pub fn send_words(&self, to: usize, words: &[u64]) {
+        self.universe
+            .world()
+            .process_at_rank(to as mpi::Rank)
+            .send(words);
+    }
+
+    /// The next message from rank `from` (any rank: `None`), and who sent it.
+    pub fn receive_words(&self, from: Option<usize>) -> (usize, Vec<u64>) {
+        let world = self.universe.world();
+        let (words, status) = match from {
+            Some(r) => world.process_at_rank(r as mpi::Rank).receive_vec::<u64>(),
+            None => world.any_process().receive_vec::<u64>(),
+        };
+        (status.source_rank() as usize, words)
+    }
+
     /// Stop every rank now with exit status `code` (a rank failed alone: the others
     /// would wait for it forever).
     pub fn abort(&self, code: i32) -> ! {

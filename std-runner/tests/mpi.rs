@@ -216,3 +216,55 @@ fn ranks_that_read_different_scenes_are_refused() {
     assert!(!o.status.success());
     assert!(err.contains("--domains 2: not with --mpi"), "{err}");
 }
+
+#[test]
+fn a_sweep_over_ranks_writes_the_results_of_one_machine() {
+    let dir = scratch("sweep");
+    let base = silodem::scene::TINY_SCENE
+        .replacen("max_time = 0.6", "max_time = 0.6\nopening_time = 0.1", 1)
+        .replacen("duration = 2.0", "duration = 0.1", 1)
+        .replacen("plots = true", "plots = false", 1);
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    let file = dir.join("sweep.toml");
+    std::fs::write(
+        &file,
+        "name = \"ranks\"\nbase = \"base.toml\"\nparallel = 2\n[grid]\nseed = [1, 2, 3]\n\"rotation.frequency\" = [0.0, 1.0]\n",
+    )
+    .unwrap();
+    let file = file.to_str().unwrap();
+    let one = dir.join("one");
+    serial(&["sweep", file, "--quiet", "--out", one.to_str().unwrap()]);
+    let want = std::fs::read_to_string(one.join("results.csv")).unwrap();
+    assert_eq!(want.lines().count(), 7, "{want}");
+    for n in [1, 3] {
+        let out = dir.join(format!("ranks{n}"));
+        let out = out.to_str().unwrap();
+        let o = on_ranks(n, &["sweep", file, "--quiet", "--out", out]);
+        let line = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            line.contains("6 runs finished now, 0 already done"),
+            "{line}"
+        );
+        let got = std::fs::read_to_string(Path::new(out).join("results.csv")).unwrap();
+        assert_eq!(got, want, "{n} ranks");
+        // Again: every run is found finished, none is redone.
+        let o = on_ranks(n, &["sweep", file, "--quiet", "--out", out]);
+        let line = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            line.contains("0 runs finished now, 6 already done"),
+            "{line}"
+        );
+    }
+    // Share 2 of 2 over the ranks: the odd grid indices only.
+    let out = dir.join("share");
+    let out = out.to_str().unwrap();
+    let o = on_ranks(
+        2,
+        &["sweep", file, "--quiet", "--shard", "2/2", "--out", out],
+    );
+    let line = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        line.contains("(share 2/2) on 2 ranks: 3 runs finished now"),
+        "{line}"
+    );
+}

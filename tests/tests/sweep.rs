@@ -183,6 +183,7 @@ fn the_shards_of_a_grid_together_write_the_unsharded_results() {
         parallel: None,
         quiet: true,
         shard: Some("4/3".into()),
+        mpi: false,
     })
     .unwrap_err();
     assert_eq!(e.exit_code(), 2);

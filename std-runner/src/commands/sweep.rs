@@ -23,6 +23,11 @@ pub struct SweepArgs {
     /// one --out folder; results.csv lists every run finished there.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Spread the runs over MPI ranks (`mpirun -n N silodem sweep SWEEP.toml --mpi`):
+    /// rank 0 hands the runs out one at a time, each other rank runs them serially.
+    /// Needs a build with `--features mpi`.
+    #[arg(long)]
+    pub mpi: bool,
 }
 
 /// Arguments of `silodem report`.
@@ -34,6 +39,9 @@ pub struct ReportArgs {
 
 /// `silodem sweep`.
 pub fn sweep(a: &SweepArgs) -> Result<(), CommandError> {
+    if a.mpi {
+        return super::ranks::sweep(a);
+    }
     let shard = a
         .shard
         .as_deref()

@@ -2,7 +2,9 @@
 //! this rank's [`Domain`] and its [`Comm`]. Every rank runs the whole runner (the same
 //! stages, the same runner state) and calls every method below at the same point of the
 //! run: the methods that need the other ranks' particles are collectives, so what each
-//! returns is the same on every rank and equal to what the serial world returns.
+//! returns is the same on every rank and what the serial world returns (the mean kinetic
+//! energy, a compensated sum, is summed in id order rather than the serial storage order:
+//! equal unless the two compensated sums round apart, never seen in the tests).
 
 use super::wire;
 use super::{rank_step, Comm, Domain, RankTimes};

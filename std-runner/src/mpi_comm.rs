@@ -1,13 +1,14 @@
 //! [`Comm`] over MPI (feature `mpi`): one process per rank, one domain each
 //! (`parallel::Distributed`). Messages are the `u64` words of `parallel::wire`; the
-//! ghosts of a step travel in one all-to-all, migration and removals in all-gathers.
+//! ghosts of a step travel to the neighbour slabs only (point to point, with the counts
+//! known from the decomposition), migration and removals in all-gathers.
 //!
 //! MPI is initialised once per process ([`Mpi::init`]) and finalised when the [`Mpi`]
 //! is dropped; the communicators it hands out must not outlive it.
 
 use crate::parallel::{wire, Comm, GhostBatch};
 use mpi::collective::SystemOperation;
-use mpi::datatype::{Partition, PartitionMut};
+use mpi::datatype::PartitionMut;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use mpi::Count;
@@ -123,44 +124,77 @@ impl Comm for MpiComm {
         all
     }
 
-    fn exchange(&self, rank: usize, outgoing: &mut [GhostBatch], incoming: &mut Vec<GhostBatch>) {
+    /// The ghost updates of a step, with the neighbours only: a message to each rank that
+    /// has ghosts of this one's particles and from each that owns ghosts here (`expected`
+    /// says how many), no collective.
+    fn exchange(
+        &self,
+        rank: usize,
+        outgoing: &mut [GhostBatch],
+        expected: &[usize],
+        incoming: &mut Vec<GhostBatch>,
+    ) {
         let n = self.size();
         let mut send = self.send.borrow_mut();
         let mut recv = self.recv.borrow_mut();
         send.clear();
-        let mut send_counts = vec![0 as Count; n];
+        let mut parts = Vec::with_capacity(n);
         for (to, batch) in outgoing.iter().enumerate() {
-            if to == rank {
-                continue;
-            }
             let before = send.len();
-            for u in &batch.updates {
-                wire::put_ghost(&mut send, u);
+            if to != rank {
+                for u in &batch.updates {
+                    wire::put_ghost(&mut send, u);
+                }
             }
-            send_counts[to] = count(send.len() - before);
+            parts.push(before..send.len());
         }
-        let mut recv_counts = vec![0 as Count; n];
-        self.world
-            .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
-        let (send_displs, recv_displs) = (displacements(&send_counts), displacements(&recv_counts));
-        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
+        let sizes: Vec<usize> = (0..n)
+            .map(|r| {
+                if r == rank {
+                    0
+                } else {
+                    expected.get(r).copied().unwrap_or(0) * wire::GHOST_WORDS
+                }
+            })
+            .collect();
         recv.clear();
-        recv.resize(total, 0);
-        {
-            let out = Partition::new(&send[..], &send_counts[..], &send_displs[..]);
-            let mut into = PartitionMut::new(&mut recv[..], &recv_counts[..], &recv_displs[..]);
-            self.world.all_to_all_varcount_into(&out, &mut into);
-        }
-        self.sent(send.len() + n);
-        incoming.clear();
-        for (&c, &d) in recv_counts.iter().zip(&recv_displs) {
-            if c == 0 {
-                continue;
+        recv.resize(sizes.iter().sum(), 0);
+        mpi::request::scope(|scope| {
+            let mut receives = Vec::new();
+            let mut rest: &mut [u64] = &mut recv[..];
+            for (r, &size) in sizes.iter().enumerate() {
+                let (mine, tail) = std::mem::take(&mut rest).split_at_mut(size);
+                rest = tail;
+                if size > 0 {
+                    let from = self.world.process_at_rank(r as mpi::Rank);
+                    receives.push(from.immediate_receive_into(scope, mine));
+                }
             }
-            let mut batch = GhostBatch::default();
-            let words = &recv[d as usize..(d + c) as usize];
-            wire::ghosts(words, &mut batch.updates).unwrap_or_else(|e| panic!("{e}"));
-            incoming.push(batch);
+            let mut sends = Vec::new();
+            for (to, part) in parts.iter().enumerate() {
+                if !part.is_empty() {
+                    let dest = self.world.process_at_rank(to as mpi::Rank);
+                    sends.push(dest.immediate_send(scope, &send[part.clone()]));
+                }
+            }
+            for r in receives {
+                r.wait();
+            }
+            for s in sends {
+                s.wait();
+            }
+        });
+        self.sent(send.len());
+        incoming.clear();
+        let mut at = 0;
+        for size in sizes {
+            if size > 0 {
+                let mut batch = GhostBatch::default();
+                wire::ghosts(&recv[at..at + size], &mut batch.updates)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                incoming.push(batch);
+            }
+            at += size;
         }
     }
 

@@ -41,10 +41,12 @@ fn scene(dir: &Path) -> PathBuf {
 }
 
 /// `mpirun` with what running here needs: root allowed (CI runs as root), more ranks
-/// than cores, no single-copy shared memory (fails in containers).
+/// than cores, no single-copy shared memory (fails in containers), and a time limit, so
+/// that ranks waiting for each other forever fail the test instead of hanging it.
 fn mpirun(n: usize) -> Command {
     let mut c = Command::new("mpirun");
-    c.args(["--oversubscribe", "--bind-to", "none", "-n", &n.to_string()])
+    c.args(["--timeout", "300", "--oversubscribe", "--bind-to", "none"])
+        .args(["-n", &n.to_string()])
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
         .env("OMPI_MCA_btl_vader_single_copy_mechanism", "none");

@@ -38,8 +38,16 @@ pub trait Comm {
     /// Bitwise OR of `flags` over all ranks.
     fn any(&self, rank: usize, flags: u8) -> u8;
     /// Send `outgoing[to]` to each rank; fill `incoming` with what the other ranks sent
-    /// to this one (buffers are reused between steps).
-    fn exchange(&self, rank: usize, outgoing: &mut [GhostBatch], incoming: &mut Vec<GhostBatch>);
+    /// to this one (buffers are reused between steps). `expected[from]`: how many updates
+    /// rank `from` sends this one (known from the decomposition, so that ranks without
+    /// shared memory exchange with their neighbours only).
+    fn exchange(
+        &self,
+        rank: usize,
+        outgoing: &mut [GhostBatch],
+        expected: &[usize],
+        incoming: &mut Vec<GhostBatch>,
+    );
     /// Every rank's `mine`, in rank order (migration and rebalancing).
     fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>>;
     /// Sum of `x` over ranks, added in rank order (diagnostics).
@@ -142,7 +150,13 @@ impl Comm for ThreadComm {
         self.barrier.wait();
         any
     }
-    fn exchange(&self, rank: usize, outgoing: &mut [GhostBatch], incoming: &mut Vec<GhostBatch>) {
+    fn exchange(
+        &self,
+        rank: usize,
+        outgoing: &mut [GhostBatch],
+        _expected: &[usize],
+        incoming: &mut Vec<GhostBatch>,
+    ) {
         for (to, batch) in outgoing.iter_mut().enumerate() {
             if to != rank && !batch.updates.is_empty() {
                 self.mail[to]
@@ -198,6 +212,8 @@ pub struct Domain {
     send: Vec<Vec<usize>>,
     /// (id, slot) of this rank's ghosts, sorted by id.
     ghost_slots: Vec<(u32, usize)>,
+    /// `from[r]`: how many of this rank's ghosts rank r owns (the updates it sends).
+    from: Vec<usize>,
     /// Reused message buffers.
     outbox: Vec<GhostBatch>,
     inbox: Vec<GhostBatch>,
@@ -214,11 +230,15 @@ pub fn ghost_width(plan: &Plan) -> i64 {
 /// Cut `all` (any order) into `n` slabs of (nearly) equal counts along z, ties broken by
 /// id, and give each slab the ghosts within `width` of its owned particles. The result
 /// depends only on the states, so every rank computes the same decomposition.
-pub fn decompose(
-    all: &[RawParticle],
-    n: usize,
-    width: i64,
-) -> Vec<(Vec<RawParticle>, Vec<RawParticle>)> {
+pub fn decompose(all: &[RawParticle], n: usize, width: i64) -> Vec<Slab> {
+    decomposition(all, n, width).0
+}
+
+/// One slab of a decomposition: (owned particles, ghosts).
+pub type Slab = (Vec<RawParticle>, Vec<RawParticle>);
+
+/// [`decompose`], with `from[r][s]`: how many of slab r's ghosts slab s owns.
+pub fn decomposition(all: &[RawParticle], n: usize, width: i64) -> (Vec<Slab>, Vec<Vec<usize>>) {
     let mut order: Vec<usize> = (0..all.len()).collect();
     order.sort_unstable_by_key(|&k| (all[k].pos[2], all[k].id));
     let mut rank_of = vec![0usize; all.len()];
@@ -235,6 +255,7 @@ pub fn decompose(
         hi[r] = hi[r].max(p.pos[2]);
         out[r].0.push(p.clone());
     }
+    let mut from = vec![vec![0usize; n]; n];
     for (k, p) in all.iter().enumerate() {
         for r in 0..n {
             if r != rank_of[k]
@@ -243,10 +264,11 @@ pub fn decompose(
                 && p.pos[2] <= hi[r].saturating_add(width)
             {
                 out[r].1.push(p.clone());
+                from[r][rank_of[k]] += 1;
             }
         }
     }
-    out
+    (out, from)
 }
 
 impl Domain {
@@ -260,7 +282,7 @@ impl Domain {
         n: usize,
     ) -> Domain {
         let width = ghost_width(plan);
-        let parts = decompose(all, n, width);
+        let (parts, mut from) = decomposition(all, n, width);
         let (owned, ghosts) = &parts[rank];
         let world = World::from_states(plan.clone(), steps, walls, owned, ghosts);
         // Which of my owned particles are ghosts elsewhere.
@@ -288,6 +310,7 @@ impl Domain {
             world,
             send,
             ghost_slots,
+            from: std::mem::take(&mut from[rank]),
             outbox: Vec::new(),
             inbox: Vec::new(),
             total: all.len(),
@@ -358,7 +381,7 @@ pub fn rank_step(
             }
         }
         let mut incoming = std::mem::take(&mut dom.inbox);
-        comm.exchange(rank, &mut outgoing, &mut incoming);
+        comm.exchange(rank, &mut outgoing, &dom.from, &mut incoming);
         for batch in &incoming {
             for u in &batch.updates {
                 if let Ok(k) = dom.ghost_slots.binary_search_by_key(&u.id, |e| e.0) {

@@ -217,6 +217,24 @@ fn ranks_that_read_different_scenes_are_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(err.contains("--domains 2: not with --mpi"), "{err}");
+    // The coarse-graining samples every domain of one process: refused before anything
+    // is written.
+    let cg = dir.join("cg.toml");
+    std::fs::write(&cg, format!("{text}\n[cg]\n")).unwrap();
+    let cg_out = dir.join("cg-out");
+    let o = output(
+        mpirun(2)
+            .arg(BIN)
+            .args(["run", cg.to_str().unwrap(), "--mpi", "--quiet", "--out"])
+            .arg(&cg_out),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("cg: a [cg] table is not supported on MPI ranks"),
+        "{err}"
+    );
+    assert!(!cg_out.exists(), "a refused run left {}", cg_out.display());
 }
 
 #[test]

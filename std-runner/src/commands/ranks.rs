@@ -70,12 +70,13 @@ mod with_mpi {
                 source,
             })
             .and_then(|(scene, source)| {
-                Run::start_writing(scene, &source, &a.out, writes).map_err(|source| {
-                    CommandError::Start {
+                // Refused before rank 0 creates the run folder.
+                Run::check_ranks(&scene)
+                    .and_then(|()| Run::start_writing(scene, &source, &a.out, writes))
+                    .map_err(|source| CommandError::Start {
                         what: a.scene.clone(),
                         source,
-                    }
-                })
+                    })
             });
         let run = agree(&mpi, started, &a.scene)?;
         on_ranks(&mpi, run, a.quiet, a.max_steps, &a.out)

@@ -393,18 +393,24 @@ impl Run {
     /// rank 0 writes files). Results do not change. Refused for scenes whose observers
     /// read the particles of every domain (the coarse-graining, `[cg]`).
     pub fn set_ranks(&mut self, comm: Box<dyn Comm>, rank: usize) -> Result<(), RunError> {
-        if self.scene.cg.is_some() {
-            return Err(RunError::Scene(crate::scene::SceneError::unlocated(
-                "cg: a [cg] table is not supported on MPI ranks (its fields are sampled \
-                 from every domain of one process): run it serially or with --domains"
-                    .to_string(),
-            )));
-        }
+        Run::check_ranks(&self.scene)?;
         let world = self.take_world();
         self.engine = Engine::Distributed(Distributed::new(&world, comm, rank));
         self.recording = false;
         self.writes = rank == 0;
         Ok(())
+    }
+
+    /// Whether `scene` can run on MPI ranks: not with a `[cg]` table, whose sampler reads
+    /// the particles and contacts of every domain of one process.
+    pub fn check_ranks(scene: &Scene) -> Result<(), RunError> {
+        match scene.cg {
+            Some(_) => Err(RunError::Scene(crate::scene::SceneError::unlocated(
+                "cg: a [cg] table is not supported on MPI ranks (its fields are sampled from \
+                 every domain of one process): run it serially or with --domains",
+            ))),
+            None => Ok(()),
+        }
     }
 
     /// The whole state as one world, leaving a placeholder in the engine (a collective

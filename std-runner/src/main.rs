@@ -61,6 +61,9 @@ fn main() -> ExitCode {
 
 /// Print `e` on stderr and return its exit status (2: bad input, 1: the work failed).
 fn exit(e: &commands::CommandError) -> ExitCode {
-    eprintln!("{e}");
+    // An MPI rank's failure is printed before the ranks leave (`Reported`).
+    if !matches!(e, commands::CommandError::Reported { .. }) {
+        eprintln!("{e}");
+    }
     ExitCode::from(e.exit_code())
 }

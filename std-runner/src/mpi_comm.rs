@@ -53,6 +53,11 @@ impl Mpi {
         self.comm().all_gather_words(self.rank(), mine)
     }
 
+    /// Wait until every rank is here.
+    pub fn barrier(&self) {
+        self.universe.world().barrier();
+    }
+
     /// Send `words` to rank `to` (blocking until MPI holds them).
     pub fn send_words(&self, to: usize, words: &[u64]) {
         self.universe

@@ -154,6 +154,46 @@ fn one_to_four_ranks_give_the_serial_bits_and_write_once() {
 }
 
 #[test]
+fn recycling_on_ranks_gives_the_serial_bits() {
+    // Particles leaving through the orifice are put back at the top the same step: the
+    // insertion is a collective, on a rank whose storage does not hold the id.
+    let dir = scratch("recycle");
+    let scene = scene(&dir);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    assert!(text.contains("duration = 0.15"));
+    std::fs::write(
+        &scene,
+        text.replacen("duration = 0.15", "duration = 0.15\nrecycle = true", 1),
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let reference = dir.join("serial");
+    serial(&[
+        "run",
+        scene,
+        "--quiet",
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    let want = summary(&reference);
+    let recycled = |dir: &Path| -> u64 {
+        let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["recycled_count"].as_u64().unwrap()
+    };
+    assert!(recycled(&reference) > 20, "{}", recycled(&reference));
+    for n in [2, 3] {
+        let out_dir = dir.join(format!("ranks{n}"));
+        on_ranks(
+            n,
+            &["run", scene, "--quiet", "--out", out_dir.to_str().unwrap()],
+        );
+        assert_eq!(summary(&out_dir), want, "{n} ranks vs serial, recycling");
+        assert_eq!(recycled(&out_dir), recycled(&reference));
+    }
+}
+
+#[test]
 fn checkpoints_cross_between_serial_and_mpi_both_ways() {
     let dir = scratch("resume");
     let scene = scene(&dir);

@@ -66,6 +66,12 @@ pub enum CommandError {
     Sweep(SweepError),
     /// `silodem validate`: a check failed (the table says which).
     ValidationsFailed,
+    /// On an MPI rank: the failure was printed already (before the ranks left together);
+    /// `main` prints nothing more.
+    Reported {
+        /// The exit status.
+        code: u8,
+    },
     /// On one MPI rank that failed where rank 0 did not.
     OnRank {
         /// This rank.
@@ -92,7 +98,9 @@ impl CommandError {
             | CommandError::Argument(_)
             | CommandError::SweepFile(_) => 2,
             CommandError::Run(_) | CommandError::Sweep(_) | CommandError::ValidationsFailed => 1,
-            CommandError::ReportedByRankZero { code, .. } => *code,
+            CommandError::ReportedByRankZero { code, .. } | CommandError::Reported { code } => {
+                *code
+            }
             CommandError::OnRank { source, .. } => source.exit_code(),
         }
     }
@@ -109,6 +117,7 @@ impl std::fmt::Display for CommandError {
             CommandError::Run(e) => write!(f, "error: {e}"),
             CommandError::ValidationsFailed => write!(f, "some validations failed"),
             CommandError::OnRank { rank, source } => write!(f, "rank {rank}: {source}"),
+            CommandError::Reported { .. } => Ok(()),
             CommandError::ReportedByRankZero { rank, .. } => {
                 write!(f, "rank {rank}: stopped on the error rank 0 reports")
             }

@@ -63,6 +63,11 @@ mod with_mpi {
     pub fn run(a: &RunArgs) -> Result<(), CommandError> {
         refuse_domains(a.domains)?;
         let mpi = Mpi::init().map_err(CommandError::Argument)?;
+        let outcome = run_on(&mpi, a);
+        reported(&mpi, outcome)
+    }
+
+    fn run_on(mpi: &Mpi, a: &RunArgs) -> Result<(), CommandError> {
         let writes = mpi.rank() == 0;
         let started = Scene::load(&a.scene)
             .map_err(|source| CommandError::Scene {
@@ -78,21 +83,42 @@ mod with_mpi {
                         source,
                     })
             });
-        let run = agree(&mpi, started, &a.scene)?;
-        on_ranks(&mpi, run, a.quiet, a.max_steps, &a.out)
+        let run = agree(mpi, started, &a.scene)?;
+        on_ranks(mpi, run, a.quiet, a.max_steps, &a.out)
     }
 
     /// `silodem resume --mpi`.
     pub fn resume(a: &ResumeArgs) -> Result<(), CommandError> {
         refuse_domains(a.domains)?;
         let mpi = Mpi::init().map_err(CommandError::Argument)?;
+        let outcome = resume_on(&mpi, a);
+        reported(&mpi, outcome)
+    }
+
+    fn resume_on(mpi: &Mpi, a: &ResumeArgs) -> Result<(), CommandError> {
         let what = a.dir.display().to_string();
         let started = Run::resume(&a.dir).map_err(|source| CommandError::Start {
             what: what.clone(),
             source,
         });
-        let run = agree(&mpi, started, &what)?;
-        on_ranks(&mpi, run, a.quiet, a.max_steps, &a.dir)
+        let run = agree(mpi, started, &what)?;
+        on_ranks(mpi, run, a.quiet, a.max_steps, &a.dir)
+    }
+
+    /// Print this rank's failure (rank 0's, or a rank's own that rank 0 did not share)
+    /// and wait for every rank before any leaves: `mpirun` stops the job as soon as one
+    /// rank exits with an error, which would cut rank 0's message off.
+    fn reported(mpi: &Mpi, outcome: Result<(), CommandError>) -> Result<(), CommandError> {
+        let code = match &outcome {
+            Ok(()) => None,
+            Err(CommandError::ReportedByRankZero { code, .. }) => Some(*code),
+            Err(e) => {
+                eprintln!("{e}");
+                Some(e.exit_code())
+            }
+        };
+        mpi.barrier();
+        code.map_or(Ok(()), |code| Err(CommandError::Reported { code }))
     }
 
     fn refuse_domains(domains: Option<usize>) -> Result<(), CommandError> {
@@ -273,6 +299,11 @@ mod with_mpi {
             .transpose()
             .map_err(CommandError::Argument)?;
         let mpi = Mpi::init().map_err(CommandError::Argument)?;
+        let outcome = sweep_on(&mpi, a, shard);
+        reported(&mpi, outcome)
+    }
+
+    fn sweep_on(mpi: &Mpi, a: &SweepArgs, shard: Option<Shard>) -> Result<(), CommandError> {
         let (rank, size) = (mpi.rank(), mpi.size());
         let read = load(&a.file)
             .map_err(CommandError::SweepFile)
@@ -282,7 +313,7 @@ mod with_mpi {
                 let print = jobs_fingerprint(&all);
                 Ok(((spec, all), print))
             });
-        let (spec, all) = agree_on(&mpi, read, &a.file.display().to_string())?;
+        let (spec, all) = agree_on(mpi, read, &a.file.display().to_string())?;
         let out = a
             .out
             .clone()
@@ -303,9 +334,9 @@ mod with_mpi {
             let mine: Vec<usize> = (0..all.len())
                 .filter(|&i| shard.is_none_or(|s| s.holds(i)))
                 .collect();
-            schedule(&mpi, &all, &mine, &out, quiet(a.quiet))
+            schedule(mpi, &all, &mine, &out, quiet(a.quiet))
         } else {
-            work(&mpi, &all, &out);
+            work(mpi, &all, &out);
             return Ok(());
         };
         let r = outcome?;

@@ -111,6 +111,7 @@ fn run_host(scene: &str, max_steps: Option<u64>, dir: &Path) {
         domains: Some(1),
         animate: false,
         frame_interval: 0.02,
+        mpi: false,
     })
     .unwrap_or_else(|e| panic!("host run of {scene}: {e}"));
 }

@@ -7,6 +7,7 @@
 
 pub mod cg;
 pub mod plan;
+pub mod ranks;
 pub mod run;
 pub mod scene;
 pub mod sweep;
@@ -65,6 +66,27 @@ pub enum CommandError {
     Sweep(SweepError),
     /// `silodem validate`: a check failed (the table says which).
     ValidationsFailed,
+    /// On an MPI rank: the failure was printed already (before the ranks left together);
+    /// `main` prints nothing more.
+    Reported {
+        /// The exit status.
+        code: u8,
+    },
+    /// On one MPI rank that failed where rank 0 did not.
+    OnRank {
+        /// This rank.
+        rank: usize,
+        /// What failed.
+        source: Box<CommandError>,
+    },
+    /// On an MPI rank other than 0: the error every rank met, printed by rank 0 (the
+    /// exit status is the one rank 0 exits with).
+    ReportedByRankZero {
+        /// This rank.
+        rank: usize,
+        /// Rank 0's exit status.
+        code: u8,
+    },
 }
 
 impl CommandError {
@@ -76,6 +98,10 @@ impl CommandError {
             | CommandError::Argument(_)
             | CommandError::SweepFile(_) => 2,
             CommandError::Run(_) | CommandError::Sweep(_) | CommandError::ValidationsFailed => 1,
+            CommandError::ReportedByRankZero { code, .. } | CommandError::Reported { code } => {
+                *code
+            }
+            CommandError::OnRank { source, .. } => source.exit_code(),
         }
     }
 }
@@ -90,6 +116,11 @@ impl std::fmt::Display for CommandError {
             CommandError::SweepFile(e) | CommandError::Sweep(e) => write!(f, "error: {e}"),
             CommandError::Run(e) => write!(f, "error: {e}"),
             CommandError::ValidationsFailed => write!(f, "some validations failed"),
+            CommandError::OnRank { rank, source } => write!(f, "rank {rank}: {source}"),
+            CommandError::Reported { .. } => Ok(()),
+            CommandError::ReportedByRankZero { rank, .. } => {
+                write!(f, "rank {rank}: stopped on the error rank 0 reports")
+            }
         }
     }
 }
@@ -142,6 +173,42 @@ mod tests {
                 .starts_with("error: no-such-scene.toml: cannot read scene file"),
             "{e}"
         );
+    }
+
+    #[cfg(not(feature = "mpi"))]
+    #[test]
+    fn mpi_in_a_build_without_the_feature_says_how_to_build_it() {
+        let e = run::run(&run::RunArgs {
+            scene: "tiny".into(),
+            out: "no-such-run-folder".into(),
+            quiet: true,
+            max_steps: Some(1),
+            domains: None,
+            animate: false,
+            frame_interval: 0.02,
+            mpi: true,
+        })
+        .unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let m = e.to_string();
+        assert!(
+            m.starts_with("error: --mpi: this silodem was built without MPI"),
+            "{m}"
+        );
+        assert!(
+            m.contains("cargo build --release -p silodem --features mpi"),
+            "{m}"
+        );
+        assert!(!std::path::Path::new("no-such-run-folder").exists());
+        let e = run::resume(&run::ResumeArgs {
+            dir: "no-such-run-folder".into(),
+            quiet: true,
+            max_steps: None,
+            domains: None,
+            mpi: true,
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("--features mpi"), "{e}");
     }
 
     #[test]

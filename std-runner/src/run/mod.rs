@@ -40,6 +40,7 @@ pub use plan::{describe_plan, plan_scene};
 use crate::engine::Engine;
 use crate::flow::Exit;
 use crate::io::{create_dir_all, read, read_to_string, write_atomically};
+use crate::parallel::{Comm, Distributed};
 use crate::scene::Scene;
 use progress::Progress;
 use serde::{Deserialize, Serialize};
@@ -274,6 +275,9 @@ pub struct Run {
     recording: bool,
     /// Stop when the fill decides to open, without opening (a bed for branching).
     until_opening: bool,
+    /// Whether this process writes the run's files (false on MPI ranks other than 0,
+    /// which compute the same run in lock-step).
+    writes: bool,
 }
 
 impl Run {
@@ -321,6 +325,17 @@ impl Run {
 
     /// Start a new run of `scene` (its TOML `source` is copied into `dir`).
     pub fn start(scene: Scene, source: &str, dir: &Path) -> Result<Run, RunError> {
+        Run::start_writing(scene, source, dir, true)
+    }
+
+    /// [`Run::start`], writing the run's files only when `writes` (on one MPI rank of
+    /// several: the others compute the same run and write nothing).
+    pub fn start_writing(
+        scene: Scene,
+        source: &str,
+        dir: &Path,
+        writes: bool,
+    ) -> Result<Run, RunError> {
         let plan = plan_scene(&scene, source)?;
         let particles = if scene.particles.list.is_empty() && scene.particles.csv.is_none() {
             insert_particles(&scene)?
@@ -328,7 +343,9 @@ impl Run {
             scene.explicit_particles()?
         };
         let world = World::new(plan, &particles)?;
-        save_scene(&scene, source, dir)?;
+        if writes {
+            save_scene(&scene, source, dir)?;
+        }
         let observers = observers_of(&scene, dir)?;
         let mut state = RunState {
             cg: None,
@@ -359,6 +376,7 @@ impl Run {
             observers,
             recording: false,
             until_opening: false,
+            writes,
         })
     }
 
@@ -447,6 +465,7 @@ impl Run {
             observers,
             recording: false,
             until_opening: false,
+            writes: true,
         })
     }
 
@@ -481,6 +500,7 @@ impl Run {
             observers,
             recording: false,
             until_opening: false,
+            writes: true,
         })
     }
 
@@ -495,14 +515,51 @@ impl Run {
 
     /// Run on `n` domains from now on (1: serial). Results do not change.
     pub fn set_domains(&mut self, n: usize) {
-        let placeholder = Engine::Serial(self.engine.empty_like());
-        let world = match std::mem::replace(&mut self.engine, placeholder) {
-            Engine::Serial(w) => w,
-            Engine::Parallel(d) => d.gather(),
-        };
+        let world = self.take_world();
         self.engine = Engine::new(world, n);
         // The new engine records nothing until asked.
         self.recording = false;
+    }
+
+    /// Run as rank `rank` of the processes `comm` connects, one domain each, from now on
+    /// (every rank calls it on the same run, and then advances it in lock-step; only
+    /// rank 0 writes files). Results do not change. Refused for scenes whose observers
+    /// read the particles of every domain (the coarse-graining, `[cg]`).
+    pub fn set_ranks(&mut self, comm: Box<dyn Comm>, rank: usize) -> Result<(), RunError> {
+        Run::check_ranks(&self.scene)?;
+        let world = self.take_world();
+        self.engine = Engine::Distributed(Distributed::new(&world, comm, rank));
+        self.recording = false;
+        self.writes = rank == 0;
+        Ok(())
+    }
+
+    /// Whether `scene` can run on MPI ranks: not with a `[cg]` table, whose sampler reads
+    /// the particles and contacts of every domain of one process.
+    pub fn check_ranks(scene: &Scene) -> Result<(), RunError> {
+        match scene.cg {
+            Some(_) => Err(RunError::Scene(crate::scene::SceneError::unlocated(
+                "cg: a [cg] table is not supported on MPI ranks (its fields are sampled from \
+                 every domain of one process): run it serially or with --domains",
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// The whole state as one world, leaving a placeholder in the engine (a collective
+    /// over processes).
+    fn take_world(&mut self) -> World {
+        let placeholder = Engine::Serial(self.engine.empty_like());
+        match std::mem::replace(&mut self.engine, placeholder) {
+            Engine::Serial(w) => w,
+            Engine::Parallel(d) => d.gather(),
+            Engine::Distributed(d) => d.gather(),
+        }
+    }
+
+    /// Whether this process writes the run's files.
+    pub fn writes(&self) -> bool {
+        self.writes
     }
 
     /// Step until the run is done or stopped; write checkpoints, dumps and outputs.
@@ -585,11 +642,23 @@ impl Run {
         Ok(self.state.opening.is_some().then_some(cost))
     }
 
-    /// Whether to stop before the next step: done, asked to stop, or out of steps.
-    fn stops(&self, opts: &RunOptions, steps_at_start: u64) -> bool {
+    /// Whether to stop before the next step: done, asked to stop, or out of steps. Over
+    /// processes a stop asked on one rank (its Ctrl-C flag) is told to the others in the
+    /// next step, and all stop after that same step.
+    fn stops(&mut self, opts: &RunOptions, steps_at_start: u64) -> bool {
+        let asked = opts.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let stopped = match &mut self.engine {
+            Engine::Distributed(d) => {
+                if asked {
+                    d.ask_stop();
+                }
+                d.stop_agreed()
+            }
+            _ => asked,
+        };
         self.state.phase == Phase::Done
             || (self.until_opening && self.state.opening.is_some())
-            || opts.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+            || stopped
             || opts
                 .max_steps
                 .is_some_and(|m| self.engine.steps() - steps_at_start >= m)

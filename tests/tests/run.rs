@@ -344,6 +344,43 @@ fn recycling_keeps_the_bed_full_at_a_steady_rate() {
     );
 }
 
+/// Recycling on domains: a removed particle is retired in place until the next refresh
+/// and its id goes back in at once; the run must end as the serial one does.
+#[test]
+fn recycling_on_domains_gives_the_serial_run() {
+    let mut scene = tiny();
+    scene.discharge.recycle = true;
+    scene.discharge.duration = 0.4;
+    scene.rotation.frequency = 1.0;
+    scene.output.plots = false;
+    let (serial, _) = run_scene(&scene, "recycle-serial", None);
+    assert!(serial.recycled_count > 30, "{}", serial.recycled_count);
+    for domains in [2, 3] {
+        let text = scene.to_toml();
+        let dir = std::env::temp_dir().join(format!(
+            "silodem-run-{}-recycle-{domains}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut run = Run::start(Scene::parse(&text).unwrap(), &text, &dir).unwrap();
+        run.set_domains(domains);
+        let s = run
+            .advance(&RunOptions {
+                quiet: true,
+                stop: None,
+                max_steps: None,
+            })
+            .unwrap_or_else(|e| panic!("{domains} domains: {e}"));
+        assert_eq!(s.recycled_count, serial.recycled_count, "{domains} domains");
+        assert_eq!(
+            (s.state_hash, s.run_hash),
+            (serial.state_hash.clone(), serial.run_hash.clone()),
+            "{domains} domains"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
 /// The run hash covers what the state hash leaves out: two runs of one scene that differ
 /// only in how often M(t) is sampled end with the same particles (state hash) but a
 /// different runner state (run hash).

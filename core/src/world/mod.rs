@@ -209,10 +209,14 @@ impl World {
         }
     }
 
-    /// Add a particle (validated like the initial ones; its id must be new). Its force
-    /// at the current time is taken as zero until the next step computes it.
+    /// Add a particle (validated like the initial ones; its id must not be in use by a
+    /// particle of this world: a retired slot, see [`World::retire`], may still hold it,
+    /// as after a decomposed removal that recycles the id at once). Its force at the
+    /// current time is taken as zero until the next step computes it.
     pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
-        if self.p.id.contains(&init.id) {
+        let p = &self.p;
+        let in_use = (0..p.id.len()).any(|k| p.id[k] == init.id && p.flags[k] & RETIRED == 0);
+        if in_use {
             return Err(ConfigError::new(
                 "particles.id",
                 init.id,

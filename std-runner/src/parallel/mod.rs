@@ -683,11 +683,14 @@ impl Decomposed {
 
     /// Insert a particle (it joins a domain at the next step's refresh).
     pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
-        if self
-            .domains
-            .iter()
-            .any(|d| d.world.slots_of(&[init.id])[0].is_some())
-        {
+        // A particle removed in this step is retired in place until the refresh, still
+        // holding its id: recycling reinserts that id at once, as a serial run does.
+        let in_use = |w: &World| {
+            let p = w.particles();
+            (0..w.len())
+                .any(|k| p.id[k] == init.id && p.flags[k] & silodem_core::world::RETIRED == 0)
+        };
+        if self.domains.iter().any(|d| in_use(&d.world)) {
             return Err(ConfigError::new(
                 "particles.id",
                 init.id,

@@ -28,7 +28,11 @@ pub trait Observer: Send {
     fn after_step(&self, _state: &mut RunState, _engine: &Engine, _records_complete: bool) {}
     /// After the step's exits were appended to `state.exits`.
     fn after_exits(&self, _scene: &Scene, _state: &mut RunState) {}
-    /// At the end of a session, before `summary.json`: write this observer's outputs
+    /// At the end of a session, on every process of the run (all MPI ranks, so that it
+    /// may take a snapshot, which is a collective), before [`Observer::write_outputs`].
+    fn session_end(&self, _state: &RunState, _engine: &Engine) {}
+    /// At the end of a session, before `summary.json`, on the process that writes the
+    /// run's files only: write this observer's outputs
     /// (`engine`: the state at the end of the session).
     fn write_outputs(
         &self,

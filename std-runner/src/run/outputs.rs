@@ -81,6 +81,9 @@ impl Run {
         particle_steps: f64,
     ) -> Result<Summary, RunError> {
         let summary = self.summary(wall, particle_steps);
+        for o in &self.observers {
+            o.session_end(&self.state, &self.engine);
+        }
         if !self.writes {
             return Ok(summary);
         }

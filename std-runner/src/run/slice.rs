@@ -137,8 +137,10 @@ pub struct Snapshots {
     view: View,
     duration: f64,
     taken: Mutex<[bool; 2]>,
-    /// A snapshot that could not be written (reported at the end of the session).
-    failed: Mutex<Option<RunError>>,
+    /// Snapshots taken and not yet drawn: (index in [`SNAPSHOTS`], caption, frame). They
+    /// are drawn at the end of the session, by the process that writes the run's files
+    /// (on MPI only rank 0; every rank takes them, a snapshot being a collective).
+    pending: Mutex<Vec<(usize, &'static str, Frame)>>,
 }
 
 /// The snapshot files, in `plots/`.
@@ -153,7 +155,7 @@ impl Snapshots {
             view: View::of(scene)?,
             duration: scene.discharge.duration,
             taken: Mutex::new([0, 1].map(|k| plots.join(SNAPSHOTS[k]).exists())),
-            failed: Mutex::new(None),
+            pending: Mutex::new(Vec::new()),
         })
     }
 
@@ -181,10 +183,21 @@ impl Observer for Snapshots {
             if !taken[k] && due {
                 taken[k] = true;
                 let frame = capture(engine, self.view.orifice_diameter);
-                if let Err(e) = self.write(k, what, &frame, state) {
-                    self.failed.lock().expect("snapshots").get_or_insert(e);
-                }
+                self.pending
+                    .lock()
+                    .expect("snapshots")
+                    .push((k, what, frame));
             }
+        }
+    }
+
+    fn session_end(&self, state: &RunState, engine: &Engine) {
+        if state.phase == super::Phase::Done && state.fill.is_some() {
+            let frame = capture(engine, self.view.orifice_diameter);
+            self.pending
+                .lock()
+                .expect("snapshots")
+                .push((2, "end", frame));
         }
     }
 
@@ -193,14 +206,11 @@ impl Observer for Snapshots {
         _dir: &Path,
         _scene: &Scene,
         state: &RunState,
-        engine: &Engine,
+        _engine: &Engine,
     ) -> Result<(), RunError> {
-        if let Some(e) = self.failed.lock().expect("snapshots").take() {
-            return Err(e);
-        }
-        if state.phase == super::Phase::Done && state.fill.is_some() {
-            let frame = capture(engine, self.view.orifice_diameter);
-            self.write(2, "end", &frame, state)?;
+        let pending = std::mem::take(&mut *self.pending.lock().expect("snapshots"));
+        for (k, what, frame) in &pending {
+            self.write(*k, what, frame, state)?;
         }
         Ok(())
     }

@@ -1,6 +1,7 @@
 //! Building and running the project for another target from a test (the
 //! cross-platform checks in `tests/cross_platform*.rs`).
 
+use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -75,4 +76,9 @@ pub fn runs(program: &str) -> bool {
         Command::new(program).arg("--version").output(),
         Ok(o) if o.status.success()
     )
+}
+
+/// A line on the real stderr (not captured by libtest, so it shows in every log).
+pub fn loud(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
 }

@@ -14,19 +14,13 @@
 //! starting with `SKIPPED:` (to the process's stderr, past the test harness's capture)
 //! and returns; `.ci/run` installs both so that in CI it really runs.
 
-use silodem_tests::build::{clean_command, output_text, runs, std_installed};
+use silodem_tests::build::{clean_command, loud, output_text, runs, std_installed};
 use silodem_tests::{embedded_scene, golden};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
 const TARGET: &str = "thumbv7em-none-eabihf";
-
-/// A line on the real stderr (not captured by libtest, so it shows in every log).
-fn loud(line: &str) {
-    let _ = writeln!(std::io::stderr(), "{line}");
-}
 
 fn embedded_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../embedded")

@@ -25,8 +25,7 @@ use silodem::commands::run::{run, RunArgs};
 use silodem::run::plan_scene;
 use silodem::scene::Scene;
 use silodem_core::World;
-use silodem_tests::build::{clean_command, output_text, runs, std_installed};
-use std::io::Write;
+use silodem_tests::build::{clean_command, loud, output_text, runs, std_installed};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -37,10 +36,6 @@ const SYSROOT: &str = "/usr/aarch64-linux-gnu";
 /// The default scene's steps: its bed opens at 0.34 s (17 000 steps of 2e-5 s); 5 000
 /// steps of discharge follow.
 const DEFAULT_STEPS: u64 = 22_000;
-
-fn loud(line: &str) {
-    let _ = writeln!(std::io::stderr(), "{line}");
-}
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")

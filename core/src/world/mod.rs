@@ -214,9 +214,7 @@ impl World {
     /// as after a decomposed removal that recycles the id at once). Its force at the
     /// current time is taken as zero until the next step computes it.
     pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
-        let p = &self.p;
-        let in_use = (0..p.id.len()).any(|k| p.id[k] == init.id && p.flags[k] & RETIRED == 0);
-        if in_use {
+        if self.id_in_use(init.id) {
             return Err(ConfigError::new(
                 "particles.id",
                 init.id,
@@ -224,6 +222,12 @@ impl World {
             ));
         }
         self.push_particle(init)
+    }
+
+    /// Whether a particle of this world (owned or ghost, not retired) has id `id`.
+    pub fn id_in_use(&self, id: u32) -> bool {
+        let p = &self.p;
+        (0..p.id.len()).any(|k| p.id[k] == id && p.flags[k] & RETIRED == 0)
     }
 
     /// Set (or clear) the rotation schedule of wall `index` from now on.

@@ -340,14 +340,12 @@ mod with_mpi {
             return Ok(());
         };
         let r = outcome?;
-        println!(
-            "{}{} on {size} ranks: {} runs finished now, {} already done, {} unfinished -> {}",
-            spec.name,
-            shard.map_or(String::new(), |s| format!(" (share {s})")),
-            r.ran.len(),
-            r.skipped.len(),
-            r.unfinished.len(),
-            out.join("results.csv").display()
+        super::super::sweep::print_outcome(
+            &spec.name,
+            shard,
+            &format!(" on {size} ranks"),
+            &r,
+            &out,
         );
         Ok(())
     }

@@ -1,8 +1,8 @@
 //! `silodem sweep` (a grid of runs) and `silodem report` (its fits, figures and claims).
 
 use super::{install_ctrl_c, quiet, CommandError, STOP};
-use crate::sweep::{load, run_sweep, Shard, SweepOptions};
-use std::path::PathBuf;
+use crate::sweep::{load, run_sweep, Shard, SweepOptions, SweepOutcome};
+use std::path::{Path, PathBuf};
 
 /// Arguments of `silodem sweep`.
 #[derive(clap::Args, Debug)]
@@ -63,15 +63,7 @@ pub fn sweep(a: &SweepArgs) -> Result<(), CommandError> {
         shard,
     };
     let r = run_sweep(&spec, &base, &out, &opts)?;
-    println!(
-        "{}{}: {} runs finished now, {} already done, {} unfinished -> {}",
-        spec.name,
-        shard.map_or(String::new(), |s| format!(" (share {s})")),
-        r.ran.len(),
-        r.skipped.len(),
-        r.unfinished.len(),
-        out.join("results.csv").display()
-    );
+    print_outcome(&spec.name, shard, "", &r, &out);
     let f = &r.fill;
     if f.beds > 0 {
         println!(
@@ -86,6 +78,25 @@ pub fn sweep(a: &SweepArgs) -> Result<(), CommandError> {
         );
     }
     Ok(())
+}
+
+/// The line a sweep ends with: its name, share and `place` (e.g. " on 3 ranks"), the runs
+/// finished now, already done and unfinished, and where `results.csv` is.
+pub(super) fn print_outcome(
+    name: &str,
+    shard: Option<Shard>,
+    place: &str,
+    r: &SweepOutcome,
+    out: &Path,
+) {
+    println!(
+        "{name}{}{place}: {} runs finished now, {} already done, {} unfinished -> {}",
+        shard.map_or(String::new(), |s| format!(" (share {s})")),
+        r.ran.len(),
+        r.skipped.len(),
+        r.unfinished.len(),
+        out.join("results.csv").display()
+    );
 }
 
 /// `silodem report`.

@@ -685,12 +685,7 @@ impl Decomposed {
     pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
         // A particle removed in this step is retired in place until the refresh, still
         // holding its id: recycling reinserts that id at once, as a serial run does.
-        let in_use = |w: &World| {
-            let p = w.particles();
-            (0..w.len())
-                .any(|k| p.id[k] == init.id && p.flags[k] & silodem_core::world::RETIRED == 0)
-        };
-        if self.domains.iter().any(|d| in_use(&d.world)) {
+        if self.domains.iter().any(|d| d.world.id_in_use(init.id)) {
             return Err(ConfigError::new(
                 "particles.id",
                 init.id,

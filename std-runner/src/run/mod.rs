@@ -44,7 +44,7 @@ use crate::parallel::{Comm, Distributed};
 use crate::scene::Scene;
 use progress::Progress;
 use serde::{Deserialize, Serialize};
-use silodem_core::World;
+use silodem_core::{Plan, World};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -229,6 +229,23 @@ pub(crate) fn hash_bytes(h: &mut silodem_core::hash::StateHasher, bytes: &[u8]) 
     }
 }
 
+/// The world and runner state of a checkpoint image `bytes` read from `path`.
+fn restore_checkpoint(
+    plan: Plan,
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(World, RunState), RunError> {
+    let (world, extra) = World::restore(plan, bytes).map_err(|e| RunError::Checkpoint {
+        path: path.to_path_buf(),
+        cause: CheckpointCause::Image(e),
+    })?;
+    let state = serde_json::from_slice(&extra).map_err(|e| RunError::Checkpoint {
+        path: path.to_path_buf(),
+        cause: CheckpointCause::RunnerState(e),
+    })?;
+    Ok((world, state))
+}
+
 /// Write `scene.toml` into the run folder `dir` (created). The folder must be
 /// self-contained for `resume`: a CSV particle list is copied next to the scene and the
 /// saved scene points at the copy.
@@ -346,8 +363,7 @@ impl Run {
         if writes {
             save_scene(&scene, source, dir)?;
         }
-        let observers = observers_of(&scene, dir)?;
-        let mut state = RunState {
+        let state = RunState {
             cg: None,
             phase: Phase::Fill,
             initial_count: world.len(),
@@ -365,6 +381,19 @@ impl Run {
             particle_steps: 0.0,
             opening: None,
         };
+        Run::assemble(scene, dir, world, state, writes)
+    }
+
+    /// A serial run of `scene` in `dir` from `world` and `state`, with the scene's
+    /// observers attached to the state.
+    fn assemble(
+        scene: Scene,
+        dir: &Path,
+        world: World,
+        mut state: RunState,
+        writes: bool,
+    ) -> Result<Run, RunError> {
+        let observers = observers_of(&scene, dir)?;
         for o in &observers {
             o.attach(&mut state);
         }
@@ -428,15 +457,7 @@ impl Run {
             let sum = checksum(&bytes[..n - 8]);
             bytes[n - 8..].copy_from_slice(&sum.to_le_bytes());
         }
-        let (world, extra) = World::restore(plan, &bytes).map_err(|e| RunError::Checkpoint {
-            path: path.clone(),
-            cause: CheckpointCause::Image(e),
-        })?;
-        let mut state: RunState =
-            serde_json::from_slice(&extra).map_err(|e| RunError::Checkpoint {
-                path: path.clone(),
-                cause: CheckpointCause::RunnerState(e),
-            })?;
+        let (world, state) = restore_checkpoint(plan, &bytes, &path)?;
         if state.phase != Phase::Fill || state.opening.is_none() {
             return Err(RunError::Bed {
                 dir: bed_dir.to_path_buf(),
@@ -453,20 +474,7 @@ impl Run {
                 }
             }
         }
-        let observers = observers_of(&scene, dir)?;
-        for o in &observers {
-            o.attach(&mut state);
-        }
-        Ok(Run {
-            scene,
-            dir: dir.to_path_buf(),
-            engine: Engine::Serial(world),
-            state,
-            observers,
-            recording: false,
-            until_opening: false,
-            writes: true,
-        })
+        Run::assemble(scene, dir, world, state, true)
     }
 
     /// Continue the run saved in `dir` (its `scene.toml` and `checkpoint.bin`).
@@ -479,29 +487,8 @@ impl Run {
         let plan = plan_scene(&scene, &source)?;
         let path = dir.join("checkpoint.bin");
         let bytes = read(&path)?;
-        let (world, extra) = World::restore(plan, &bytes).map_err(|e| RunError::Checkpoint {
-            path: path.clone(),
-            cause: CheckpointCause::Image(e),
-        })?;
-        let mut state: RunState =
-            serde_json::from_slice(&extra).map_err(|e| RunError::Checkpoint {
-                path: path.clone(),
-                cause: CheckpointCause::RunnerState(e),
-            })?;
-        let observers = observers_of(&scene, dir)?;
-        for o in &observers {
-            o.attach(&mut state);
-        }
-        Ok(Run {
-            scene,
-            dir: dir.to_path_buf(),
-            engine: Engine::Serial(world),
-            state,
-            observers,
-            recording: false,
-            until_opening: false,
-            writes: true,
-        })
+        let (world, state) = restore_checkpoint(plan, &bytes, &path)?;
+        Run::assemble(scene, dir, world, state, true)
     }
 
     /// Keep a slice frame every `frame_interval` s of the discharge from now on and write

@@ -31,9 +31,6 @@ const HALF_SHELL: [[i64; 3]; 13] = [
 pub struct NeighbourList {
     /// Candidate pairs as storage indices.
     pub pairs: Vec<[u32; 2]>,
-    /// Per pair: equivalent radius r_a r_b/(r_a+r_b) and reduced mass m_a m_b/(m_a+m_b),
-    /// computed once per build (the same expressions, so the same bits, as per step).
-    pub constants: Vec<[f64; 2]>,
     /// Wall candidates as (storage index, wall index): the particles within a skin of
     /// a wall surface at build time, in storage then wall order.
     pub walls: Vec<[u32; 2]>,
@@ -103,9 +100,8 @@ impl NeighbourList {
     }
 
     /// Build the pair list; `pos` and `radius` must be in the order returned by `sort`.
-    pub fn build_pairs(&mut self, pos: &[[i64; 3]], radius: &[f64], mass: &[f64], skin: f64) {
+    pub fn build_pairs(&mut self, pos: &[[i64; 3]], radius: &[f64], skin: f64) {
         self.pairs.clear();
-        self.constants.clear();
         let dims = self.dims;
         let start = &self.cell_start;
         let reach = |a: usize, b: usize| {
@@ -127,7 +123,6 @@ impl NeighbourList {
                         for b in a + 1..e {
                             if reach(a, b) {
                                 self.pairs.push([a as u32, b as u32]);
-                                self.constants.push(pair_constants(radius, mass, a, b));
                             }
                         }
                     }
@@ -142,7 +137,6 @@ impl NeighbourList {
                             for b in ds..de {
                                 if reach(a, b) {
                                     self.pairs.push([a as u32, b as u32]);
-                                    self.constants.push(pair_constants(radius, mass, a, b));
                                 }
                             }
                         }
@@ -152,13 +146,6 @@ impl NeighbourList {
         }
         self.builds += 1;
     }
-}
-
-/// r_eff and m_red of a pair (symmetric in a and b, bit for bit).
-#[inline(always)]
-fn pair_constants(radius: &[f64], mass: &[f64], a: usize, b: usize) -> [f64; 2] {
-    let (ra, rb, ma, mb) = (radius[a], radius[b], mass[a], mass[b]);
-    [ra * rb / (ra + rb), ma * mb / (ma + mb)]
 }
 
 fn bounds(pos: &[[i64; 3]]) -> ([i64; 3], [i64; 3]) {

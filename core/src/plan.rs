@@ -409,8 +409,8 @@ impl Plan {
     }
 
     /// Bytes of kernel state per particle (for memory estimates), from the real sizes of
-    /// the per-particle arrays and of the candidate-list slots (pair, its constants and,
-    /// with friction, its spring), at [`PAIRS_PER_PARTICLE`] candidate pairs a particle
+    /// the per-particle arrays and of the candidate-list slots (pair and, with friction,
+    /// its spring), at [`PAIRS_PER_PARTICLE`] candidate pairs a particle
     /// (a settled bed). [`crate::World::state_bytes`] measures a world.
     pub fn bytes_per_particle(&self) -> usize {
         use core::mem::size_of;
@@ -424,7 +424,6 @@ impl Plan {
             + 2 * size_of::<glam::DVec3>() // velocity, angular velocity
             + if self.models.orientation { size_of::<glam::DQuat>() } else { 0 };
         let per_pair = size_of::<[u32; 2]>()
-            + size_of::<[f64; 2]>()
             + if self.models.tangential {
                 size_of::<glam::DVec3>() + size_of::<bool>()
             } else {

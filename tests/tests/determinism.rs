@@ -1,6 +1,7 @@
 //! First determinism properties of the kernel (the full suite — golden hashes, other
 //! platforms, checkpoints — builds on these): the same scene gives the same state hash,
-//! and the storage order of the particles does not change a bit.
+//! the storage order of the particles does not change a bit, and neither does where the
+//! contact constants come from.
 
 use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
@@ -62,4 +63,30 @@ fn storage_order_does_not_matter() {
         assert!(worlds.iter().all(|w| w.state_hash() == h));
     }
     assert!(worlds[0].contact_count() > 0);
+}
+
+#[test]
+fn contact_constants_from_the_species_table_or_per_contact_are_the_same_bits() {
+    // Three sizes (three species, so the table is used) of the gas's radii.
+    let parts: Vec<ParticleInit> = gas()
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| ParticleInit {
+            radius: [0.8, 0.9, 1.0][k % 3] * PAPER_RADIUS,
+            ..p
+        })
+        .collect();
+    let mut table = small_silo(&parts);
+    let mut each = small_silo(&parts);
+    each.tabulate_pair_constants(false);
+    for _ in 0..10 {
+        table.run(100).unwrap();
+        each.run(100).unwrap();
+        assert_eq!(table.state_hash(), each.state_hash());
+    }
+    assert!(table.contact_count() > 0);
+    // The hash does see the difference between the two size sets.
+    let mut other = small_silo(&gas());
+    other.run(1000).unwrap();
+    assert_ne!(other.state_hash(), table.state_hash());
 }

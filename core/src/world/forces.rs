@@ -168,8 +168,9 @@ impl World {
         // covers all of them (the compiler drops the others).
         let np = p.id.len();
         let (ids, radius, pos, vel) = (&p.id[..np], &p.radius[..np], &p.pos[..np], &p.vel[..np]);
-        let (omega, material) = (&p.omega[..np], &p.material[..np]);
-        let (pairs, constants) = (&self.grid.pairs[..], &self.grid.constants[..pairs_len]);
+        let (omega, material, mass) = (&p.omega[..np], &p.material[..np], &p.mass[..np]);
+        let pairs = &self.grid.pairs[..pairs_len];
+        let (species, table) = (&p.species[..np], &self.pair_table);
         // Without friction the history is empty (and never indexed).
         let hl = if tangential { pairs_len } else { 0 };
         let (on, xis) = (&mut h.pair_on[..hl], &mut h.pair_xi[..hl]);
@@ -177,11 +178,11 @@ impl World {
             for (o, &q) in out.iter_mut().zip(chunk) {
                 let q = q as usize;
                 let [a, b] = pairs[q];
-                let [r_eff, reduced_mass] = constants[q];
                 let (a, b) = (a as usize, b as usize);
                 if a >= np || b >= np {
                     unreachable!("candidate pairs index storage");
                 }
+                let [r_eff, reduced_mass] = table.get(species[a], species[b], a, b, radius, mass);
                 // Canonical orientation: the lower id is i, so both sides get the same bits.
                 let (i, j) = if ids[a] < ids[b] { (a, b) } else { (b, a) };
                 let (ri, rj) = (radius[i], radius[j]);

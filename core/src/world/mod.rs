@@ -27,6 +27,7 @@ mod step;
 pub use decomposition::GhostUpdate;
 pub use forces::{pair_overlap, ContactRecord};
 pub use hash::hash_states;
+use particles::PairTable;
 pub use particles::{Particles, RawParticle};
 pub use step::fincham_orientation;
 
@@ -66,6 +67,8 @@ pub struct World {
     /// (radius bits, material).
     species: Vec<Species>,
     species_index: BTreeMap<(u64, u16), u32>,
+    /// Contact constants per pair of species (when there are few).
+    pair_table: PairTable,
     needs_build: bool,
     steps: u64,
     contacts: usize,
@@ -157,6 +160,7 @@ impl World {
             history: History::default(),
             species: Vec::new(),
             species_index: BTreeMap::new(),
+            pair_table: PairTable::default(),
             needs_build: true,
             steps: 0,
             contacts: 0,

@@ -89,6 +89,10 @@ impl Derived {
 pub(crate) struct Species {
     /// Gravity on the particle, force units.
     pub(crate) grav: [i128; 3],
+    /// Radius, m.
+    pub(crate) radius: f64,
+    /// Mass, kg.
+    pub(crate) mass: f64,
     /// Velocity per momentum unit, (m/s)/unit.
     pub(crate) vel_per_mom: f64,
     /// Angular velocity per angular-momentum unit.
@@ -96,6 +100,15 @@ pub(crate) struct Species {
 }
 
 impl World {
+    /// Compute each contact's r_eff and m_red from its particles (`false`) instead of
+    /// looking them up per pair of species (`true`, the default when there are at most 32
+    /// species). For tests: both give the same bits.
+    #[doc(hidden)]
+    pub fn tabulate_pair_constants(&mut self, on: bool) {
+        self.pair_table.off = !on;
+        self.pair_table.rebuild(&self.species);
+    }
+
     /// The species index of a particle of this radius and material (created if new).
     fn species_for(&mut self, radius: f64, material: u16, d: &Derived) -> u32 {
         let key = (radius.to_bits(), material);
@@ -105,11 +118,81 @@ impl World {
         let s = self.species.len() as u32;
         self.species.push(Species {
             grav: d.grav,
+            radius,
+            mass: d.mass,
             vel_per_mom: d.vel_per_mom,
             omega_per_ang: d.omega_per_ang,
         });
         self.species_index.insert(key, s);
+        self.pair_table.rebuild(&self.species);
         s
+    }
+}
+
+/// Most species for which [`PairTable`] keeps a table (32² entries, 16 KiB); above, the
+/// constants are computed per contact.
+const PAIR_TABLE_SPECIES: usize = 32;
+
+/// The equivalent radius r_a r_b/(r_a+r_b) and reduced mass m_a m_b/(m_a+m_b) of a
+/// contact (symmetric in a and b, bit for bit: both are products and sums of the two).
+#[inline(always)]
+pub(crate) fn pair_constants(ra: f64, rb: f64, ma: f64, mb: f64) -> [f64; 2] {
+    [ra * rb / (ra + rb), ma * mb / (ma + mb)]
+}
+
+/// [`pair_constants`] of every pair of species, when there are few species (every
+/// scene of equal spheres, or a few sizes): a lookup instead of two divisions per
+/// contact, and no per-candidate storage. With many species (a continuous size
+/// distribution) the table is empty and each contact computes them from the particles'
+/// radii and masses — the same expression on the same values, so the same bits.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PairTable {
+    /// Species count when tabulated, 0 otherwise.
+    n: usize,
+    /// `[r_eff, m_red]` of species (a, b) at a·n + b.
+    constants: Vec<[f64; 2]>,
+    /// Never tabulate (tests: both ways give the same bits).
+    pub(crate) off: bool,
+}
+
+impl PairTable {
+    pub(crate) fn rebuild(&mut self, species: &[Species]) {
+        self.constants.clear();
+        let n = species.len();
+        if n > PAIR_TABLE_SPECIES || self.off {
+            self.n = 0;
+            return;
+        }
+        self.n = n;
+        for a in species {
+            for b in species {
+                self.constants
+                    .push(pair_constants(a.radius, b.radius, a.mass, b.mass));
+            }
+        }
+    }
+
+    /// The constants of the pair at storage slots a and b (species sa, sb).
+    #[inline(always)]
+    pub(crate) fn get(
+        &self,
+        sa: u32,
+        sb: u32,
+        a: usize,
+        b: usize,
+        radius: &[f64],
+        mass: &[f64],
+    ) -> [f64; 2] {
+        if self.n > 0 {
+            self.constants[sa as usize * self.n + sb as usize]
+        } else {
+            pair_constants(radius[a], radius[b], mass[a], mass[b])
+        }
+    }
+
+    /// Bytes of the table.
+    pub(crate) fn bytes(&self) -> usize {
+        self.constants.len() * core::mem::size_of::<[f64; 2]>()
     }
 }
 

@@ -222,12 +222,13 @@ impl World {
             + (p.mom.len() + p.ang.len() + p.force.len() + p.torque.len()) * size_of::<[i128; 3]>()
             + (p.vel.len() + p.omega.len()) * size_of::<DVec3>()
             + p.quat.len() * size_of::<glam::DQuat>();
-        let lists = self.grid.pairs.len() * (size_of::<[u32; 2]>() + size_of::<[f64; 2]>())
+        let lists = self.grid.pairs.len() * size_of::<[u32; 2]>()
             + self.grid.walls.len() * size_of::<[u32; 2]>()
             + (self.history.pair_xi.len() + self.history.wall_xi.len()) * size_of::<DVec3>()
             + self.history.pair_on.len()
             + self.history.wall_on.len();
-        let species = self.species.len() * size_of::<super::particles::Species>();
+        let species =
+            self.species.len() * size_of::<super::particles::Species>() + self.pair_table.bytes();
         (particles + lists + species) as f64 / n
     }
 }

@@ -2,7 +2,8 @@
 //! hash and `discharge.csv` for 1, 2, 3 and 4 ranks, through a fill, the opening, a
 //! discharge through the orifice (particles removed) with a rotating bottom and
 //! particles migrating between the ranks' slabs; checkpoints cross between serial and
-//! MPI both ways; ranks that read different scenes are refused.
+//! MPI both ways; SIGTERM to `mpirun` stops every rank cleanly; ranks that read
+//! different scenes are refused.
 //!
 //! MPI initialises once per process, so each case launches the binary under `mpirun`.
 //! Built only with `--features mpi` (`cargo test -p silodem --features mpi --test mpi`;
@@ -224,6 +225,58 @@ fn checkpoints_cross_between_serial_and_mpi_both_ways() {
     assert!(!summary(Path::new(b)).3);
     serial(&["resume", b, "--quiet"]);
     assert_eq!(summary(Path::new(b)), want, "2 ranks, then serially");
+}
+
+#[test]
+fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_checkpoint() {
+    // What Slurm does at a job's time limit: SIGTERM to mpirun, which forwards it to the
+    // ranks; they agree on the step to stop after, rank 0 writes the checkpoint and the
+    // summary, and the run resumes (here serially) to the uninterrupted bits.
+    let dir = scratch("sigterm");
+    let scene = scene(&dir);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(
+        &scene,
+        text.replacen("duration = 0.15", "duration = 1.0", 1),
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let reference = dir.join("serial");
+    serial(&[
+        "run",
+        scene,
+        "--quiet",
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    let want = summary(&reference);
+    let out = dir.join("ranks");
+    let mut child = mpirun(2)
+        .arg(BIN)
+        .args(["run", scene, "--quiet", "--mpi", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while !out.join("checkpoint.bin").exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "ended before a checkpoint"
+        );
+        assert!(start.elapsed().as_secs() < 300, "no checkpoint");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    ok(Command::new("kill")
+        .arg("-TERM")
+        .arg(child.id().to_string()));
+    child.wait().unwrap();
+    let stopped = summary(&out);
+    assert!(!stopped.3, "the stopped run says it is not finished");
+    assert_ne!(stopped.0, want.0, "stopped before the end");
+    serial(&["resume", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(summary(&out), want, "SIGTERM on 2 ranks, then resumed");
 }
 
 #[test]

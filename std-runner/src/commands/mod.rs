@@ -19,14 +19,17 @@ use crate::scene::SceneError;
 use crate::sweep::SweepError;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Set by Ctrl-C: runs, sweeps and the trade study stop cleanly (checkpoint, summary).
+/// Set by Ctrl-C, SIGTERM or SIGHUP: runs, sweeps and the trade study stop cleanly
+/// (checkpoint, summary).
 pub static STOP: AtomicBool = AtomicBool::new(false);
 
-/// Install the Ctrl-C handler: the first press sets [`STOP`], the second exits at once.
+/// Install the handler of SIGINT (Ctrl-C), SIGTERM (what Slurm sends at a job's time limit
+/// or `scancel`, and what `mpirun` forwards to its ranks) and SIGHUP (a closed terminal):
+/// the first sets [`STOP`], a second exits at once.
 pub fn install_ctrl_c() {
     let _ = ctrlc::set_handler(|| {
         if STOP.swap(true, Ordering::SeqCst) {
-            // Second Ctrl-C: give up at once.
+            // A second signal: give up at once.
             std::process::exit(130);
         }
         eprintln!("\nstopping: writing checkpoint and summary (Ctrl-C again to abort)");

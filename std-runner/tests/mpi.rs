@@ -268,9 +268,10 @@ fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_checkpoint() {
         assert!(start.elapsed().as_secs() < 300, "no checkpoint");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    ok(Command::new("kill")
-        .arg("-TERM")
-        .arg(child.id().to_string()));
+    // The shell's own `kill` (a builtin: no procps needed).
+    ok(Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill -TERM {}", child.id())));
     child.wait().unwrap();
     let stopped = summary(&out);
     assert!(!stopped.3, "the stopped run says it is not finished");

@@ -68,9 +68,10 @@ fn stop_with(signal: &str, mut command: Command, dir: &Path) {
         assert!(start.elapsed() < Duration::from_secs(300), "no checkpoint");
         std::thread::sleep(Duration::from_millis(20));
     }
-    ok(Command::new("kill")
-        .arg(format!("-{signal}"))
-        .arg(child.id().to_string()));
+    // The shell's own `kill` (a builtin: no procps needed).
+    ok(Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill -{signal} {}", child.id())));
     let status = child.wait().unwrap();
     assert!(status.success(), "stopped by {signal}: {status}");
 }

@@ -63,9 +63,13 @@ impl fmt::Display for StepError {
         match self {
             StepError::ForceOutOfRange { id, partner } => write!(
                 f,
-                "contact force between particle {id} and {} is not finite or above 2^50 N: \
-                 the time step is too large for the stiffness, or particles start deeply overlapping",
-                partner_name(*partner)
+                "contact force between particle {id} and {} is not finite or beyond the \
+                 fixed-point range (a force of {:.2e} N = 2^39 N, a torque of {:.2e} N·m = 2^31 N·m \
+                 per contact): the time step is too large for the stiffness, or particles start \
+                 deeply overlapping",
+                partner_name(*partner),
+                crate::fixed::FORCE_LIMIT,
+                crate::fixed::TORQUE_LIMIT
             ),
             StepError::RunawayParticle { id } => write!(
                 f,

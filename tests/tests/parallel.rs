@@ -89,9 +89,20 @@ fn decomposition_equals_serial_after_every_step() {
                 "{n} domains: only {} refreshes",
                 p.refreshes
             );
+            // Most refreshes only migrate; the cuts move when the counts drift apart.
+            assert!(
+                p.rebalances * 2 < p.refreshes,
+                "{n} domains: {} of {} refreshes rebalanced",
+                p.rebalances,
+                p.refreshes
+            );
             let b = p.balance();
             let (lo, hi) = (*b.iter().min().unwrap(), *b.iter().max().unwrap());
-            assert!(hi - lo <= 1, "{n} domains unbalanced: {b:?}");
+            let mean = b.iter().sum::<usize>() as f64 / n as f64;
+            assert!(
+                (hi - lo) as f64 <= 0.05 * mean + 16.0,
+                "{n} domains unbalanced: {b:?}"
+            );
         }
     }
 }

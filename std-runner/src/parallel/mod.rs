@@ -8,10 +8,13 @@
 //! particles near the boundary) start from their owner's springs at each refresh, and
 //! both sides then update a boundary pair's spring in their own list with the same bits.
 //!
-//! The decomposition is refreshed — particles migrate with their contact history and
-//! the slab boundaries move to balance the particle counts — whenever any particle has
-//! moved half a Verlet skin since the last refresh (the same criterion as a neighbour
-//! rebuild), or particles were removed or inserted. Between refreshes each step sends
+//! The decomposition is refreshed whenever any particle has moved half a Verlet skin
+//! since the last refresh (the same criterion as a neighbour rebuild), or particles were
+//! removed or inserted: the particles that crossed a slab's cut migrate to their new
+//! owner with their contact history, each slab's boundary layer is sent afresh as ghosts,
+//! and each rank rebuilds its own world — no rank gathers every particle. Only when the
+//! slabs' counts have drifted more than [`IMBALANCE`] apart do the cuts move (every rank
+//! then gathers every state and cuts equal counts). Between refreshes each step sends
 //! only the ghosts' new states. All communication goes through the [`Comm`] trait;
 //! [`ThreadComm`] implements it for threads of one process ([`Decomposed`]), and
 //! `mpi_comm::MpiComm` (feature `mpi`) for processes, each of which holds one domain as
@@ -219,6 +222,8 @@ pub struct Domain {
     inbox: Vec<GhostBatch>,
     /// Particles owned by all domains together when this one was built.
     total: usize,
+    /// The slabs' z cuts (see [`owner`]).
+    cuts: Vec<i64>,
 }
 
 /// Width of the ghost layer, lattice steps: every candidate partner of an owned particle
@@ -227,52 +232,58 @@ pub fn ghost_width(plan: &Plan) -> i64 {
     ((2.0 * plan.radius_range.1 + plan.skin) * 1.001 * POS_SCALE).ceil() as i64
 }
 
-/// Cut `all` (any order) into `n` slabs of (nearly) equal counts along z, ties broken by
-/// id, and give each slab the ghosts within `width` of its owned particles. The result
-/// depends only on the states, so every rank computes the same decomposition.
-pub fn decompose(all: &[RawParticle], n: usize, width: i64) -> Vec<Slab> {
-    decomposition(all, n, width).0
+/// The z cuts of `n` slabs of (nearly) equal counts of `all` (any order; ties by id):
+/// slab r owns cuts[r − 1] ≤ z < cuts[r] ([`owner`]). They depend only on the states, so
+/// every rank computes the same ones.
+pub fn balanced_cuts(all: &[RawParticle], n: usize) -> Vec<i64> {
+    let mut z: Vec<(i64, u32)> = all.iter().map(|p| (p.pos[2], p.id)).collect();
+    z.sort_unstable();
+    (1..n)
+        .map(|r| match z.get(r * z.len() / n) {
+            Some(&(zr, _)) => zr,
+            None => i64::MAX,
+        })
+        .collect()
+}
+
+/// The slab that owns a particle at height z (lattice steps).
+pub fn owner(cuts: &[i64], z: i64) -> usize {
+    cuts.partition_point(|&c| c <= z)
+}
+
+/// Whether a particle at height z lies within `width` of slab s's extent (the ghosts slab
+/// s needs: every candidate partner of its particles until the next refresh).
+fn near_slab(cuts: &[i64], s: usize, z: i64, width: i64) -> bool {
+    let lo = if s == 0 {
+        i64::MIN
+    } else {
+        cuts[s - 1].saturating_sub(width)
+    };
+    let hi = cuts.get(s).map_or(i64::MAX, |c| c.saturating_add(width));
+    z >= lo && z <= hi
 }
 
 /// One slab of a decomposition: (owned particles, ghosts).
 pub type Slab = (Vec<RawParticle>, Vec<RawParticle>);
 
-/// [`decompose`], with `from[r][s]`: how many of slab r's ghosts slab s owns.
-pub fn decomposition(all: &[RawParticle], n: usize, width: i64) -> (Vec<Slab>, Vec<Vec<usize>>) {
-    let mut order: Vec<usize> = (0..all.len()).collect();
-    order.sort_unstable_by_key(|&k| (all[k].pos[2], all[k].id));
-    let mut rank_of = vec![0usize; all.len()];
-    for (pos, &k) in order.iter().enumerate() {
-        rank_of[k] = (pos * n / all.len().max(1)).min(n - 1);
-    }
-    let mut out: Vec<(Vec<RawParticle>, Vec<RawParticle>)> =
-        (0..n).map(|_| (Vec::new(), Vec::new())).collect();
-    let mut lo = vec![i64::MAX; n];
-    let mut hi = vec![i64::MIN; n];
-    for (k, p) in all.iter().enumerate() {
-        let r = rank_of[k];
-        lo[r] = lo[r].min(p.pos[2]);
-        hi[r] = hi[r].max(p.pos[2]);
+/// Cut `all` at `cuts` and give each slab the ghosts within `width` of its extent.
+pub fn decompose(all: &[RawParticle], cuts: &[i64], width: i64) -> Vec<Slab> {
+    let n = cuts.len() + 1;
+    let mut out: Vec<Slab> = (0..n).map(|_| (Vec::new(), Vec::new())).collect();
+    for p in all {
+        let r = owner(cuts, p.pos[2]);
         out[r].0.push(p.clone());
-    }
-    let mut from = vec![vec![0usize; n]; n];
-    for (k, p) in all.iter().enumerate() {
-        for r in 0..n {
-            if r != rank_of[k]
-                && lo[r] <= hi[r]
-                && p.pos[2] >= lo[r].saturating_sub(width)
-                && p.pos[2] <= hi[r].saturating_add(width)
-            {
-                out[r].1.push(p.clone());
-                from[r][rank_of[k]] += 1;
+        for (s, slab) in out.iter_mut().enumerate() {
+            if s != r && near_slab(cuts, s, p.pos[2], width) {
+                slab.1.push(p.clone());
             }
         }
     }
-    (out, from)
+    out
 }
 
 impl Domain {
-    /// Rank `rank`'s domain of the decomposition of `all`.
+    /// Rank `rank`'s domain of the decomposition of `all` into `n` slabs of equal counts.
     pub fn build(
         plan: &Plan,
         steps: u64,
@@ -281,23 +292,49 @@ impl Domain {
         rank: usize,
         n: usize,
     ) -> Domain {
+        let cuts = balanced_cuts(all, n);
         let width = ghost_width(plan);
-        let (parts, mut from) = decomposition(all, n, width);
-        let (owned, ghosts) = &parts[rank];
-        let world = World::from_states(plan.clone(), steps, walls, owned, ghosts);
+        let (owned, _) = decompose(all, &cuts, width).swap_remove(rank);
+        // The ghosts by owner, as the incremental refresh receives them.
+        let mut by_owner = vec![Vec::new(); n];
+        for p in all {
+            let r = owner(&cuts, p.pos[2]);
+            if r != rank && near_slab(&cuts, rank, p.pos[2], width) {
+                by_owner[r].push(p.clone());
+            }
+        }
+        Domain::assemble(plan, steps, walls, &owned, &by_owner, rank, cuts, all.len())
+    }
+
+    /// The domain of `owned` particles with the ghosts `by_owner[r]` that rank r owns,
+    /// for slabs at `cuts`, `total` particles on all ranks.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        plan: &Plan,
+        steps: u64,
+        walls: &[Wall],
+        owned: &[RawParticle],
+        by_owner: &[Vec<RawParticle>],
+        rank: usize,
+        cuts: Vec<i64>,
+        total: usize,
+    ) -> Domain {
+        let n = cuts.len() + 1;
+        let width = ghost_width(plan);
+        let ghosts: Vec<RawParticle> = by_owner.concat();
+        let world = World::from_states(plan.clone(), steps, walls, owned, &ghosts);
         // Which of my owned particles are ghosts elsewhere.
         let mut send = vec![Vec::new(); n];
-        for (r, (_, g)) in parts.iter().enumerate() {
-            if r == rank {
+        for k in 0..world.len() {
+            if world.is_ghost(k) {
                 continue;
             }
-            let ids: Vec<u32> = g.iter().map(|p| p.id).collect();
-            send[r] = world
-                .slots_of(&ids)
-                .into_iter()
-                .flatten()
-                .filter(|&s| !world.is_ghost(s))
-                .collect();
+            let z = world.particles().pos[k][2];
+            for (s, list) in send.iter_mut().enumerate() {
+                if s != rank && near_slab(&cuts, s, z, width) {
+                    list.push(k);
+                }
+            }
         }
         let ghost_ids: Vec<u32> = ghosts.iter().map(|p| p.id).collect();
         let mut ghost_slots: Vec<(u32, usize)> = ghost_ids
@@ -310,13 +347,80 @@ impl Domain {
             world,
             send,
             ghost_slots,
-            from: std::mem::take(&mut from[rank]),
+            from: by_owner.iter().map(Vec::len).collect(),
             outbox: Vec::new(),
             inbox: Vec::new(),
-            total: all.len(),
+            total,
+            cuts,
         }
     }
+
+    /// Refresh without a global gather: particles that left this slab go to their new
+    /// owner, the boundary layers are sent afresh, and each rank rebuilds its world from
+    /// its own particles and ghosts. `None` when the slabs' counts drift more than
+    /// [`IMBALANCE`] apart: the caller then rebalances with a full refresh.
+    fn migrate(&mut self, rank: usize, comm: &dyn Comm) -> Option<()> {
+        let n = comm.size();
+        let width = ghost_width(self.world.plan());
+        let (mut owned, leaving): (Vec<RawParticle>, Vec<RawParticle>) = self
+            .world
+            .states()
+            .into_iter()
+            .partition(|p| owner(&self.cuts, p.pos[2]) == rank);
+        for batch in comm.all_gather(rank, leaving) {
+            owned.extend(
+                batch
+                    .into_iter()
+                    .filter(|p| owner(&self.cuts, p.pos[2]) == rank),
+            );
+        }
+        let counts = comm.all_gather_words(rank, vec![owned.len() as u64]);
+        let counts: Vec<u64> = counts.iter().map(|c| c[0]).collect();
+        let total: u64 = counts.iter().sum();
+        let (lo, hi) = (counts.iter().min()?, counts.iter().max()?);
+        if (hi - lo) as f64 > IMBALANCE * total as f64 / n as f64 + 16.0 {
+            return None;
+        }
+        let boundary: Vec<RawParticle> = owned
+            .iter()
+            .filter(|p| (0..n).any(|s| s != rank && near_slab(&self.cuts, s, p.pos[2], width)))
+            .cloned()
+            .collect();
+        let by_owner: Vec<Vec<RawParticle>> = comm
+            .all_gather(rank, boundary)
+            .into_iter()
+            .enumerate()
+            .map(|(r, batch)| {
+                if r == rank {
+                    Vec::new()
+                } else {
+                    batch
+                        .into_iter()
+                        .filter(|p| near_slab(&self.cuts, rank, p.pos[2], width))
+                        .collect()
+                }
+            })
+            .collect();
+        let plan = self.world.plan().clone();
+        let walls = self.world.walls().to_vec();
+        let cuts = std::mem::take(&mut self.cuts);
+        *self = Domain::assemble(
+            &plan,
+            self.world.steps(),
+            &walls,
+            &owned,
+            &by_owner,
+            rank,
+            cuts,
+            total as usize,
+        );
+        Some(())
+    }
 }
+
+/// Largest spread of the slabs' particle counts, as a fraction of the mean, that a
+/// refresh keeps the slabs' cuts for (beyond, it moves them to balance the counts).
+const IMBALANCE: f64 = 0.05;
 
 /// Per-rank timing of the last steps.
 #[derive(Clone, Copy, Debug, Default)]
@@ -330,8 +434,10 @@ pub struct RankTimes {
 /// What a step of [`rank_step`] agreed on among the ranks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct StepOutcome {
-    /// The decomposition was refreshed (migration, rebalancing).
+    /// The decomposition was refreshed (migration, ghosts sent afresh).
     pub refreshed: bool,
+    /// The refresh also moved the slabs' cuts to balance their counts (a full gather).
+    pub rebalanced: bool,
     /// Some rank asked to stop (its `stop` argument): every rank learns it at the same
     /// step, so separate processes stop together.
     pub stop: bool,
@@ -366,12 +472,17 @@ pub fn rank_step(
         return Err(StepError::RunawayParticle { id: u32::MAX });
     }
     let refresh = flags & REFRESH != 0;
+    let mut rebalanced = false;
     if refresh {
-        let all: Vec<RawParticle> = comm.all_gather(rank, dom.world.states()).concat();
-        let plan = dom.world.plan().clone();
-        let walls = dom.world.walls().to_vec();
         let recording = dom.world.recording_contacts();
-        *dom = Domain::build(&plan, dom.world.steps(), &walls, &all, rank, comm.size());
+        rebalanced = dom.migrate(rank, comm).is_none();
+        if rebalanced {
+            // Rebalance: every rank gathers every state and cuts equal counts again.
+            let all: Vec<RawParticle> = comm.all_gather(rank, dom.world.states()).concat();
+            let plan = dom.world.plan().clone();
+            let walls = dom.world.walls().to_vec();
+            *dom = Domain::build(&plan, dom.world.steps(), &walls, &all, rank, comm.size());
+        }
         // The rebuilt world records this step's contacts too (the forces come below), so
         // a sample due in a refreshing step is taken then, as in a serial run.
         dom.world.record_contacts(recording);
@@ -405,6 +516,7 @@ pub fn rank_step(
     times.exchange += t2 - t1;
     Ok(StepOutcome {
         refreshed: refresh,
+        rebalanced,
         stop: flags & STOP != 0,
     })
 }
@@ -418,8 +530,10 @@ pub struct Decomposed {
     pending: bool,
     /// Accumulated timing per rank.
     pub times: Vec<RankTimes>,
-    /// Refreshes (migration + rebalancing) so far.
+    /// Refreshes (migration, ghosts sent afresh) so far.
     pub refreshes: u64,
+    /// Of which rebalanced the slabs (a gather of every state).
+    pub rebalances: u64,
     results: Vec<Result<StepOutcome, StepError>>,
     pool: Pool,
 }
@@ -539,6 +653,7 @@ impl Decomposed {
             pending: false,
             times: vec![RankTimes::default(); n],
             refreshes: 0,
+            rebalances: 0,
             results: (0..n).map(|_| Ok(StepOutcome::default())).collect(),
             pool: Pool::new(n),
         }
@@ -599,6 +714,13 @@ impl Decomposed {
             .any(|r| matches!(r, Ok(o) if o.refreshed))
         {
             self.refreshes += 1;
+        }
+        if self
+            .results
+            .iter()
+            .any(|r| matches!(r, Ok(o) if o.rebalanced))
+        {
+            self.rebalances += 1;
         }
         Ok(())
     }

@@ -43,6 +43,8 @@ pub struct Largest {
     pub map_rows: Vec<String>,
     /// (f in Hz, mean flow-pattern index), for the frequencies with profiles.
     pub pattern: Vec<(f64, f64)>,
+    /// Whether `pattern_vs_wall_speed.png` was drawn (two frequencies or more).
+    pub pattern_figure: bool,
 }
 
 /// Draw every figure into `plots`.
@@ -336,6 +338,7 @@ fn kinetic_pressure(data: &SweepData, plots: &Path) -> Result<bool, SweepError> 
 fn largest_orifice(data: &SweepData, d: i64, plots: &Path) -> Result<Largest, SweepError> {
     let mut cols: BTreeMap<&str, Vec<Series>> = BTreeMap::new();
     let mut pattern = Vec::new();
+    let (mut pattern_runs, mut rc) = (Vec::new(), 0.0);
     for &f in &data.freqs {
         let Some(pts) = data.by_fd.get(&(f, d)) else {
             continue;
@@ -369,7 +372,38 @@ fn largest_orifice(data: &SweepData, d: i64, plots: &Path) -> Result<Largest, Sw
             .collect();
         if !idx.is_empty() {
             pattern.push((data.hz(f), idx.iter().sum::<f64>() / idx.len() as f64));
+            let wall_speed = 2.0 * std::f64::consts::PI * data.hz(f) * pts[0].silo_radius;
+            pattern_runs.extend(idx.iter().map(|&i| (wall_speed, i)));
+            rc = pts[0].silo_radius;
         }
+    }
+    // The index against the bottom's speed at the wall, 2π f R_c: what the flow pattern
+    // would follow if the shear at the wall, not f, set it.
+    let pattern_figure = pattern.len() >= 2;
+    if pattern_figure {
+        let mean = Series {
+            label: "mean over seeds".into(),
+            points: pattern
+                .iter()
+                .map(|&(f, i)| (2.0 * std::f64::consts::PI * f * rc, i))
+                .collect(),
+        };
+        let runs = Series {
+            label: "runs".into(),
+            points: pattern_runs,
+        };
+        plot(
+            &plots.join("pattern_vs_wall_speed.png"),
+            &format!(
+                "flow-pattern index at D = {:.2} d, R_c = {:.1} cm",
+                data.dd(d),
+                rc * 100.0
+            ),
+            "bottom speed at the wall 2π f R_c (m/s)",
+            "flow-pattern index (1 = mass flow)",
+            &[mean],
+            &[runs],
+        )?;
     }
     let mut profiles = Vec::new();
     for (col, title, y) in PROFILES {
@@ -393,6 +427,7 @@ fn largest_orifice(data: &SweepData, d: i64, plots: &Path) -> Result<Largest, Sw
         has_profiles: !cols.is_empty(),
         map_rows: field_map_rows(data, d, plots),
         pattern,
+        pattern_figure,
     })
 }
 

@@ -93,6 +93,9 @@ fn markdown(
         if !l.pattern.is_empty() {
             let _ = writeln!(md, "Flow-pattern index at D = {:.2} d (downward velocity near the wall, 0.6–0.9 R_c, over that near the axis, r < 0.3 R_c, at 0.5–1 R_c height; 1 = mass flow, 0 = funnel flow): {}.\n", l.dd,
                 l.pattern.iter().map(|p| format!("f = {} Hz: {:.3}", p.0, p.1)).collect::<Vec<_>>().join("; "));
+            if l.pattern_figure {
+                let _ = writeln!(md, "![flow-pattern index against the bottom's speed at the wall](plots/pattern_vs_wall_speed.png)\n");
+            }
         }
     }
     let _ = writeln!(md, "## The paper's claims against this sweep\n\n| claim (seed paper) | this sweep | verdict |\n|---|---|---|");

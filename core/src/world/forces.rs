@@ -171,6 +171,9 @@ impl World {
         let (omega, material, mass) = (&p.omega[..np], &p.material[..np], &p.mass[..np]);
         let pairs = &self.grid.pairs[..pairs_len];
         let (species, table) = (&p.species[..np], &self.pair_table);
+        // Equal spheres of one material (the usual scene): one pair of constants, kept
+        // in registers for the whole loop.
+        let single = table.single();
         // Without friction the history is empty (and never indexed).
         let hl = if tangential { pairs_len } else { 0 };
         let (on, xis) = (&mut h.pair_on[..hl], &mut h.pair_xi[..hl]);
@@ -182,7 +185,10 @@ impl World {
                 if a >= np || b >= np {
                     unreachable!("candidate pairs index storage");
                 }
-                let [r_eff, reduced_mass] = table.get(species[a], species[b], a, b, radius, mass);
+                let [r_eff, reduced_mass] = match single {
+                    Some(c) => c,
+                    None => table.get(a, b, species, radius, mass),
+                };
                 // Canonical orientation: the lower id is i, so both sides get the same bits.
                 let (i, j) = if ids[a] < ids[b] { (a, b) } else { (b, a) };
                 let (ri, rj) = (radius[i], radius[j]);

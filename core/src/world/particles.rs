@@ -172,22 +172,26 @@ impl PairTable {
         }
     }
 
-    /// The constants of the pair at storage slots a and b (species sa, sb).
+    /// The constants of the pair at storage slots a and b.
     #[inline(always)]
     pub(crate) fn get(
         &self,
-        sa: u32,
-        sb: u32,
         a: usize,
         b: usize,
+        species: &[u32],
         radius: &[f64],
         mass: &[f64],
     ) -> [f64; 2] {
-        if self.n > 0 {
-            self.constants[sa as usize * self.n + sb as usize]
-        } else {
-            pair_constants(radius[a], radius[b], mass[a], mass[b])
+        match self.n {
+            0 => pair_constants(radius[a], radius[b], mass[a], mass[b]),
+            n => self.constants[species[a] as usize * n + species[b] as usize],
         }
+    }
+
+    /// The constants when every particle is of one species.
+    #[inline(always)]
+    pub(crate) fn single(&self) -> Option<[f64; 2]> {
+        (self.n == 1).then(|| self.constants[0])
     }
 
     /// Bytes of the table.

@@ -421,8 +421,12 @@ pub fn run_jobs(
         }
     };
     // First the beds, with the jobs that need none beside them (idle workers take
-    // those), then the jobs that start from a bed.
-    let waits = |k: usize, dir: &Path| bed_of[k].is_some() && !dir.join("checkpoint.bin").exists();
+    // those), then the jobs that start from a bed settled now. A job whose bed is
+    // already on disk (a resumed sweep) starts in the first round.
+    let waits = |k: usize, dir: &Path| {
+        bed_of[k].is_some_and(|key| beds.iter().any(|b| b.0 == key))
+            && !dir.join("checkpoint.bin").exists()
+    };
     let mut first: Vec<Work> = beds.iter().map(|&(key, k)| Work::Bed(key, k)).collect();
     first.extend(
         todo.iter()

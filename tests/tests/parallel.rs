@@ -3,7 +3,7 @@
 //! bottom, particles leaving through the orifice, migrating across slab boundaries and
 //! the boundaries moving to rebalance. Checkpoints cross between the two freely.
 
-use silodem::parallel::Decomposed;
+use silodem::parallel::{cost, Decomposed};
 use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::{FrequencySchedule, Plan, World};
 
@@ -96,12 +96,17 @@ fn decomposition_equals_serial_after_every_step() {
                 p.rebalances,
                 p.refreshes
             );
-            let b = p.balance();
+            // The slabs hold near-equal costs (particles and their contacts): a refresh
+            // moves the cuts once the costs drift 5 % apart, and contacts come and go
+            // between refreshes, so at an arbitrary step allow a quarter.
+            let b: Vec<u64> = (0..n)
+                .map(|r| p.domain_world(r).states().iter().map(cost).sum())
+                .collect();
             let (lo, hi) = (*b.iter().min().unwrap(), *b.iter().max().unwrap());
-            let mean = b.iter().sum::<usize>() as f64 / n as f64;
+            let mean = b.iter().sum::<u64>() as f64 / n as f64;
             assert!(
-                (hi - lo) as f64 <= 0.05 * mean + 16.0,
-                "{n} domains unbalanced: {b:?}"
+                (hi - lo) as f64 <= 0.25 * mean + 16.0,
+                "{n} domains unbalanced in cost: {b:?}"
             );
         }
     }

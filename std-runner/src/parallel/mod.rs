@@ -13,8 +13,9 @@
 //! removed or inserted: the particles that crossed a slab's cut migrate to their new
 //! owner with their contact history, each slab's boundary layer is sent afresh as ghosts,
 //! and each rank rebuilds its own world — no rank gathers every particle. Only when the
-//! slabs' counts have drifted more than [`IMBALANCE`] apart do the cuts move (every rank
-//! then gathers every state and cuts equal counts). Between refreshes each step sends
+//! slabs' costs ([`cost`]: particles and their contacts) have drifted more than
+//! [`IMBALANCE`] apart do the cuts move (every rank then gathers every state and cuts
+//! equal costs). Between refreshes each step sends
 //! only the ghosts' new states. All communication goes through the [`Comm`] trait;
 //! [`ThreadComm`] implements it for threads of one process ([`Decomposed`]), and
 //! `mpi_comm::MpiComm` (feature `mpi`) for processes, each of which holds one domain as
@@ -232,18 +233,38 @@ pub fn ghost_width(plan: &Plan) -> i64 {
     ((2.0 * plan.radius_range.1 + plan.skin) * 1.001 * POS_SCALE).ceil() as i64
 }
 
-/// The z cuts of `n` slabs of (nearly) equal counts of `all` (any order; ties by id):
+/// The z cuts of `n` slabs of (nearly) equal [`cost`] of `all` (any order; ties by id):
 /// slab r owns cuts[r − 1] ≤ z < cuts[r] ([`owner`]). They depend only on the states, so
 /// every rank computes the same ones.
 pub fn balanced_cuts(all: &[RawParticle], n: usize) -> Vec<i64> {
-    let mut z: Vec<(i64, u32)> = all.iter().map(|p| (p.pos[2], p.id)).collect();
+    let mut z: Vec<(i64, u32, u64)> = all.iter().map(|p| (p.pos[2], p.id, cost(p))).collect();
     z.sort_unstable();
-    (1..n)
-        .map(|r| match z.get(r * z.len() / n) {
-            Some(&(zr, _)) => zr,
-            None => i64::MAX,
-        })
-        .collect()
+    let total: u64 = z.iter().map(|e| e.2).sum();
+    let mut cuts = Vec::with_capacity(n.saturating_sub(1));
+    let mut acc = 0u64;
+    let mut it = z.iter().peekable();
+    for r in 1..n as u64 {
+        let target = total * r / n as u64;
+        while let Some(e) = it.peek() {
+            if acc + e.2 > target {
+                break;
+            }
+            acc += e.2;
+            it.next();
+        }
+        cuts.push(it.peek().map_or(i64::MAX, |e| e.0));
+    }
+    cuts
+}
+
+/// What a particle costs its domain per step, in units of a particle without contacts:
+/// its own update and candidate tests (1) and, for each contact it keeps the spring of
+/// (about one per pair contact: the lower id keeps it), the contact law (2). Slabs cut
+/// to equal cost put fewer particles where the bed is dense (the orifice region) and
+/// more where they fly apart (the fill's rain). Without friction (no springs), the
+/// particle count.
+pub fn cost(p: &RawParticle) -> u64 {
+    1 + 2 * p.springs.len() as u64
 }
 
 /// The slab that owns a particle at height z (lattice steps).
@@ -283,7 +304,7 @@ pub fn decompose(all: &[RawParticle], cuts: &[i64], width: i64) -> Vec<Slab> {
 }
 
 impl Domain {
-    /// Rank `rank`'s domain of the decomposition of `all` into `n` slabs of equal counts.
+    /// Rank `rank`'s domain of the decomposition of `all` into `n` slabs of equal cost.
     pub fn build(
         plan: &Plan,
         steps: u64,
@@ -357,7 +378,7 @@ impl Domain {
 
     /// Refresh without a global gather: particles that left this slab go to their new
     /// owner, the boundary layers are sent afresh, and each rank rebuilds its world from
-    /// its own particles and ghosts. `None` when the slabs' counts drift more than
+    /// its own particles and ghosts. `None` when the slabs' costs drift more than
     /// [`IMBALANCE`] apart: the caller then rebalances with a full refresh.
     fn migrate(&mut self, rank: usize, comm: &dyn Comm) -> Option<()> {
         let n = comm.size();
@@ -374,11 +395,13 @@ impl Domain {
                     .filter(|p| owner(&self.cuts, p.pos[2]) == rank),
             );
         }
-        let counts = comm.all_gather_words(rank, vec![owned.len() as u64]);
-        let counts: Vec<u64> = counts.iter().map(|c| c[0]).collect();
-        let total: u64 = counts.iter().sum();
-        let (lo, hi) = (counts.iter().min()?, counts.iter().max()?);
-        if (hi - lo) as f64 > IMBALANCE * total as f64 / n as f64 + 16.0 {
+        let load: u64 = owned.iter().map(cost).sum();
+        let words = comm.all_gather_words(rank, vec![owned.len() as u64, load]);
+        let total: u64 = words.iter().map(|w| w[0]).sum();
+        let loads: Vec<u64> = words.iter().map(|w| w[1]).collect();
+        let (lo, hi) = (loads.iter().min()?, loads.iter().max()?);
+        let mean = loads.iter().sum::<u64>() as f64 / n as f64;
+        if (hi - lo) as f64 > IMBALANCE * mean + 16.0 {
             return None;
         }
         let boundary: Vec<RawParticle> = owned
@@ -418,8 +441,8 @@ impl Domain {
     }
 }
 
-/// Largest spread of the slabs' particle counts, as a fraction of the mean, that a
-/// refresh keeps the slabs' cuts for (beyond, it moves them to balance the counts).
+/// Largest spread of the slabs' [`cost`], as a fraction of the mean, that a refresh keeps
+/// the slabs' cuts for (beyond, it moves them to balance the costs).
 const IMBALANCE: f64 = 0.05;
 
 /// Per-rank timing of the last steps.
@@ -477,7 +500,7 @@ pub fn rank_step(
         let recording = dom.world.recording_contacts();
         rebalanced = dom.migrate(rank, comm).is_none();
         if rebalanced {
-            // Rebalance: every rank gathers every state and cuts equal counts again.
+            // Rebalance: every rank gathers every state and cuts equal costs again.
             let all: Vec<RawParticle> = comm.all_gather(rank, dom.world.states()).concat();
             let plan = dom.world.plan().clone();
             let walls = dom.world.walls().to_vec();
@@ -863,5 +886,58 @@ impl Decomposed {
     /// The world of domain r (read-only).
     pub fn domain_world(&self, r: usize) -> &World {
         &self.domains[r].world
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DQuat, DVec3};
+    use silodem_core::history::Spring;
+
+    fn at(id: u32, z: i64, springs: usize) -> RawParticle {
+        RawParticle {
+            id,
+            material: 0,
+            radius: 1e-3,
+            pos: [0, 0, z],
+            mom: [0; 3],
+            ang: [0; 3],
+            force: [0; 3],
+            torque: [0; 3],
+            quat: DQuat::IDENTITY,
+            springs: vec![
+                Spring {
+                    key: 0,
+                    xi: DVec3::ZERO
+                };
+                springs
+            ],
+        }
+    }
+
+    #[test]
+    fn cuts_split_the_cost_not_the_count() {
+        // Ten particles without contacts below (cost 1 each), five with two springs
+        // each above (cost 5 each): the two slabs split the cost, not the count.
+        let mut all: Vec<RawParticle> = (0..10).map(|k| at(k, k as i64, 0)).collect();
+        all.extend((10..15).map(|k| at(k, k as i64, 2)));
+        let total: u64 = all.iter().map(cost).sum();
+        assert_eq!(total, 10 + 5 * 5);
+        let cuts = balanced_cuts(&all, 2);
+        let below: u64 = all
+            .iter()
+            .filter(|p| owner(&cuts, p.pos[2]) == 0)
+            .map(cost)
+            .sum();
+        // The lower slab takes particles while its cost stays within half (17): the ten
+        // light ones and one dense one (15); the cut is at the second dense particle.
+        assert_eq!(cuts, vec![11]);
+        assert_eq!(below, 10 + 5);
+        // One slab: no cut; more slabs than particles: the extra slabs are empty.
+        assert!(balanced_cuts(&all, 1).is_empty());
+        let many = balanced_cuts(&all[..2], 4);
+        assert_eq!(many.len(), 3);
+        assert!(many.windows(2).all(|w| w[0] <= w[1]));
     }
 }

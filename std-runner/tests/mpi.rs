@@ -231,13 +231,15 @@ fn checkpoints_cross_between_serial_and_mpi_both_ways() {
 fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_checkpoint() {
     // What Slurm does at a job's time limit: SIGTERM to mpirun, which forwards it to the
     // ranks; they agree on the step to stop after, rank 0 writes the checkpoint and the
-    // summary, and the run resumes (here serially) to the uninterrupted bits.
+    // summary, and the run resumes (here serially) to the uninterrupted bits. The
+    // discharge lasts 4 s so that the signal, sent at the first checkpoint (0.05 s),
+    // always lands long before the end, however fast the build.
     let dir = scratch("sigterm");
     let scene = scene(&dir);
     let text = std::fs::read_to_string(&scene).unwrap();
     std::fs::write(
         &scene,
-        text.replacen("duration = 0.15", "duration = 1.0", 1),
+        text.replacen("duration = 0.15", "duration = 4.0", 1),
     )
     .unwrap();
     let scene = scene.to_str().unwrap();

@@ -15,30 +15,37 @@ use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_silodem");
 
+mod common;
+
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("silodem-mpi-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("mpi", name)
 }
 
 /// The tiny preset made to do everything in 5000 steps: the orifice opens at 0.1 s, the
-/// bottom turns at 1 Hz, the discharge lasts 0.15 s, a checkpoint every 0.05 s.
-fn scene(dir: &Path) -> PathBuf {
-    let mut text = silodem::scene::TINY_SCENE.to_string();
-    for (from, to) in [
+/// bottom turns at 1 Hz, the discharge lasts 0.15 s, a checkpoint every 0.05 s; then
+/// `more` edits.
+fn scene_with(dir: &Path, more: &[(&str, &str)]) -> PathBuf {
+    let mut edits = vec![
         ("name = \"tiny\"", "name = \"tiny-mpi\""),
         ("frequency = 0.0", "frequency = 1.0"),
         ("max_time = 0.6", "max_time = 0.6\nopening_time = 0.1"),
         ("duration = 2.0", "duration = 0.15"),
         ("checkpoint_interval = 0.5", "checkpoint_interval = 0.05"),
-    ] {
-        assert!(text.contains(from), "the tiny preset has no `{from}`");
-        text = text.replacen(from, to, 1);
-    }
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    ];
+    edits.extend_from_slice(more);
+    common::tiny_scene(dir, &edits)
+}
+
+fn scene(dir: &Path) -> PathBuf {
+    scene_with(dir, &[])
+}
+
+/// The serial run of `scene` in DIR/serial: the reference every other engine must equal.
+fn reference(scene: &str, dir: &Path) -> (PathBuf, (String, String, u64, bool)) {
+    let out = dir.join("serial");
+    serial(&["run", scene, "--quiet", "--out", out.to_str().unwrap()]);
+    let want = summary(&out);
+    (out, want)
 }
 
 /// `mpirun` with what running here needs: root allowed (CI runs as root), more ranks
@@ -113,15 +120,7 @@ fn one_to_four_ranks_give_the_serial_bits_and_write_once() {
     let dir = scratch("ranks");
     let scene = scene(&dir);
     let scene = scene.to_str().unwrap();
-    let reference = dir.join("serial");
-    serial(&[
-        "run",
-        scene,
-        "--quiet",
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    let want = summary(&reference);
+    let (reference, want) = reference(scene, &dir);
     assert!(want.3, "the serial run finished");
     assert!(
         want.2 > 20,
@@ -159,24 +158,12 @@ fn recycling_on_ranks_gives_the_serial_bits() {
     // Particles leaving through the orifice are put back at the top the same step: the
     // insertion is a collective, on a rank whose storage does not hold the id.
     let dir = scratch("recycle");
-    let scene = scene(&dir);
-    let text = std::fs::read_to_string(&scene).unwrap();
-    assert!(text.contains("duration = 0.15"));
-    std::fs::write(
-        &scene,
-        text.replacen("duration = 0.15", "duration = 0.15\nrecycle = true", 1),
-    )
-    .unwrap();
+    let scene = scene_with(
+        &dir,
+        &[("duration = 0.15", "duration = 0.15\nrecycle = true")],
+    );
     let scene = scene.to_str().unwrap();
-    let reference = dir.join("serial");
-    serial(&[
-        "run",
-        scene,
-        "--quiet",
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    let want = summary(&reference);
+    let (reference, want) = reference(scene, &dir);
     let recycled = |dir: &Path| -> u64 {
         let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -199,15 +186,7 @@ fn checkpoints_cross_between_serial_and_mpi_both_ways() {
     let dir = scratch("resume");
     let scene = scene(&dir);
     let scene = scene.to_str().unwrap();
-    let reference = dir.join("serial");
-    serial(&[
-        "run",
-        scene,
-        "--quiet",
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    let want = summary(&reference);
+    let (_, want) = reference(scene, &dir);
     // Started serially, interrupted in the fill, resumed on 3 ranks.
     let a = dir.join("serial-then-mpi");
     let a = a.to_str().unwrap();
@@ -235,23 +214,9 @@ fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_checkpoint() {
     // discharge lasts 4 s so that the signal, sent at the first checkpoint (0.05 s),
     // always lands long before the end, however fast the build.
     let dir = scratch("sigterm");
-    let scene = scene(&dir);
-    let text = std::fs::read_to_string(&scene).unwrap();
-    std::fs::write(
-        &scene,
-        text.replacen("duration = 0.15", "duration = 4.0", 1),
-    )
-    .unwrap();
+    let scene = scene_with(&dir, &[("duration = 0.15", "duration = 4.0")]);
     let scene = scene.to_str().unwrap();
-    let reference = dir.join("serial");
-    serial(&[
-        "run",
-        scene,
-        "--quiet",
-        "--out",
-        reference.to_str().unwrap(),
-    ]);
-    let want = summary(&reference);
+    let (_, want) = reference(scene, &dir);
     let out = dir.join("ranks");
     let mut child = mpirun(2)
         .arg(BIN)

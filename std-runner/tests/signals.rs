@@ -10,28 +10,19 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_silodem");
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("silodem-signal-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
 
 /// The tiny preset with the bottom turning (it keeps flowing) and a checkpoint every
 /// 0.05 s, so that the first checkpoint comes long before the end.
 fn scene(dir: &Path) -> PathBuf {
-    let mut text = silodem::scene::TINY_SCENE.to_string();
-    for (from, to) in [
-        ("name = \"tiny\"", "name = \"tiny-signal\""),
-        ("frequency = 0.0", "frequency = 1.0"),
-        ("checkpoint_interval = 0.5", "checkpoint_interval = 0.05"),
-    ] {
-        assert!(text.contains(from), "the tiny preset has no `{from}`");
-        text = text.replacen(from, to, 1);
-    }
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    common::tiny_scene(
+        dir,
+        &[
+            ("name = \"tiny\"", "name = \"tiny-signal\""),
+            ("frequency = 0.0", "frequency = 1.0"),
+            ("checkpoint_interval = 0.5", "checkpoint_interval = 0.05"),
+        ],
+    )
 }
 
 /// (finished, state hash, run hash) from a run folder's summary.
@@ -78,7 +69,7 @@ fn stop_with(signal: &str, mut command: Command, dir: &Path) {
 
 #[test]
 fn a_run_stopped_by_sigterm_sigint_or_sighup_checkpoints_and_resumes_to_the_same_bits() {
-    let dir = scratch("serial");
+    let dir = common::scratch("signal", "serial");
     let scene = scene(&dir);
     let reference = dir.join("whole");
     ok(Command::new(BIN)

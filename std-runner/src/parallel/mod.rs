@@ -284,25 +284,6 @@ fn near_slab(cuts: &[i64], s: usize, z: i64, width: i64) -> bool {
     z >= lo && z <= hi
 }
 
-/// One slab of a decomposition: (owned particles, ghosts).
-pub type Slab = (Vec<RawParticle>, Vec<RawParticle>);
-
-/// Cut `all` at `cuts` and give each slab the ghosts within `width` of its extent.
-pub fn decompose(all: &[RawParticle], cuts: &[i64], width: i64) -> Vec<Slab> {
-    let n = cuts.len() + 1;
-    let mut out: Vec<Slab> = (0..n).map(|_| (Vec::new(), Vec::new())).collect();
-    for p in all {
-        let r = owner(cuts, p.pos[2]);
-        out[r].0.push(p.clone());
-        for (s, slab) in out.iter_mut().enumerate() {
-            if s != r && near_slab(cuts, s, p.pos[2], width) {
-                slab.1.push(p.clone());
-            }
-        }
-    }
-    out
-}
-
 impl Domain {
     /// Rank `rank`'s domain of the decomposition of `all` into `n` slabs of equal cost.
     pub fn build(
@@ -315,12 +296,13 @@ impl Domain {
     ) -> Domain {
         let cuts = balanced_cuts(all, n);
         let width = ghost_width(plan);
-        let (owned, _) = decompose(all, &cuts, width).swap_remove(rank);
-        // The ghosts by owner, as the incremental refresh receives them.
-        let mut by_owner = vec![Vec::new(); n];
+        // This rank's particles, and its ghosts by owner (as a migration receives them).
+        let (mut owned, mut by_owner) = (Vec::new(), vec![Vec::new(); n]);
         for p in all {
             let r = owner(&cuts, p.pos[2]);
-            if r != rank && near_slab(&cuts, rank, p.pos[2], width) {
+            if r == rank {
+                owned.push(p.clone());
+            } else if near_slab(&cuts, rank, p.pos[2], width) {
                 by_owner[r].push(p.clone());
             }
         }
@@ -378,9 +360,10 @@ impl Domain {
 
     /// Refresh without a global gather: particles that left this slab go to their new
     /// owner, the boundary layers are sent afresh, and each rank rebuilds its world from
-    /// its own particles and ghosts. `None` when the slabs' costs drift more than
-    /// [`IMBALANCE`] apart: the caller then rebalances with a full refresh.
-    fn migrate(&mut self, rank: usize, comm: &dyn Comm) -> Option<()> {
+    /// its own particles and ghosts. When the slabs' costs have drifted more than
+    /// [`IMBALANCE`] apart, `Err` with this rank's particles after the migration (every
+    /// particle is then on exactly one rank): the caller rebalances from them.
+    fn migrate(&mut self, rank: usize, comm: &dyn Comm) -> Result<(), Vec<RawParticle>> {
         let n = comm.size();
         let width = ghost_width(self.world.plan());
         let (mut owned, leaving): (Vec<RawParticle>, Vec<RawParticle>) = self
@@ -399,10 +382,13 @@ impl Domain {
         let words = comm.all_gather_words(rank, vec![owned.len() as u64, load]);
         let total: u64 = words.iter().map(|w| w[0]).sum();
         let loads: Vec<u64> = words.iter().map(|w| w[1]).collect();
-        let (lo, hi) = (loads.iter().min()?, loads.iter().max()?);
+        let (lo, hi) = (
+            loads.iter().copied().min().unwrap_or(0),
+            loads.iter().copied().max().unwrap_or(0),
+        );
         let mean = loads.iter().sum::<u64>() as f64 / n as f64;
         if (hi - lo) as f64 > IMBALANCE * mean + 16.0 {
-            return None;
+            return Err(owned);
         }
         let boundary: Vec<RawParticle> = owned
             .iter()
@@ -437,7 +423,7 @@ impl Domain {
             cuts,
             total as usize,
         );
-        Some(())
+        Ok(())
     }
 }
 
@@ -459,7 +445,7 @@ pub struct RankTimes {
 pub struct StepOutcome {
     /// The decomposition was refreshed (migration, ghosts sent afresh).
     pub refreshed: bool,
-    /// The refresh also moved the slabs' cuts to balance their counts (a full gather).
+    /// The refresh also moved the slabs' cuts to balance their costs (a full gather).
     pub rebalanced: bool,
     /// Some rank asked to stop (its `stop` argument): every rank learns it at the same
     /// step, so separate processes stop together.
@@ -498,10 +484,10 @@ pub fn rank_step(
     let mut rebalanced = false;
     if refresh {
         let recording = dom.world.recording_contacts();
-        rebalanced = dom.migrate(rank, comm).is_none();
-        if rebalanced {
+        if let Err(mine) = dom.migrate(rank, comm) {
             // Rebalance: every rank gathers every state and cuts equal costs again.
-            let all: Vec<RawParticle> = comm.all_gather(rank, dom.world.states()).concat();
+            rebalanced = true;
+            let all: Vec<RawParticle> = comm.all_gather(rank, mine).concat();
             let plan = dom.world.plan().clone();
             let walls = dom.world.walls().to_vec();
             *dom = Domain::build(&plan, dom.world.steps(), &walls, &all, rank, comm.size());

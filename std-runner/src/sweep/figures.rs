@@ -338,7 +338,9 @@ fn kinetic_pressure(data: &SweepData, plots: &Path) -> Result<bool, SweepError> 
 fn largest_orifice(data: &SweepData, d: i64, plots: &Path) -> Result<Largest, SweepError> {
     let mut cols: BTreeMap<&str, Vec<Series>> = BTreeMap::new();
     let mut pattern = Vec::new();
-    let (mut pattern_runs, mut rc) = (Vec::new(), 0.0);
+    // The index against the bottom's speed at the wall, 2π f R_c: the seeds' mean and
+    // each run, and the silo radius for the title.
+    let (mut pattern_mean, mut pattern_runs, mut rc) = (Vec::new(), Vec::new(), 0.0);
     for &f in &data.freqs {
         let Some(pts) = data.by_fd.get(&(f, d)) else {
             continue;
@@ -371,22 +373,20 @@ fn largest_orifice(data: &SweepData, d: i64, plots: &Path) -> Result<Largest, Sw
             .filter_map(|r| flow_pattern_index(&r.dir, r.silo_radius))
             .collect();
         if !idx.is_empty() {
-            pattern.push((data.hz(f), idx.iter().sum::<f64>() / idx.len() as f64));
-            let wall_speed = 2.0 * std::f64::consts::PI * data.hz(f) * pts[0].silo_radius;
-            pattern_runs.extend(idx.iter().map(|&i| (wall_speed, i)));
+            let mean = idx.iter().sum::<f64>() / idx.len() as f64;
+            pattern.push((data.hz(f), mean));
             rc = pts[0].silo_radius;
+            let wall_speed = 2.0 * std::f64::consts::PI * data.hz(f) * rc;
+            pattern_mean.push((wall_speed, mean));
+            pattern_runs.extend(idx.iter().map(|&i| (wall_speed, i)));
         }
     }
-    // The index against the bottom's speed at the wall, 2π f R_c: what the flow pattern
-    // would follow if the shear at the wall, not f, set it.
+    // What the flow pattern would follow if the shear at the wall, not f, set it.
     let pattern_figure = pattern.len() >= 2;
     if pattern_figure {
         let mean = Series {
             label: "mean over seeds".into(),
-            points: pattern
-                .iter()
-                .map(|&(f, i)| (2.0 * std::f64::consts::PI * f * rc, i))
-                .collect(),
+            points: pattern_mean,
         };
         let runs = Series {
             label: "runs".into(),

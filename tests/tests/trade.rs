@@ -15,7 +15,7 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
             discharges: false,
             parallel: Some(1),
             quiet: true,
-            stop: None,
+            ..TradeOptions::default()
         },
     )
     .expect("study runs");
@@ -58,5 +58,63 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
     }
     let md = t.markdown();
     assert!(md.contains("refused"));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn seeds_and_a_longer_window_give_one_q_per_point_from_every_seed() {
+    let out = std::env::temp_dir().join(format!("silodem-trade-seeds-{}", std::process::id()));
+    let opts = TradeOptions {
+        youngs: vec![3e6],
+        divisors: vec![25.0],
+        duration: 0.6,
+        seeds: 3,
+        parallel: Some(2),
+        quiet: true,
+        ..TradeOptions::default()
+    };
+    let t = run_trade(&out, &opts).expect("study runs");
+    let p = &t.points[0];
+    assert_eq!(p.discharges.len(), 3);
+    // Each seed is its own discharge (its own fill and recycling draws) of the asked
+    // length, in its own folder; seed 1 keeps the one-seed study's folder name.
+    let hashes: Vec<&str> = p.discharges.iter().map(|s| s.state_hash.as_str()).collect();
+    assert!(
+        hashes[0] != hashes[1] && hashes[1] != hashes[2],
+        "{hashes:?}"
+    );
+    for seed in 1..=3u32 {
+        let scene = std::fs::read_to_string(out.join("runs").join(p.name(seed)).join("scene.toml"))
+            .expect("scene of each seed");
+        assert!(scene.contains(&format!("seed = {seed}\n")), "{scene}");
+        assert!(scene.contains("duration = 0.6\n"), "{scene}");
+    }
+    assert_eq!(p.name(1), "Y=3e6_k=25");
+    // Q is the seeds' mean; its interval adds theirs in quadrature.
+    let qs: Vec<(f64, f64)> = p
+        .discharges
+        .iter()
+        .map(|s| {
+            (
+                s.flow_rate_kg_per_s.unwrap(),
+                s.flow_rate_ci95_kg_per_s.unwrap(),
+            )
+        })
+        .collect();
+    let (q, c) = p.q().expect("Q");
+    assert_eq!(q, qs.iter().map(|x| x.0).sum::<f64>() / 3.0);
+    let quadrature = qs.iter().map(|x| x.1 * x.1).sum::<f64>().sqrt() / 3.0;
+    assert!((c - quadrature).abs() <= 1e-15 * quadrature);
+    let scatter = p.q_seed_scatter().expect("three seeds have a scatter");
+    assert!(scatter > 0.0);
+    let md = t.markdown();
+    assert!(md.contains("Q of each point over its seeds"), "{md}");
+    assert!(t.csv().lines().nth(1).unwrap().contains(&hashes.join(" ")));
+    // Resumable: a second call redoes no discharge.
+    let again = run_trade(&out, &opts).expect("study runs again");
+    assert_eq!(
+        again.points[0].discharges[2].wall_time_s,
+        p.discharges[2].wall_time_s
+    );
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -1,7 +1,7 @@
 //! `silodem trade`: the speed–accuracy study over Young's modulus × time step.
 
 use super::{install_ctrl_c, quiet, CommandError, STOP};
-use crate::trade::{write_trade, TradeOptions, DIVISORS, YOUNGS};
+use crate::trade::{write_trade, TradeOptions, DIVISORS, DURATION, SKIP_INITIAL, YOUNGS};
 use std::path::PathBuf;
 
 /// Arguments of `silodem trade`.
@@ -19,6 +19,13 @@ pub struct TradeArgs {
     /// Only the collision and energy tests (no discharges).
     #[arg(long)]
     pub no_discharges: bool,
+    /// Discharge after the opening, s (Q is measured after its first 0.3 s). Longer
+    /// windows resolve Q better: ±10–19 % at the default, about 1/sqrt(duration).
+    #[arg(long, default_value_t = DURATION)]
+    pub duration: f64,
+    /// Discharges per (Y, dt) point, seeds 1..=N; Q is their mean.
+    #[arg(long, default_value_t = 1)]
+    pub seeds: u32,
     /// Discharges at once (default: the cores).
     #[arg(long)]
     pub parallel: Option<usize>,
@@ -39,10 +46,24 @@ pub fn trade(a: &TradeArgs) -> Result<(), CommandError> {
             )));
         }
     }
+    if !(a.duration.is_finite() && a.duration > SKIP_INITIAL) {
+        return Err(CommandError::Argument(format!(
+            "--duration: {} s is outside the allowed range (> {SKIP_INITIAL} s, the start \
+             that Q leaves out)",
+            a.duration
+        )));
+    }
+    if a.seeds == 0 {
+        return Err(CommandError::Argument(
+            "--seeds: 0 is outside the allowed range (>= 1)".into(),
+        ));
+    }
     let opts = TradeOptions {
         youngs: a.youngs.clone(),
         divisors: a.divisors.clone(),
         discharges: !a.no_discharges,
+        duration: a.duration,
+        seeds: a.seeds,
         parallel: a.parallel,
         quiet: quiet(a.quiet),
         stop: Some(&STOP),

@@ -73,27 +73,27 @@ impl Trade {
     }
 
     /// Q pooled over every dt of one Y (dt barely matters once the restitution error is
-    /// small, so pooling resolves the Y dependence better): (Y, mean, 95 % half-width, runs).
+    /// small, so pooling resolves the Y dependence better): (Y, mean, 95 % half-width,
+    /// discharges: every seed of every dt).
     pub fn pooled_q(&self) -> Vec<(f64, f64, f64, usize)> {
         let mut ys: Vec<f64> = self.points.iter().map(|p| p.youngs).collect();
         ys.dedup();
         ys.into_iter()
             .filter_map(|y| {
-                let qs: Vec<(f64, f64)> = self
-                    .points
-                    .iter()
-                    .filter(|p| p.youngs == y)
-                    .filter_map(TradePoint::q)
-                    .collect();
-                let n = qs.len();
-                if n == 0 {
+                let of_y = || self.points.iter().filter(|p| p.youngs == y);
+                let qs: Vec<(f64, f64)> = of_y().filter_map(TradePoint::q).collect();
+                if qs.is_empty() {
                     return None;
                 }
-                let mean = qs.iter().map(|q| q.0).sum::<f64>() / n as f64;
+                let runs = of_y()
+                    .filter(|p| p.q().is_some())
+                    .map(|p| p.discharges.len())
+                    .sum();
+                let mean = qs.iter().map(|q| q.0).sum::<f64>() / qs.len() as f64;
                 // Independent runs: the half-widths add in quadrature.
                 let halves: Vec<f64> = qs.iter().map(|q| q.1).collect();
                 let ci = crate::stats::combined_ci95(&halves);
-                Some((y, mean, ci, n))
+                Some((y, mean, ci, runs))
             })
             .collect()
     }

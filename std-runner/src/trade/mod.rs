@@ -14,6 +14,12 @@
 //!   (stiffest Y, smallest dt) with a 95 % interval, and the largest overlap in the silo
 //!   at the end over d.
 //!
+//! One 1.7 s window resolves Q to ±10–19 % only. `--duration` lengthens the window and
+//! `--seeds` repeats each discharge with other seeds (its own fill and recycling draws);
+//! a point's Q is then the mean over its seeds, with the seeds' half-widths added in
+//! quadrature, and the seeds' own scatter is reported beside it as a check of that
+//! interval.
+//!
 //! A step the planner refuses (dt > min(0.1 t_H, 0.2 t_R)) is recorded as refused, and
 //! the largest allowed step, dt_max, is measured in its place. The discharges are the
 //! sweep machinery's jobs (`OUT/runs/…`), so the study is resumable and a finished run is
@@ -44,6 +50,10 @@ pub const IMPACT: f64 = 1.0;
 pub const RESTITUTION: f64 = 0.9;
 /// Simulated time of the energy test, s.
 pub const ENERGY_TIME: f64 = 0.05;
+/// Default discharge after the opening, s (Q is measured after the first 0.3 s of it).
+pub const DURATION: f64 = 2.0;
+/// The start of the discharge that Q leaves out, s.
+pub const SKIP_INITIAL: f64 = 0.3;
 
 /// What to measure.
 #[derive(Clone, Debug)]
@@ -54,6 +64,10 @@ pub struct TradeOptions<'a> {
     pub divisors: Vec<f64>,
     /// Run the discharges (the expensive part).
     pub discharges: bool,
+    /// Discharge after the opening, s (> [`SKIP_INITIAL`]).
+    pub duration: f64,
+    /// Discharges per point, seeds 1..=seeds.
+    pub seeds: u32,
     /// Discharges at once (default: the cores).
     pub parallel: Option<usize>,
     /// No progress bar.
@@ -68,6 +82,8 @@ impl Default for TradeOptions<'_> {
             youngs: YOUNGS.to_vec(),
             divisors: DIVISORS.to_vec(),
             discharges: true,
+            duration: DURATION,
+            seeds: 1,
             parallel: None,
             quiet: false,
             stop: None,
@@ -98,11 +114,12 @@ pub struct TradePoint {
     pub energy_drift: Option<f64>,
     /// Wall time of the energy test, s.
     pub energy_wall_s: Option<f64>,
-    /// The discharge's summary.
-    pub discharge: Option<Summary>,
-    /// Largest overlap in the silo at the end of the discharge, over d.
+    /// The discharges' summaries, seed 1 first (empty until they have run).
+    pub discharges: Vec<Summary>,
+    /// Largest overlap in the silo at the end of seed 1's discharge, over d.
     pub silo_overlap: Option<f64>,
-    /// Mean overlap of the pairs in contact in the silo at the end, over d.
+    /// Mean overlap of the pairs in contact in the silo at the end of seed 1's discharge,
+    /// over d.
     pub silo_mean_overlap: Option<f64>,
 }
 
@@ -112,21 +129,51 @@ impl TradePoint {
         self.restitution
             .map(|e| (e - RESTITUTION).abs() / RESTITUTION)
     }
-    /// Q (kg/s) and its 95 % half-width.
+    /// Each seed's (Q in kg/s, its 95 % half-width), seed order; `None` unless every
+    /// seed's discharge has a Q.
+    fn seed_qs(&self) -> Option<Vec<(f64, f64)>> {
+        if self.discharges.is_empty() {
+            return None;
+        }
+        self.discharges
+            .iter()
+            .map(|s| Some((s.flow_rate_kg_per_s?, s.flow_rate_ci95_kg_per_s?)))
+            .collect()
+    }
+    /// Q (kg/s) and its 95 % half-width: the mean over the seeds, their half-widths
+    /// added in quadrature (independent runs).
     pub fn q(&self) -> Option<(f64, f64)> {
-        let s = self.discharge.as_ref()?;
-        Some((s.flow_rate_kg_per_s?, s.flow_rate_ci95_kg_per_s?))
+        let qs = self.seed_qs()?;
+        let mean = qs.iter().map(|q| q.0).sum::<f64>() / qs.len() as f64;
+        let halves: Vec<f64> = qs.iter().map(|q| q.1).collect();
+        Some((mean, crate::stats::combined_ci95(&halves)))
     }
-    /// Wall time of the discharge, s.
+    /// The seeds' own scatter as a 95 % half-width of their mean Q (Student t), kg/s:
+    /// the check of [`TradePoint::q`]'s interval. `None` with fewer than 3 seeds.
+    pub fn q_seed_scatter(&self) -> Option<f64> {
+        let qs = self.seed_qs()?;
+        if qs.len() < 3 {
+            return None;
+        }
+        let values: Vec<f64> = qs.iter().map(|q| q.0).collect();
+        Some(crate::stats::mean_ci95(&values).1)
+    }
+    /// Wall time of the point's discharges, all seeds, s.
     pub fn wall_s(&self) -> Option<f64> {
-        self.discharge.as_ref().map(|s| s.wall_time_s)
+        (!self.discharges.is_empty()).then(|| self.discharges.iter().map(|s| s.wall_time_s).sum())
     }
-    /// Folder name of the discharge.
-    pub fn name(&self) -> String {
-        if self.at_bound {
+    /// Folder name of the discharge with `seed` (seed 1 has the name the study always
+    /// used, so a one-seed study's folders stay valid).
+    pub fn name(&self, seed: u32) -> String {
+        let base = if self.at_bound {
             format!("Y={:e}_dtmax", self.youngs)
         } else {
             format!("Y={:e}_k={}", self.youngs, self.divisor)
+        };
+        if seed == 1 {
+            base
+        } else {
+            format!("{base}_seed={seed}")
         }
     }
 }
@@ -138,11 +185,11 @@ pub struct Trade {
     pub points: Vec<TradePoint>,
 }
 
-/// The discharge scene of a point.
-pub fn discharge_scene(youngs: f64, dt: f64) -> String {
+/// The discharge scene of a point: `seed` and `duration` (s after the opening).
+pub fn discharge_scene(youngs: f64, dt: f64, seed: u32, duration: f64) -> String {
     format!(
         "# silodem trade: the discharge of one (Y, dt) point.\n\
-         name = \"trade\"\nseed = 1\ngravity = 9.81\n\n\
+         name = \"trade\"\nseed = {seed}\ngravity = 9.81\n\n\
          [time]\ndt = {dt:e}\nimpact_velocity = {IMPACT}\n\n\
          [[materials]]\nname = \"glass\"\ndensity = {PAPER_DENSITY}\nyoungs_modulus = {youngs:e}\npoisson_ratio = 0.25\n\n\
          [contact]\nmodel = \"effective\"\nyoungs_modulus = {youngs:e}\nshear_modulus = {:e}\nrestitution = {RESTITUTION}\nfriction = 0.5\n\n\
@@ -150,7 +197,7 @@ pub fn discharge_scene(youngs: f64, dt: f64) -> String {
          [rotation]\nfrequency = 1.0\n\n\
          [particles]\ncount = 500\ndiameter = {}\n\n\
          [fill]\nsettle_kinetic_energy = 1e-8\nopening_time = 0.4\nmax_time = 0.4\n\n\
-         [discharge]\nduration = 2.0\nskip_initial = 0.3\nrecycle = true\nremoval_depth = 0.01\nclog_time = 0.5\n\n\
+         [discharge]\nduration = {duration:?}\nskip_initial = {SKIP_INITIAL:?}\nrecycle = true\nremoval_depth = 0.01\nclog_time = 0.5\n\n\
          [output]\nsample_interval = 0.01\ncheckpoint_interval = 0.5\n",
         youngs / 30.0,
         2.0 * PAPER_RADIUS
@@ -266,16 +313,19 @@ pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
         let jobs: Vec<Job> = pts
             .iter()
             .filter(|p| p.refused.is_none())
-            .map(|p| Job {
-                name: p.name(),
-                values: vec![
-                    (
-                        "contact.youngs_modulus".into(),
-                        toml::Value::Float(p.youngs),
-                    ),
-                    ("time.dt".into(), toml::Value::Float(p.dt)),
-                ],
-                scene_toml: discharge_scene(p.youngs, p.dt),
+            .flat_map(|p| {
+                (1..=opts.seeds).map(move |seed| Job {
+                    name: p.name(seed),
+                    values: vec![
+                        (
+                            "contact.youngs_modulus".into(),
+                            toml::Value::Float(p.youngs),
+                        ),
+                        ("time.dt".into(), toml::Value::Float(p.dt)),
+                        ("seed".into(), toml::Value::Integer(seed.into())),
+                    ],
+                    scene_toml: discharge_scene(p.youngs, p.dt, seed, opts.duration),
+                })
             })
             .collect();
         run_jobs(
@@ -292,15 +342,19 @@ pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
             return Err(SweepError::Stopped);
         }
         for p in pts.iter_mut().filter(|p| p.refused.is_none()) {
-            let dir = out.join("runs").join(p.name());
-            let text =
-                std::fs::read_to_string(dir.join("summary.json")).map_err(crate::io::at(&dir))?;
-            let s: Summary = serde_json::from_str(&text).map_err(crate::io::at(&dir))?;
-            let run = Run::resume(&dir)?;
-            let (max, mean) = pair_overlaps(&run.engine.snapshot());
-            p.silo_overlap = Some(max / (2.0 * PAPER_RADIUS));
-            p.silo_mean_overlap = Some(mean / (2.0 * PAPER_RADIUS));
-            p.discharge = Some(s);
+            for seed in 1..=opts.seeds {
+                let dir = out.join("runs").join(p.name(seed));
+                let text = std::fs::read_to_string(dir.join("summary.json"))
+                    .map_err(crate::io::at(&dir))?;
+                let s: Summary = serde_json::from_str(&text).map_err(crate::io::at(&dir))?;
+                if seed == 1 {
+                    let run = Run::resume(&dir)?;
+                    let (max, mean) = pair_overlaps(&run.engine.snapshot());
+                    p.silo_overlap = Some(max / (2.0 * PAPER_RADIUS));
+                    p.silo_mean_overlap = Some(mean / (2.0 * PAPER_RADIUS));
+                }
+                p.discharges.push(s);
+            }
         }
     }
     Ok(Trade { points: pts })
@@ -343,17 +397,20 @@ mod tests {
 
     #[test]
     fn the_discharge_scene_is_valid_and_follows_y_and_dt() {
-        let text = discharge_scene(3e8, 1e-6);
+        let text = discharge_scene(3e8, 1e-6, 3, 20.0);
         let scene = crate::scene::Scene::parse(&text).expect("valid scene");
         assert_eq!(scene.time.dt, 1e-6);
         assert_eq!(scene.materials[0].youngs_modulus, 3e8);
+        assert_eq!(scene.seed, 3);
+        assert_eq!(scene.discharge.duration, 20.0);
+        assert_eq!(scene.discharge.skip_initial, SKIP_INITIAL);
         crate::run::plan_scene(&scene, &text).expect("dt 1e-6 is allowed at Y = 3e8");
         // The planner's bound used by the study is the scene's bound.
         let bound = dt_max(3e8);
-        let over = discharge_scene(3e8, 1.01 * bound);
+        let over = discharge_scene(3e8, 1.01 * bound, 1, DURATION);
         let s = crate::scene::Scene::parse(&over).unwrap();
         assert!(crate::run::plan_scene(&s, &over).is_err());
-        let under = discharge_scene(3e8, 0.99 * bound);
+        let under = discharge_scene(3e8, 0.99 * bound, 1, DURATION);
         let s = crate::scene::Scene::parse(&under).unwrap();
         assert!(crate::run::plan_scene(&s, &under).is_ok());
     }

@@ -13,14 +13,14 @@ impl Trade {
              restitution_error,collision_overlap_over_d,energy_drift,energy_wall_s,\
              flow_rate_kg_per_s,flow_rate_ci95_kg_per_s,q_deviation,q_deviation_ci95,\
              discharge_wall_s,particle_steps_per_s,silo_overlap_over_d,silo_mean_overlap_over_d,\
-             state_hash\n",
+             state_hash,seeds,flow_rate_seed_scatter_ci95_kg_per_s\n",
         );
         let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
         for p in &self.points {
             let dev = self.q_deviation(p);
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 p.youngs,
                 p.divisor,
                 p.dt,
@@ -36,12 +36,23 @@ impl Trade {
                 num(dev.map(|d| d.0)),
                 num(dev.map(|d| d.1)),
                 num(p.wall_s()),
-                num(p.discharge.as_ref().map(|s| s.particle_steps_per_second)),
+                num((!p.discharges.is_empty()).then(|| {
+                    p.discharges
+                        .iter()
+                        .map(|s| s.particle_steps_per_second)
+                        .sum::<f64>()
+                        / p.discharges.len() as f64
+                })),
                 num(p.silo_overlap),
                 num(p.silo_mean_overlap),
-                p.discharge
-                    .as_ref()
-                    .map_or(String::new(), |s| s.state_hash.clone()),
+                // One hash per seed, seed order.
+                p.discharges
+                    .iter()
+                    .map(|s| s.state_hash.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                p.discharges.len(),
+                num(p.q_seed_scatter()),
             );
         }
         s
@@ -96,6 +107,29 @@ impl Trade {
                 )),
                 p.wall_s().map_or("–".into(), |w| format!("{w:.1}")),
             );
+        }
+        if self.points.iter().any(|p| p.discharges.len() > 1) {
+            let _ = writeln!(md, "\nQ of each point over its seeds: the mean, its 95 % half-width from the runs' own intervals (added in quadrature), and the seeds' scatter as a 95 % half-width of their mean (Student t), which checks the first:\n\n| Y (Pa) | t_H/dt | seeds | flowing time (s) | Q (kg/s) | ± runs' intervals | ± seeds' scatter |\n|---|---|---|---|---|---|---|");
+            for p in self.points.iter().filter(|p| !p.discharges.is_empty()) {
+                let Some((q, c)) = p.q() else { continue };
+                let flowing: f64 = p
+                    .discharges
+                    .iter()
+                    .flat_map(|s| &s.flowing_intervals)
+                    .map(|w| w[1] - w[0])
+                    .sum();
+                let _ = writeln!(
+                    md,
+                    "| {:.0e} | {:.1} | {} | {flowing:.1} | {q:.5} | {:.5} ({:.1} %) | {} |",
+                    p.youngs,
+                    p.divisor,
+                    p.discharges.len(),
+                    c,
+                    100.0 * c / q,
+                    p.q_seed_scatter()
+                        .map_or("–".into(), |h| format!("{h:.5} ({:.1} %)", 100.0 * h / q)),
+                );
+            }
         }
         let pooled = self.pooled_q();
         if !pooled.is_empty() {

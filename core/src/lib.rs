@@ -51,6 +51,7 @@ pub mod fixed;
 pub mod grid;
 pub mod hash;
 pub mod history;
+pub mod lanes;
 pub mod material;
 pub mod plan;
 pub mod sum;

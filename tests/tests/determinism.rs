@@ -1,7 +1,7 @@
 //! First determinism properties of the kernel (the full suite — golden hashes, other
 //! platforms, checkpoints — builds on these): the same scene gives the same state hash,
 //! the storage order of the particles does not change a bit, and neither does where the
-//! contact constants come from.
+//! contact constants come from, nor whether the pair law runs in SIMD lanes.
 
 use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
@@ -89,4 +89,33 @@ fn contact_constants_from_the_species_table_or_per_contact_are_the_same_bits() {
     let mut other = small_silo(&gas());
     other.run(1000).unwrap();
     assert_ne!(other.state_hash(), table.state_hash());
+}
+
+#[test]
+fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
+    // Three sizes (per-pair constants from the table) in the turning silo: contacts that
+    // start, stick, slide and end, and chunks of every length (odd ones leave a lane
+    // spare). On targets without lanes both worlds take the one-contact path.
+    let parts: Vec<ParticleInit> = gas()
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| ParticleInit {
+            radius: [0.8, 0.9, 1.0][k % 3] * PAPER_RADIUS,
+            ..p
+        })
+        .collect();
+    let mut lanes = small_silo(&parts);
+    let mut single = small_silo(&parts);
+    single.pair_law_in_lanes(false);
+    let mut contacts = 0;
+    for _ in 0..20 {
+        lanes.run(100).unwrap();
+        single.run(100).unwrap();
+        assert_eq!(lanes.state_hash(), single.state_hash());
+        contacts += lanes.contact_count();
+    }
+    assert!(
+        contacts > 20,
+        "the scene must have pair contacts ({contacts})"
+    );
 }

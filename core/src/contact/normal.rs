@@ -1,11 +1,12 @@
 //! The normal part of the Hertz law: the non-linear spring and its elastic energy.
 
 use crate::fixed::sqrt;
+use crate::lanes::Real;
 
 /// k_n = 4/3 · Y · √(R_e δ_n), N/m (with `sqrt_rd` = √(R_e δ_n)).
 #[inline(always)]
-pub fn hertz_normal_stiffness(youngs: f64, sqrt_rd: f64) -> f64 {
-    (4.0 / 3.0) * youngs * sqrt_rd
+pub fn hertz_normal_stiffness<T: Real>(youngs: T, sqrt_rd: T) -> T {
+    T::splat(4.0 / 3.0) * youngs * sqrt_rd
 }
 
 /// Elastic energy stored in a Hertz contact, (8/15) Y √R_e δ^{5/2}, J.

@@ -1,7 +1,7 @@
 //! The tangential part: Mindlin's spring, the spring's history carried in the contact
 //! plane, and Coulomb's limit.
 
-use crate::fixed::sqrt;
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 
 /// k_t = 8 · G · √(R_e δ_n), N/m.
@@ -14,27 +14,46 @@ pub fn mindlin_tangential_stiffness(shear: f64, sqrt_rd: f64) -> f64 {
 /// (the contact frame turns as the particles roll).
 #[inline(always)]
 pub fn rotate_spring_to_plane(xi: DVec3, n: DVec3) -> DVec3 {
+    rotate_in_plane(V3::from(xi), V3::from(n)).into()
+}
+
+/// [`rotate_spring_to_plane`] over lanes: a zero spring stays zero, a spring along n̂
+/// becomes its (zero) projection.
+#[inline(always)]
+pub fn rotate_in_plane<T: Real>(xi: V3<T>, n: V3<T>) -> V3<T> {
+    let zero = T::splat(0.0);
     let old2 = xi.dot(xi);
-    if old2 == 0.0 {
-        return xi;
-    }
-    let projected = xi - n * xi.dot(n);
-    let new2 = projected.dot(projected);
-    if new2 == 0.0 {
-        return projected;
-    }
-    projected * sqrt(old2 / new2)
+    V3::choose(
+        old2.eq(zero),
+        || xi,
+        || {
+            let projected = xi - n.scale(xi.dot(n));
+            let new2 = projected.dot(projected);
+            V3::choose(
+                new2.eq(zero),
+                || projected,
+                || projected.scale((old2 / new2).sqrt()),
+            )
+        },
+    )
 }
 
 /// Coulomb: if |F_t| > μ|F_n|, scale F_t to μ|F_n|. Returns the (possibly) truncated
 /// force and whether it slid.
 #[inline(always)]
 pub fn coulomb_truncate(ft: DVec3, friction: f64, fn_magnitude: f64) -> (DVec3, bool) {
+    let (ft, slid) = coulomb_limit(V3::from(ft), friction, fn_magnitude);
+    (ft.into(), slid)
+}
+
+/// [`coulomb_truncate`] over lanes; the mask says which lanes slid.
+#[inline(always)]
+pub fn coulomb_limit<T: Real>(ft: V3<T>, friction: T, fn_magnitude: T) -> (V3<T>, T::Mask) {
     let limit = friction * fn_magnitude;
     let ft2 = ft.dot(ft);
-    if ft2 > limit * limit {
-        (ft * (limit / sqrt(ft2)), true)
-    } else {
-        (ft, false)
-    }
+    let slid = ft2.gt(limit * limit);
+    (
+        V3::choose(slid, || ft.scale(limit / ft2.sqrt()), || ft),
+        slid,
+    )
 }

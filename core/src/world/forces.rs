@@ -2,11 +2,14 @@
 //! into the sums of one [`Accumulate`] mode.
 
 use super::accumulate::{Accumulate, FixedSums, Lever, Sums};
+use super::particles::PairTable;
 use super::{rel_metres, World, GHOST, RETIRED};
-use crate::contact::{hertz_mindlin_force, ContactForce, ContactPoint};
+use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
 use crate::error::StepError;
 use crate::fixed::sqrt;
 use crate::history::WALL_KEY;
+use crate::lanes::{Real, V3};
+use crate::material::PairLaw;
 use crate::plan::Accumulation;
 use crate::walls::Wall;
 use alloc::vec::Vec;
@@ -68,7 +71,145 @@ struct PairOut {
     lever: Lever,
 }
 
+/// What the contact law of a pair reads, every per-particle slice cut to one length.
+struct PairPass<'a> {
+    ids: &'a [u32],
+    radius: &'a [f64],
+    pos: &'a [[i64; 3]],
+    vel: &'a [DVec3],
+    omega: &'a [DVec3],
+    material: &'a [u16],
+    mass: &'a [f64],
+    species: &'a [u32],
+    table: &'a PairTable,
+    single: Option<[f64; 2]>,
+    pairs: &'a [[u32; 2]],
+    laws: &'a [PairLaw],
+    nm: usize,
+    dt: f64,
+}
+
+impl PairPass<'_> {
+    /// The law for a chunk of touching candidates, T::LANES contacts at a time (a short
+    /// last group repeats its last contact in the spare lanes and keeps one result).
+    #[inline(always)]
+    fn chunk<T: Real>(
+        &self,
+        chunk: &[u32],
+        outs: &mut [PairOut],
+        on: &mut [bool],
+        xis: &mut [DVec3],
+        tangential: bool,
+    ) {
+        const MAX: usize = 4;
+        let np = self.ids.len();
+        for (outs, qs) in outs.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
+            let mut r = [[0.0f64; MAX]; 6]; // ri, rj, r_eff, m_red, and spare
+            let mut v = [[DVec3::ZERO; MAX]; 6]; // d, v_i, v_j, ω_i, ω_j, ξ
+            let mut law: [&PairLaw; MAX] = [&self.laws[0]; MAX];
+            let mut ij = [(0usize, 0usize); MAX];
+            for l in 0..T::LANES {
+                let q = qs[l.min(qs.len() - 1)] as usize;
+                let [a, b] = self.pairs[q];
+                let (a, b) = (a as usize, b as usize);
+                if a >= np || b >= np {
+                    unreachable!("candidate pairs index storage");
+                }
+                let [r_eff, reduced_mass] = match self.single {
+                    Some(c) => c,
+                    None => self.table.get(a, b, self.species, self.radius, self.mass),
+                };
+                // Canonical orientation: the lower id is i, so both sides get the same bits.
+                let (i, j) = if self.ids[a] < self.ids[b] {
+                    (a, b)
+                } else {
+                    (b, a)
+                };
+                ij[l] = (i, j);
+                r[0][l] = self.radius[i];
+                r[1][l] = self.radius[j];
+                r[2][l] = r_eff;
+                r[3][l] = reduced_mass;
+                v[0][l] = rel_metres(&self.pos[i], &self.pos[j]);
+                v[1][l] = self.vel[i];
+                v[2][l] = self.vel[j];
+                v[3][l] = self.omega[i];
+                v[4][l] = self.omega[j];
+                if tangential {
+                    v[5][l] = xis[q];
+                }
+                law[l] =
+                    &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize];
+            }
+            let n_l = T::LANES;
+            let (ri, rj) = (T::load(&r[0][..n_l]), T::load(&r[1][..n_l]));
+            let d = V3::<T>::load(&v[0][..n_l]);
+            // Normal and overlap (`contact_geometry`, in lanes).
+            let zero = T::splat(0.0);
+            let dist = d.dot(d).sqrt();
+            let n = V3::choose(
+                dist.gt(zero),
+                || d.scale(T::splat(1.0) / dist),
+                || V3::splat(DVec3::Z),
+            );
+            let overlap = (ri + rj) - dist;
+            let half = T::splat(0.5);
+            let ai = ri - half * overlap;
+            let aj = rj - half * overlap;
+            let relative_velocity = V3::load(&v[1][..n_l])
+                - V3::load(&v[2][..n_l])
+                - (V3::load(&v[3][..n_l]).scale(ai) + V3::load(&v[4][..n_l]).scale(aj)).cross(n);
+            let laws = LawLanes::<T>::load(&law[..n_l]);
+            let (r_eff, m_red) = (T::load(&r[2][..n_l]), T::load(&r[3][..n_l]));
+            let mut xi = V3::<T>::load(&v[5][..n_l]);
+            let (f_n, f_t) = hertz_mindlin_lanes(
+                &laws,
+                n,
+                overlap,
+                relative_velocity,
+                r_eff,
+                m_red,
+                tangential.then_some(&mut xi),
+                T::splat(self.dt),
+            );
+            let mut force = [DVec3::ZERO; MAX];
+            let mut lever = [DVec3::ZERO; MAX];
+            let (mut a_i, mut a_j) = ([0.0; MAX], [0.0; MAX]);
+            (f_n + f_t).store(&mut force[..n_l]);
+            n.cross(f_t).store(&mut lever[..n_l]);
+            ai.store(&mut a_i[..n_l]);
+            aj.store(&mut a_j[..n_l]);
+            if tangential {
+                xi.store(&mut v[5][..n_l]);
+            }
+            for (l, (o, &q)) in outs.iter_mut().zip(qs).enumerate() {
+                if tangential {
+                    on[q as usize] = true;
+                    xis[q as usize] = v[5][l];
+                }
+                *o = PairOut {
+                    i: ij[l].0 as u32,
+                    j: ij[l].1 as u32,
+                    force: force[l],
+                    lever: Lever {
+                        c: lever[l],
+                        ai: a_i[l],
+                        aj: a_j[l],
+                    },
+                };
+            }
+        }
+    }
+}
+
 impl World {
+    /// Run the pair law in SIMD lanes where the target has them (`true`, the default)
+    /// or one contact at a time. For tests: both give the same bits.
+    #[doc(hidden)]
+    pub fn pair_law_in_lanes(&mut self, on: bool) {
+        self.lanes = on;
+    }
+
     /// Whether forces are summed in the fast (order-dependent) float mode.
     pub fn float_mode(&self) -> bool {
         self.plan.accumulation == crate::plan::Accumulation::Float
@@ -177,49 +318,33 @@ impl World {
         // Without friction the history is empty (and never indexed).
         let hl = if tangential { pairs_len } else { 0 };
         let (on, xis) = (&mut h.pair_on[..hl], &mut h.pair_xi[..hl]);
+        let pass = PairPass {
+            ids,
+            radius,
+            pos,
+            vel,
+            omega,
+            material,
+            mass,
+            species,
+            table,
+            single,
+            pairs,
+            laws,
+            nm,
+            dt,
+        };
+        #[cfg(target_arch = "x86_64")]
+        let lanes = self.lanes;
+        #[cfg(not(target_arch = "x86_64"))]
+        let lanes = false;
         for chunk in touching.chunks(CHUNK) {
-            for (o, &q) in out.iter_mut().zip(chunk) {
-                let q = q as usize;
-                let [a, b] = pairs[q];
-                let (a, b) = (a as usize, b as usize);
-                if a >= np || b >= np {
-                    unreachable!("candidate pairs index storage");
-                }
-                let [r_eff, reduced_mass] = match single {
-                    Some(c) => c,
-                    None => table.get(a, b, species, radius, mass),
-                };
-                // Canonical orientation: the lower id is i, so both sides get the same bits.
-                let (i, j) = if ids[a] < ids[b] { (a, b) } else { (b, a) };
-                let (ri, rj) = (radius[i], radius[j]);
-                let d = rel_metres(&pos[i], &pos[j]);
-                let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
-                let ai = ri - 0.5 * overlap;
-                let aj = rj - 0.5 * overlap;
-                let c = ContactPoint {
-                    normal: n,
-                    overlap,
-                    relative_velocity: vel[i] - vel[j] - (omega[i] * ai + omega[j] * aj).cross(n),
-                    r_eff,
-                    reduced_mass,
-                };
-                let law = &laws[material[i] as usize * nm + material[j] as usize];
-                let f: ContactForce = if tangential {
-                    on[q] = true;
-                    hertz_mindlin_force(law, &c, Some(&mut xis[q]), dt)
-                } else {
-                    hertz_mindlin_force(law, &c, None, dt)
-                };
-                *o = PairOut {
-                    i: i as u32,
-                    j: j as u32,
-                    force: f.normal + f.tangential,
-                    lever: Lever {
-                        c: n.cross(f.tangential),
-                        ai,
-                        aj,
-                    },
-                };
+            let outs = &mut out[..chunk.len()];
+            if lanes {
+                #[cfg(target_arch = "x86_64")]
+                pass.chunk::<crate::lanes::F64x2>(chunk, outs, on, xis, tangential);
+            } else {
+                pass.chunk::<f64>(chunk, outs, on, xis, tangential);
             }
             for o in &out[..chunk.len()] {
                 let (i, j) = (o.i as usize, o.j as usize);

@@ -85,6 +85,9 @@ pub struct World {
     touching: Vec<u32>,
     /// Whether any particle is a ghost or retired (the force loop checks flags only then).
     special: bool,
+    /// Whether the pair law runs in SIMD lanes where the target has them (the default;
+    /// the same bits as one contact at a time, `crate::lanes`).
+    lanes: bool,
 }
 
 #[inline(always)]
@@ -172,6 +175,7 @@ impl World {
             scratch_ids: Vec::new(),
             touching: Vec::new(),
             special: false,
+            lanes: true,
         }
     }
 

@@ -1,0 +1,362 @@
+//! Lanes: the contact law written once over a number type that is either one `f64` or
+//! two of them side by side in an SSE2 register ([`F64x2`], x86_64 only).
+//!
+//! Every lane operation is the IEEE operation of the scalar one (add, subtract,
+//! multiply, divide and square root are correctly rounded in SIMD lanes too; nothing
+//! is fused), and a branch of the scalar law is a [`Real::select`] between two values
+//! that were both computed. So a lane gives the bits the scalar code gives for the same
+//! inputs, on every platform: the Cortex-M4F, which has no lanes, computes each contact
+//! with `f64` and gets the x86_64 hashes (determinism contract, rule 1;
+//! `tests/tests/determinism.rs` runs both paths).
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A number the contact law can be written over: `f64`, or several in lanes.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The outcome of a comparison, lane by lane.
+    type Mask: Copy;
+    /// How many contacts one value holds.
+    const LANES: usize;
+    /// Every lane `x`.
+    fn splat(x: f64) -> Self;
+    /// Lane l from `v[l]` (`v.len() == LANES`).
+    fn load(v: &[f64]) -> Self;
+    /// Lane l into `v[l]` (`v.len() == LANES`).
+    fn store(self, v: &mut [f64]);
+    /// Correctly rounded square root.
+    fn sqrt(self) -> Self;
+    /// |x| (clears the sign bit).
+    fn abs(self) -> Self;
+    /// self > other.
+    fn gt(self, other: Self) -> Self::Mask;
+    /// self == other.
+    fn eq(self, other: Self) -> Self::Mask;
+    /// `yes` where the mask holds, else `no`.
+    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+    /// Whether the mask holds in every lane.
+    fn all(mask: Self::Mask) -> bool;
+    /// Whether the mask holds in some lane.
+    fn any(mask: Self::Mask) -> bool;
+}
+
+/// `yes()` where the mask holds, else `no()`, computing a side only when some lane
+/// takes it (for one `f64`, a plain branch).
+#[inline(always)]
+pub fn choose<T: Real, R>(
+    mask: T::Mask,
+    yes: impl FnOnce() -> R,
+    no: impl FnOnce() -> R,
+    select: impl FnOnce(T::Mask, R, R) -> R,
+) -> R {
+    if T::all(mask) {
+        yes()
+    } else if !T::any(mask) {
+        no()
+    } else {
+        select(mask, yes(), no())
+    }
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn load(v: &[f64]) -> Self {
+        v[0]
+    }
+    #[inline(always)]
+    fn store(self, v: &mut [f64]) {
+        v[0] = self;
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        crate::fixed::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: Self, no: Self) -> Self {
+        if mask {
+            yes
+        } else {
+            no
+        }
+    }
+    #[inline(always)]
+    fn all(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
+    }
+}
+
+/// A vector of three [`Real`]s, with glam's `DVec3` operations in glam's order of
+/// operations (so `V3<f64>` gives `DVec3`'s bits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct V3<T> {
+    /// x component.
+    pub x: T,
+    /// y component.
+    pub y: T,
+    /// z component.
+    pub z: T,
+}
+
+impl<T: Real> V3<T> {
+    /// From components.
+    #[inline(always)]
+    pub fn new(x: T, y: T, z: T) -> Self {
+        Self { x, y, z }
+    }
+    /// Every lane the same vector.
+    #[inline(always)]
+    pub fn splat(v: glam::DVec3) -> Self {
+        Self::new(T::splat(v.x), T::splat(v.y), T::splat(v.z))
+    }
+    /// Lane l from `v[l]`.
+    #[inline(always)]
+    pub fn load(v: &[glam::DVec3]) -> Self {
+        let mut c = [[0.0; 4]; 3];
+        for (l, v) in v.iter().enumerate() {
+            c[0][l] = v.x;
+            c[1][l] = v.y;
+            c[2][l] = v.z;
+        }
+        let n = v.len();
+        Self::new(
+            T::load(&c[0][..n]),
+            T::load(&c[1][..n]),
+            T::load(&c[2][..n]),
+        )
+    }
+    /// Lane l into `v[l]`.
+    #[inline(always)]
+    pub fn store(self, v: &mut [glam::DVec3]) {
+        let n = v.len();
+        let mut c = [[0.0; 4]; 3];
+        self.x.store(&mut c[0][..n]);
+        self.y.store(&mut c[1][..n]);
+        self.z.store(&mut c[2][..n]);
+        for (l, v) in v.iter_mut().enumerate() {
+            *v = glam::DVec3::new(c[0][l], c[1][l], c[2][l]);
+        }
+    }
+    /// (x·x') + (y·y') + (z·z'), left to right.
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> T {
+        (self.x * o.x) + (self.y * o.y) + (self.z * o.z)
+    }
+    /// self × o.
+    #[inline(always)]
+    pub fn cross(self, o: Self) -> Self {
+        Self::new(
+            self.y * o.z - o.y * self.z,
+            self.z * o.x - o.z * self.x,
+            self.x * o.y - o.x * self.y,
+        )
+    }
+    /// Each component times s.
+    #[inline(always)]
+    pub fn scale(self, s: T) -> Self {
+        Self::new(self.x * s, self.y * s, self.z * s)
+    }
+    /// `yes` where the mask holds, else `no`, component by component.
+    #[inline(always)]
+    pub fn select(mask: T::Mask, yes: Self, no: Self) -> Self {
+        Self::new(
+            T::select(mask, yes.x, no.x),
+            T::select(mask, yes.y, no.y),
+            T::select(mask, yes.z, no.z),
+        )
+    }
+    /// [`choose`] for vectors: `yes()` where the mask holds, else `no()`.
+    #[inline(always)]
+    pub fn choose(mask: T::Mask, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
+        choose::<T, Self>(mask, yes, no, Self::select)
+    }
+}
+
+impl<T: Real> Add for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
+impl<T: Real> Sub for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+
+impl<T: Real> Neg for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self::new(-self.x, -self.y, -self.z)
+    }
+}
+
+impl From<glam::DVec3> for V3<f64> {
+    #[inline(always)]
+    fn from(v: glam::DVec3) -> Self {
+        Self::new(v.x, v.y, v.z)
+    }
+}
+
+impl From<V3<f64>> for glam::DVec3 {
+    #[inline(always)]
+    fn from(v: V3<f64>) -> Self {
+        glam::DVec3::new(v.x, v.y, v.z)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub use x86::F64x2;
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::Real;
+    use core::arch::x86_64::*;
+    use core::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// Two `f64` lanes in an SSE2 register (part of the x86_64 baseline, so no
+    /// feature detection is needed).
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x2(__m128d);
+
+    // SAFETY (every `unsafe` block below): SSE2 is part of the x86_64 baseline, and
+    // these intrinsics only compute on registers; the loads and stores go through
+    // arrays of two f64 that live on the stack.
+    macro_rules! binary {
+        ($tr:ident, $f:ident, $op:ident) => {
+            impl $tr for F64x2 {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    Self(unsafe { $op(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binary!(Add, add, _mm_add_pd);
+    binary!(Sub, sub, _mm_sub_pd);
+    binary!(Mul, mul, _mm_mul_pd);
+    binary!(Div, div, _mm_div_pd);
+
+    impl Neg for F64x2 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            // Flips the sign bit, as the scalar negation does.
+            Self(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
+        }
+    }
+
+    impl Real for F64x2 {
+        type Mask = __m128d;
+        const LANES: usize = 2;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self(unsafe { _mm_set1_pd(x) })
+        }
+        #[inline(always)]
+        fn load(v: &[f64]) -> Self {
+            let a = [v[0], v[1]];
+            Self(unsafe { _mm_loadu_pd(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, v: &mut [f64]) {
+            let mut a = [0.0; 2];
+            unsafe { _mm_storeu_pd(a.as_mut_ptr(), self.0) };
+            v[0] = a[0];
+            v[1] = a[1];
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(unsafe { _mm_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self(unsafe { _mm_andnot_pd(_mm_set1_pd(-0.0), self.0) })
+        }
+        #[inline(always)]
+        fn gt(self, other: Self) -> __m128d {
+            unsafe { _mm_cmpgt_pd(self.0, other.0) }
+        }
+        #[inline(always)]
+        fn eq(self, other: Self) -> __m128d {
+            unsafe { _mm_cmpeq_pd(self.0, other.0) }
+        }
+        #[inline(always)]
+        fn select(mask: __m128d, yes: Self, no: Self) -> Self {
+            Self(unsafe { _mm_or_pd(_mm_and_pd(mask, yes.0), _mm_andnot_pd(mask, no.0)) })
+        }
+        #[inline(always)]
+        fn all(mask: __m128d) -> bool {
+            unsafe { _mm_movemask_pd(mask) == 0b11 }
+        }
+        #[inline(always)]
+        fn any(mask: __m128d) -> bool {
+            unsafe { _mm_movemask_pd(mask) != 0 }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn v3_of_f64_has_dvec3_bits() {
+        let a = glam::DVec3::new(0.1, -2.5e-3, 7.0 / 3.0);
+        let b = glam::DVec3::new(-1.0 / 7.0, 3.3, 1e-9);
+        let (va, vb) = (V3::<f64>::from(a), V3::<f64>::from(b));
+        assert_eq!(va.dot(vb).to_bits(), a.dot(b).to_bits());
+        assert_eq!(glam::DVec3::from(va.cross(vb)), a.cross(b));
+        assert_eq!(glam::DVec3::from(va.scale(0.3) - vb), a * 0.3 - b);
+        assert_eq!(glam::DVec3::from(-(va + vb)), -(a + b));
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn lanes_select_compare_and_abs_act_per_lane() {
+        let x = F64x2::load(&[-2.0, 3.0]);
+        let y = F64x2::load(&[1.0, 3.0]);
+        let mut out = [0.0; 2];
+        F64x2::select(x.gt(y), x, y).store(&mut out);
+        assert_eq!(out, [1.0, 3.0]);
+        F64x2::select(x.eq(y), x, -y).store(&mut out);
+        assert_eq!(out, [-1.0, 3.0]);
+        x.abs().store(&mut out);
+        assert_eq!(out, [2.0, 3.0]);
+        (-F64x2::splat(0.0)).store(&mut out);
+        assert!(out[0].is_sign_negative() && out[1].is_sign_negative());
+    }
+}

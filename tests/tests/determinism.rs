@@ -28,6 +28,18 @@ fn gas() -> Vec<ParticleInit> {
     gas_in_cylinder(150, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 3, 0.03)
 }
 
+/// The gas with three sizes of sphere (three species).
+fn three_sizes() -> Vec<ParticleInit> {
+    gas()
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| ParticleInit {
+            radius: [0.8, 0.9, 1.0][k % 3] * PAPER_RADIUS,
+            ..p
+        })
+        .collect()
+}
+
 #[test]
 fn same_scene_same_hash() {
     let parts = gas();
@@ -68,14 +80,7 @@ fn storage_order_does_not_matter() {
 #[test]
 fn contact_constants_from_the_species_table_or_per_contact_are_the_same_bits() {
     // Three sizes (three species, so the table is used) of the gas's radii.
-    let parts: Vec<ParticleInit> = gas()
-        .into_iter()
-        .enumerate()
-        .map(|(k, p)| ParticleInit {
-            radius: [0.8, 0.9, 1.0][k % 3] * PAPER_RADIUS,
-            ..p
-        })
-        .collect();
+    let parts = three_sizes();
     let mut table = small_silo(&parts);
     let mut each = small_silo(&parts);
     each.tabulate_pair_constants(false);
@@ -96,14 +101,7 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
     // Three sizes (per-pair constants from the table) in the turning silo: contacts that
     // start, stick, slide and end, and chunks of every length (odd ones leave a lane
     // spare). On targets without lanes both worlds take the one-contact path.
-    let parts: Vec<ParticleInit> = gas()
-        .into_iter()
-        .enumerate()
-        .map(|(k, p)| ParticleInit {
-            radius: [0.8, 0.9, 1.0][k % 3] * PAPER_RADIUS,
-            ..p
-        })
-        .collect();
+    let parts = three_sizes();
     let mut lanes = small_silo(&parts);
     let mut single = small_silo(&parts);
     single.pair_law_in_lanes(false);

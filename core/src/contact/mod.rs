@@ -54,34 +54,20 @@ pub fn hertz_mindlin_force(
     spring: Option<&mut DVec3>,
     dt: f64,
 ) -> ContactForce {
-    let lanes = LawLanes::load(&[law]);
-    let (normal, tangential) = match spring {
-        Some(xi) => {
-            let mut s = V3::from(*xi);
-            let f = hertz_mindlin_lanes(
-                &lanes,
-                c.normal.into(),
-                c.overlap,
-                c.relative_velocity.into(),
-                c.r_eff,
-                c.reduced_mass,
-                Some(&mut s),
-                dt,
-            );
-            *xi = s.into();
-            f
-        }
-        None => hertz_mindlin_lanes(
-            &lanes,
-            c.normal.into(),
-            c.overlap,
-            c.relative_velocity.into(),
-            c.r_eff,
-            c.reduced_mass,
-            None,
-            dt,
-        ),
-    };
+    let mut xi = spring.as_deref().map(|xi| V3::from(*xi));
+    let (normal, tangential) = hertz_mindlin_lanes(
+        &LawLanes::load(&[law]),
+        c.normal.into(),
+        c.overlap,
+        c.relative_velocity.into(),
+        c.r_eff,
+        c.reduced_mass,
+        xi.as_mut(),
+        dt,
+    );
+    if let (Some(spring), Some(xi)) = (spring, xi) {
+        *spring = xi.into();
+    }
     ContactForce {
         normal: normal.into(),
         tangential: tangential.into(),

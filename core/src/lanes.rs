@@ -3,8 +3,9 @@
 //!
 //! Every lane operation is the IEEE operation of the scalar one (add, subtract,
 //! multiply, divide and square root are correctly rounded in SIMD lanes too; nothing
-//! is fused), and a branch of the scalar law is a [`Real::select`] between two values
-//! that were both computed. So a lane gives the bits the scalar code gives for the same
+//! is fused), and a branch of the scalar law is a [`choose`] between two values: both
+//! computed and [`Real::select`]ed when the lanes disagree, one of them when they agree
+//! (for one `f64`, a plain branch). So a lane gives the bits the scalar code gives for the same
 //! inputs, on every platform: the Cortex-M4F, which has no lanes, computes each contact
 //! with `f64` and gets the x86_64 hashes (determinism contract, rule 1;
 //! `tests/tests/determinism.rs` runs both paths).

@@ -6,7 +6,6 @@ use super::particles::PairTable;
 use super::{rel_metres, World, GHOST, RETIRED};
 use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
 use crate::error::StepError;
-use crate::fixed::sqrt;
 use crate::history::WALL_KEY;
 use crate::lanes::{Real, V3};
 use crate::material::PairLaw;
@@ -27,19 +26,20 @@ pub fn pair_overlap(pi: &[i64; 3], pj: &[i64; 3], ri: f64, rj: f64) -> Option<(D
     if !(d2 < rsum * rsum) {
         return None;
     }
-    Some(contact_geometry(d, d2, rsum))
+    let (n, overlap) = contact_geometry(V3::from(d), d2, rsum);
+    Some((n.into(), overlap))
 }
 
 /// Normal and overlap of a touching pair from its separation d = x_i − x_j, d² = d·d and
-/// r_i + r_j.
+/// r_i + r_j (in lanes: one pair per lane).
 #[inline(always)]
-fn contact_geometry(d: DVec3, d2: f64, rsum: f64) -> (DVec3, f64) {
-    let dist = sqrt(d2);
-    let n = if dist > 0.0 {
-        d * (1.0 / dist)
-    } else {
-        DVec3::Z
-    };
+fn contact_geometry<T: Real>(d: V3<T>, d2: T, rsum: T) -> (V3<T>, T) {
+    let dist = d2.sqrt();
+    let n = V3::choose(
+        dist.gt(T::splat(0.0)),
+        || d.scale(T::splat(1.0) / dist),
+        || V3::splat(DVec3::Z),
+    );
     (n, rsum - dist)
 }
 
@@ -104,7 +104,7 @@ impl PairPass<'_> {
         const MAX: usize = 4;
         let np = self.ids.len();
         for (outs, qs) in outs.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
-            let mut r = [[0.0f64; MAX]; 6]; // ri, rj, r_eff, m_red, and spare
+            let mut r = [[0.0f64; MAX]; 4]; // ri, rj, r_eff, m_red
             let mut v = [[DVec3::ZERO; MAX]; 6]; // d, v_i, v_j, ω_i, ω_j, ξ
             let mut law: [&PairLaw; MAX] = [&self.laws[0]; MAX];
             let mut ij = [(0usize, 0usize); MAX];
@@ -144,15 +144,7 @@ impl PairPass<'_> {
             let n_l = T::LANES;
             let (ri, rj) = (T::load(&r[0][..n_l]), T::load(&r[1][..n_l]));
             let d = V3::<T>::load(&v[0][..n_l]);
-            // Normal and overlap (`contact_geometry`, in lanes).
-            let zero = T::splat(0.0);
-            let dist = d.dot(d).sqrt();
-            let n = V3::choose(
-                dist.gt(zero),
-                || d.scale(T::splat(1.0) / dist),
-                || V3::splat(DVec3::Z),
-            );
-            let overlap = (ri + rj) - dist;
+            let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
             let half = T::splat(0.5);
             let ai = ri - half * overlap;
             let aj = rj - half * overlap;

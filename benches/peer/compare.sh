@@ -9,9 +9,12 @@
 #
 # Usage (from the repository root):
 #   benches/peer/compare.sh [--steps N] [--warmup N] [--rounds N] [--scenes paper,small]
-#                           [--core C] [--rebuild-beds]
+#                           [--core C] [--rebuild-beds] [--baseline PEER_SPEED]
 # Defaults: 2000 timed steps after 200 warm-up steps, 3 rounds, both scenes, core 0.
 # Scenes: paper = 30 144 spheres in R_c = 9.5 cm, small = 3 000 spheres in R_c = 4 cm.
+# --baseline: the peer_speed binary of another build (e.g. an older commit's
+# target/release/examples/peer_speed), run in every round right after this one (fixed
+# sums, row silodem-base-fixed), so a kernel change is measured against both in one sitting.
 # The beds are cached under target/peer-beds/ (made when absent: minutes for the paper's).
 #
 # Wall time is LIGGGHTS's "Loop time" and silodem's clock around its timed steps; CPU time
@@ -24,6 +27,7 @@ rounds=3
 scenes=paper,small
 core=0
 rebuild=
+baseline=
 while [ $# -gt 0 ]; do
     case "$1" in
         --steps) steps=$2; shift 2 ;;
@@ -32,6 +36,7 @@ while [ $# -gt 0 ]; do
         --scenes) scenes=$2; shift 2 ;;
         --core) core=$2; shift 2 ;;
         --rebuild-beds) rebuild=1; shift ;;
+        --baseline) baseline=$(realpath "$2"); shift 2 ;;
         *) sed -n '2,/^set -e/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 2 ;;
     esac
 done
@@ -91,6 +96,7 @@ for s in "${list[@]}"; do
 done
 
 echo "timing: $warmup warm-up + $steps timed steps, $rounds rounds, ${pin[*]:-unpinned}; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+[ -n "$baseline" ] && echo "baseline: another build's peer_speed (--baseline), fixed sums, run after this build's in every round"
 echo "each run: N, wall s, CPU s, candidate pairs, pair contacts, neighbour builds (timed steps)"
 results=$work/results.txt
 : > "$results"
@@ -122,6 +128,14 @@ for round in $(seq 1 "$rounds"); do
             printf "%s silodem-%s %d %s %s %d %d %d\n", s, substr($2, 1, length($2) - 1), v["N"], v["time"], v["cpu"], v["pairs"], v["contacts"], v["builds"]
         }' "$run/silodem.txt" >> "$results"
         echo "round $round $s silodem: $(tail -n 2 "$results" | cut -d' ' -f2- | tr '\n' ' ')"
+        if [ -n "$baseline" ]; then
+            "${pin[@]}" "$baseline" "$beds/$s.data" "$rc" "$steps" "$warmup" fixed > "$run/base.txt"
+            awk -v s="$s" '{
+                for (i = 1; i <= NF; i++) v[$i] = $(i + 2)
+                printf "%s silodem-base-fixed %d %s %s %d %d %d\n", s, v["N"], v["time"], v["cpu"], v["pairs"], v["contacts"], v["builds"]
+            }' "$run/base.txt" >> "$results"
+            echo "round $round $s baseline: $(tail -n 1 "$results" | cut -d' ' -f2- )"
+        fi
     done
 done
 
@@ -136,10 +150,10 @@ awk -v steps="$steps" '
         h = "%-6s %-14s %6s %7s %7s %6s | %9s %7s %7s %5s | %9s %7s %7s %5s\n"
         printf h, "", "", "", "", "", "", "wall", "", "", "", "CPU", "", "", ""
         printf h, "scene", "code", "N", "pairs", "contact", "builds", "psteps/s", "ns/pair", "ns/cont", "ratio", "psteps/s", "ns/pair", "ns/cont", "ratio"
-        split("LIGGGHTS silodem-fixed silodem-float", codes, " ")
+        split("LIGGGHTS silodem-fixed silodem-float silodem-base-fixed", codes, " ")
         for (i = 1; i <= ns; i++) {
             s = order[i]; l = s " LIGGGHTS"
-            for (c = 1; c <= 3; c++) {
+            for (c = 1; c <= 4; c++) {
                 k = s " " codes[c]; if (!(k in wall)) continue
                 rw = (l in wall) ? sprintf("%.2f", wall[l] / wall[k]) : "-"
                 rc = (l in cpu) ? sprintf("%.2f", cpu[l] / cpu[k]) : "-"
@@ -151,5 +165,8 @@ awk -v steps="$steps" '
             f = s " silodem-fixed"; g = s " silodem-float"
             if ((f in wall) && (g in wall))
                 printf "%-6s silodem fixed/float time = %.3f (wall), %.3f (CPU)\n", s, wall[f] / wall[g], cpu[f] / cpu[g]
+            b = s " silodem-base-fixed"
+            if ((f in wall) && (b in wall))
+                printf "%-6s silodem fixed / baseline fixed time = %.3f (wall), %.3f (CPU)\n", s, wall[f] / wall[b], cpu[f] / cpu[b]
         }
     }' "$results"

@@ -3,15 +3,18 @@
 //! state there, so one file — written atomically by the caller — holds everything).
 //!
 //! Layout (all little-endian):
-//! `magic "SILODEMK" | version u32 | config fingerprint u64 | steps u64 | walls u32 |
+//! `magic "SILODEMK" | version u32 | config fingerprint u64 | force bits i32 | torque
+//! bits i32 | steps u64 | walls u32 |
 //! per wall: plugged u8, rotation tag u8, 3 × f64 | flags u8 (bit0 orientation, bit1
 //! springs) | particles u64 | per particle: id u32, material u16, radius f64, pos 3×i64,
-//! mom 3×i128, ang 3×i128, force 3×i128, torque 3×i128, [quat 4×f64], [springs: n u32,
+//! mom 3×i64, ang 3×i64, force 3×i64, torque 3×i64, [quat 4×f64], [springs: n u32,
 //! n × (key u32, ξ 3×f64), sorted by key] | extra length u64 | extra bytes | checksum u64`.
 //!
-//! Version 2 (this one) came with the contact history beside the candidate lists. Version 1
-//! (springs `n u8, n × (key u32, stamp u32, ξ 3×f64)`, at most 24) is still read: a
-//! run checkpointed by an older build resumes with the same bits.
+//! Version 3 (this one) came with the `i64` momenta and sums in units the plan chooses per
+//! scene ([`crate::fixed::Units`], stored so that a plan with other units is refused).
+//! Versions 1 and 2 held `i128` momenta in the fixed units of older builds: their runs
+//! continue with the same bits only on such a build (commit d46e1a0 or earlier), so
+//! they are refused with that advice rather than converted.
 //!
 //! Only stored state is written; everything derived (masses, velocities, gravity) is
 //! recomputed on restore with the same formulas, so a restored run continues with the
@@ -32,9 +35,7 @@ use glam::{DQuat, DVec3};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"SILODEMK";
 /// Format version written by this build.
-pub const VERSION: u32 = 2;
-/// The previous version, still read: springs with a step stamp, at most 24 a particle.
-pub const VERSION_1: u32 = 1;
+pub const VERSION: u32 = 3;
 
 /// Why a checkpoint could not be restored.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,7 +65,13 @@ impl fmt::Display for CheckpointError {
             CheckpointError::BadMagic => write!(f, "not a silodem checkpoint (bad magic)"),
             CheckpointError::UnsupportedVersion(v) => write!(
                 f,
-                "checkpoint format version {v} is not supported (this build reads version {VERSION})"
+                "checkpoint format version {v} is not supported (this build reads version {VERSION}){}",
+                if *v < VERSION {
+                    "; versions 1 and 2 hold i128 momenta in the units of builds up to commit \
+                     d46e1a0: resume the run with such a build to keep its bits"
+                } else {
+                    ""
+                }
             ),
             CheckpointError::Truncated => write!(f, "checkpoint is truncated"),
             CheckpointError::ChecksumMismatch { stored, computed } => write!(
@@ -162,9 +169,6 @@ impl Writer {
     fn i64(&mut self, x: i64) {
         self.0.extend_from_slice(&x.to_le_bytes());
     }
-    fn i128(&mut self, x: i128) {
-        self.0.extend_from_slice(&x.to_le_bytes());
-    }
     fn f64(&mut self, x: f64) {
         self.u64(x.to_bits());
     }
@@ -203,9 +207,6 @@ impl<'a> Reader<'a> {
     fn i64(&mut self) -> Result<i64, CheckpointError> {
         Ok(i64::from_le_bytes(self.arr()?))
     }
-    fn i128(&mut self) -> Result<i128, CheckpointError> {
-        Ok(i128::from_le_bytes(self.arr()?))
-    }
     fn f64(&mut self) -> Result<f64, CheckpointError> {
         Ok(f64::from_bits(self.u64()?))
     }
@@ -222,6 +223,9 @@ impl World {
         w.0.extend_from_slice(MAGIC);
         w.u32(VERSION);
         w.u64(config_fingerprint(&self.plan().config));
+        let units = self.plan().units;
+        w.u32(units.force_bits as u32);
+        w.u32(units.torque_bits as u32);
         w.u64(self.steps());
         w.u32(self.walls().len() as u32);
         for wall in self.walls() {
@@ -256,7 +260,7 @@ impl World {
             }
             for v in [r.mom, r.ang, r.force, r.torque] {
                 for x in v {
-                    w.i128(x);
+                    w.i64(x);
                 }
             }
             if models.orientation {
@@ -291,7 +295,7 @@ impl World {
             return Err(CheckpointError::Truncated);
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != VERSION && version != VERSION_1 {
+        if version != VERSION {
             return Err(CheckpointError::UnsupportedVersion(version));
         }
         if bytes.len() < 20 {
@@ -308,6 +312,10 @@ impl World {
             at: 12,
         };
         if r.u64()? != config_fingerprint(&plan.config) {
+            return Err(CheckpointError::SceneMismatch);
+        }
+        let units = (r.u32()? as i32, r.u32()? as i32);
+        if units != (plan.units.force_bits, plan.units.torque_bits) {
             return Err(CheckpointError::SceneMismatch);
         }
         let steps = r.u64()?;
@@ -356,8 +364,8 @@ impl World {
             return Err(CheckpointError::SceneMismatch);
         }
         let n = r.u64()?;
-        // Each particle takes at least 222 bytes: refuse absurd counts before allocating.
-        if n > (body.len() / 200) as u64 {
+        // Each particle takes at least 134 bytes: refuse absurd counts before allocating.
+        if n > (body.len() / 130) as u64 {
             return Err(CheckpointError::Truncated);
         }
         let mut seen: Vec<u32> = Vec::with_capacity(n as usize);
@@ -372,10 +380,10 @@ impl World {
                 return Err(invalid(alloc::format!("particle {id} radius {radius}")));
             }
             let pos = [r.i64()?, r.i64()?, r.i64()?];
-            let mut v4 = [[0i128; 3]; 4];
+            let mut v4 = [[0i64; 3]; 4];
             for v in v4.iter_mut() {
                 for x in v.iter_mut() {
-                    *x = r.i128()?;
+                    *x = r.i64()?;
                 }
             }
             let quat = if models.orientation {
@@ -389,11 +397,7 @@ impl World {
             };
             let mut springs = Vec::new();
             if models.tangential {
-                let count = if version == VERSION_1 {
-                    r.u8()? as usize
-                } else {
-                    r.u32()? as usize
-                };
+                let count = r.u32()? as usize;
                 // Each spring takes at least 28 bytes: refuse absurd counts first.
                 if count > (body.len() - r.at) / 28 {
                     return Err(CheckpointError::Truncated);
@@ -401,9 +405,6 @@ impl World {
                 let mut keys: Vec<u32> = Vec::with_capacity(count);
                 for _ in 0..count {
                     let key = r.u32()?;
-                    if version == VERSION_1 {
-                        let _stamp = r.u32()?;
-                    }
                     let xi = DVec3::new(r.f64()?, r.f64()?, r.f64()?);
                     if !xi.is_finite() {
                         return Err(invalid(alloc::format!("particle {id} spring")));

@@ -2,7 +2,7 @@
 //! momentum, with compensated sums.
 
 use crate::contact::hertz_elastic_energy;
-use crate::fixed::{sqrt, FORCE_UNIT};
+use crate::fixed::sqrt;
 use crate::sum::NeumaierSum;
 use crate::world::{pair_overlap, World};
 use glam::DVec3;
@@ -86,7 +86,7 @@ impl World {
     /// Total momentum Σ m v, kg·m/s (from the exact integer sum).
     pub fn momentum(&self) -> DVec3 {
         let s = self.momentum_fixed();
-        let unit = FORCE_UNIT * 0.5 * self.plan().config.dt;
+        let unit = self.plan().units.force_unit() * 0.5 * self.plan().config.dt;
         DVec3::new(s[0] as f64 * unit, s[1] as f64 * unit, s[2] as f64 * unit)
     }
 

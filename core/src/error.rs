@@ -64,16 +64,16 @@ impl fmt::Display for StepError {
             StepError::ForceOutOfRange { id, partner } => write!(
                 f,
                 "contact force between particle {id} and {} is not finite or beyond the \
-                 fixed-point range (a force of {:.2e} N = 2^39 N, a torque of {:.2e} N·m = 2^31 N·m \
-                 per contact): the time step is too large for the stiffness, or particles start \
-                 deeply overlapping",
+                 scene's fixed-point range (the force and torque one contact may contribute, \
+                 which `silodem plan` prints; a particle's sum must stay within i64): the time \
+                 step is too large for the stiffness, or particles start deeply overlapping",
                 partner_name(*partner),
-                crate::fixed::FORCE_LIMIT,
-                crate::fixed::TORQUE_LIMIT
             ),
             StepError::RunawayParticle { id } => write!(
                 f,
-                "particle {id} moved more than 0.25 m in one step or its velocity is not finite"
+                "particle {id} moved more than 0.25 m in one step, its velocity is not finite, or \
+                 its momentum left the scene's range (64 x impact_velocity for the heaviest \
+                 particle, `silodem plan`)"
             ),
         }
     }

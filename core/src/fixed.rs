@@ -1,8 +1,8 @@
 //! Fixed-point lattices and the few conversions between them and f64.
 //!
 //! * positions: `i64` on a lattice of 2^-52 m (±2048 m range, 2.2e-16 m resolution);
-//! * forces: `i128` in units of 2^-64 N;
-//! * torques: `i128` in units of 2^-80 N·m.
+//! * forces and torques: `i64` in units of 2^-k N and 2^-k' N·m that the [`Plan`] chooses
+//!   for each scene ([`Units`]): as fine as the scene's largest momentum allows.
 //!
 //! Integer sums are associative, so forces summed in any contact order give the same
 //! bits (determinism contract, rule 2). Every conversion here is either exact or a
@@ -16,19 +16,109 @@ pub const POS_SCALE: f64 = 4_503_599_627_370_496.0;
 pub const POS_UNIT: f64 = 1.0 / POS_SCALE;
 /// Largest |coordinate| a scene may use, m (leaves headroom below 2^11 m).
 pub const POS_LIMIT_M: f64 = 2000.0;
-/// Force units per newton, 2^64.
-pub const FORCE_SCALE: f64 = 18_446_744_073_709_551_616.0;
-/// Newtons per force unit, 2^-64.
-pub const FORCE_UNIT: f64 = 1.0 / FORCE_SCALE;
-/// Torque units per N·m, 2^80.
-pub const TORQUE_SCALE: f64 = 1_208_925_819_614_629_174_706_176.0;
-/// N·m per torque unit, 2^-80.
-pub const TORQUE_UNIT: f64 = 1.0 / TORQUE_SCALE;
-/// Largest force one contact may contribute, N (2^39 ≈ 5.5e11 N). With at most 2^24
-/// contacts on a particle the i128 sum cannot wrap.
-pub const FORCE_LIMIT: f64 = 549_755_813_888.0;
-/// Largest torque one contact may contribute, N·m (2^31 ≈ 2.1e9 N·m).
-pub const TORQUE_LIMIT: f64 = 2_147_483_648.0;
+/// One contact contributes less than 2^58 force (or torque) units, so 32 contributions at
+/// that limit still fit an `i64` sum; the sums are checked for overflow all the same.
+pub const CONTRIBUTION_BITS: i32 = 58;
+/// The largest momentum a scene is sized for (its heaviest particle at
+/// [`VELOCITY_HEADROOM`] × its impact velocity) is at most 2^61 momentum units: at least 4× below
+/// where an `i64` wraps (a half kick that would wrap stops the run instead).
+pub const MOMENTUM_BITS: i32 = 61;
+/// How many times the scene's `impact_velocity` its heaviest particle may reach (and
+/// 4 × [`VELOCITY_HEADROOM`] × impact_velocity / r_min its spin) within the momentum range.
+pub const VELOCITY_HEADROOM: f64 = 64.0;
+/// The force unit may be at most 2^-16 of the lightest particle's weight (the Plan refuses
+/// a scene whose range would need coarser units).
+pub const WEIGHT_RESOLUTION_BITS: i32 = 16;
+
+/// The integer units of force and torque for one scene: 2^-`force_bits` N and
+/// 2^-`torque_bits` N·m. A half kick adds a force sum to the momentum as an integer, so
+/// the momentum unit is the force unit × Δt/2 (and the same for torque and angular
+/// momentum). The [`Plan`](crate::plan::Plan) chooses the finest units whose range still
+/// holds the scene's largest momentum ([`Units::for_scene`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Units {
+    /// Force units per newton, log2.
+    pub force_bits: i32,
+    /// Torque units per N·m, log2.
+    pub torque_bits: i32,
+}
+
+/// floor(log2 x) of a positive normal f64, from its exponent bits (exact everywhere).
+fn floor_log2(x: f64) -> i32 {
+    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023
+}
+
+impl Units {
+    /// The finest units in which `momentum` (kg·m/s) and `angular_momentum` (kg·m²/s)
+    /// are at most 2^[`MOMENTUM_BITS`] momentum units at time step `dt`: 2^k ≤
+    /// 2^61·(Δt/2)/p, the largest such k. All three must be finite and > 0.
+    pub fn for_scene(momentum: f64, angular_momentum: f64, dt: f64) -> Units {
+        let bits = |p: f64| {
+            let x = pow2(MOMENTUM_BITS) * (0.5 * dt) / p;
+            if x.is_normal() {
+                floor_log2(x).clamp(-900, 900)
+            } else if x > 1.0 {
+                900
+            } else {
+                -900
+            }
+        };
+        Units {
+            force_bits: bits(momentum),
+            torque_bits: bits(angular_momentum),
+        }
+    }
+    /// Force units per N.
+    pub fn force_scale(&self) -> f64 {
+        pow2(self.force_bits)
+    }
+    /// N per force unit.
+    pub fn force_unit(&self) -> f64 {
+        pow2(-self.force_bits)
+    }
+    /// Torque units per N·m.
+    pub fn torque_scale(&self) -> f64 {
+        pow2(self.torque_bits)
+    }
+    /// N·m per torque unit.
+    pub fn torque_unit(&self) -> f64 {
+        pow2(-self.torque_bits)
+    }
+    /// Largest force one contact may contribute, N.
+    pub fn force_limit(&self) -> f64 {
+        pow2(CONTRIBUTION_BITS - self.force_bits)
+    }
+    /// Largest torque one contact may contribute, N·m.
+    pub fn torque_limit(&self) -> f64 {
+        pow2(CONTRIBUTION_BITS - self.torque_bits)
+    }
+    /// A force in N → force units, truncated towards zero; `None` if non-finite or not
+    /// below [`Units::force_limit`].
+    #[inline(always)]
+    pub fn force(&self, f: f64) -> Option<i64> {
+        to_units(f, self.force_scale(), self.force_limit())
+    }
+    /// A torque in N·m → torque units, truncated towards zero; `None` if non-finite or
+    /// not below [`Units::torque_limit`].
+    #[inline(always)]
+    pub fn torque(&self, t: f64) -> Option<i64> {
+        to_units(t, self.torque_scale(), self.torque_limit())
+    }
+}
+
+/// trunc(x·scale) for a power-of-two scale, if |x| < limit ≤ 2^63/scale: the product is
+/// exact and one IEEE truncation gives the integer.
+#[inline(always)]
+fn to_units(x: f64, scale: f64, limit: f64) -> Option<i64> {
+    if x.abs() < limit {
+        // SAFETY: |x·scale| < limit·scale ≤ 2^58 and x is finite (NaN fails the test
+        // above), where the unchecked conversion is the plain IEEE truncation.
+        Some(unsafe { (x * scale).to_int_unchecked() })
+    } else {
+        None
+    }
+}
+
 /// Largest displacement in one step, lattice steps (2^50 = 0.25 m).
 pub const STEP_LIMIT: f64 = 1_125_899_906_842_624.0;
 
@@ -76,87 +166,10 @@ pub fn round_small(x: f64) -> i64 {
     ((x + MAGIC) - MAGIC) as i64
 }
 
-/// Truncate a finite f64 with |x| < 2^126 towards zero into an i128.
-///
-/// Equal to `x as i128` for those inputs, written with integer operations on the bit
-/// pattern because the generic saturating conversion is a slow library call on most
-/// targets and this one sits in the contact loop.
-#[inline(always)]
-pub fn trunc_i128(x: f64) -> i128 {
-    let bits = x.to_bits();
-    let biased = ((bits >> 52) & 0x7ff) as i32;
-    if biased < 1023 {
-        return 0;
-    }
-    let mantissa = ((bits & ((1u64 << 52) - 1)) | (1u64 << 52)) as i128;
-    let shift = biased - 1075;
-    let magnitude = if shift >= 0 {
-        mantissa << shift
-    } else {
-        mantissa >> (-shift)
-    };
-    if bits >> 63 != 0 {
-        -magnitude
-    } else {
-        magnitude
-    }
-}
-
-/// trunc(x · 2^(HI + LO)) as i128 for |x| < 2^(63 − HI), branch-free, from two
-/// hardware f64 → i64 truncations: hi = trunc(x·2^HI); the remainder x·2^HI − hi is
-/// exact (it is the fractional part), has the sign of x, and trunc(remainder·2^LO)
-/// supplies the low bits. Equal to `trunc_i128(x * 2^(HI+LO))` (tested).
-#[inline(always)]
-///
-/// # Safety contract
-/// Callers must check |x| < 2^(63 − HI) and x finite first (both callers here do).
-fn split_trunc_i128<const HI: i32, const LO: i32>(x: f64) -> i128 {
-    let hi_scale = pow2(HI);
-    let lo_scale = pow2(LO);
-    let y = x * hi_scale;
-    debug_assert!(y.abs() < 9.2e18);
-    // SAFETY: callers guarantee |x| < 2^(63 − HI), so |y| < 2^63 and the remainder times
-    // 2^LO is below 2^LO ≤ 2^62: both truncations are in range (no NaN, no overflow),
-    // where the unchecked conversion is the plain IEEE truncation.
-    let hi: i64 = unsafe { y.to_int_unchecked() };
-    let lo: i64 = unsafe { ((y - hi as f64) * lo_scale).to_int_unchecked() };
-    ((hi as i128) << LO) + lo as i128
-}
-
 /// 2^k as an f64 for |k| < 1023 (exact; evaluated at compile time for constants).
 #[inline(always)]
 const fn pow2(k: i32) -> f64 {
     f64::from_bits(((1023 + k) as u64) << 52)
-}
-
-/// A force in N → force units (2^-64 N); `None` if non-finite or above [`FORCE_LIMIT`].
-#[inline(always)]
-pub fn force_to_fixed(f: f64) -> Option<i128> {
-    if f.abs() < FORCE_LIMIT {
-        Some(split_trunc_i128::<24, 40>(f))
-    } else {
-        None
-    }
-}
-
-/// A torque in N·m → torque units (2^-80 N·m); `None` if non-finite or above [`TORQUE_LIMIT`].
-#[inline(always)]
-pub fn torque_to_fixed(t: f64) -> Option<i128> {
-    if t.abs() < TORQUE_LIMIT {
-        Some(split_trunc_i128::<32, 48>(t))
-    } else {
-        None
-    }
-}
-
-/// i128 → f64 from its two 64-bit halves: (hi as f64)·2^64 + (lo as f64). Two correctly
-/// rounded conversions and one add: not always the nearest f64 (within 1 ulp), but the
-/// same bits on every platform, and far cheaper than the generic library conversion.
-#[inline(always)]
-pub fn i128_to_f64(x: i128) -> f64 {
-    let hi = (x >> 64) as i64;
-    let lo = x as u64;
-    hi as f64 * 18_446_744_073_709_551_616.0 + lo as f64
 }
 
 #[cfg(test)]
@@ -166,16 +179,6 @@ mod tests {
 
     proptest! {
         #[test]
-        fn trunc_i128_equals_cast(x in -1.0e37f64..1.0e37) {
-            prop_assert_eq!(trunc_i128(x), x as i128);
-        }
-
-        #[test]
-        fn trunc_i128_small(x in -1.0e3f64..1.0e3) {
-            prop_assert_eq!(trunc_i128(x), x as i128);
-        }
-
-        #[test]
         fn round_small_is_nearest(x in -1.0e15f64..1.0e15) {
             let r = round_small(x);
             prop_assert!((r as f64 - x).abs() <= 0.5);
@@ -184,25 +187,36 @@ mod tests {
 
     proptest! {
         #[test]
-        fn split_force_conversion_is_exact_truncation(x in -5.4e11f64..5.4e11) {
-            prop_assert_eq!(force_to_fixed(x), Some(trunc_i128(x * FORCE_SCALE)));
+        fn a_force_converts_to_its_truncated_multiple_of_the_unit(
+            x in -1.0e3f64..1.0e3,
+            bits in 20i32..50,
+        ) {
+            let u = Units { force_bits: bits, torque_bits: bits + 8 };
+            let scale = pow2(bits);
+            if x.abs() < u.force_limit() {
+                prop_assert_eq!(u.force(x), Some((x * scale) as i64));
+            } else {
+                prop_assert_eq!(u.force(x), None);
+            }
+            let t = x * 1e-3;
+            if t.abs() < u.torque_limit() {
+                prop_assert_eq!(u.torque(t), Some((t * scale * 256.0) as i64));
+            }
         }
 
         #[test]
-        fn split_force_conversion_small(x in -1.0e-9f64..1.0e-9) {
-            prop_assert_eq!(force_to_fixed(x), Some(trunc_i128(x * FORCE_SCALE)));
-        }
-
-        #[test]
-        fn split_torque_conversion_is_exact_truncation(x in -2.1e9f64..2.1e9) {
-            prop_assert_eq!(torque_to_fixed(x), Some(trunc_i128(x * TORQUE_SCALE)));
-        }
-
-        #[test]
-        fn i128_to_f64_within_an_ulp(x in any::<i128>()) {
-            let exact = x as f64;
-            let fast = i128_to_f64(x);
-            prop_assert!((fast - exact).abs() <= exact.abs() * f64::EPSILON);
+        fn the_scene_momentum_fits_in_the_finest_units_that_hold_it(
+            p in 1.0e-12f64..1.0e3,
+            l in 1.0e-18f64..1.0,
+            dt in 1.0e-9f64..1.0e-3,
+        ) {
+            let u = Units::for_scene(p, l, dt);
+            let in_units = |p: f64, bits: i32| p / (pow2(-bits) * 0.5 * dt);
+            let max = pow2(MOMENTUM_BITS);
+            prop_assert!(in_units(p, u.force_bits) <= max);
+            prop_assert!(in_units(p, u.force_bits + 1) > max);
+            prop_assert!(in_units(l, u.torque_bits) <= max);
+            prop_assert!(in_units(l, u.torque_bits + 1) > max);
         }
     }
 
@@ -217,9 +231,21 @@ mod tests {
 
     #[test]
     fn force_limits() {
-        assert_eq!(force_to_fixed(f64::NAN), None);
-        assert_eq!(force_to_fixed(f64::INFINITY), None);
-        assert_eq!(force_to_fixed(1.0), Some(1i128 << 64));
-        assert_eq!(force_to_fixed(-0.5), Some(-(1i128 << 63)));
+        let u = Units {
+            force_bits: 40,
+            torque_bits: 50,
+        };
+        assert_eq!(u.force(f64::NAN), None);
+        assert_eq!(u.force(f64::INFINITY), None);
+        assert_eq!(u.force(1.0), Some(1i64 << 40));
+        assert_eq!(u.force(-0.5), Some(-(1i64 << 39)));
+        assert_eq!(u.force_limit(), pow2(18));
+        assert_eq!(u.force(pow2(18)), None);
+        assert_eq!(
+            u.force(pow2(18) * (1.0 - f64::EPSILON)),
+            Some((1i64 << 58) - (1 << 6))
+        );
+        assert_eq!(u.torque(1.0), Some(1i64 << 50));
+        assert_eq!(u.torque_limit(), 256.0);
     }
 }

@@ -6,7 +6,8 @@
 //! Fincham's leap-frog for rotation.
 //!
 //! **Determinism contract** (see `docs/architecture.md`): positions on an i64 lattice, forces and
-//! torques accumulated as i128 fixed point, momenta as integers, pairs computed with the
+//! torques accumulated as i64 fixed point in units the plan sizes per scene, momenta as
+//! integers, pairs computed with the
 //! lower id first, history keyed by identity, only IEEE-exact operations and the pinned
 //! libm. A run gives the same [`World::state_hash`] on every platform and profile and
 //! for every storage order.

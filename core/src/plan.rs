@@ -4,7 +4,7 @@
 
 use crate::config::{Config, ParticleInit};
 use crate::error::ConfigError;
-use crate::fixed::POS_LIMIT_M;
+use crate::fixed::{Units, POS_LIMIT_M, VELOCITY_HEADROOM, WEIGHT_RESOLUTION_BITS};
 use crate::material::{ContactModel, PairLaw};
 use crate::walls::WallShape;
 use alloc::format;
@@ -66,6 +66,62 @@ pub struct Plan {
     /// How forces are summed (the deterministic default, or the fast mode that exists
     /// to measure what determinism costs).
     pub accumulation: Accumulation,
+    /// The integer units of force and torque (and so of the momenta) for this scene.
+    pub units: Units,
+}
+
+/// The finest force and torque units whose `i64` momenta hold the heaviest particle at
+/// [`VELOCITY_HEADROOM`] × `impact_velocity` (spinning at 4× that speed over the smallest
+/// radius), refused when they would be coarser than 2^-16 of the lightest weight.
+fn fixed_units(
+    c: &Config,
+    present: &[usize],
+    (r_min, r_max): (f64, f64),
+) -> Result<Units, ConfigError> {
+    let (mut m_max, mut m_min) = (0.0f64, f64::INFINITY);
+    for &a in present {
+        let rho = c.materials[a].density;
+        let (heavy, light) = (sphere_mass(r_max, rho), sphere_mass(r_min, rho));
+        if heavy > m_max {
+            m_max = heavy;
+        }
+        if light < m_min {
+            m_min = light;
+        }
+    }
+    let v = VELOCITY_HEADROOM * c.impact_velocity;
+    let momentum = m_max * v;
+    // Spin up to 4 v / r_min: then a contact's torque limit (0.4 r² · 4 / r_min per unit
+    // of force limit, ≥ 1.6 r) is never reached before its force limit for μ ≤ 1.6.
+    let angular_momentum = 0.4 * m_max * r_max * r_max * (4.0 * v / r_min);
+    let units = Units::for_scene(momentum, angular_momentum, c.dt);
+    let weight = m_min * c.gravity.length();
+    let finest = weight * libm::ldexp(1.0, -WEIGHT_RESOLUTION_BITS);
+    if weight > 0.0 && units.force_unit() > finest {
+        let dt_min = c.dt * units.force_unit() / finest * 2.0;
+        return Err(ConfigError::new(
+            "dt",
+            format!("{:e} s", c.dt),
+            format!(
+                "dt >= {dt_min:.2e} s (or a lower impact_velocity, or a narrower size range): \
+                 the force unit, {:.2e} N, is set by the heaviest particle's momentum at \
+                 {VELOCITY_HEADROOM} x impact_velocity and must be at most 2^-{WEIGHT_RESOLUTION_BITS} \
+                 of the lightest particle's weight ({weight:.2e} N)",
+                units.force_unit()
+            ),
+        ));
+    }
+    if m_max * c.gravity.length() >= 0.5 * units.force_limit() {
+        return Err(ConfigError::new(
+            "gravity",
+            c.gravity.length(),
+            format!(
+                "a weight below half the contact-force limit {:.2e} N (a shorter dt)",
+                units.force_limit()
+            ),
+        ));
+    }
+    Ok(units)
 }
 
 /// How contact forces and torques are summed per particle.
@@ -351,6 +407,7 @@ impl Plan {
             ));
         }
         let skin = if c.skin > 0.0 { c.skin } else { 0.4 * r_min };
+        let units = fixed_units(c, &present, radius_range)?;
         Ok(Plan {
             config,
             laws,
@@ -364,6 +421,7 @@ impl Plan {
             radius_range,
             skin,
             accumulation: Accumulation::Fixed,
+            units,
         })
     }
 
@@ -419,7 +477,7 @@ impl Plan {
             + size_of::<u8>() // flags
             + 2 * size_of::<f64>() // radius, mass
             + 2 * size_of::<[i64; 3]>() // position, position at the last build
-            + 4 * size_of::<[i128; 3]>() // momentum, angular momentum, force, torque
+            + 4 * size_of::<[i64; 3]>() // momentum, angular momentum, force, torque
             + size_of::<u32>() // species (gravity, velocity per momentum unit, … shared)
             + 2 * size_of::<glam::DVec3>() // velocity, angular velocity
             + if self.models.orientation { size_of::<glam::DQuat>() } else { 0 };

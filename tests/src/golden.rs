@@ -149,36 +149,36 @@ pub const EXPECTED: &[(&str, &[(u64, u64)])] = &[
     (
         "collision-box",
         &[
-            (0, 0x2c411c2ef76c8a5c),
-            (500, 0xe92ea3369f97e5fe),
-            (2000, 0x2d73e9c3b489de91),
-            (8000, 0x40e109d789c81dc3),
+            (0, 0x0d0020aca80e3cff),
+            (500, 0xe2c162a30ef86090),
+            (2000, 0x351b8b46be28ac83),
+            (8000, 0x74b05c9b255dd2ea),
         ],
     ),
     (
         "small-silo",
         &[
-            (0, 0x5b801dedd6196744),
-            (1000, 0x6eed06e858537efd),
-            (5000, 0xde91b8ec06bdd7ac),
-            (20000, 0x282db011b5f2a5d4),
+            (0, 0x67c3da0f87d2c4e0),
+            (1000, 0x06c8ef19c7443376),
+            (5000, 0xc28551224b6db3db),
+            (20000, 0xd94a48a32e611d77),
         ],
     ),
     (
         "discharge",
         &[
-            (0, 0xafbe81c1044743ba),
-            (1000, 0xf4d7e2be0ca0fc76),
-            (5000, 0xf5ffa2909a67c83a),
-            (20000, 0x41b1982bd7973bbd),
+            (0, 0x1f6e8c0fac7989d1),
+            (1000, 0x3cf1bd2e709e48cf),
+            (5000, 0x12b0daeee0d5a2b5),
+            (20000, 0xd7fcd5a4ce88869e),
         ],
     ),
     (
         "cortex-m4f-reference",
         &[
-            (0, 0x5ef4f45b3b496f88),
-            (1000, 0x713bbcefbf611076),
-            (3000, 0xba044b0f40850182),
+            (0, 0xb4195f5c3b53e79c),
+            (1000, 0x78b8f6d8042db0e1),
+            (3000, 0xb964a54df91697ce),
         ],
     ),
 ];

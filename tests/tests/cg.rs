@@ -404,10 +404,23 @@ struct Section {
     weight: f64,
     /// Upward force of the side walls on the particles above z0 (contact points), N.
     walls: f64,
-    /// The same two smeared by the kernel, as they enter the exact momentum balance
-    /// ∫σ_zz dA = g ∫_{z>z0} ρ dV − ∫_{z>z0} t_z dV (t the walls' traction), N.
+    /// Σ m a_z of the particles above z0, N: the bed "at rest" (mean kinetic energy
+    /// below 1e-11 J) still rings with an amplitude of nanometres, and at the sampled
+    /// instant its net force can be a few per cent of its weight.
+    inertia: f64,
+    /// The same three smeared by the kernel, as they enter the exact momentum balance
+    /// ∫σ_zz dA = g ∫_{z>z0} ρ dV − ∫_{z>z0} t_z dV + ∫_{z>z0} ρ a_z dV (t the walls'
+    /// traction, a the particles' acceleration from the forces of the step), N.
     weight_cg: f64,
     walls_cg: f64,
+    inertia_cg: f64,
+}
+
+impl Section {
+    /// ∫σ_zz dA over the exact balance's right-hand side (1 for any ringing bed).
+    fn exact_balance(&self) -> f64 {
+        self.load / (self.weight_cg - self.walls_cg + self.inertia_cg)
+    }
 }
 
 /// Horizontal sections of a settled box, at least three cut-offs (4.5 d) below the
@@ -435,6 +448,13 @@ fn sections(w: &World) -> Vec<Section> {
             .sum();
         let above = |p: &ParticleSample| p.position.z > z0;
         let side_walls = || w.contact_records().iter().filter(|r| r.j > WALL_KEY);
+        // m a_z of each particle from the forces its next half kick uses, with its height.
+        let ma = || {
+            (0..w.len()).map(|k| {
+                let m = w.particles().mass[k];
+                (w.position(k).z, w.contact_force(k).z - m * G)
+            })
+        };
         out.push(Section {
             z0,
             load,
@@ -456,6 +476,8 @@ fn sections(w: &World) -> Vec<Section> {
             walls_cg: side_walls()
                 .map(|r| r.force.z * kernel_fraction_above(z0 - r.other.z))
                 .sum(),
+            inertia: ma().filter(|(z, _)| *z > z0).map(|(_, f)| f).sum(),
+            inertia_cg: ma().map(|(z, f)| f * kernel_fraction_above(z0 - z)).sum(),
         });
         z0 += 0.01;
     }
@@ -469,21 +491,23 @@ fn section_stress_carries_the_weight_above_with_frictionless_walls() {
     assert!(s.len() >= 4, "{s:?}");
     for x in &s {
         println!(
-            "frictionless walls: z0 = {:.3} m: ∫σ_zz dA = {:.5} N, weight above {:.5} N: ratio {:.4}; \
-             exact balance with the smeared weight: {:.5}; wall friction {:.1e} N",
+            "frictionless walls: z0 = {:.3} m: ∫σ_zz dA = {:.5} N, weight above {:.5} N, \
+             Σ m a_z above {:.2e} N: ratio {:.4}; exact balance with the smeared weight and \
+             inertia: {:.5}; wall friction {:.1e} N",
             x.z0,
             x.load,
             x.weight,
-            x.load / x.weight,
-            x.load / (x.weight_cg - x.walls_cg),
+            x.inertia,
+            x.load / (x.weight + x.inertia),
+            x.exact_balance(),
             x.walls
         );
         assert_eq!(x.walls, 0.0);
-        assert!((x.load / x.weight - 1.0).abs() < 0.02, "{x:?}");
         assert!(
-            (x.load / (x.weight_cg - x.walls_cg) - 1.0).abs() < 0.005,
+            (x.load / (x.weight + x.inertia) - 1.0).abs() < 0.02,
             "{x:?}"
         );
+        assert!((x.exact_balance() - 1.0).abs() < 1e-3, "{x:?}");
     }
 }
 
@@ -495,20 +519,26 @@ fn wall_friction_shows_the_janssen_saturation() {
     for x in &s {
         println!(
             "wall friction 0.5: z0 = {:.3} m: ∫σ_zz dA = {:.5} N = {:.3} of the weight above ({:.5} N); \
-             side walls carry {:.5} N; (load + walls)/weight = {:.4}, exact balance {:.5}",
+             side walls carry {:.5} N, Σ m a_z above {:.2e} N; (load + walls)/(weight + Σ m a_z) = {:.4}, \
+             exact balance {:.5}",
             x.z0,
             x.load,
             x.load / x.weight,
             x.weight,
             x.walls,
-            (x.load + x.walls) / x.weight,
-            x.load / (x.weight_cg - x.walls_cg)
+            x.inertia,
+            (x.load + x.walls) / (x.weight + x.inertia),
+            x.exact_balance()
         );
-        assert!(((x.load + x.walls) / x.weight - 1.0).abs() < 0.02, "{x:?}");
+        // The hard count cuts wall contacts at z0 (a contact 0.1 mm above z0 counts whole):
+        // near the top, where few contacts carry the walls' share, it parts from the load
+        // by a few per cent (3.3 % at 0.065 m in this packing); the exact balance, with the
+        // kernel's smearing, is the tight check.
         assert!(
-            (x.load / (x.weight_cg - x.walls_cg) - 1.0).abs() < 0.005,
+            ((x.load + x.walls) / (x.weight + x.inertia) - 1.0).abs() < 0.05,
             "{x:?}"
         );
+        assert!((x.exact_balance() - 1.0).abs() < 1e-3, "{x:?}");
     }
     // Janssen: the walls take a growing share with depth, so the section load saturates.
     let ratio = |k: usize| s[k].load / s[k].weight;

@@ -104,72 +104,40 @@ fn damaged_images_are_clear_errors() {
     );
 }
 
-/// A checkpoint in format 1 (springs as `n u8, n × (key, stamp, ξ)`, written by builds
-/// before the contact history moved beside the candidate lists) still restores, and the
-/// run continues with the bits of an uninterrupted one. The image is written here from
-/// the documented layout (core/src/checkpoint.rs), springs deliberately unsorted.
+/// A checkpoint of formats 1 and 2 (i128 momenta in the fixed units of builds up to
+/// d46e1a0) cannot continue with its bits on this build: it is refused, and the message
+/// says which build resumes it. A plan whose units differ from the image's is refused too.
 #[test]
-fn a_format_1_checkpoint_still_resumes_with_the_same_bits() {
-    use silodem_core::checkpoint::{checksum, config_fingerprint, MAGIC, VERSION_1};
+fn an_older_format_or_other_units_are_refused_with_advice() {
+    use silodem_core::checkpoint::{checksum, VERSION};
     let (plan, parts) = plan_and_particles(false);
-    let mut reference = World::new(plan.clone(), &parts).unwrap();
-    reference.run(300).unwrap();
     let mut w = World::new(plan.clone(), &parts).unwrap();
-    w.run(150).unwrap();
-    assert!(
-        w.spring_count() > 0,
-        "the scene must have springs to carry over"
+    w.run(50).unwrap();
+    let image = w.checkpoint(&[]);
+    assert_eq!(VERSION, 3);
+    for old in [1u32, 2] {
+        let mut b = image.clone();
+        b[8..12].copy_from_slice(&old.to_le_bytes());
+        let n = b.len() - 8;
+        let sum = checksum(&b[..n]);
+        b[n..].copy_from_slice(&sum.to_le_bytes());
+        let e = World::restore(plan.clone(), &b).unwrap_err();
+        assert_eq!(e, CheckpointError::UnsupportedVersion(old));
+        let text = e.to_string();
+        assert!(text.contains("d46e1a0") && text.contains("i128"), "{text}");
+    }
+    // The units sit after the magic, the version and the fingerprint.
+    let mut b = image.clone();
+    let bits = i32::from_le_bytes(b[20..24].try_into().unwrap());
+    assert_eq!(bits, plan.units.force_bits);
+    b[20..24].copy_from_slice(&(bits - 1).to_le_bytes());
+    let n = b.len() - 8;
+    let sum = checksum(&b[..n]);
+    b[n..].copy_from_slice(&sum.to_le_bytes());
+    assert_eq!(
+        World::restore(plan.clone(), &b).unwrap_err(),
+        CheckpointError::SceneMismatch
     );
-    let mut b: Vec<u8> = Vec::new();
-    b.extend_from_slice(MAGIC);
-    b.extend_from_slice(&VERSION_1.to_le_bytes());
-    b.extend_from_slice(&config_fingerprint(&plan.config).to_le_bytes());
-    b.extend_from_slice(&w.steps().to_le_bytes());
-    b.extend_from_slice(&(w.walls().len() as u32).to_le_bytes());
-    for wall in w.walls() {
-        let plugged = matches!(wall.shape, silodem_core::WallShape::Bottom(p) if p.plugged);
-        b.push(plugged as u8);
-        let (tag, f) = match wall.rotation {
-            None => (0u8, 0.0),
-            Some(FrequencySchedule::Constant(f)) => (1, f),
-            Some(other) => panic!("scene uses {other:?}"),
-        };
-        b.push(tag);
-        for x in [f, 0.0, 0.0] {
-            b.extend_from_slice(&f64::to_bits(x).to_le_bytes());
-        }
-    }
-    let models = plan.models;
-    b.push(models.orientation as u8 | (models.tangential as u8) << 1);
-    let states = w.states();
-    b.extend_from_slice(&(states.len() as u64).to_le_bytes());
-    for r in &states {
-        b.extend_from_slice(&r.id.to_le_bytes());
-        b.extend_from_slice(&r.material.to_le_bytes());
-        b.extend_from_slice(&r.radius.to_bits().to_le_bytes());
-        for x in r.pos {
-            b.extend_from_slice(&x.to_le_bytes());
-        }
-        for v in [r.mom, r.ang, r.force, r.torque] {
-            for x in v {
-                b.extend_from_slice(&x.to_le_bytes());
-            }
-        }
-        b.push(r.springs.len() as u8);
-        for s in r.springs.iter().rev() {
-            b.extend_from_slice(&s.key.to_le_bytes());
-            b.extend_from_slice(&(w.steps() as u32).to_le_bytes());
-            for x in s.xi.to_array() {
-                b.extend_from_slice(&x.to_bits().to_le_bytes());
-            }
-        }
-    }
-    b.extend_from_slice(&0u64.to_le_bytes());
-    let sum = checksum(&b);
-    b.extend_from_slice(&sum.to_le_bytes());
-    let (mut r, extra) = World::restore(plan.clone(), &b).unwrap();
-    assert!(extra.is_empty());
+    let (r, _) = World::restore(plan, &image).unwrap();
     assert_eq!(r.state_hash(), w.state_hash());
-    r.run(150).unwrap();
-    assert_eq!(r.state_hash(), reference.state_hash());
 }

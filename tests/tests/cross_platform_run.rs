@@ -35,7 +35,7 @@ const TARGET: &str = "aarch64-unknown-linux-gnu";
 const SYSROOT: &str = "/usr/aarch64-linux-gnu";
 /// The default scene's steps: its bed opens at 0.34 s (17 000 steps of 2e-5 s); 5 000
 /// steps of discharge follow.
-const DEFAULT_STEPS: u64 = 22_000;
+const DEFAULT_STEPS: u64 = 27_000;
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")

@@ -27,11 +27,13 @@ fn finite(w: &World) -> bool {
     })
 }
 
-/// dt = the plan's bound for this material, times `fraction`.
+/// dt = the plan's bound for this material, times `fraction` (read from a plan at
+/// dt = 1e-9 s: below every bound here, and fine enough that the plan's force unit stays
+/// below 2^-16 of a sphere's weight, which a probe at 1e-12 s is refused for).
 fn world_at(config: Config, parts: &[ParticleInit], fraction: f64) -> World {
     let probe = Plan::for_particles(
         Config {
-            dt: 1e-12,
+            dt: 1e-9,
             ..config.clone()
         },
         parts,
@@ -313,4 +315,48 @@ fn a_crowded_particle_owns_any_number_of_springs() {
     w.run(1).unwrap();
     assert!(w.springs(w.index_of(0).unwrap()).len() >= owned - 1);
     assert!(finite(&w));
+}
+
+/// The integer momenta are sized for 64 × the scene's impact velocity (4–8× to spare):
+/// a sphere that falls far past that stops the run with an error naming it, at a speed
+/// within the promised range, instead of wrapping; a sphere that starts past the range is
+/// refused with its field; and a scene whose units would be too coarse (a step so short
+/// that the momentum range forces a force unit above 2^-16 of the weight) is refused
+/// with the time step it needs.
+#[test]
+fn momenta_beyond_the_planned_range_stop_the_run_and_too_fine_a_step_is_refused() {
+    let impact = 1.0;
+    let g = 2.0e4;
+    let c = paper_config(1e-6, 0.9, 0.5, vec![], g, impact);
+    let one = [ParticleInit::at_rest(7, R, DVec3::ZERO)];
+    let plan = Plan::for_particles(c.clone(), &one).unwrap();
+    let mut w = World::new(plan, &one).unwrap();
+    let mut last = 0.0;
+    let err = loop {
+        match w.step() {
+            Ok(()) => last = w.velocity(0).length(),
+            Err(e) => break e,
+        }
+        assert!(w.steps() < 10_000_000, "no stop at {last} m/s");
+    };
+    assert_eq!(err, StepError::RunawayParticle { id: 7 });
+    eprintln!("free fall under {g} m/s^2 stopped at {last:.1} m/s (impact velocity {impact} m/s)");
+    assert!(last.is_finite() && last >= 4.0 * 64.0 * impact && last <= 8.0 * 64.0 * impact);
+
+    let fast = [ParticleInit {
+        velocity: DVec3::new(0.0, 0.0, -300.0),
+        ..ParticleInit::at_rest(3, R, DVec3::ZERO)
+    }];
+    let plan = Plan::for_particles(c.clone(), &fast).unwrap();
+    let e = World::new(plan, &fast).unwrap_err();
+    assert_eq!(e.field, "particles[id=3].velocity[2]", "{e}");
+
+    let earth = Config {
+        dt: 1e-13,
+        gravity: DVec3::new(0.0, 0.0, -9.81),
+        ..c
+    };
+    let e = Plan::for_particles(earth, &one).unwrap_err();
+    assert_eq!(e.field, "dt", "{e}");
+    assert!(e.allowed.contains("dt >="), "{e}");
 }

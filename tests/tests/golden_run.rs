@@ -16,9 +16,9 @@ use silodem_core::World;
 /// Steps: past the opening (the tiny bed settles within 0.6 s) and into the discharge.
 const STEPS: u64 = 20_000;
 /// `Summary::state_hash` after [`STEPS`].
-const STATE_HASH: &str = "d92c250ec7333566";
+const STATE_HASH: &str = "a8f566aad02c4ee7";
 /// FNV-1a of the runner state in `checkpoint.bin` (JSON, wall time masked).
-const RUNNER_STATE_FNV1A: u64 = 0xc235_45b6_e1f8_45fb;
+const RUNNER_STATE_FNV1A: u64 = 0x5772_b5c1_c4b0_be0f;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {

@@ -118,8 +118,8 @@ fn shifted_silo(shift: [i64; 3]) -> World {
 type Relative = (
     u32,
     [i64; 3],
-    [i128; 3],
-    [i128; 3],
+    [i64; 3],
+    [i64; 3],
     [u64; 4],
     Vec<(u32, [u64; 3])>,
 );

@@ -1,8 +1,8 @@
 //! How contact contributions are summed per particle: the one seam between the force
 //! loop and the two accumulation modes (docs/architecture.md, determinism rule 2).
 //!
-//! * [`FixedSums`] — the default: each contribution is converted to the integer lattice
-//!   (2^-64 N, 2^-80 N·m) and added as an integer, so the sum does not depend on the
+//! * [`FixedSums`] — the default: each contribution is converted to the scene's integer
+//!   units ([`Units`]: 2^-k N, 2^-k' N·m) and added as an `i64`, checked for overflow, so the sum does not depend on the
 //!   order contacts are visited;
 //! * [`FloatSums`] — plain f64 sums in visiting order, converted once per particle at the
 //!   end: cheaper, but order-dependent (kept to measure what determinism costs).
@@ -11,16 +11,18 @@
 //! and wall tails are written once and the default mode pays nothing for the seam.
 
 use super::{add3, sub3};
-use crate::fixed::{force_to_fixed, torque_to_fixed};
+use crate::fixed::Units;
 use alloc::vec::Vec;
 use glam::DVec3;
 
 /// The per-particle force and torque sums the next half kick reads (integer units).
 pub(crate) struct Sums<'a> {
-    /// Force on each particle, 2^-64 N.
-    pub force: &'a mut [[i128; 3]],
-    /// Torque on each particle, 2^-80 N·m.
-    pub torque: &'a mut [[i128; 3]],
+    /// Force on each particle, force units.
+    pub force: &'a mut [[i64; 3]],
+    /// Torque on each particle, torque units.
+    pub torque: &'a mut [[i64; 3]],
+    /// The scene's units.
+    pub units: Units,
 }
 
 /// The lever of a tangential force: c = n̂ × F_t, and the distances a_i, a_j from the
@@ -49,9 +51,17 @@ pub(crate) trait Accumulate {
     fn finish(&mut self, s: &mut Sums) -> Result<(), usize>;
 }
 
+/// A vector in the scene's force units (`torque`: false) or torque units (true).
 #[inline(always)]
-fn fixed3(v: DVec3, to_fixed: fn(f64) -> Option<i128>) -> Option<[i128; 3]> {
-    Some([to_fixed(v.x)?, to_fixed(v.y)?, to_fixed(v.z)?])
+fn fixed3(v: DVec3, units: &Units, torque: bool) -> Option<[i64; 3]> {
+    let to = |x: f64| {
+        if torque {
+            units.torque(x)
+        } else {
+            units.force(x)
+        }
+    };
+    Some([to(v.x)?, to(v.y)?, to(v.z)?])
 }
 
 /// Deterministic integer sums (the default).
@@ -63,42 +73,42 @@ impl Accumulate for FixedSums {
 
     #[inline(always)]
     fn pair(&mut self, s: &mut Sums, i: usize, j: usize, f: DVec3, lever: Option<Lever>) -> bool {
-        let Some(fi) = fixed3(f, force_to_fixed) else {
+        let Some(fi) = fixed3(f, &s.units, false) else {
             return false;
         };
-        add3(&mut s.force[i], &fi);
-        sub3(&mut s.force[j], &fi);
+        let mut ok = add3(&mut s.force[i], &fi);
+        ok &= sub3(&mut s.force[j], &fi);
         if let Some(l) = lever {
-            let Some(ti) = fixed3(l.c * -l.ai, torque_to_fixed) else {
+            let Some(ti) = fixed3(l.c * -l.ai, &s.units, true) else {
                 return false;
             };
             // Equal lever arms (equal radii) give the same torque: convert once.
             let tj = if l.aj == l.ai {
                 ti
-            } else if let Some(tj) = fixed3(l.c * -l.aj, torque_to_fixed) {
+            } else if let Some(tj) = fixed3(l.c * -l.aj, &s.units, true) {
                 tj
             } else {
                 return false;
             };
-            add3(&mut s.torque[i], &ti);
-            add3(&mut s.torque[j], &tj);
+            ok &= add3(&mut s.torque[i], &ti);
+            ok &= add3(&mut s.torque[j], &tj);
         }
-        true
+        ok
     }
 
     #[inline(always)]
     fn wall(&mut self, s: &mut Sums, k: usize, f: DVec3, torque: Option<DVec3>) -> bool {
-        let Some(fk) = fixed3(f, force_to_fixed) else {
+        let Some(fk) = fixed3(f, &s.units, false) else {
             return false;
         };
-        add3(&mut s.force[k], &fk);
+        let mut ok = add3(&mut s.force[k], &fk);
         if let Some(t) = torque {
-            let Some(tk) = fixed3(t, torque_to_fixed) else {
+            let Some(tk) = fixed3(t, &s.units, true) else {
                 return false;
             };
-            add3(&mut s.torque[k], &tk);
+            ok &= add3(&mut s.torque[k], &tk);
         }
-        true
+        ok
     }
 
     #[inline(always)]
@@ -146,8 +156,8 @@ impl Accumulate for FloatSums {
         let mut bad = None;
         for k in 0..self.force.len() {
             match (
-                fixed3(self.force[k], force_to_fixed),
-                fixed3(self.torque[k], torque_to_fixed),
+                fixed3(self.force[k], &s.units, false),
+                fixed3(self.torque[k], &s.units, true),
             ) {
                 (Some(f), Some(t)) => {
                     s.force[k] = f;

@@ -18,9 +18,9 @@ pub struct GhostUpdate {
     /// Position.
     pub pos: [i64; 3],
     /// Momentum after the first half kick.
-    pub mom: [i128; 3],
+    pub mom: [i64; 3],
     /// Angular momentum.
-    pub ang: [i128; 3],
+    pub ang: [i64; 3],
     /// Orientation.
     pub quat: DQuat,
 }

@@ -252,6 +252,7 @@ impl World {
         let mut sums = Sums {
             force: &mut p.force,
             torque: &mut p.torque,
+            units: self.plan.units,
         };
         let mut contacts = 0usize;
         let mut error: Option<StepError> = None;

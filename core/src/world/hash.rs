@@ -29,10 +29,10 @@ pub fn hash_states(steps: u64, states: &mut [RawParticle], models: &crate::plan:
             h.word(r.pos[c] as u64);
         }
         for c in 0..3 {
-            h.i128(r.mom[c]);
+            h.word(r.mom[c] as u64);
         }
         for c in 0..3 {
-            h.i128(r.ang[c]);
+            h.word(r.ang[c] as u64);
         }
         if models.orientation {
             for x in r.quat.to_array() {

@@ -4,9 +4,10 @@
 //!
 //! State representation (all of it integers except the contact springs):
 //! * position: i64 on the 2^-52 m lattice;
-//! * momentum: i128 in units of (2^-64 N)·(Δt/2), so each half kick adds the integer
-//!   force exactly and pairwise forces, being exact negatives, conserve momentum exactly;
-//! * angular momentum: i128 in units of (2^-80 N·m)·(Δt/2), at half steps (leap-frog);
+//! * momentum: i64 in units of (force unit)·(Δt/2), so each half kick adds the integer
+//!   force exactly and pairwise forces, being exact negatives, conserve momentum exactly
+//!   (the force unit is the scene's, [`crate::fixed::Units`]);
+//! * angular momentum: i64 in units of (torque unit)·(Δt/2), at half steps (leap-frog);
 //! * orientation: unit quaternion (only when the plan tracks it);
 //! * springs: f64 tangential displacement per contact, keyed by identity.
 //!
@@ -33,9 +34,7 @@ pub use step::fincham_orientation;
 
 use crate::config::ParticleInit;
 use crate::error::ConfigError;
-use crate::fixed::{
-    i128_to_f64, lattice_to_metres, metres_to_lattice, trunc_i128, FORCE_UNIT, POS_UNIT,
-};
+use crate::fixed::{lattice_to_metres, metres_to_lattice, POS_UNIT};
 use crate::grid::NeighbourList;
 use crate::history::{History, WALL_KEY};
 use crate::plan::Plan;
@@ -88,6 +87,9 @@ pub struct World {
     /// Whether the pair law runs in SIMD lanes where the target has them (the default;
     /// the same bits as one contact at a time, `crate::lanes`).
     lanes: bool,
+    /// A particle whose momentum would have left the `i64` range in the last
+    /// [`World::step_end`] (reported by the next step).
+    runaway: Option<u32>,
 }
 
 #[inline(always)]
@@ -99,26 +101,33 @@ pub(crate) fn rel_metres(a: &[i64; 3], b: &[i64; 3]) -> DVec3 {
     )
 }
 
+/// acc += v componentwise; `false` if a component left the `i64` range (it wrapped).
 #[inline(always)]
-pub(crate) fn add3(acc: &mut [i128; 3], v: &[i128; 3]) {
-    acc[0] = acc[0].wrapping_add(v[0]);
-    acc[1] = acc[1].wrapping_add(v[1]);
-    acc[2] = acc[2].wrapping_add(v[2]);
+pub(crate) fn add3(acc: &mut [i64; 3], v: &[i64; 3]) -> bool {
+    let (x, ox) = acc[0].overflowing_add(v[0]);
+    let (y, oy) = acc[1].overflowing_add(v[1]);
+    let (z, oz) = acc[2].overflowing_add(v[2]);
+    *acc = [x, y, z];
+    !(ox | oy | oz)
 }
 
+/// acc −= v componentwise; `false` if a component left the `i64` range (it wrapped).
 #[inline(always)]
-pub(crate) fn sub3(acc: &mut [i128; 3], v: &[i128; 3]) {
-    acc[0] = acc[0].wrapping_sub(v[0]);
-    acc[1] = acc[1].wrapping_sub(v[1]);
-    acc[2] = acc[2].wrapping_sub(v[2]);
+pub(crate) fn sub3(acc: &mut [i64; 3], v: &[i64; 3]) -> bool {
+    let (x, ox) = acc[0].overflowing_sub(v[0]);
+    let (y, oy) = acc[1].overflowing_sub(v[1]);
+    let (z, oz) = acc[2].overflowing_sub(v[2]);
+    *acc = [x, y, z];
+    !(ox | oy | oz)
 }
 
+/// An integer vector times a unit (one correctly rounded conversion and product each).
 #[inline(always)]
-pub(crate) fn to_f64_3(v: &[i128; 3], scale: f64) -> DVec3 {
+pub(crate) fn to_f64_3(v: &[i64; 3], scale: f64) -> DVec3 {
     DVec3::new(
-        i128_to_f64(v[0]) * scale,
-        i128_to_f64(v[1]) * scale,
-        i128_to_f64(v[2]) * scale,
+        v[0] as f64 * scale,
+        v[1] as f64 * scale,
+        v[2] as f64 * scale,
     )
 }
 
@@ -176,6 +185,7 @@ impl World {
             touching: Vec::new(),
             special: false,
             lanes: true,
+            runaway: None,
         }
     }
 
@@ -284,7 +294,13 @@ impl World {
         if w.plan.models.rotation {
             for k in 0..w.p.id.len() {
                 let t = w.p.torque[k];
-                add3(&mut w.p.ang[k], &t);
+                if !add3(&mut w.p.ang[k], &t) {
+                    return Err(ConfigError::new(
+                        format!("particles[id={}].angular_velocity", w.p.id[k]),
+                        "initial torque",
+                        "an angular momentum within the plan's range",
+                    ));
+                }
                 w.p.omega[k] = to_f64_3(&w.p.ang[k], w.species_of(k).omega_per_ang);
             }
         }
@@ -345,11 +361,33 @@ impl World {
         let inertia = 0.4 * d.mass * init.radius * init.radius;
         let mom = init.velocity * d.mass / d.mom_unit;
         let ang = init.angular_velocity * inertia / d.ang_unit;
+        // Within the momentum range the Plan sized: 2^61 units at 64 × impact_velocity.
+        let max = libm::ldexp(1.0, crate::fixed::MOMENTUM_BITS);
+        for k in 0..3 {
+            if !(mom[k].abs() <= max) {
+                return Err(ConfigError::new(
+                    field(&format!("velocity[{k}]")),
+                    init.velocity[k],
+                    format!(
+                        "|v| <= {:.3e} m/s ({} x impact_velocity for the heaviest particle)",
+                        max * d.mom_unit / d.mass,
+                        crate::fixed::VELOCITY_HEADROOM
+                    ),
+                ));
+            }
+            if !(ang[k].abs() <= max) {
+                return Err(ConfigError::new(
+                    field(&format!("angular_velocity[{k}]")),
+                    init.angular_velocity[k],
+                    format!("|ω| <= {:.3e} rad/s", max * d.ang_unit / inertia),
+                ));
+            }
+        }
         let round3 = |v: DVec3| {
             [
-                trunc_i128(libm::round(v.x)),
-                trunc_i128(libm::round(v.y)),
-                trunc_i128(libm::round(v.z)),
+                libm::round(v.x) as i64,
+                libm::round(v.y) as i64,
+                libm::round(v.z) as i64,
             ]
         };
         self.push_raw(RawParticle {
@@ -441,19 +479,22 @@ impl World {
     pub fn orientation(&self, k: usize) -> DQuat {
         self.p.quat.get(k).copied().unwrap_or(DQuat::IDENTITY)
     }
-    /// Total momentum in exact integer units of (2^-64 N)(Δt/2).
+    /// Total momentum in exact integer units of (force unit)(Δt/2) (as i128: no sum of
+    /// i64 momenta can wrap it).
     pub fn momentum_fixed(&self) -> [i128; 3] {
         let mut s = [0i128; 3];
         for (m, f) in self.p.mom.iter().zip(&self.p.flags) {
             if *f == 0 {
-                add3(&mut s, m);
+                for c in 0..3 {
+                    s[c] += m[c] as i128;
+                }
             }
         }
         s
     }
     /// Force on particle k in the last evaluation (without gravity), N.
     pub fn contact_force(&self, k: usize) -> DVec3 {
-        to_f64_3(&self.p.force[k], FORCE_UNIT)
+        to_f64_3(&self.p.force[k], self.plan.units.force_unit())
     }
     /// Silo axis point on the lattice.
     pub fn origin_lattice(&self) -> [i64; 3] {

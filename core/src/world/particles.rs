@@ -2,7 +2,6 @@
 //! ([`RawParticle`]) and the constants derived from it.
 
 use super::{to_f64_3, World};
-use crate::fixed::{trunc_i128, FORCE_SCALE, FORCE_UNIT, TORQUE_UNIT};
 use crate::history::Spring;
 use crate::plan::{sphere_mass, Plan};
 use alloc::vec::Vec;
@@ -22,10 +21,10 @@ pub struct Particles {
     pub mass: Vec<f64>,
     /// Positions on the lattice.
     pub pos: Vec<[i64; 3]>,
-    /// Momenta, (2^-64 N)(Δt/2) units.
-    pub mom: Vec<[i128; 3]>,
-    /// Angular momenta (half steps), (2^-80 N·m)(Δt/2) units.
-    pub ang: Vec<[i128; 3]>,
+    /// Momenta, (force unit)(Δt/2) units ([`crate::fixed::Units`]).
+    pub mom: Vec<[i64; 3]>,
+    /// Angular momenta (half steps), (torque unit)(Δt/2) units.
+    pub ang: Vec<[i64; 3]>,
     /// Orientation quaternions (empty unless tracked).
     pub quat: Vec<DQuat>,
     /// Index of each particle's [`Species`] (its constants, shared by every particle of
@@ -36,9 +35,9 @@ pub struct Particles {
     /// Angular velocity at the last half step (derived), rad/s.
     pub(crate) omega: Vec<DVec3>,
     /// Force accumulators, force units.
-    pub(crate) force: Vec<[i128; 3]>,
+    pub(crate) force: Vec<[i64; 3]>,
     /// Torque accumulators, torque units.
-    pub(crate) torque: Vec<[i128; 3]>,
+    pub(crate) torque: Vec<[i64; 3]>,
     /// Positions at the last neighbour build.
     pub(crate) pos_at_build: Vec<[i64; 3]>,
     /// Per-particle role flags ([`GHOST`], [`RETIRED`]); 0 for an ordinary particle.
@@ -56,7 +55,7 @@ pub(crate) struct Derived {
     pub(crate) ang_unit: f64,
     vel_per_mom: f64,
     omega_per_ang: f64,
-    grav: [i128; 3],
+    grav: [i64; 3],
 }
 
 impl Derived {
@@ -65,8 +64,9 @@ impl Derived {
         let mass = sphere_mass(radius, density);
         let inertia = 0.4 * mass * radius * radius;
         let half_dt = 0.5 * plan.config.dt;
-        let mom_unit = FORCE_UNIT * half_dt; // kg·m/s per momentum unit
-        let ang_unit = TORQUE_UNIT * half_dt; // kg·m²/s per angular-momentum unit
+        let units = &plan.units;
+        let mom_unit = units.force_unit() * half_dt; // kg·m/s per momentum unit
+        let ang_unit = units.torque_unit() * half_dt; // kg·m²/s per angular-momentum unit
         let g = plan.config.gravity * mass;
         Derived {
             mass,
@@ -75,9 +75,10 @@ impl Derived {
             vel_per_mom: mom_unit / mass,
             omega_per_ang: ang_unit / inertia,
             grav: [
-                trunc_i128(libm::round(g.x * FORCE_SCALE)),
-                trunc_i128(libm::round(g.y * FORCE_SCALE)),
-                trunc_i128(libm::round(g.z * FORCE_SCALE)),
+                // The Plan keeps every weight below half the contribution limit.
+                libm::round(g.x * units.force_scale()) as i64,
+                libm::round(g.y * units.force_scale()) as i64,
+                libm::round(g.z * units.force_scale()) as i64,
             ],
         }
     }
@@ -88,7 +89,7 @@ impl Derived {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Species {
     /// Gravity on the particle, force units.
-    pub(crate) grav: [i128; 3],
+    pub(crate) grav: [i64; 3],
     /// Radius, m.
     pub(crate) radius: f64,
     /// Mass, kg.
@@ -212,14 +213,14 @@ pub struct RawParticle {
     pub radius: f64,
     /// Position on the lattice.
     pub pos: [i64; 3],
-    /// Momentum, (2^-64 N)(Δt/2) units.
-    pub mom: [i128; 3],
-    /// Angular momentum (half step), (2^-80 N·m)(Δt/2) units.
-    pub ang: [i128; 3],
+    /// Momentum, (force unit)(Δt/2) units.
+    pub mom: [i64; 3],
+    /// Angular momentum (half step), (torque unit)(Δt/2) units.
+    pub ang: [i64; 3],
     /// Force of the last evaluation, force units (the next half kick uses it).
-    pub force: [i128; 3],
+    pub force: [i64; 3],
     /// Torque of the last evaluation, torque units.
-    pub torque: [i128; 3],
+    pub torque: [i64; 3],
     /// Orientation (identity when not tracked).
     pub quat: DQuat,
     /// Tangential springs this particle owns (its contacts with higher ids and with

@@ -219,7 +219,7 @@ impl World {
             + p.species.len() * size_of::<u32>()
             + (p.radius.len() + p.mass.len()) * size_of::<f64>()
             + (p.pos.len() + p.pos_at_build.len()) * size_of::<[i64; 3]>()
-            + (p.mom.len() + p.ang.len() + p.force.len() + p.torque.len()) * size_of::<[i128; 3]>()
+            + (p.mom.len() + p.ang.len() + p.force.len() + p.torque.len()) * size_of::<[i64; 3]>()
             + (p.vel.len() + p.omega.len()) * size_of::<DVec3>()
             + p.quat.len() * size_of::<glam::DQuat>();
         let lists = self.grid.pairs.len() * size_of::<[u32; 2]>()

@@ -76,12 +76,18 @@ impl World {
         let moved = self.step_begin()?;
         self.step_forces(moved)?;
         self.step_end();
-        Ok(())
+        match self.runaway.take() {
+            Some(id) => Err(StepError::RunawayParticle { id }),
+            None => Ok(()),
+        }
     }
 
     /// Phase 1: half kick with the last forces and drift, for owned particles. Returns
     /// whether a particle has moved half a skin since the last neighbour build.
     pub fn step_begin(&mut self) -> Result<bool, StepError> {
+        if let Some(id) = self.runaway.take() {
+            return Err(StepError::RunawayParticle { id });
+        }
         let dt = self.plan.config.dt;
         let drift_scale = dt * POS_SCALE; // lattice steps per (m/s)
         let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
@@ -95,7 +101,9 @@ impl World {
             }
             let sp = &species[p.species[k] as usize];
             let mom = &mut p.mom[k];
-            half_kick(mom, &p.force[k], sp);
+            if !half_kick(mom, &p.force[k], sp) {
+                return Err(StepError::RunawayParticle { id: p.id[k] });
+            }
             let v = to_f64_3(mom, sp.vel_per_mom);
             p.vel[k] = v;
             let d = v * drift_scale;
@@ -138,7 +146,9 @@ impl World {
     }
 
     /// Phase 3: second half kick and angular leap-frog, for owned particles (ended
-    /// contacts already reset their springs in the force loop).
+    /// contacts already reset their springs in the force loop). A momentum that would
+    /// leave its range is reported by the next [`World::step_begin`] (and by
+    /// [`World::step`] at once).
     pub fn step_end(&mut self) {
         let rotation = self.plan.models.rotation;
         let species = &self.species[..];
@@ -149,16 +159,16 @@ impl World {
             }
             let sp = &species[p.species[k] as usize];
             let mom = &mut p.mom[k];
-            half_kick(mom, &p.force[k], sp);
+            let mut ok = half_kick(mom, &p.force[k], sp);
             if rotation {
+                // Δt of torque: twice the half-step unit.
                 let t = p.torque[k];
-                let two_t = [
-                    t[0].wrapping_shl(1),
-                    t[1].wrapping_shl(1),
-                    t[2].wrapping_shl(1),
-                ];
-                add3(&mut p.ang[k], &two_t);
+                ok &= add3(&mut p.ang[k], &t);
+                ok &= add3(&mut p.ang[k], &t);
                 p.omega[k] = to_f64_3(&p.ang[k], sp.omega_per_ang);
+            }
+            if !ok && self.runaway.is_none() {
+                self.runaway = Some(p.id[k]);
             }
         }
     }
@@ -172,11 +182,11 @@ impl World {
     }
 }
 
-/// Half kick: p += (F + m g)·Δt/2, in momentum units (both already integers: exact).
+/// Half kick: p += (F + m g)·Δt/2, in momentum units (both already integers: exact);
+/// `false` if the momentum left the `i64` range.
 #[inline(always)]
-fn half_kick(mom: &mut [i128; 3], force: &[i128; 3], sp: &Species) {
-    add3(mom, force);
-    add3(mom, &sp.grav);
+fn half_kick(mom: &mut [i64; 3], force: &[i64; 3], sp: &Species) -> bool {
+    add3(mom, force) & add3(mom, &sp.grav)
 }
 
 /// Fincham's leap-frog for the orientation: q(t+Δt) = q(t) + Δt·q̇(t+Δt/2), with

@@ -1,7 +1,7 @@
 //! The wire format of what ranks send each other when they do not share memory (MPI):
 //! particle states, ghost updates and removed particles as flat `u64` words, so one MPI
 //! datatype carries everything. Every value keeps its bits: an `f64` travels as its bit
-//! pattern and an `i128` as two `u64` halves (low, then high), so a decoded state is
+//! pattern and an `i64` as its two's-complement word, so a decoded state is
 //! equal to the encoded one and the decomposition stays bit-identical to serial.
 
 use glam::{DQuat, DVec3};
@@ -9,11 +9,11 @@ use silodem_core::history::Spring;
 use silodem_core::world::{GhostUpdate, RawParticle, Removed};
 
 /// Words of a [`RawParticle`] without its springs.
-pub const PARTICLE_WORDS: usize = 34;
+pub const PARTICLE_WORDS: usize = 22;
 /// Words of one spring.
 pub const SPRING_WORDS: usize = 4;
 /// Words of a [`GhostUpdate`].
-pub const GHOST_WORDS: usize = 20;
+pub const GHOST_WORDS: usize = 14;
 /// Words of a [`Removed`].
 pub const REMOVED_WORDS: usize = 9;
 
@@ -38,14 +38,9 @@ impl std::fmt::Display for WireError {
 
 impl std::error::Error for WireError {}
 
-fn put_i128(out: &mut Vec<u64>, v: i128) {
-    out.push(v as u64);
-    out.push((v >> 64) as u64);
-}
-
-fn put_i128s(out: &mut Vec<u64>, v: &[i128; 3]) {
+fn put_i64s(out: &mut Vec<u64>, v: &[i64; 3]) {
     for &x in v {
-        put_i128(out, x);
+        out.push(x as u64);
     }
 }
 
@@ -83,13 +78,6 @@ impl Reader<'_> {
     fn f64(&mut self) -> Result<f64, WireError> {
         Ok(f64::from_bits(self.word()?))
     }
-    fn i128(&mut self) -> Result<i128, WireError> {
-        let w = self.take(2)?;
-        Ok(((w[1] as u128) << 64 | w[0] as u128) as i128)
-    }
-    fn i128s(&mut self) -> Result<[i128; 3], WireError> {
-        Ok([self.i128()?, self.i128()?, self.i128()?])
-    }
     fn i64s(&mut self) -> Result<[i64; 3], WireError> {
         let w = self.take(3)?;
         Ok([w[0] as i64, w[1] as i64, w[2] as i64])
@@ -108,10 +96,10 @@ pub fn put_particle(out: &mut Vec<u64>, p: &RawParticle) {
     out.push(p.id as u64 | (p.material as u64) << 32);
     put_f64(out, p.radius);
     out.extend(p.pos.iter().map(|&x| x as u64));
-    put_i128s(out, &p.mom);
-    put_i128s(out, &p.ang);
-    put_i128s(out, &p.force);
-    put_i128s(out, &p.torque);
+    put_i64s(out, &p.mom);
+    put_i64s(out, &p.ang);
+    put_i64s(out, &p.force);
+    put_i64s(out, &p.torque);
     put_quat(out, p.quat);
     out.push(p.springs.len() as u64);
     for s in &p.springs {
@@ -133,7 +121,7 @@ pub fn particles(words: &[u64]) -> Result<Vec<RawParticle>, WireError> {
         let head = r.word()?;
         let radius = r.f64()?;
         let pos = r.i64s()?;
-        let (mom, ang, force, torque) = (r.i128s()?, r.i128s()?, r.i128s()?, r.i128s()?);
+        let (mom, ang, force, torque) = (r.i64s()?, r.i64s()?, r.i64s()?, r.i64s()?);
         let quat = r.quat()?;
         let n = r.word()? as usize;
         let mut springs = Vec::with_capacity(n.min(r.words.len() / SPRING_WORDS));
@@ -164,8 +152,8 @@ pub fn particles(words: &[u64]) -> Result<Vec<RawParticle>, WireError> {
 pub fn put_ghost(out: &mut Vec<u64>, u: &GhostUpdate) {
     out.push(u.id as u64);
     out.extend(u.pos.iter().map(|&x| x as u64));
-    put_i128s(out, &u.mom);
-    put_i128s(out, &u.ang);
+    put_i64s(out, &u.mom);
+    put_i64s(out, &u.ang);
     put_quat(out, u.quat);
 }
 
@@ -178,7 +166,7 @@ pub fn ghosts(words: &[u64], out: &mut Vec<GhostUpdate>) -> Result<(), WireError
     while !r.words.is_empty() {
         let id = r.word()? as u32;
         let pos = r.i64s()?;
-        let (mom, ang) = (r.i128s()?, r.i128s()?);
+        let (mom, ang) = (r.i64s()?, r.i64s()?);
         out.push(GhostUpdate {
             id,
             pos,
@@ -233,10 +221,10 @@ mod tests {
             material: 3,
             radius: 0.0029 + id as f64 * 1e-7,
             pos: [-(1 << 50) - id as i64, 7, i64::MAX - 1],
-            mom: [i128::MIN + 5, -1, (1 << 100) + id as i128],
-            ang: [i128::MAX, 0, -(1 << 70)],
-            force: [-3, 1 << 90, i128::MIN],
-            torque: [1, -(1 << 64), 1 << 63],
+            mom: [i64::MIN + 5, -1, (1 << 60) + id as i64],
+            ang: [i64::MAX, 0, -(1 << 40)],
+            force: [-3, 1 << 62, i64::MIN],
+            torque: [1, -(1 << 32), 1 << 31],
             quat: DQuat::from_xyzw(0.1, -0.0, 0.3, f64::MIN_POSITIVE),
             springs: (0..springs)
                 .map(|k| Spring {

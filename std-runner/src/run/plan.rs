@@ -128,9 +128,19 @@ fn describe_derived(s: &mut String, plan: &Plan, n: usize) {
         t.dt_max,
         t.hertz / c.dt
     ));
+    let u = plan.units;
     s.push_str(&format!(
-        "  fixed point: positions 2^-{} m (±2048 m), forces 2^-64 N, torques 2^-80 N·m\n",
-        silodem_core::fixed::POS_BITS
+        "  fixed point (i64): positions 2^-{} m (±2048 m), forces 2^-{} N = {:.3e} N (at most \
+         {:.3e} N a contact), torques 2^-{} N·m = {:.3e} N·m (at most {:.3e} N·m a contact); \
+         momenta sized for {} × the impact velocity\n",
+        silodem_core::fixed::POS_BITS,
+        u.force_bits,
+        u.force_unit(),
+        u.force_limit(),
+        u.torque_bits,
+        u.torque_unit(),
+        u.torque_limit(),
+        silodem_core::fixed::VELOCITY_HEADROOM,
     ));
     s.push_str(&format!("  Verlet skin: {:.4e} m\n", plan.skin));
     let per_particle = plan.bytes_per_particle();

@@ -91,8 +91,10 @@ fn fixed_units(
     }
     let v = VELOCITY_HEADROOM * c.impact_velocity;
     let momentum = m_max * v;
-    // Spin up to 4 v / r_min: then a contact's torque limit (0.4 r² · 4 / r_min per unit
-    // of force limit, ≥ 1.6 r) is never reached before its force limit for μ ≤ 1.6.
+    // Spin up to 4 v / r_min: a contact's torque limit is then 1.6 r_max²/r_min times its
+    // force limit before both units are rounded down to powers of two, at least 0.8 r
+    // after: with equal radii it is not reached before the force limit for μ ≤ 0.8 (and
+    // a torque beyond it is an error naming the contact, never a wrap).
     let angular_momentum = 0.4 * m_max * r_max * r_max * (4.0 * v / r_min);
     let units = Units::for_scene(momentum, angular_momentum, c.dt);
     let weight = m_min * c.gravity.length();

@@ -136,3 +136,44 @@ fn checkpoints_cross_between_parallel_and_serial() {
     }
     assert_eq!(par.state_hash(), reference.state_hash());
 }
+
+/// A sphere whose momentum leaves the plan's range (free fall under 2e4 m/s² past
+/// 64 × the impact velocity) stops a decomposed run in the same step, with the same
+/// error, as the serial reference: on 2 and 3 domains every domain learns it at once,
+/// so no state past it is checkpointed or observed.
+#[test]
+fn a_runaway_stops_every_domain_count_in_the_serial_step_with_its_error() {
+    use glam::DVec3;
+    use silodem_core::ParticleInit;
+    let c = paper_config(1e-6, 0.9, 0.5, vec![], 2.0e4, 1.0);
+    // Spread across x (the slabs), the faster ones starting with a downward speed.
+    let parts: Vec<ParticleInit> = (0..12u32)
+        .map(|k| ParticleInit {
+            velocity: DVec3::new(0.0, 0.0, -(((k * 7) % 12) as f64) * 5.0),
+            ..ParticleInit::at_rest(100 - k, PAPER_RADIUS, DVec3::new(0.02 * k as f64, 0.0, 0.1))
+        })
+        .collect();
+    let plan = Plan::for_particles(c, &parts).unwrap();
+    let start = World::new(plan, &parts).unwrap();
+    let mut serial = start.clone();
+    let serial_err = loop {
+        if let Err(e) = serial.step() {
+            break e;
+        }
+    };
+    assert!(matches!(
+        serial_err,
+        silodem_core::StepError::RunawayParticle { .. }
+    ));
+    for n in [2, 3] {
+        let mut par = Decomposed::new(&start, n);
+        let mut steps = 0u64;
+        let err = loop {
+            steps += 1;
+            if let Err(e) = par.step() {
+                break e;
+            }
+        };
+        assert_eq!((steps, err), (serial.steps(), serial_err), "{n} domains");
+    }
+}

@@ -1,7 +1,7 @@
 //! The force loop: every candidate pair and every wall contact, through the contact law,
 //! into the sums of one [`Accumulate`] mode.
 
-use super::accumulate::{Accumulate, FixedSums, Lever, Sums};
+use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
 use super::{rel_metres, World, GHOST, RETIRED};
 use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
@@ -225,7 +225,12 @@ impl World {
     /// Zero the sums and add every pair and wall contact, in the plan's accumulation mode.
     pub(crate) fn compute_forces(&mut self) -> Result<(), StepError> {
         match self.plan.accumulation {
-            Accumulation::Fixed => self.compute_forces_with(&mut FixedSums),
+            Accumulation::Fixed => {
+                let mut sums = core::mem::take(&mut self.fixed);
+                let r = self.compute_forces_with(&mut sums);
+                self.fixed = sums;
+                r
+            }
             Accumulation::Float => {
                 let mut sums = core::mem::take(&mut self.float);
                 let r = self.compute_forces_with(&mut sums);
@@ -253,6 +258,7 @@ impl World {
             force: &mut p.force,
             torque: &mut p.torque,
             units: self.plan.units,
+            ids: &p.id,
         };
         let mut contacts = 0usize;
         let mut error: Option<StepError> = None;

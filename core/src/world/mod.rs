@@ -39,7 +39,7 @@ use crate::grid::NeighbourList;
 use crate::history::{History, WALL_KEY};
 use crate::plan::Plan;
 use crate::walls::{Kinematics, Wall};
-use accumulate::FloatSums;
+use accumulate::{FixedSums, FloatSums};
 use alloc::collections::BTreeMap;
 use alloc::format;
 use alloc::vec::Vec;
@@ -75,6 +75,8 @@ pub struct World {
     records: Option<Vec<ContactRecord>>,
     /// f64 sums of the fast accumulation mode (empty in the default fixed mode).
     float: FloatSums,
+    /// The wraps noted by the default fixed-point sums (empty but for a sum out of range).
+    fixed: FixedSums,
     // Scratch kept between builds so the step does not allocate in steady state.
     visited: Vec<bool>,
     swaps: Vec<(u32, u32)>,
@@ -107,16 +109,6 @@ pub(crate) fn add3(acc: &mut [i64; 3], v: &[i64; 3]) -> bool {
     let (x, ox) = acc[0].overflowing_add(v[0]);
     let (y, oy) = acc[1].overflowing_add(v[1]);
     let (z, oz) = acc[2].overflowing_add(v[2]);
-    *acc = [x, y, z];
-    !(ox | oy | oz)
-}
-
-/// acc −= v componentwise; `false` if a component left the `i64` range (it wrapped).
-#[inline(always)]
-pub(crate) fn sub3(acc: &mut [i64; 3], v: &[i64; 3]) -> bool {
-    let (x, ox) = acc[0].overflowing_sub(v[0]);
-    let (y, oy) = acc[1].overflowing_sub(v[1]);
-    let (z, oz) = acc[2].overflowing_sub(v[2]);
     *acc = [x, y, z];
     !(ox | oy | oz)
 }
@@ -178,6 +170,7 @@ impl World {
             contacts: 0,
             records: None,
             float: FloatSums::default(),
+            fixed: FixedSums::default(),
             visited: Vec::new(),
             swaps: Vec::new(),
             scratch_slots: Vec::new(),

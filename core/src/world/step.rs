@@ -93,6 +93,9 @@ impl World {
         let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
         let half_skin2 = half_skin * half_skin;
         let mut moved = false;
+        // The lowest id of the particles that fail, so that the error does not depend on
+        // storage order or on the domain a particle is in.
+        let mut runaway: Option<u32> = None;
         let species = &self.species[..];
         let p = &mut self.p;
         for k in 0..p.id.len() {
@@ -101,14 +104,15 @@ impl World {
             }
             let sp = &species[p.species[k] as usize];
             let mom = &mut p.mom[k];
-            if !half_kick(mom, &p.force[k], sp) {
-                return Err(StepError::RunawayParticle { id: p.id[k] });
-            }
+            let kicked = half_kick(mom, &p.force[k], sp);
             let v = to_f64_3(mom, sp.vel_per_mom);
             p.vel[k] = v;
             let d = v * drift_scale;
-            if !(d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT) {
-                return Err(StepError::RunawayParticle { id: p.id[k] });
+            let in_step =
+                d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT;
+            if !(kicked && in_step) {
+                runaway = Some(lowest(runaway, p.id[k]));
+                continue;
             }
             let x = &mut p.pos[k];
             x[0] = x[0].wrapping_add(round_small(d.x));
@@ -123,6 +127,9 @@ impl World {
             if m.dot(m) >= half_skin2 {
                 moved = true;
             }
+        }
+        if let Some(id) = runaway {
+            return Err(StepError::RunawayParticle { id });
         }
         if self.plan.models.orientation {
             for k in 0..p.id.len() {
@@ -167,10 +174,17 @@ impl World {
                 ok &= add3(&mut p.ang[k], &t);
                 p.omega[k] = to_f64_3(&p.ang[k], sp.omega_per_ang);
             }
-            if !ok && self.runaway.is_none() {
-                self.runaway = Some(p.id[k]);
+            if !ok {
+                self.runaway = Some(lowest(self.runaway, p.id[k]));
             }
         }
+    }
+
+    /// The lowest id whose momentum would have left its range in the last
+    /// [`World::step_end`], if any (taken: a decomposition agrees on it among its
+    /// domains at once; otherwise the next [`World::step_begin`] reports it).
+    pub fn take_runaway(&mut self) -> Option<u32> {
+        self.runaway.take()
     }
 
     /// Advance `n` steps.
@@ -179,6 +193,13 @@ impl World {
             self.step()?;
         }
         Ok(())
+    }
+}
+
+fn lowest(a: Option<u32>, b: u32) -> u32 {
+    match a {
+        Some(a) if a < b => a,
+        _ => b,
     }
 }
 

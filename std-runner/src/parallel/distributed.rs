@@ -118,6 +118,13 @@ impl Distributed {
             &mut self.times,
         );
         self.steps_here += 1;
+        // A rank can fail after the step's last collective (its forces or its second half
+        // kick): every rank learns it here, so none goes on alone (one flag, every step).
+        let failed = self.comm.any(self.rank, outcome.is_err() as u8) != 0;
+        let outcome = match outcome {
+            Ok(_) if failed => Err(StepError::RunawayParticle { id: u32::MAX }),
+            other => other,
+        };
         match outcome {
             Ok(o) => {
                 if o.refreshed {
@@ -134,8 +141,8 @@ impl Distributed {
         }
     }
 
-    /// The failing rank's own error on every rank (the others only know that one
-    /// failed): the error of the lowest failing rank, sent as words.
+    /// The failing ranks' own error on every rank (the others only know that one
+    /// failed): the one with the lowest particle id, sent as words.
     fn agreed_error(&self, e: StepError) -> StepError {
         let placeholder = StepError::RunawayParticle { id: u32::MAX };
         let mine = match e {
@@ -145,7 +152,7 @@ impl Distributed {
         };
         let all = self.comm.all_gather_words(self.rank, mine);
         all.iter()
-            .find_map(|w| match w.as_slice() {
+            .filter_map(|w| match w.as_slice() {
                 [0, id, partner] => Some(StepError::ForceOutOfRange {
                     id: *id as u32,
                     partner: *partner as u32,
@@ -153,6 +160,7 @@ impl Distributed {
                 [1, id] => Some(StepError::RunawayParticle { id: *id as u32 }),
                 _ => None,
             })
+            .min_by_key(super::error_order)
             .unwrap_or(e)
     }
 

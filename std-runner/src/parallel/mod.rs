@@ -452,6 +452,15 @@ pub struct StepOutcome {
     pub stop: bool,
 }
 
+/// How errors of several ranks are ranked for the one that is reported: real errors
+/// before the placeholder of a rank that only learnt of a failure, then by particle id.
+pub(crate) fn error_order(e: &StepError) -> (bool, u32) {
+    match *e {
+        StepError::RunawayParticle { id: u32::MAX } => (true, u32::MAX),
+        StepError::RunawayParticle { id } | StepError::ForceOutOfRange { id, .. } => (false, id),
+    }
+}
+
 /// One step of one rank. Every rank must call it for the same step; `pending` tells
 /// that particles were removed or inserted since the last step, `stop` that this rank
 /// wants the run to stop after it (told to every rank in the outcome).
@@ -518,8 +527,15 @@ pub fn rank_step(
         dom.inbox = incoming;
     }
     let t2 = Instant::now();
+    // A force out of range, or a momentum out of range in the second half kick, fails
+    // this rank in this step, as the serial reference fails in this step. No collective
+    // follows in this function, so the other ranks are not left waiting: the threads'
+    // `Decomposed::step` sees every rank's result, and `Distributed::step` agrees on it.
     dom.world.step_forces(false)?;
     dom.world.step_end();
+    if let Some(id) = dom.world.take_runaway() {
+        return Err(StepError::RunawayParticle { id });
+    }
     let t3 = Instant::now();
     times.compute += (t1 - t0) + (t3 - t2);
     times.exchange += t2 - t1;
@@ -708,12 +724,13 @@ impl Decomposed {
             panic!("domain thread panicked");
         }
         // Ranks that did not fail themselves report a placeholder (id u32::MAX): prefer
-        // the failing rank's own error.
+        // a failing rank's own error, the one with the lowest particle id (the same
+        // whatever the domain count).
         if let Some(e) = self
             .results
             .iter()
             .filter_map(|r| r.as_ref().err())
-            .min_by_key(|e| matches!(e, StepError::RunawayParticle { id: u32::MAX }))
+            .min_by_key(|e| error_order(e))
         {
             return Err(*e);
         }

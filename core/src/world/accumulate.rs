@@ -2,8 +2,9 @@
 //! loop and the two accumulation modes (docs/architecture.md, determinism rule 2).
 //!
 //! * [`FixedSums`] — the default: each contribution is converted to the scene's integer
-//!   units ([`Units`]: 2^-k N, 2^-k' N·m) and added as an `i64`, checked for overflow, so the sum does not depend on the
-//!   order contacts are visited;
+//!   units ([`Units`]: 2^-k N, 2^-k' N·m) and added as a wrapping `i64` whose wraps are
+//!   noted, so the sum and its out-of-range error do not depend on the order contacts
+//!   are visited;
 //! * [`FloatSums`] — plain f64 sums in visiting order, converted once per particle at the
 //!   end: cheaper, but order-dependent (kept to measure what determinism costs).
 //!

@@ -76,7 +76,7 @@ impl World {
         let moved = self.step_begin()?;
         self.step_forces(moved)?;
         self.step_end();
-        match self.runaway.take() {
+        match self.take_runaway() {
             Some(id) => Err(StepError::RunawayParticle { id }),
             None => Ok(()),
         }
@@ -154,8 +154,8 @@ impl World {
 
     /// Phase 3: second half kick and angular leap-frog, for owned particles (ended
     /// contacts already reset their springs in the force loop). A momentum that would
-    /// leave its range is reported by the next [`World::step_begin`] (and by
-    /// [`World::step`] at once).
+    /// leave its range is reported by [`World::take_runaway`] (which [`World::step`] and
+    /// the decomposition call at once), or else by the next [`World::step_begin`].
     pub fn step_end(&mut self) {
         let rotation = self.plan.models.rotation;
         let species = &self.species[..];

@@ -2,10 +2,12 @@
 //! by `peer_bed` (LAMMPS data file), open the D = 20 mm orifice, turn the bottom at 1 Hz,
 //! E = 3e9 Pa, ν = 0.3, e_n = 0.9, μ = 0.5, dt = 1e-6 s; run WARMUP steps, then time
 //! STEPS steps; one run per mode given (fixed: the deterministic accumulation, float:
-//! plain f64 sums). Nothing is removed: particles below the orifice keep falling.
+//! plain f64 sums; `fixed:W` or `float:W` evaluate at most W pair contacts at once, 1, 2
+//! or 4, instead of the widest the processor has). Nothing is removed: particles below
+//! the orifice keep falling.
 //! Prints wall time and this thread's CPU time (`/proc/thread-self/schedstat`) of the
 //! timed steps, candidate pairs, pair contacts and wall contacts at the end.
-//! `cargo run --release -p silodem-benches --example peer_speed -- BED.data R_C STEPS WARMUP [fixed] [float]`
+//! `cargo run --release -p silodem-benches --example peer_speed -- BED.data R_C STEPS WARMUP [fixed[:W]] [float[:W]]`
 
 use silodem_benches::peer;
 use silodem_core::Accumulation;
@@ -14,7 +16,7 @@ use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.len() < 5 {
-        eprintln!("usage: peer_speed BED.data R_C STEPS WARMUP [fixed] [float]");
+        eprintln!("usage: peer_speed BED.data R_C STEPS WARMUP [fixed[:W]] [float[:W]]");
         std::process::exit(2);
     }
     let text = std::fs::read_to_string(&args[1]).expect("read bed");
@@ -28,12 +30,17 @@ fn main() {
         vec!["fixed", "float"]
     };
     for name in modes {
-        let mode = match name {
+        let (mode_name, width) = match name.split_once(':') {
+            Some((m, w)) => (m, Some(w.parse::<usize>().expect("lane width W in MODE:W"))),
+            None => (name, None),
+        };
+        let mode = match mode_name {
             "fixed" => Accumulation::Fixed,
             "float" => Accumulation::Float,
-            other => panic!("unknown mode {other} (fixed or float)"),
+            other => panic!("unknown mode {other} (fixed or float, optionally :W)"),
         };
         let mut w = peer::Setup::timed(rc, mode).world(&bed, 2.8);
+        let lanes = w.pair_law_lanes(width.unwrap_or(usize::MAX));
         w.run(warmup).expect("warm-up");
         let b0 = w.neighbour_builds();
         let c0 = thread_cpu();
@@ -48,7 +55,7 @@ fn main() {
         println!(
             "silodem {name}: N = {n}  steps = {steps}  time = {s:.4} s  cpu = {cpu:.4} s  \
              psteps/s = {:.3e}  pairs = {pairs}  contacts = {pc}  wall_contacts = {}  builds = {}  \
-             ns/pair = {:.1}  ns/contact = {:.1}  bytes/particle = {:.0}",
+             ns/pair = {:.1}  ns/contact = {:.1}  bytes/particle = {:.0}  lanes = {lanes}",
             n as f64 * steps as f64 / s,
             w.contact_count() - pc,
             w.neighbour_builds() - b0,

@@ -1,9 +1,10 @@
-//! Lanes: the contact law written once over a number type that is either one `f64` or
-//! two of them side by side in an SSE2 register ([`F64x2`], x86_64 only).
+//! Lanes: the contact law written once over a number type that is one `f64`, two of them
+//! side by side in an SSE2 register ([`F64x2`], x86_64 only), or four in an AVX register
+//! (`F64x4`, x86_64 processors with AVX, found at run time by [`avx_available`]).
 //!
 //! Every lane operation is the IEEE operation of the scalar one (add, subtract,
 //! multiply, divide and square root are correctly rounded in SIMD lanes too; nothing
-//! is fused), and a branch of the scalar law is a [`choose`] between two values: both
+//! is fused), and a branch of the scalar law is a [`choose!`] between two values: both
 //! computed and [`Real::select`]ed when the lanes disagree, one of them when they agree
 //! (for one `f64`, a plain branch). So a lane gives the bits the scalar code gives for the same
 //! inputs, on every platform: the Cortex-M4F, which has no lanes, computes each contact
@@ -47,23 +48,24 @@ pub trait Real:
     fn any(mask: Self::Mask) -> bool;
 }
 
-/// `yes()` where the mask holds, else `no()`, computing a side only when some lane
-/// takes it (for one `f64`, a plain branch).
-#[inline(always)]
-pub fn choose<T: Real, R>(
-    mask: T::Mask,
-    yes: impl FnOnce() -> R,
-    no: impl FnOnce() -> R,
-    select: impl FnOnce(T::Mask, R, R) -> R,
-) -> R {
-    if T::all(mask) {
-        yes()
-    } else if !T::any(mask) {
-        no()
-    } else {
-        select(mask, yes(), no())
-    }
+/// `yes` where the mask holds, else `no`, for two `V3<T>` expressions: a side is
+/// evaluated only when some lane takes it, and both are [`V3::select`]ed when the lanes
+/// disagree (for one `f64`, a plain branch). A macro rather than a function of closures,
+/// so that both sides are code of the caller: inside an AVX function a closure would be
+/// compiled without AVX, its lane operations left as calls.
+macro_rules! choose {
+    ($t:ty, $mask:expr, $yes:expr, $no:expr $(,)?) => {{
+        let mask = $mask;
+        if <$t as $crate::lanes::Real>::all(mask) {
+            $yes
+        } else if !<$t as $crate::lanes::Real>::any(mask) {
+            $no
+        } else {
+            $crate::lanes::V3::<$t>::select(mask, $yes, $no)
+        }
+    }};
 }
+pub(crate) use choose;
 
 impl Real for f64 {
     type Mask = bool;
@@ -193,11 +195,6 @@ impl<T: Real> V3<T> {
             T::select(mask, yes.z, no.z),
         )
     }
-    /// [`choose`] for vectors: `yes()` where the mask holds, else `no()`.
-    #[inline(always)]
-    pub fn choose(mask: T::Mask, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
-        choose::<T, Self>(mask, yes, no, Self::select)
-    }
 }
 
 impl<T: Real> Add for V3<T> {
@@ -239,7 +236,27 @@ impl From<V3<f64>> for glam::DVec3 {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub use x86::F64x2;
+pub use x86::{avx_available, F64x2};
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) use x86::F64x4;
+
+/// The most contacts this processor evaluates at once: 4 with AVX, 2 on other x86_64
+/// processors (SSE2), 1 elsewhere.
+pub fn widest() -> usize {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if avx_available() {
+            4
+        } else {
+            2
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        1
+    }
+}
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
@@ -326,6 +343,103 @@ mod x86 {
         #[inline(always)]
         fn any(mask: __m128d) -> bool {
             unsafe { _mm_movemask_pd(mask) != 0 }
+        }
+    }
+
+    /// Whether this processor and its operating system run AVX instructions: CPUID leaf 1
+    /// reports AVX and OSXSAVE, and XCR0 says the OS saves the SSE and AVX registers.
+    pub fn avx_available() -> bool {
+        // CPUID leaf 1 exists on every x86_64 processor.
+        let c = __cpuid(1);
+        let (osxsave, avx) = (c.ecx & (1 << 27) != 0, c.ecx & (1 << 28) != 0);
+        // SAFETY: XGETBV is available once OSXSAVE is set (checked first).
+        osxsave && avx && unsafe { xcr0() } & 0b110 == 0b110
+    }
+
+    #[target_feature(enable = "xsave")]
+    unsafe fn xcr0() -> u64 {
+        _xgetbv(0)
+    }
+
+    /// Four `f64` lanes in an AVX register. Crate-private, because its operations are
+    /// AVX instructions: it is used only inside a `#[target_feature(enable = "avx")]`
+    /// function (so the operations inline into AVX code), which is called only after
+    /// [`avx_available`] said yes. Same operations, in the same order, as [`F64x2`].
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct F64x4(__m256d);
+
+    // SAFETY (every `unsafe` block below): reached only where AVX is available (see the
+    // type's doc); the loads and stores go through arrays of four f64 on the stack.
+    macro_rules! binary4 {
+        ($tr:ident, $f:ident, $op:ident) => {
+            impl $tr for F64x4 {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    Self(unsafe { $op(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binary4!(Add, add, _mm256_add_pd);
+    binary4!(Sub, sub, _mm256_sub_pd);
+    binary4!(Mul, mul, _mm256_mul_pd);
+    binary4!(Div, div, _mm256_div_pd);
+
+    impl Neg for F64x4 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Self(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+
+    impl Real for F64x4 {
+        type Mask = __m256d;
+        const LANES: usize = 4;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            Self(unsafe { _mm256_set1_pd(x) })
+        }
+        #[inline(always)]
+        fn load(v: &[f64]) -> Self {
+            let a = [v[0], v[1], v[2], v[3]];
+            Self(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, v: &mut [f64]) {
+            let mut a = [0.0; 4];
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+            v[..4].copy_from_slice(&a);
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
+        }
+        #[inline(always)]
+        fn gt(self, other: Self) -> __m256d {
+            // Ordered and quiet, as the scalar `>`: false where either side is NaN.
+            unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, other.0) }
+        }
+        #[inline(always)]
+        fn eq(self, other: Self) -> __m256d {
+            unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, other.0) }
+        }
+        #[inline(always)]
+        fn select(mask: __m256d, yes: Self, no: Self) -> Self {
+            Self(unsafe { _mm256_or_pd(_mm256_and_pd(mask, yes.0), _mm256_andnot_pd(mask, no.0)) })
+        }
+        #[inline(always)]
+        fn all(mask: __m256d) -> bool {
+            unsafe { _mm256_movemask_pd(mask) == 0b1111 }
+        }
+        #[inline(always)]
+        fn any(mask: __m256d) -> bool {
+            unsafe { _mm256_movemask_pd(mask) != 0 }
         }
     }
 }

@@ -99,18 +99,30 @@ fn contact_constants_from_the_species_table_or_per_contact_are_the_same_bits() {
 #[test]
 fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
     // Three sizes (per-pair constants from the table) in the turning silo: contacts that
-    // start, stick, slide and end, and chunks of every length (odd ones leave a lane
-    // spare). On targets without lanes both worlds take the one-contact path.
+    // start, stick, slide and end, and chunks of every length (a short last group leaves
+    // lanes spare). One contact at a time, two (SSE2) and four (AVX) at once; a width the
+    // processor lacks falls back to the widest it has, and the test says which ran.
     let parts = three_sizes();
-    let mut lanes = small_silo(&parts);
-    let mut single = small_silo(&parts);
-    single.pair_law_in_lanes(false);
+    let mut worlds: Vec<_> = [1, 2, 4]
+        .into_iter()
+        .map(|width| {
+            let mut w = small_silo(&parts);
+            let used = w.pair_law_lanes(width);
+            assert!(used <= width && used >= 1);
+            eprintln!("pair law width {width}: {used} used");
+            w
+        })
+        .collect();
     let mut contacts = 0;
     for _ in 0..20 {
-        lanes.run(100).unwrap();
-        single.run(100).unwrap();
-        assert_eq!(lanes.state_hash(), single.state_hash());
-        contacts += lanes.contact_count();
+        for w in worlds.iter_mut() {
+            w.run(100).unwrap();
+        }
+        let h = worlds[0].state_hash();
+        for w in &worlds[1..] {
+            assert_eq!(w.state_hash(), h);
+        }
+        contacts += worlds[0].contact_count();
     }
     assert!(
         contacts > 20,

@@ -18,7 +18,7 @@ pub use mixing::{effective_shear, effective_youngs};
 pub use normal::{hertz_elastic_energy, hertz_normal_stiffness};
 pub use tangential::{coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane};
 
-use crate::lanes::{Real, V3};
+use crate::lanes::{choose, Real, V3};
 use crate::material::PairLaw;
 use glam::DVec3;
 /// Geometry and kinematics of one contact.
@@ -93,19 +93,22 @@ impl<T: Real> LawLanes<T> {
     /// Lane l from `laws[l]` (`laws.len() == T::LANES`).
     #[inline(always)]
     pub fn load(laws: &[&PairLaw]) -> Self {
-        let field = |f: fn(&PairLaw) -> f64| {
-            let mut v = [0.0; 4];
-            for (v, l) in v.iter_mut().zip(laws) {
-                *v = f(l);
-            }
-            T::load(&v[..laws.len()])
-        };
+        // Written out, not through a closure, so that it inlines into AVX code.
+        let n = laws.len();
+        let mut v = [[0.0; 4]; 5];
+        for (l, law) in laws.iter().enumerate() {
+            v[0][l] = law.youngs;
+            v[1][l] = law.damping_factor;
+            v[2][l] = law.friction;
+            v[3][l] = law.stiffness_ratio;
+            v[4][l] = law.damping_ratio;
+        }
         Self {
-            youngs: field(|l| l.youngs),
-            damping_factor: field(|l| l.damping_factor),
-            friction: field(|l| l.friction),
-            stiffness_ratio: field(|l| l.stiffness_ratio),
-            damping_ratio: field(|l| l.damping_ratio),
+            youngs: T::load(&v[0][..n]),
+            damping_factor: T::load(&v[1][..n]),
+            friction: T::load(&v[2][..n]),
+            stiffness_ratio: T::load(&v[3][..n]),
+            damping_ratio: T::load(&v[4][..n]),
         }
     }
 }
@@ -149,16 +152,16 @@ pub fn hertz_mindlin_lanes<T: Real>(
     let trial = -spring_now.scale(kt) - vt.scale(gt);
     let (ft, slid) = tangential::coulomb_limit(trial, law.friction, fn_scalar.abs());
     // At the Coulomb limit the spring is reset so that −k_t ξ − γ_t v_t = F_t holds.
-    *xi = V3::choose(
+    *xi = choose!(
+        T,
         slid,
-        || {
-            V3::choose(
-                kt.gt(zero),
-                || (-(ft + vt.scale(gt))).scale(T::splat(1.0) / kt),
-                || V3::new(zero, zero, zero),
-            )
-        },
-        || spring_now,
+        choose!(
+            T,
+            kt.gt(zero),
+            (-(ft + vt.scale(gt))).scale(T::splat(1.0) / kt),
+            V3::new(zero, zero, zero),
+        ),
+        spring_now,
     );
     (f_normal, ft)
 }
@@ -166,6 +169,8 @@ pub fn hertz_mindlin_lanes<T: Real>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use alloc::vec;
+    use alloc::vec::Vec;
     use proptest::prelude::*;
 
     fn unit(v: [f64; 3]) -> DVec3 {
@@ -202,41 +207,88 @@ mod tests {
         (law, c, spring)
     }
 
+    /// Each contact's (normal, tangential, new spring) through the lane law, `T::LANES`
+    /// contacts at once.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn through_lanes<T: Real>(
+        cases: &[(PairLaw, ContactPoint, DVec3)],
+        dt: f64,
+    ) -> Vec<[DVec3; 3]> {
+        let n = cases.len();
+        let laws: Vec<&PairLaw> = cases.iter().map(|c| &c.0).collect();
+        let field = |f: fn(&ContactPoint) -> f64| {
+            let v: Vec<f64> = cases.iter().map(|c| f(&c.1)).collect();
+            T::load(&v)
+        };
+        let vec = |f: fn(&(PairLaw, ContactPoint, DVec3)) -> DVec3| {
+            let v: Vec<DVec3> = cases.iter().map(f).collect();
+            V3::<T>::load(&v)
+        };
+        let mut xi = vec(|c| c.2);
+        let (f_n, f_t) = hertz_mindlin_lanes(
+            &LawLanes::<T>::load(&laws),
+            vec(|c| c.1.normal),
+            field(|c| c.overlap),
+            vec(|c| c.1.relative_velocity),
+            field(|c| c.r_eff),
+            field(|c| c.reduced_mass),
+            Some(&mut xi),
+            T::splat(dt),
+        );
+        let mut out = vec![[DVec3::ZERO; 3]; n];
+        let (mut a, mut b, mut s) = (
+            vec![DVec3::ZERO; n],
+            vec![DVec3::ZERO; n],
+            vec![DVec3::ZERO; n],
+        );
+        f_n.store(&mut a);
+        f_t.store(&mut b);
+        xi.store(&mut s);
+        for k in 0..n {
+            out[k] = [a[k], b[k], s[k]];
+        }
+        out
+    }
+
+    /// [`through_lanes`] in four AVX lanes, compiled for AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn through_avx(cases: &[(PairLaw, ContactPoint, DVec3)], dt: f64) -> Vec<[DVec3; 3]> {
+        through_lanes::<crate::lanes::F64x4>(cases, dt)
+    }
+
     #[cfg(target_arch = "x86_64")]
     proptest! {
         #[test]
-        fn two_lanes_give_each_contact_its_scalar_bits(
-            a in proptest::array::uniform16(-1.0f64..1.0),
-            b in proptest::array::uniform16(-1.0f64..1.0),
-            kinds in (0u8..9, 0u8..9),
+        fn lanes_give_each_contact_its_scalar_bits(
+            v in proptest::array::uniform4(proptest::array::uniform16(-1.0f64..1.0)),
+            kinds in proptest::array::uniform4(0u8..9),
             dt in 1e-7f64..1e-4,
         ) {
-            use crate::lanes::F64x2;
-            let (la, ca, sa) = case(&a, kinds.0);
-            let (lb, cb, sb) = case(&b, kinds.1);
-            let mut scalar = [sa, sb];
-            let fa = hertz_mindlin_force(&la, &ca, Some(&mut scalar[0]), dt);
-            let fb = hertz_mindlin_force(&lb, &cb, Some(&mut scalar[1]), dt);
-            let mut xi = V3::<F64x2>::load(&[sa, sb]);
-            let (f_n, f_t) = hertz_mindlin_lanes(
-                &LawLanes::<F64x2>::load(&[&la, &lb]),
-                V3::load(&[ca.normal, cb.normal]),
-                F64x2::load(&[ca.overlap, cb.overlap]),
-                V3::load(&[ca.relative_velocity, cb.relative_velocity]),
-                F64x2::load(&[ca.r_eff, cb.r_eff]),
-                F64x2::load(&[ca.reduced_mass, cb.reduced_mass]),
-                Some(&mut xi),
-                F64x2::splat(dt),
-            );
-            let (mut n, mut t, mut s) = ([DVec3::ZERO; 2], [DVec3::ZERO; 2], [DVec3::ZERO; 2]);
-            f_n.store(&mut n);
-            f_t.store(&mut t);
-            xi.store(&mut s);
-            let bits = |v: DVec3| v.to_array().map(f64::to_bits);
-            for (k, f) in [fa, fb].iter().enumerate() {
-                prop_assert_eq!(bits(n[k]), bits(f.normal));
-                prop_assert_eq!(bits(t[k]), bits(f.tangential));
-                prop_assert_eq!(bits(s[k]), bits(scalar[k]));
+            let cases: Vec<_> = (0..4).map(|k| case(&v[k], kinds[k])).collect();
+            let scalar: Vec<[DVec3; 3]> = cases
+                .iter()
+                .map(|(law, c, s)| {
+                    let mut xi = *s;
+                    let f = hertz_mindlin_force(law, c, Some(&mut xi), dt);
+                    [f.normal, f.tangential, xi]
+                })
+                .collect();
+            let bits = |v: &[DVec3; 3]| v.map(|v| v.to_array().map(f64::to_bits));
+            let two: Vec<_> = cases
+                .chunks(2)
+                .flat_map(|c| through_lanes::<crate::lanes::F64x2>(c, dt))
+                .collect();
+            for k in 0..4 {
+                prop_assert_eq!(bits(&two[k]), bits(&scalar[k]), "two lanes, contact {}", k);
+            }
+            if crate::lanes::avx_available() {
+                // SAFETY: the processor has AVX (checked just above).
+                let four = unsafe { through_avx(&cases, dt) };
+                for k in 0..4 {
+                    prop_assert_eq!(bits(&four[k]), bits(&scalar[k]), "four lanes, contact {}", k);
+                }
             }
         }
     }

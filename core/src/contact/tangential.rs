@@ -1,7 +1,7 @@
 //! The tangential part: Mindlin's spring, the spring's history carried in the contact
 //! plane, and Coulomb's limit.
 
-use crate::lanes::{Real, V3};
+use crate::lanes::{choose, Real, V3};
 use glam::DVec3;
 
 /// k_t = 8 · G · √(R_e δ_n), N/m.
@@ -23,19 +23,16 @@ pub fn rotate_spring_to_plane(xi: DVec3, n: DVec3) -> DVec3 {
 pub fn rotate_in_plane<T: Real>(xi: V3<T>, n: V3<T>) -> V3<T> {
     let zero = T::splat(0.0);
     let old2 = xi.dot(xi);
-    V3::choose(
-        old2.eq(zero),
-        || xi,
-        || {
-            let projected = xi - n.scale(xi.dot(n));
-            let new2 = projected.dot(projected);
-            V3::choose(
-                new2.eq(zero),
-                || projected,
-                || projected.scale((old2 / new2).sqrt()),
-            )
-        },
-    )
+    choose!(T, old2.eq(zero), xi, {
+        let projected = xi - n.scale(xi.dot(n));
+        let new2 = projected.dot(projected);
+        choose!(
+            T,
+            new2.eq(zero),
+            projected,
+            projected.scale((old2 / new2).sqrt()),
+        )
+    })
 }
 
 /// Coulomb: if |F_t| > μ|F_n|, scale F_t to μ|F_n|. Returns the (possibly) truncated
@@ -52,8 +49,5 @@ pub fn coulomb_limit<T: Real>(ft: V3<T>, friction: T, fn_magnitude: T) -> (V3<T>
     let limit = friction * fn_magnitude;
     let ft2 = ft.dot(ft);
     let slid = ft2.gt(limit * limit);
-    (
-        V3::choose(slid, || ft.scale(limit / ft2.sqrt()), || ft),
-        slid,
-    )
+    (choose!(T, slid, ft.scale(limit / ft2.sqrt()), ft), slid)
 }

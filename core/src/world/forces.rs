@@ -7,7 +7,7 @@ use super::{rel_metres, World, GHOST, RETIRED};
 use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
 use crate::error::StepError;
 use crate::history::WALL_KEY;
-use crate::lanes::{Real, V3};
+use crate::lanes::{choose, Real, V3};
 use crate::material::PairLaw;
 use crate::plan::Accumulation;
 use crate::walls::Wall;
@@ -35,10 +35,11 @@ pub fn pair_overlap(pi: &[i64; 3], pj: &[i64; 3], ri: f64, rj: f64) -> Option<(D
 #[inline(always)]
 fn contact_geometry<T: Real>(d: V3<T>, d2: T, rsum: T) -> (V3<T>, T) {
     let dist = d2.sqrt();
-    let n = V3::choose(
+    let n = choose!(
+        T,
         dist.gt(T::splat(0.0)),
-        || d.scale(T::splat(1.0) / dist),
-        || V3::splat(DVec3::Z),
+        d.scale(T::splat(1.0) / dist),
+        V3::splat(DVec3::Z),
     );
     (n, rsum - dist)
 }
@@ -194,12 +195,38 @@ impl PairPass<'_> {
     }
 }
 
+impl PairPass<'_> {
+    /// [`PairPass::chunk`] four contacts at a time, compiled for AVX (the lane
+    /// operations inline into this function, so they are AVX instructions).
+    ///
+    /// # Safety
+    /// The processor must have AVX ([`crate::lanes::avx_available`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn chunk_avx(
+        &self,
+        chunk: &[u32],
+        outs: &mut [PairOut],
+        on: &mut [bool],
+        xis: &mut [DVec3],
+        tangential: bool,
+    ) {
+        self.chunk::<crate::lanes::F64x4>(chunk, outs, on, xis, tangential)
+    }
+}
+
 impl World {
-    /// Run the pair law in SIMD lanes where the target has them (`true`, the default)
-    /// or one contact at a time. For tests: both give the same bits.
+    /// Evaluate at most `width` pair contacts at once (1, 2 or 4; by default the widest
+    /// the processor has) and return the width used, which the processor may limit.
+    /// For tests and benchmarks: every width gives the same bits.
     #[doc(hidden)]
-    pub fn pair_law_in_lanes(&mut self, on: bool) {
-        self.lanes = on;
+    pub fn pair_law_lanes(&mut self, width: usize) -> usize {
+        self.lanes = crate::lanes::widest().min(match width {
+            0..=1 => 1,
+            2..=3 => 2,
+            _ => 4,
+        });
+        self.lanes
     }
 
     /// Whether forces are summed in the fast (order-dependent) float mode.
@@ -278,6 +305,9 @@ impl World {
             let (pos, radius, flags) = (&p.pos[..], &p.radius[..], &p.flags[..]);
             let (on, xi) = (&mut h.pair_on[..], &mut h.pair_xi[..]);
             let special = self.special;
+            // A plain slice, so that its pointer and length stay in registers (the
+            // stores to the history below could otherwise alias the vector's header).
+            let list = &mut touching[..];
             for (q, &[a, b]) in self.grid.pairs.iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
                 let computed = !special || {
@@ -289,7 +319,7 @@ impl World {
                 let d = rel_metres(&pos[a], &pos[b]);
                 let touch = computed & (d.dot(d) < rsum * rsum);
                 // Branch-free append: about one candidate in five touches, at random.
-                touching[count] = q as u32;
+                list[count] = q as u32;
                 count += touch as usize;
                 // Rare (a contact ended), so this branch is well predicted.
                 if tangential && on[q] && !touch {
@@ -333,17 +363,16 @@ impl World {
             nm,
             dt,
         };
-        #[cfg(target_arch = "x86_64")]
         let lanes = self.lanes;
-        #[cfg(not(target_arch = "x86_64"))]
-        let lanes = false;
         for chunk in touching.chunks(CHUNK) {
             let outs = &mut out[..chunk.len()];
-            if lanes {
+            match lanes {
                 #[cfg(target_arch = "x86_64")]
-                pass.chunk::<crate::lanes::F64x2>(chunk, outs, on, xis, tangential);
-            } else {
-                pass.chunk::<f64>(chunk, outs, on, xis, tangential);
+                // SAFETY: width 4 is chosen only where `avx_available` said yes.
+                4 => unsafe { pass.chunk_avx(chunk, outs, on, xis, tangential) },
+                #[cfg(target_arch = "x86_64")]
+                2 => pass.chunk::<crate::lanes::F64x2>(chunk, outs, on, xis, tangential),
+                _ => pass.chunk::<f64>(chunk, outs, on, xis, tangential),
             }
             for o in &out[..chunk.len()] {
                 let (i, j) = (o.i as usize, o.j as usize);

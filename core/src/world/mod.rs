@@ -86,9 +86,9 @@ pub struct World {
     touching: Vec<u32>,
     /// Whether any particle is a ghost or retired (the force loop checks flags only then).
     special: bool,
-    /// Whether the pair law runs in SIMD lanes where the target has them (the default;
-    /// the same bits as one contact at a time, `crate::lanes`).
-    lanes: bool,
+    /// How many contacts the pair law evaluates at once: by default the widest the
+    /// processor has (`crate::lanes::widest`); every width gives the same bits.
+    lanes: usize,
     /// A particle whose momentum would have left the `i64` range in the last
     /// [`World::step_end`] (reported by the next step).
     runaway: Option<u32>,
@@ -177,7 +177,7 @@ impl World {
             scratch_ids: Vec::new(),
             touching: Vec::new(),
             special: false,
-            lanes: true,
+            lanes: crate::lanes::widest(),
             runaway: None,
         }
     }

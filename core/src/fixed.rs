@@ -159,11 +159,14 @@ pub fn lattice_to_metres(steps: i64) -> f64 {
 }
 
 /// Round a value with |x| < 2^51 to the nearest integer (ties to even), using only an
-/// IEEE add and subtract: identical on every platform and fast on all of them.
+/// IEEE add: identical on every platform and fast on all of them. x + 1.5·2^52 lies in
+/// [2^52, 2^53), where the spacing is 1, so the add rounds x to an integer and the low
+/// bits of the sum are that integer's offset from 1.5·2^52 (read as an integer, no
+/// float → integer conversion). Outside |x| < 2^51 the result is meaningless.
 #[inline(always)]
 pub fn round_small(x: f64) -> i64 {
     const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
-    ((x + MAGIC) - MAGIC) as i64
+    ((x + MAGIC).to_bits() as i64).wrapping_sub(MAGIC.to_bits() as i64)
 }
 
 /// 2^k as an f64 for |k| < 1023 (exact; evaluated at compile time for constants).

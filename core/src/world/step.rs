@@ -98,35 +98,38 @@ impl World {
         let mut runaway: Option<u32> = None;
         let species = &self.species[..];
         let p = &mut self.p;
-        for k in 0..p.id.len() {
-            if p.flags[k] != 0 {
+        // Every slice cut to one length, so that one check of k covers all of them.
+        let n = p.id.len();
+        let (ids, flags, sps) = (&p.id[..n], &p.flags[..n], &p.species[..n]);
+        let (moms, forces, vels) = (&mut p.mom[..n], &p.force[..n], &mut p.vel[..n]);
+        let (pos, at_build) = (&mut p.pos[..n], &p.pos_at_build[..n]);
+        for k in 0..n {
+            if flags[k] != 0 {
                 continue;
             }
-            let sp = &species[p.species[k] as usize];
-            let mom = &mut p.mom[k];
-            let kicked = half_kick(mom, &p.force[k], sp);
+            let sp = &species[sps[k] as usize];
+            let mom = &mut moms[k];
+            let kicked = half_kick(mom, &forces[k], sp);
             let v = to_f64_3(mom, sp.vel_per_mom);
-            p.vel[k] = v;
+            vels[k] = v;
             let d = v * drift_scale;
             let in_step =
                 d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT;
             if !(kicked && in_step) {
-                runaway = Some(lowest(runaway, p.id[k]));
+                runaway = Some(lowest(runaway, ids[k]));
                 continue;
             }
-            let x = &mut p.pos[k];
+            let x = &mut pos[k];
             x[0] = x[0].wrapping_add(round_small(d.x));
             x[1] = x[1].wrapping_add(round_small(d.y));
             x[2] = x[2].wrapping_add(round_small(d.z));
-            let b = &p.pos_at_build[k];
+            let b = &at_build[k];
             let m = DVec3::new(
                 x[0].wrapping_sub(b[0]) as f64,
                 x[1].wrapping_sub(b[1]) as f64,
                 x[2].wrapping_sub(b[2]) as f64,
             );
-            if m.dot(m) >= half_skin2 {
-                moved = true;
-            }
+            moved |= m.dot(m) >= half_skin2;
         }
         if let Some(id) = runaway {
             return Err(StepError::RunawayParticle { id });
@@ -160,24 +163,32 @@ impl World {
         let rotation = self.plan.models.rotation;
         let species = &self.species[..];
         let p = &mut self.p;
-        for k in 0..p.id.len() {
-            if p.flags[k] != 0 {
+        // Every slice cut to one length, so that one check of k covers all of them.
+        let n = p.id.len();
+        let (ids, flags, sps) = (&p.id[..n], &p.flags[..n], &p.species[..n]);
+        let (moms, forces) = (&mut p.mom[..n], &p.force[..n]);
+        // Without rotation these are not read (and may be empty).
+        let nr = if rotation { n } else { 0 };
+        let (angs, torques, omegas) = (&mut p.ang[..nr], &p.torque[..nr], &mut p.omega[..nr]);
+        let mut runaway = self.runaway;
+        for k in 0..n {
+            if flags[k] != 0 {
                 continue;
             }
-            let sp = &species[p.species[k] as usize];
-            let mom = &mut p.mom[k];
-            let mut ok = half_kick(mom, &p.force[k], sp);
+            let sp = &species[sps[k] as usize];
+            let mut ok = half_kick(&mut moms[k], &forces[k], sp);
             if rotation {
                 // Δt of torque: twice the half-step unit.
-                let t = p.torque[k];
-                ok &= add3(&mut p.ang[k], &t);
-                ok &= add3(&mut p.ang[k], &t);
-                p.omega[k] = to_f64_3(&p.ang[k], sp.omega_per_ang);
+                let t = torques[k];
+                let ang = &mut angs[k];
+                ok &= add3(ang, &t) & add3(ang, &t);
+                omegas[k] = to_f64_3(ang, sp.omega_per_ang);
             }
             if !ok {
-                self.runaway = Some(lowest(self.runaway, p.id[k]));
+                runaway = Some(lowest(runaway, ids[k]));
             }
         }
+        self.runaway = runaway;
     }
 
     /// The lowest id whose momentum would have left its range in the last

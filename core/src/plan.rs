@@ -68,6 +68,9 @@ pub struct Plan {
     pub accumulation: Accumulation,
     /// The integer units of force and torque (and so of the momenta) for this scene.
     pub units: Units,
+    /// The particle materials the plan was made for (sorted; its step, time scales and
+    /// units hold for these only, so a particle of another material is refused).
+    pub materials_present: Vec<u16>,
 }
 
 /// The finest force and torque units whose `i64` momenta hold the heaviest particle at
@@ -424,6 +427,7 @@ impl Plan {
             skin,
             accumulation: Accumulation::Fixed,
             units,
+            materials_present: present.iter().map(|&m| m as u16).collect(),
         })
     }
 

@@ -184,3 +184,42 @@ fn frictionless_plan_models_no_tangential_history() {
     let plan = Plan::for_particles(paper_config(dt, 0.9, 0.0, vec![], 0.0, 1.0), &one()).unwrap();
     assert!(!plan.models.tangential && !plan.models.rotation && !plan.models.orientation);
 }
+
+#[test]
+fn a_particle_of_a_material_the_plan_was_not_made_for_is_refused() {
+    // The plan sizes its step and momentum units for the materials present: steel in a
+    // plan made for glass alone could need a finer step and a wider range.
+    let mut c = paper_config(2e-7, 0.9, 0.5, vec![], 0.0, 1.0);
+    c.materials = vec![
+        Material {
+            density: 2500.0,
+            youngs_modulus: 1e9,
+            poisson_ratio: 0.3,
+        },
+        Material {
+            density: 7800.0,
+            youngs_modulus: 2e11,
+            poisson_ratio: 0.3,
+        },
+    ];
+    c.contact = ContactModel::Mixed {
+        restitution: vec![0.9, 0.8, 0.8, 0.7],
+        friction: vec![0.5, 0.4, 0.4, 0.3],
+    };
+    let plan = Plan::for_particles(c.clone(), &one()).unwrap();
+    assert_eq!(plan.materials_present, vec![0]);
+    let mut steel = ParticleInit::at_rest(1, PAPER_RADIUS, DVec3::new(0.0, 0.0, 0.05));
+    steel.material = 1;
+    let e = match World::new(plan, &[one()[0], steel]) {
+        Ok(_) => panic!("a steel sphere was accepted by a plan made for glass"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("particles[id=1].material"), "{e}");
+    assert!(e.contains("[0]"), "{e}");
+    // Made for both, the plan accepts both (at this dt: 1e-6 s is too coarse for steel,
+    // which the plan for glass alone could not have known).
+    let both = [one()[0], steel];
+    let plan = Plan::for_particles(c, &both).unwrap();
+    assert_eq!(plan.materials_present, vec![0, 1]);
+    World::new(plan, &both).unwrap();
+}

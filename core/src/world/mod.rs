@@ -310,6 +310,23 @@ impl World {
                 format!("an index below {n_mat}"),
             ));
         }
+        if self
+            .plan
+            .materials_present
+            .binary_search(&init.material)
+            .is_err()
+        {
+            // The plan's step and units were sized for its materials only: a denser or
+            // stiffer one could need a finer step or a wider momentum range.
+            return Err(ConfigError::new(
+                field("material"),
+                init.material,
+                format!(
+                    "one of the materials the plan was made for, {:?}",
+                    self.plan.materials_present
+                ),
+            ));
+        }
         let (r_min, r_max) = self.plan.radius_range;
         if !(init.radius >= r_min && init.radius <= r_max) {
             return Err(ConfigError::new(

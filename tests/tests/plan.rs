@@ -146,9 +146,10 @@ fn duplicate_ids_are_refused() {
     assert!(e.contains("particles.id = 4"), "{e}");
 }
 
-#[test]
-fn mixed_materials_follow_liggghts_mixing() {
-    let mut c = paper_config(1e-6, 0.9, 0.5, vec![], 0.0, 1.0);
+/// The paper's setup at step `dt` with two materials, glass (0) and steel (1), mixed as
+/// LIGGGHTS mixes them.
+fn glass_and_steel(dt: f64) -> silodem_core::Config {
+    let mut c = paper_config(dt, 0.9, 0.5, vec![], 0.0, 1.0);
     c.materials = vec![
         Material {
             density: 2500.0,
@@ -165,6 +166,12 @@ fn mixed_materials_follow_liggghts_mixing() {
         restitution: vec![0.9, 0.8, 0.8, 0.7],
         friction: vec![0.5, 0.4, 0.4, 0.3],
     };
+    c
+}
+
+#[test]
+fn mixed_materials_follow_liggghts_mixing() {
+    let mut c = glass_and_steel(1e-6);
     let plan = Plan::for_particles(c.clone(), &one()).unwrap();
     let y01 = 1.0 / (0.91 / 1e9 + 0.91 / 2e11);
     assert!((plan.laws[1].youngs - y01).abs() / y01 < 1e-12);
@@ -189,23 +196,7 @@ fn frictionless_plan_models_no_tangential_history() {
 fn a_particle_of_a_material_the_plan_was_not_made_for_is_refused() {
     // The plan sizes its step and momentum units for the materials present: steel in a
     // plan made for glass alone could need a finer step and a wider range.
-    let mut c = paper_config(2e-7, 0.9, 0.5, vec![], 0.0, 1.0);
-    c.materials = vec![
-        Material {
-            density: 2500.0,
-            youngs_modulus: 1e9,
-            poisson_ratio: 0.3,
-        },
-        Material {
-            density: 7800.0,
-            youngs_modulus: 2e11,
-            poisson_ratio: 0.3,
-        },
-    ];
-    c.contact = ContactModel::Mixed {
-        restitution: vec![0.9, 0.8, 0.8, 0.7],
-        friction: vec![0.5, 0.4, 0.4, 0.3],
-    };
+    let c = glass_and_steel(2e-7);
     let plan = Plan::for_particles(c.clone(), &one()).unwrap();
     assert_eq!(plan.materials_present, vec![0]);
     let mut steel = ParticleInit::at_rest(1, PAPER_RADIUS, DVec3::new(0.0, 0.0, 0.05));

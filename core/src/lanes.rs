@@ -242,14 +242,20 @@ pub use x86::{avx_available, F64x2};
 pub(crate) use x86::F64x4;
 
 /// The most contacts this processor evaluates at once: 4 with AVX, 2 on other x86_64
-/// processors (SSE2), 1 elsewhere.
+/// processors (SSE2), 1 elsewhere. Asked of the processor once per process (CPUID is
+/// slow under virtualisation, and every world asks).
 pub fn widest() -> usize {
     #[cfg(target_arch = "x86_64")]
     {
-        if avx_available() {
-            4
-        } else {
-            2
+        use core::sync::atomic::{AtomicUsize, Ordering};
+        static WIDEST: AtomicUsize = AtomicUsize::new(0);
+        match WIDEST.load(Ordering::Relaxed) {
+            0 => {
+                let w = if avx_available() { 4 } else { 2 };
+                WIDEST.store(w, Ordering::Relaxed);
+                w
+            }
+            w => w,
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -349,8 +355,10 @@ mod x86 {
     /// Whether this processor and its operating system run AVX instructions: CPUID leaf 1
     /// reports AVX and OSXSAVE, and XCR0 says the OS saves the SSE and AVX registers.
     pub fn avx_available() -> bool {
-        // CPUID leaf 1 exists on every x86_64 processor.
-        let c = __cpuid(1);
+        // SAFETY: CPUID leaf 1 exists on every x86_64 processor (`__cpuid` is a safe
+        // function only from Rust 1.94; the workspace supports 1.88).
+        #[allow(unused_unsafe)]
+        let c = unsafe { __cpuid(1) };
         let (osxsave, avx) = (c.ecx & (1 << 27) != 0, c.ecx & (1 << 28) != 0);
         // SAFETY: XGETBV is available once OSXSAVE is set (checked first).
         osxsave && avx && unsafe { xcr0() } & 0b110 == 0b110

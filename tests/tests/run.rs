@@ -503,3 +503,47 @@ fn slice_pictures_and_the_animation_change_no_bit() {
     assert_eq!(plain.run_hash, s.run_hash);
     assert!(!plain_dir.join("plots").join("slice_opening.png").exists());
 }
+
+/// A recycled sphere goes back in as itself: here every sphere of an explicit list is
+/// material 1 while `particles.material` is 0 (before the fix, the first recycle put a
+/// material-0 sphere into a plan made for material 1 only, and the run stopped).
+#[test]
+fn a_recycled_sphere_keeps_its_material() {
+    let mut text = TINY_SCENE.replacen(
+        "[contact]",
+        "[[materials]]\nname = \"glass (denser)\"\ndensity = 2900.0\nyoungs_modulus = 3e6\npoisson_ratio = 0.25\n\n[contact]",
+        1,
+    );
+    let list: Vec<String> = (0..12)
+        .map(|k| {
+            let (x, z) = (
+                0.007 * ((k % 3) as f64 - 1.0),
+                0.004 + 0.007 * (k / 3) as f64,
+            );
+            format!("{{ id = {k}, radius = 0.0029, position = [{x}, 0.0, {z}], material = 1 }}")
+        })
+        .collect();
+    text = text.replacen("count = 360", &format!("list = [ {} ]", list.join(", ")), 1);
+    text = text.replacen("max_time = 0.6", "max_time = 0.6\nopening_time = 0.05", 1);
+    text = text.replacen("duration = 2.0", "duration = 0.4\nrecycle = true", 1);
+    text = text.replacen(
+        "min_remaining_fraction = 0.4",
+        "min_remaining_fraction = 0.0",
+        1,
+    );
+    let scene = Scene::parse(&text).unwrap();
+    let out = out_dir("recycle-material");
+    let mut run = Run::start(scene, &text, &out).unwrap();
+    let s = run
+        .advance(&RunOptions {
+            quiet: true,
+            stop: None,
+            max_steps: None,
+        })
+        .unwrap();
+    assert!(s.recycled_count > 0, "{s:?}");
+    let w = run.engine.snapshot();
+    assert_eq!(w.len(), 12);
+    assert!(w.particles().material.iter().all(|&m| m == 1));
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -132,6 +132,8 @@ pub struct Removed {
     pub mass: f64,
     /// Its radius, m.
     pub radius: f64,
+    /// Its material (index into the plan's materials).
+    pub material: u16,
     /// Its centre, m.
     pub position: DVec3,
     /// Its velocity, m/s.
@@ -208,6 +210,7 @@ impl World {
                     id: self.p.id[k],
                     mass: self.p.mass[k],
                     radius: self.p.radius[k],
+                    material: self.p.material[k],
                     position: self.position(k),
                     velocity: self.velocity(k),
                 });

@@ -251,6 +251,7 @@ impl Distributed {
                     id: p.id[k],
                     mass: p.mass[k],
                     radius: p.radius[k],
+                    material: p.material[k],
                     position: w.position(k),
                     velocity: w.velocity(k),
                 };

@@ -811,6 +811,7 @@ impl Decomposed {
                         id: p.id[k],
                         mass: p.mass[k],
                         radius: p.radius[k],
+                        material: p.material[k],
                         position: w.position(k),
                         velocity: w.velocity(k),
                     });

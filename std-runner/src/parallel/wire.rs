@@ -180,7 +180,8 @@ pub fn ghosts(words: &[u64], out: &mut Vec<GhostUpdate>) -> Result<(), WireError
 
 /// Append the removed particle `x` to `out`.
 pub fn put_removed(out: &mut Vec<u64>, x: &Removed) {
-    out.push(x.id as u64);
+    // The id in the low 32 bits, the material above them.
+    out.push(x.id as u64 | (x.material as u64) << 32);
     put_f64(out, x.mass);
     put_f64(out, x.radius);
     for v in [x.position, x.velocity] {
@@ -198,12 +199,14 @@ pub fn removed(words: &[u64]) -> Result<Vec<Removed>, WireError> {
     };
     let mut out = Vec::new();
     while !r.words.is_empty() {
-        let id = r.word()? as u32;
+        let head = r.word()?;
+        let (id, material) = (head as u32, (head >> 32) as u16);
         let (mass, radius) = (r.f64()?, r.f64()?);
         out.push(Removed {
             id,
             mass,
             radius,
+            material,
             position: r.dvec3()?,
             velocity: r.dvec3()?,
         });
@@ -271,6 +274,7 @@ mod tests {
             id: 7,
             mass: 1.5e-4,
             radius: 0.0029,
+            material: 3,
             position: DVec3::new(0.0, -0.011, 1e-9),
             velocity: DVec3::new(-0.2, 0.0, -1.0),
         };

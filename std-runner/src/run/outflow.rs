@@ -30,7 +30,7 @@ impl Run {
         }
         if self.scene.discharge.recycle {
             for r in removed.clone() {
-                self.reinsert(r.id, r.radius)?;
+                self.reinsert(r.id, r.radius, r.material)?;
             }
         } else if self.state.measure_until.is_none()
             && (self.engine.len() as f64)
@@ -91,7 +91,7 @@ impl Run {
     }
 
     /// Put a removed particle back at the top at a free position (recycling).
-    fn reinsert(&mut self, id: u32, radius: f64) -> Result<(), RunError> {
+    fn reinsert(&mut self, id: u32, radius: f64, material: u16) -> Result<(), RunError> {
         // The new centre lies in the band z ∈ [top + r, top + 5 r] (below); only the
         // particles within reach of that band can overlap it. Those are binned on a
         // square grid in (x, y) of side `cell` (the largest reach), so an attempt tests
@@ -145,7 +145,8 @@ impl Run {
             if free {
                 let init = ParticleInit {
                     id,
-                    material: self.scene.particles.material,
+                    // Its own material (a mixed list recycles each sphere as itself).
+                    material,
                     radius,
                     position: x,
                     velocity: glam::DVec3::ZERO,

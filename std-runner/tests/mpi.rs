@@ -218,12 +218,15 @@ fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_checkpoint() {
     let scene = scene.to_str().unwrap();
     let (_, want) = reference(scene, &dir);
     let out = dir.join("ranks");
+    // The ranks' output is kept for a failure's message (this test failed once in seven
+    // full CI runs on 2026-12-17, with a stopped run reading `finished: true`).
+    let log = dir.join("ranks.log");
     let mut child = mpirun(2)
         .arg(BIN)
         .args(["run", scene, "--quiet", "--mpi", "--out"])
         .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stdout(std::fs::File::create(dir.join("ranks.out")).unwrap())
+        .stderr(std::fs::File::create(&log).unwrap())
         .spawn()
         .unwrap();
     let start = std::time::Instant::now();
@@ -239,9 +242,16 @@ fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_checkpoint() {
     ok(Command::new("sh")
         .arg("-c")
         .arg(format!("kill -TERM {}", child.id())));
-    child.wait().unwrap();
+    let status = child.wait().unwrap();
     let stopped = summary(&out);
-    assert!(!stopped.3, "the stopped run says it is not finished");
+    assert!(
+        !stopped.3,
+        "the stopped run says it is finished: mpirun {status}, {:.2} s after the start; \
+         stdout:\n{}\nstderr:\n{}",
+        start.elapsed().as_secs_f64(),
+        std::fs::read_to_string(dir.join("ranks.out")).unwrap_or_default(),
+        std::fs::read_to_string(&log).unwrap_or_default()
+    );
     assert_ne!(stopped.0, want.0, "stopped before the end");
     serial(&["resume", out.to_str().unwrap(), "--quiet"]);
     assert_eq!(summary(&out), want, "SIGTERM on 2 ranks, then resumed");

@@ -36,7 +36,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$bin" run "$scene" --max-steps "$base_steps" --out "$work/base" --quiet | tail -1
+"$bin" run "$scene" --max-steps "$base_steps" --out "$work/base" --quiet | tail -1 | sed "s| -> .*||"
 echo "timing: $steps steps = resume (2000 + $steps) - resume 2000; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 
 one() { # engine steps -> "wall_s hash"

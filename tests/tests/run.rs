@@ -531,17 +531,9 @@ fn a_recycled_sphere_keeps_its_material() {
         "min_remaining_fraction = 0.0",
         1,
     );
-    let scene = Scene::parse(&text).unwrap();
-    let out = out_dir("recycle-material");
-    let mut run = Run::start(scene, &text, &out).unwrap();
-    let s = run
-        .advance(&RunOptions {
-            quiet: true,
-            stop: None,
-            max_steps: None,
-        })
-        .unwrap();
+    let (s, out) = run_scene(&Scene::parse(&text).unwrap(), "recycle-material", None);
     assert!(s.recycled_count > 0, "{s:?}");
+    let run = Run::resume(&out).unwrap();
     let w = run.engine.snapshot();
     assert_eq!(w.len(), 12);
     assert!(w.particles().material.iter().all(|&m| m == 1));

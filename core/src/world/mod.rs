@@ -195,6 +195,18 @@ impl World {
         &mut self.walls
     }
 
+    /// What a removal of the particle at storage index `k` reports about it.
+    pub fn removed(&self, k: usize) -> Removed {
+        Removed {
+            id: self.p.id[k],
+            mass: self.p.mass[k],
+            radius: self.p.radius[k],
+            material: self.p.material[k],
+            position: self.position(k),
+            velocity: self.velocity(k),
+        }
+    }
+
     /// Remove every particle for which `pred(world, storage index)` holds; each removed
     /// particle is appended to `out`. Springs other particles hold with it are dropped at
     /// the next step (they are no longer touched). Forces a neighbour rebuild.
@@ -206,14 +218,7 @@ impl World {
         let mut k = 0;
         while k < self.len() {
             if pred(self, k) {
-                out.push(Removed {
-                    id: self.p.id[k],
-                    mass: self.p.mass[k],
-                    radius: self.p.radius[k],
-                    material: self.p.material[k],
-                    position: self.position(k),
-                    velocity: self.velocity(k),
-                });
+                out.push(self.removed(k));
                 self.detach_springs();
                 each_array!(self.p, v => if !v.is_empty() { v.swap_remove(k); });
                 self.needs_build = true;

@@ -246,16 +246,7 @@ impl Distributed {
         let mut mine = Vec::new();
         for k in 0..w.len() {
             if !w.is_ghost(k) && pred(w, k) {
-                let p = w.particles();
-                let r = Removed {
-                    id: p.id[k],
-                    mass: p.mass[k],
-                    radius: p.radius[k],
-                    material: p.material[k],
-                    position: w.position(k),
-                    velocity: w.velocity(k),
-                };
-                wire::put_removed(&mut mine, &r);
+                wire::put_removed(&mut mine, &w.removed(k));
                 w.retire(k);
             }
         }

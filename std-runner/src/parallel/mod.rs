@@ -806,16 +806,9 @@ impl Decomposed {
             let w = &mut d.world;
             for k in 0..w.len() {
                 if !w.is_ghost(k) && pred(w, k) {
-                    let p = w.particles();
-                    out.push(Removed {
-                        id: p.id[k],
-                        mass: p.mass[k],
-                        radius: p.radius[k],
-                        material: p.material[k],
-                        position: w.position(k),
-                        velocity: w.velocity(k),
-                    });
-                    ids.push(p.id[k]);
+                    let r = w.removed(k);
+                    ids.push(r.id);
+                    out.push(r);
                     w.retire(k);
                 }
             }

@@ -211,15 +211,21 @@ fn sigterm_to_mpirun_stops_every_rank_at_one_step_with_a_checkpoint() {
     // What Slurm does at a job's time limit: SIGTERM to mpirun, which forwards it to the
     // ranks; they agree on the step to stop after, rank 0 writes the checkpoint and the
     // summary, and the run resumes (here serially) to the uninterrupted bits. The
-    // discharge lasts 4 s so that the signal, sent at the first checkpoint (0.05 s),
-    // always lands long before the end, however fast the build.
+    // signal is sent at the first checkpoint (0.05 s). The spheres are recycled, so that
+    // all 360 stay in the silo and every step after the signal costs what a full step
+    // costs: 3 s of discharge are ≈ 4 s of one core after it. Without recycling the silo
+    // drained to its dead zone in 0.4 s, a clog ended the run at 2 s, and ≈ 1 s of wall
+    // time was left for the signal: on a loaded CI machine (other tests' ranks polling on
+    // both cores) the run once finished first and read `finished: true`.
     let dir = scratch("sigterm");
-    let scene = scene_with(&dir, &[("duration = 0.15", "duration = 4.0")]);
+    let scene = scene_with(
+        &dir,
+        &[("duration = 0.15", "duration = 3.0\nrecycle = true")],
+    );
     let scene = scene.to_str().unwrap();
     let (_, want) = reference(scene, &dir);
     let out = dir.join("ranks");
-    // The ranks' output is kept for a failure's message (this test failed once in seven
-    // full CI runs on 2026-12-17, with a stopped run reading `finished: true`).
+    // The ranks' output is kept for a failure's message.
     let log = dir.join("ranks.log");
     let mut child = mpirun(2)
         .arg(BIN)

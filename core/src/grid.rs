@@ -99,9 +99,19 @@ impl NeighbourList {
         &self.order
     }
 
-    /// Build the pair list; `pos` and `radius` must be in the order returned by `sort`.
-    pub fn build_pairs(&mut self, pos: &[[i64; 3]], radius: &[f64], skin: f64) {
+    /// Build the pair list; `pos`, `radius` and `ids` must be in the order returned by
+    /// `sort`. Each pair is oriented lower id first (the orientation the contact law
+    /// computes in, so that both domains of a boundary pair get the same bits), decided
+    /// here once per build instead of in every step.
+    pub fn build_pairs(&mut self, pos: &[[i64; 3]], radius: &[f64], ids: &[u32], skin: f64) {
         self.pairs.clear();
+        let oriented = |a: usize, b: usize| {
+            if ids[a] < ids[b] {
+                [a as u32, b as u32]
+            } else {
+                [b as u32, a as u32]
+            }
+        };
         let dims = self.dims;
         let start = &self.cell_start;
         let reach = |a: usize, b: usize| {
@@ -122,7 +132,7 @@ impl NeighbourList {
                     for a in s..e {
                         for b in a + 1..e {
                             if reach(a, b) {
-                                self.pairs.push([a as u32, b as u32]);
+                                self.pairs.push(oriented(a, b));
                             }
                         }
                     }
@@ -136,7 +146,7 @@ impl NeighbourList {
                         for a in s..e {
                             for b in ds..de {
                                 if reach(a, b) {
-                                    self.pairs.push([a as u32, b as u32]);
+                                    self.pairs.push(oriented(a, b));
                                 }
                             }
                         }

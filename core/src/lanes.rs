@@ -28,10 +28,11 @@ pub trait Real:
     const LANES: usize;
     /// Every lane `x`.
     fn splat(x: f64) -> Self;
-    /// Lane l from `v[l]` (`v.len() == LANES`).
-    fn load(v: &[f64]) -> Self;
-    /// Lane l into `v[l]` (`v.len() == LANES`).
-    fn store(self, v: &mut [f64]);
+    /// Lane l from `a[l]` (the lanes past `LANES` are not read). Built from values, not
+    /// from memory, so that lanes gathered with [`per_lane!`] stay in registers.
+    fn from_array(a: [f64; 4]) -> Self;
+    /// Lane l into element l (the elements past `LANES` are zero).
+    fn to_array(self) -> [f64; 4];
     /// Correctly rounded square root.
     fn sqrt(self) -> Self;
     /// |x| (clears the sign bit).
@@ -67,6 +68,47 @@ macro_rules! choose {
 }
 pub(crate) use choose;
 
+/// `[e(0), e(1), e(2), e(3)]` for the lanes of `$t`, `e` written with the lane index
+/// `$l` as a constant (the lanes past `LANES` repeat lane 0; `LANES` is a constant, so
+/// they are not computed). The expression
+/// is written out once per lane rather than looped over, so that every index into the
+/// gathered values is a constant and they stay in registers: a loop over a variable
+/// lane index stores each value to the stack and reloads the lanes as one vector,
+/// which stalls on the store forwarding.
+macro_rules! per_lane {
+    ($t:ty, $l:ident => $e:expr) => {{
+        let lanes = <$t as $crate::lanes::Real>::LANES;
+        [
+            {
+                let $l = 0usize;
+                $e
+            },
+            if lanes > 1 {
+                let $l = 1usize;
+                $e
+            } else {
+                let $l = 0usize;
+                $e
+            },
+            if lanes > 2 {
+                let $l = 2usize;
+                $e
+            } else {
+                let $l = 0usize;
+                $e
+            },
+            if lanes > 3 {
+                let $l = 3usize;
+                $e
+            } else {
+                let $l = 0usize;
+                $e
+            },
+        ]
+    }};
+}
+pub(crate) use per_lane;
+
 impl Real for f64 {
     type Mask = bool;
     const LANES: usize = 1;
@@ -75,12 +117,12 @@ impl Real for f64 {
         x
     }
     #[inline(always)]
-    fn load(v: &[f64]) -> Self {
-        v[0]
+    fn from_array(a: [f64; 4]) -> Self {
+        a[0]
     }
     #[inline(always)]
-    fn store(self, v: &mut [f64]) {
-        v[0] = self;
+    fn to_array(self) -> [f64; 4] {
+        [self, 0.0, 0.0, 0.0]
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -139,33 +181,25 @@ impl<T: Real> V3<T> {
     pub fn splat(v: glam::DVec3) -> Self {
         Self::new(T::splat(v.x), T::splat(v.y), T::splat(v.z))
     }
-    /// Lane l from `v[l]`.
+    /// Lane l from `v[l]` (the lanes past `LANES` are not read).
     #[inline(always)]
-    pub fn load(v: &[glam::DVec3]) -> Self {
-        let mut c = [[0.0; 4]; 3];
-        for (l, v) in v.iter().enumerate() {
-            c[0][l] = v.x;
-            c[1][l] = v.y;
-            c[2][l] = v.z;
-        }
-        let n = v.len();
+    pub fn from_array(v: [glam::DVec3; 4]) -> Self {
         Self::new(
-            T::load(&c[0][..n]),
-            T::load(&c[1][..n]),
-            T::load(&c[2][..n]),
+            T::from_array([v[0].x, v[1].x, v[2].x, v[3].x]),
+            T::from_array([v[0].y, v[1].y, v[2].y, v[3].y]),
+            T::from_array([v[0].z, v[1].z, v[2].z, v[3].z]),
         )
     }
-    /// Lane l into `v[l]`.
+    /// Lane l into element l (the elements past `LANES` are zero).
     #[inline(always)]
-    pub fn store(self, v: &mut [glam::DVec3]) {
-        let n = v.len();
-        let mut c = [[0.0; 4]; 3];
-        self.x.store(&mut c[0][..n]);
-        self.y.store(&mut c[1][..n]);
-        self.z.store(&mut c[2][..n]);
-        for (l, v) in v.iter_mut().enumerate() {
-            *v = glam::DVec3::new(c[0][l], c[1][l], c[2][l]);
-        }
+    pub fn to_array(self) -> [glam::DVec3; 4] {
+        let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
+        [
+            glam::DVec3::new(x[0], y[0], z[0]),
+            glam::DVec3::new(x[1], y[1], z[1]),
+            glam::DVec3::new(x[2], y[2], z[2]),
+            glam::DVec3::new(x[3], y[3], z[3]),
+        ]
     }
     /// (x·x') + (y·y') + (z·z'), left to right.
     #[inline(always)]
@@ -276,8 +310,8 @@ mod x86 {
     pub struct F64x2(__m128d);
 
     // SAFETY (every `unsafe` block below): SSE2 is part of the x86_64 baseline, and
-    // these intrinsics only compute on registers; the loads and stores go through
-    // arrays of two f64 that live on the stack.
+    // these intrinsics only compute on registers; the one store goes to an array of
+    // four f64 on the stack.
     macro_rules! binary {
         ($tr:ident, $f:ident, $op:ident) => {
             impl $tr for F64x2 {
@@ -311,16 +345,14 @@ mod x86 {
             Self(unsafe { _mm_set1_pd(x) })
         }
         #[inline(always)]
-        fn load(v: &[f64]) -> Self {
-            let a = [v[0], v[1]];
-            Self(unsafe { _mm_loadu_pd(a.as_ptr()) })
+        fn from_array(a: [f64; 4]) -> Self {
+            Self(unsafe { _mm_set_pd(a[1], a[0]) })
         }
         #[inline(always)]
-        fn store(self, v: &mut [f64]) {
-            let mut a = [0.0; 2];
+        fn to_array(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
             unsafe { _mm_storeu_pd(a.as_mut_ptr(), self.0) };
-            v[0] = a[0];
-            v[1] = a[1];
+            a
         }
         #[inline(always)]
         fn sqrt(self) -> Self {
@@ -410,15 +442,14 @@ mod x86 {
             Self(unsafe { _mm256_set1_pd(x) })
         }
         #[inline(always)]
-        fn load(v: &[f64]) -> Self {
-            let a = [v[0], v[1], v[2], v[3]];
-            Self(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+        fn from_array(a: [f64; 4]) -> Self {
+            Self(unsafe { _mm256_set_pd(a[3], a[2], a[1], a[0]) })
         }
         #[inline(always)]
-        fn store(self, v: &mut [f64]) {
+        fn to_array(self) -> [f64; 4] {
             let mut a = [0.0; 4];
             unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
-            v[..4].copy_from_slice(&a);
+            a
         }
         #[inline(always)]
         fn sqrt(self) -> Self {
@@ -470,16 +501,21 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn lanes_select_compare_and_abs_act_per_lane() {
-        let x = F64x2::load(&[-2.0, 3.0]);
-        let y = F64x2::load(&[1.0, 3.0]);
-        let mut out = [0.0; 2];
-        F64x2::select(x.gt(y), x, y).store(&mut out);
-        assert_eq!(out, [1.0, 3.0]);
-        F64x2::select(x.eq(y), x, -y).store(&mut out);
-        assert_eq!(out, [-1.0, 3.0]);
-        x.abs().store(&mut out);
-        assert_eq!(out, [2.0, 3.0]);
-        (-F64x2::splat(0.0)).store(&mut out);
-        assert!(out[0].is_sign_negative() && out[1].is_sign_negative());
+        let x = F64x2::from_array([-2.0, 3.0, 0.0, 0.0]);
+        let y = F64x2::from_array([1.0, 3.0, 0.0, 0.0]);
+        let two = |v: F64x2| {
+            let a = v.to_array();
+            [a[0], a[1]]
+        };
+        assert_eq!(two(F64x2::select(x.gt(y), x, y)), [1.0, 3.0]);
+        assert_eq!(two(F64x2::select(x.eq(y), x, -y)), [-1.0, 3.0]);
+        assert_eq!(two(x.abs()), [2.0, 3.0]);
+        let z = two(-F64x2::splat(0.0));
+        assert!(z[0].is_sign_negative() && z[1].is_sign_negative());
+        assert_eq!(
+            x.to_array()[2..],
+            [0.0, 0.0],
+            "the lanes past LANES are zero"
+        );
     }
 }

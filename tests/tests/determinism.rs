@@ -4,7 +4,7 @@
 //! contact constants come from, nor whether the pair law runs in SIMD lanes.
 
 use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
-use silodem_core::{FrequencySchedule, ParticleInit, Plan, World};
+use silodem_core::{ContactModel, FrequencySchedule, Material, ParticleInit, Plan, World};
 
 fn small_silo(particles: &[ParticleInit]) -> World {
     let walls = silo_walls(
@@ -35,6 +35,17 @@ fn three_sizes() -> Vec<ParticleInit> {
         .enumerate()
         .map(|(k, p)| ParticleInit {
             radius: [0.8, 0.9, 1.0][k % 3] * PAPER_RADIUS,
+            ..p
+        })
+        .collect()
+}
+
+/// The gas with every sphere of the largest size (the plan's radius range is one value).
+fn one_size() -> Vec<ParticleInit> {
+    gas()
+        .into_iter()
+        .map(|p| ParticleInit {
+            radius: PAPER_RADIUS,
             ..p
         })
         .collect()
@@ -96,36 +107,76 @@ fn contact_constants_from_the_species_table_or_per_contact_are_the_same_bits() {
     assert_ne!(other.state_hash(), table.state_hash());
 }
 
-#[test]
-fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
-    // Three sizes (per-pair constants from the table) in the turning silo: contacts that
-    // start, stick, slide and end, and chunks of every length (a short last group leaves
-    // lanes spare). One contact at a time, two (SSE2) and four (AVX) at once; a width the
-    // processor lacks falls back to the widest it has, and the test says which ran.
-    let parts = three_sizes();
-    let mut worlds: Vec<_> = [1, 2, 4]
-        .into_iter()
-        .map(|width| {
-            let mut w = small_silo(&parts);
-            let used = w.pair_law_lanes(width);
-            assert!(used <= width && used >= 1);
-            eprintln!("pair law width {width}: {used} used");
-            w
+/// The small silo with two materials, glass and a denser, stiffer one (every other
+/// sphere), mixed as LIGGGHTS mixes them: the law of each contact from the per-pair
+/// table. (Not steel's 200 GPa: the silo's 1.5 µs step is for glass.)
+fn two_material_silo(particles: &[ParticleInit]) -> World {
+    let mut c = small_silo(particles).plan().config.clone();
+    let glass = c.materials[0];
+    c.materials = vec![
+        glass,
+        Material {
+            density: 7800.0,
+            youngs_modulus: 2.0 * glass.youngs_modulus,
+            poisson_ratio: 0.3,
+        },
+    ];
+    c.contact = ContactModel::Mixed {
+        restitution: vec![0.9, 0.8, 0.8, 0.7],
+        friction: vec![0.5, 0.4, 0.4, 0.3],
+    };
+    let mixed: Vec<ParticleInit> = particles
+        .iter()
+        .enumerate()
+        .map(|(k, p)| ParticleInit {
+            material: (k % 2) as u16,
+            ..*p
         })
         .collect();
-    let mut contacts = 0;
-    for _ in 0..20 {
-        for w in worlds.iter_mut() {
-            w.run(100).unwrap();
+    let plan = Plan::for_particles(c, &mixed).unwrap();
+    World::new(plan, &mixed).unwrap()
+}
+
+#[test]
+fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
+    // In the turning silo: contacts that start, stick, slide and end, and chunks of every
+    // length (a short last group leaves lanes spare). One contact at a time, two (SSE2)
+    // and four (AVX) at once; a width the processor lacks falls back to the widest it
+    // has, and the test says which ran. Three scenes, for the three ways the lanes are
+    // gathered: three sizes (per-pair constants from the species table), one size of one
+    // material (radius, constants and law the same in every lane) and two materials of
+    // one size (the law per pair).
+    type Build = fn() -> World;
+    let scenes: [(&str, Build); 3] = [
+        ("three sizes", || small_silo(&three_sizes())),
+        ("one size", || small_silo(&one_size())),
+        ("two materials", || two_material_silo(&one_size())),
+    ];
+    for (name, build) in scenes {
+        let mut worlds: Vec<_> = [1, 2, 4]
+            .into_iter()
+            .map(|width| {
+                let mut w = build();
+                let used = w.pair_law_lanes(width);
+                assert!(used <= width && used >= 1);
+                eprintln!("{name}: pair law width {width}: {used} used");
+                w
+            })
+            .collect();
+        let mut contacts = 0;
+        for _ in 0..20 {
+            for w in worlds.iter_mut() {
+                w.run(100).unwrap();
+            }
+            let h = worlds[0].state_hash();
+            for w in &worlds[1..] {
+                assert_eq!(w.state_hash(), h, "{name}");
+            }
+            contacts += worlds[0].contact_count();
         }
-        let h = worlds[0].state_hash();
-        for w in &worlds[1..] {
-            assert_eq!(w.state_hash(), h);
-        }
-        contacts += worlds[0].contact_count();
+        assert!(
+            contacts > 20,
+            "{name}: the scene must have pair contacts ({contacts})"
+        );
     }
-    assert!(
-        contacts > 20,
-        "the scene must have pair contacts ({contacts})"
-    );
 }

@@ -56,7 +56,7 @@ pub fn hertz_mindlin_force(
 ) -> ContactForce {
     let mut xi = spring.as_deref().map(|xi| V3::from(*xi));
     let (normal, tangential) = hertz_mindlin_lanes(
-        &LawLanes::load(&[law]),
+        &LawLanes::from_array([law; 4]),
         c.normal.into(),
         c.overlap,
         c.relative_velocity.into(),
@@ -90,25 +90,21 @@ pub struct LawLanes<T> {
 }
 
 impl<T: Real> LawLanes<T> {
-    /// Lane l from `laws[l]` (`laws.len() == T::LANES`).
+    /// Lane l from `laws[l]` (the lanes past `T::LANES` are not read). Written out, not
+    /// through a closure, so that it inlines into AVX code.
     #[inline(always)]
-    pub fn load(laws: &[&PairLaw]) -> Self {
-        // Written out, not through a closure, so that it inlines into AVX code.
-        let n = laws.len();
-        let mut v = [[0.0; 4]; 5];
-        for (l, law) in laws.iter().enumerate() {
-            v[0][l] = law.youngs;
-            v[1][l] = law.damping_factor;
-            v[2][l] = law.friction;
-            v[3][l] = law.stiffness_ratio;
-            v[4][l] = law.damping_ratio;
+    pub fn from_array(l: [&PairLaw; 4]) -> Self {
+        macro_rules! field {
+            ($f:ident) => {
+                T::from_array([l[0].$f, l[1].$f, l[2].$f, l[3].$f])
+            };
         }
         Self {
-            youngs: T::load(&v[0][..n]),
-            damping_factor: T::load(&v[1][..n]),
-            friction: T::load(&v[2][..n]),
-            stiffness_ratio: T::load(&v[3][..n]),
-            damping_ratio: T::load(&v[4][..n]),
+            youngs: field!(youngs),
+            damping_factor: field!(damping_factor),
+            friction: field!(friction),
+            stiffness_ratio: field!(stiffness_ratio),
+            damping_ratio: field!(damping_ratio),
         }
     }
 }
@@ -169,7 +165,6 @@ pub fn hertz_mindlin_lanes<T: Real>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use alloc::vec;
     use alloc::vec::Vec;
     use proptest::prelude::*;
 
@@ -216,18 +211,16 @@ mod tests {
         dt: f64,
     ) -> Vec<[DVec3; 3]> {
         let n = cases.len();
-        let laws: Vec<&PairLaw> = cases.iter().map(|c| &c.0).collect();
-        let field = |f: fn(&ContactPoint) -> f64| {
-            let v: Vec<f64> = cases.iter().map(|c| f(&c.1)).collect();
-            T::load(&v)
-        };
+        // Lane l is case l; a short group repeats its last case in the spare lanes.
+        let at = |l: usize| &cases[l.min(n - 1)];
+        let field =
+            |f: fn(&ContactPoint) -> f64| T::from_array(core::array::from_fn(|l| f(&at(l).1)));
         let vec = |f: fn(&(PairLaw, ContactPoint, DVec3)) -> DVec3| {
-            let v: Vec<DVec3> = cases.iter().map(f).collect();
-            V3::<T>::load(&v)
+            V3::<T>::from_array(core::array::from_fn(|l| f(at(l))))
         };
         let mut xi = vec(|c| c.2);
         let (f_n, f_t) = hertz_mindlin_lanes(
-            &LawLanes::<T>::load(&laws),
+            &LawLanes::<T>::from_array(core::array::from_fn(|l| &at(l).0)),
             vec(|c| c.1.normal),
             field(|c| c.overlap),
             vec(|c| c.1.relative_velocity),
@@ -236,19 +229,8 @@ mod tests {
             Some(&mut xi),
             T::splat(dt),
         );
-        let mut out = vec![[DVec3::ZERO; 3]; n];
-        let (mut a, mut b, mut s) = (
-            vec![DVec3::ZERO; n],
-            vec![DVec3::ZERO; n],
-            vec![DVec3::ZERO; n],
-        );
-        f_n.store(&mut a);
-        f_t.store(&mut b);
-        xi.store(&mut s);
-        for k in 0..n {
-            out[k] = [a[k], b[k], s[k]];
-        }
-        out
+        let (a, b, s) = (f_n.to_array(), f_t.to_array(), xi.to_array());
+        (0..n).map(|k| [a[k], b[k], s[k]]).collect()
     }
 
     /// [`through_lanes`] in four AVX lanes, compiled for AVX.

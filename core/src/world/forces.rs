@@ -7,7 +7,7 @@ use super::{rel_metres, World, GHOST, RETIRED};
 use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
 use crate::error::StepError;
 use crate::history::WALL_KEY;
-use crate::lanes::{choose, Real, V3};
+use crate::lanes::{choose, per_lane, Real, V3};
 use crate::material::PairLaw;
 use crate::plan::Accumulation;
 use crate::walls::Wall;
@@ -84,6 +84,10 @@ struct PairPass<'a> {
     species: &'a [u32],
     table: &'a PairTable,
     single: Option<[f64; 2]>,
+    /// The law of every pair when the scene has one material.
+    single_law: Option<&'a PairLaw>,
+    /// The radius of every particle when the plan's radius range is one value.
+    uniform: Option<f64>,
     pairs: &'a [[u32; 2]],
     laws: &'a [PairLaw],
     nm: usize,
@@ -102,59 +106,66 @@ impl PairPass<'_> {
         xis: &mut [DVec3],
         tangential: bool,
     ) {
-        const MAX: usize = 4;
         let np = self.ids.len();
         for (outs, qs) in outs.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
-            let mut r = [[0.0f64; MAX]; 4]; // ri, rj, r_eff, m_red
-            let mut v = [[DVec3::ZERO; MAX]; 6]; // d, v_i, v_j, ω_i, ω_j, ξ
-            let mut law: [&PairLaw; MAX] = [&self.laws[0]; MAX];
-            let mut ij = [(0usize, 0usize); MAX];
-            for l in 0..T::LANES {
-                let q = qs[l.min(qs.len() - 1)] as usize;
-                let [a, b] = self.pairs[q];
+            // Lane l's candidate; a short last group repeats its last one.
+            let q = per_lane!(T, l => qs[l.min(qs.len() - 1)] as usize);
+            let ij = per_lane!(T, l => {
+                let [a, b] = self.pairs[q[l]];
                 let (a, b) = (a as usize, b as usize);
                 if a >= np || b >= np {
                     unreachable!("candidate pairs index storage");
                 }
-                let [r_eff, reduced_mass] = match self.single {
-                    Some(c) => c,
-                    None => self.table.get(a, b, self.species, self.radius, self.mass),
-                };
-                // Canonical orientation: the lower id is i, so both sides get the same bits.
-                let (i, j) = if self.ids[a] < self.ids[b] {
-                    (a, b)
-                } else {
-                    (b, a)
-                };
-                ij[l] = (i, j);
-                r[0][l] = self.radius[i];
-                r[1][l] = self.radius[j];
-                r[2][l] = r_eff;
-                r[3][l] = reduced_mass;
-                v[0][l] = rel_metres(&self.pos[i], &self.pos[j]);
-                v[1][l] = self.vel[i];
-                v[2][l] = self.vel[j];
-                v[3][l] = self.omega[i];
-                v[4][l] = self.omega[j];
-                if tangential {
-                    v[5][l] = xis[q];
+                // The list is oriented lower id first (`NeighbourList::build_pairs`), so
+                // i is the lower id and both sides of a boundary get the same bits.
+                debug_assert!(self.ids[a] < self.ids[b]);
+                (a, b)
+            });
+            let (ri, rj) = match self.uniform {
+                Some(r) => (T::splat(r), T::splat(r)),
+                None => (
+                    T::from_array(per_lane!(T, l => self.radius[ij[l].0])),
+                    T::from_array(per_lane!(T, l => self.radius[ij[l].1])),
+                ),
+            };
+            let (r_eff, m_red) = match self.single {
+                Some([r, m]) => (T::splat(r), T::splat(m)),
+                None => {
+                    let c = per_lane!(T, l => {
+                        let (a, b) = ij[l];
+                        self.table.get(a, b, self.species, self.radius, self.mass)
+                    });
+                    (
+                        T::from_array([c[0][0], c[1][0], c[2][0], c[3][0]]),
+                        T::from_array([c[0][1], c[1][1], c[2][1], c[3][1]]),
+                    )
                 }
-                law[l] =
-                    &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize];
-            }
-            let n_l = T::LANES;
-            let (ri, rj) = (T::load(&r[0][..n_l]), T::load(&r[1][..n_l]));
-            let d = V3::<T>::load(&v[0][..n_l]);
+            };
+            let d = V3::<T>::from_array(per_lane!(T, l => {
+                let (i, j) = ij[l];
+                rel_metres(&self.pos[i], &self.pos[j])
+            }));
+            let laws = match self.single_law {
+                Some(law) => LawLanes::<T>::from_array([law; 4]),
+                None => LawLanes::<T>::from_array(per_lane!(T, l => {
+                    let (i, j) = ij[l];
+                    &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize]
+                })),
+            };
             let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
             let half = T::splat(0.5);
             let ai = ri - half * overlap;
             let aj = rj - half * overlap;
-            let relative_velocity = V3::load(&v[1][..n_l])
-                - V3::load(&v[2][..n_l])
-                - (V3::load(&v[3][..n_l]).scale(ai) + V3::load(&v[4][..n_l]).scale(aj)).cross(n);
-            let laws = LawLanes::<T>::load(&law[..n_l]);
-            let (r_eff, m_red) = (T::load(&r[2][..n_l]), T::load(&r[3][..n_l]));
-            let mut xi = V3::<T>::load(&v[5][..n_l]);
+            let vi = V3::<T>::from_array(per_lane!(T, l => self.vel[ij[l].0]));
+            let vj = V3::<T>::from_array(per_lane!(T, l => self.vel[ij[l].1]));
+            let wi = V3::<T>::from_array(per_lane!(T, l => self.omega[ij[l].0]));
+            let wj = V3::<T>::from_array(per_lane!(T, l => self.omega[ij[l].1]));
+            let relative_velocity = vi - vj - (wi.scale(ai) + wj.scale(aj)).cross(n);
+            let mut xi = if tangential {
+                V3::<T>::from_array(per_lane!(T, l => xis[q[l]]))
+            } else {
+                V3::splat(DVec3::ZERO)
+            };
             let (f_n, f_t) = hertz_mindlin_lanes(
                 &laws,
                 n,
@@ -165,20 +176,14 @@ impl PairPass<'_> {
                 tangential.then_some(&mut xi),
                 T::splat(self.dt),
             );
-            let mut force = [DVec3::ZERO; MAX];
-            let mut lever = [DVec3::ZERO; MAX];
-            let (mut a_i, mut a_j) = ([0.0; MAX], [0.0; MAX]);
-            (f_n + f_t).store(&mut force[..n_l]);
-            n.cross(f_t).store(&mut lever[..n_l]);
-            ai.store(&mut a_i[..n_l]);
-            aj.store(&mut a_j[..n_l]);
-            if tangential {
-                xi.store(&mut v[5][..n_l]);
-            }
+            let force = (f_n + f_t).to_array();
+            let lever = n.cross(f_t).to_array();
+            let (a_i, a_j) = (ai.to_array(), aj.to_array());
+            let xi = xi.to_array();
             for (l, (o, &q)) in outs.iter_mut().zip(qs).enumerate() {
                 if tangential {
                     on[q as usize] = true;
-                    xis[q as usize] = v[5][l];
+                    xis[q as usize] = xi[l];
                 }
                 *o = PairOut {
                     i: ij[l].0 as u32,
@@ -297,14 +302,20 @@ impl World {
         let h = &mut self.history;
         // Pass 1, over every candidate: which pairs touch. Only positions and radii are
         // read; a pair that does not touch (or is not computed here) ends its history.
+        // One slot per candidate, kept between steps (resized only when the list
+        // changes), so that the branch-free append below needs no zeroing every step:
+        // only the first `count` slots are read.
         let touching = &mut self.touching;
-        touching.clear();
         touching.resize(self.grid.pairs.len(), 0);
         let mut count = 0usize;
         {
             let (pos, radius, flags) = (&p.pos[..], &p.radius[..], &p.flags[..]);
             let (on, xi) = (&mut h.pair_on[..], &mut h.pair_xi[..]);
             let special = self.special;
+            // Spheres of one size (the plan's radius range is one value, which every
+            // particle is checked against): r + r = 2r exactly, without the loads.
+            let (r_min, r_max) = self.plan.radius_range;
+            let uniform = (r_min == r_max).then_some(r_max + r_max);
             // A plain slice, so that its pointer and length stay in registers (the
             // stores to the history below could otherwise alias the vector's header).
             let list = &mut touching[..];
@@ -315,7 +326,10 @@ impl World {
                     (fa & fb & GHOST) == 0 && ((fa | fb) & RETIRED) == 0
                 };
                 // d(a, b) = −d(b, a) exactly, so d² has the bits of the oriented pair's.
-                let rsum = radius[a] + radius[b];
+                let rsum = match uniform {
+                    Some(two_r) => two_r,
+                    None => radius[a] + radius[b],
+                };
                 let d = rel_metres(&pos[a], &pos[b]);
                 let touch = computed & (d.dot(d) < rsum * rsum);
                 // Branch-free append: about one candidate in five touches, at random.
@@ -328,7 +342,7 @@ impl World {
                 }
             }
         }
-        touching.truncate(count);
+        let touching = &touching[..count];
         contacts += touching.len();
         // Pass 2, over the touching pairs only, in chunks: first the contact law for a
         // chunk (independent contacts, which the processor overlaps), then its sums.
@@ -358,6 +372,9 @@ impl World {
             species,
             table,
             single,
+            single_law: (nm == 1).then(|| &laws[0]),
+            uniform: (self.plan.radius_range.0 == self.plan.radius_range.1)
+                .then_some(self.plan.radius_range.1),
             pairs,
             laws,
             nm,

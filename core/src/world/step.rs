@@ -42,7 +42,7 @@ impl World {
         each_array!(p, v => if !v.is_empty() { apply_swaps(v, s) });
         p.pos_at_build.copy_from_slice(&p.pos);
         self.special = p.flags.iter().any(|f| *f != 0);
-        self.grid.build_pairs(&p.pos, &p.radius, skin);
+        self.grid.build_pairs(&p.pos, &p.radius, &p.id, skin);
         // Wall candidates: a particle farther than a skin from a wall cannot reach it
         // before it has moved half a skin, which triggers the next build.
         self.grid.walls.clear();

@@ -220,6 +220,114 @@ impl PairPass<'_> {
     }
 }
 
+/// Add a chunk of evaluated pair contacts to the sums; the slots of the first contact
+/// that cannot be represented, if one cannot (every contact is added all the same). A
+/// function of its own, compiled once per accumulation mode, so that the units and
+/// limits stay in registers: inside the force loop they were reloaded from the stack
+/// for every contribution.
+#[inline(never)]
+fn add_pairs<A: Accumulate>(
+    acc: &mut A,
+    sums: &mut Sums,
+    outs: &[PairOut],
+    tangential: bool,
+) -> Option<(usize, usize)> {
+    let mut bad = None;
+    for o in outs {
+        let (i, j) = (o.i as usize, o.j as usize);
+        if !acc.pair(sums, i, j, o.force, tangential.then_some(o.lever)) {
+            bad.get_or_insert((i, j));
+        }
+    }
+    bad
+}
+
+/// What pass 1 reads: the candidate pairs and, per particle, position, radius and flags.
+struct Candidates<'a> {
+    pairs: &'a [[u32; 2]],
+    pos: &'a [[i64; 3]],
+    radius: &'a [f64],
+    flags: &'a [u8],
+    /// Some particle is a ghost or retired (flags are read only then).
+    special: bool,
+    /// r + r when every sphere has radius r (the plan's radius range is one value, which
+    /// every particle is checked against): 2r exactly, without the loads.
+    uniform: Option<f64>,
+}
+
+/// Pass 1, over every candidate: which pairs touch, their indices appended to `list`
+/// (one slot per candidate) and their number returned. Only positions, radii and flags
+/// are read; with friction, a pair that does not touch (or is not computed here) ends
+/// its history. A function of its own, compiled once per case of the flags and radii,
+/// so that its loop keeps its few values in registers: inside the force loop the count
+/// of touching pairs lived on the stack and every candidate waited on its reload.
+#[inline(never)]
+fn touching_pairs(
+    c: Candidates,
+    history: Option<(&mut [bool], &mut [DVec3])>,
+    list: &mut [u32],
+) -> usize {
+    match (c.special, c.uniform.is_some(), history) {
+        (false, true, Some(h)) => scan::<false, true, true>(&c, h, list),
+        (false, false, Some(h)) => scan::<false, false, true>(&c, h, list),
+        (true, true, Some(h)) => scan::<true, true, true>(&c, h, list),
+        (true, false, Some(h)) => scan::<true, false, true>(&c, h, list),
+        (false, true, None) => scan::<false, true, false>(&c, (&mut [], &mut []), list),
+        (false, false, None) => scan::<false, false, false>(&c, (&mut [], &mut []), list),
+        (true, true, None) => scan::<true, true, false>(&c, (&mut [], &mut []), list),
+        (true, false, None) => scan::<true, false, false>(&c, (&mut [], &mut []), list),
+    }
+}
+
+/// [`touching_pairs`] for one case: `SPECIAL` reads the flags, `UNIFORM` takes the one
+/// radius, `TANGENTIAL` ends the history of pairs that do not touch.
+#[inline(always)]
+fn scan<const SPECIAL: bool, const UNIFORM: bool, const TANGENTIAL: bool>(
+    c: &Candidates,
+    (on, xi): (&mut [bool], &mut [DVec3]),
+    list: &mut [u32],
+) -> usize {
+    let n = c.pos.len();
+    // Every slice cut to its loop's length, so that one check covers each index.
+    let (pos, radius, flags) = (c.pos, &c.radius[..n], &c.flags[..n]);
+    let m = c.pairs.len();
+    let list = &mut list[..m];
+    let (on, xi) = if TANGENTIAL {
+        (&mut on[..m], &mut xi[..m])
+    } else {
+        (on, xi)
+    };
+    let two_r = c.uniform.unwrap_or(0.0);
+    let mut count = 0usize;
+    for (q, &[a, b]) in c.pairs.iter().enumerate() {
+        let (a, b) = (a as usize, b as usize);
+        if a >= n || b >= n {
+            unreachable!("candidate pairs index storage");
+        }
+        let computed = !SPECIAL || {
+            let (fa, fb) = (flags[a], flags[b]);
+            (fa & fb & GHOST) == 0 && ((fa | fb) & RETIRED) == 0
+        };
+        // d(a, b) = −d(b, a) exactly, so d² has the bits of the oriented pair's.
+        let rsum = if UNIFORM {
+            two_r
+        } else {
+            radius[a] + radius[b]
+        };
+        let d = rel_metres(&pos[a], &pos[b]);
+        let touch = computed & (d.dot(d) < rsum * rsum);
+        // Branch-free append: about one candidate in five touches, at random.
+        list[count] = q as u32;
+        count += touch as usize;
+        // Rare (a contact ended), so this branch is well predicted.
+        if TANGENTIAL && on[q] && !touch {
+            on[q] = false;
+            xi[q] = DVec3::ZERO;
+        }
+    }
+    count
+}
+
 impl World {
     /// Evaluate at most `width` pair contacts at once (1, 2 or 4; by default the widest
     /// the processor has) and return the width used, which the processor may limit.
@@ -307,41 +415,19 @@ impl World {
         // only the first `count` slots are read.
         let touching = &mut self.touching;
         touching.resize(self.grid.pairs.len(), 0);
-        let mut count = 0usize;
-        {
-            let (pos, radius, flags) = (&p.pos[..], &p.radius[..], &p.flags[..]);
-            let (on, xi) = (&mut h.pair_on[..], &mut h.pair_xi[..]);
-            let special = self.special;
-            // Spheres of one size (the plan's radius range is one value, which every
-            // particle is checked against): r + r = 2r exactly, without the loads.
-            let (r_min, r_max) = self.plan.radius_range;
-            let uniform = (r_min == r_max).then_some(r_max + r_max);
-            // A plain slice, so that its pointer and length stay in registers (the
-            // stores to the history below could otherwise alias the vector's header).
-            let list = &mut touching[..];
-            for (q, &[a, b]) in self.grid.pairs.iter().enumerate() {
-                let (a, b) = (a as usize, b as usize);
-                let computed = !special || {
-                    let (fa, fb) = (flags[a], flags[b]);
-                    (fa & fb & GHOST) == 0 && ((fa | fb) & RETIRED) == 0
-                };
-                // d(a, b) = −d(b, a) exactly, so d² has the bits of the oriented pair's.
-                let rsum = match uniform {
-                    Some(two_r) => two_r,
-                    None => radius[a] + radius[b],
-                };
-                let d = rel_metres(&pos[a], &pos[b]);
-                let touch = computed & (d.dot(d) < rsum * rsum);
-                // Branch-free append: about one candidate in five touches, at random.
-                list[count] = q as u32;
-                count += touch as usize;
-                // Rare (a contact ended), so this branch is well predicted.
-                if tangential && on[q] && !touch {
-                    on[q] = false;
-                    xi[q] = DVec3::ZERO;
-                }
-            }
-        }
+        let (r_min, r_max) = self.plan.radius_range;
+        let count = touching_pairs(
+            Candidates {
+                pairs: &self.grid.pairs,
+                pos: &p.pos,
+                radius: &p.radius,
+                flags: &p.flags,
+                special: self.special,
+                uniform: (r_min == r_max).then_some(r_max + r_max),
+            },
+            tangential.then_some((&mut h.pair_on[..], &mut h.pair_xi[..])),
+            touching,
+        );
         let touching = &touching[..count];
         contacts += touching.len();
         // Pass 2, over the touching pairs only, in chunks: first the contact law for a
@@ -391,9 +477,10 @@ impl World {
                 2 => pass.chunk::<crate::lanes::F64x2>(chunk, outs, on, xis, tangential),
                 _ => pass.chunk::<f64>(chunk, outs, on, xis, tangential),
             }
-            for o in &out[..chunk.len()] {
-                let (i, j) = (o.i as usize, o.j as usize);
-                if let Some(r) = records.as_mut() {
+            let outs = &out[..chunk.len()];
+            if let Some(r) = records.as_mut() {
+                for o in outs {
+                    let (i, j) = (o.i as usize, o.j as usize);
                     // Owned-ghost pairs are recorded by both domains; the owner of i keeps it.
                     if p.flags[i] == 0 {
                         r.push(ContactRecord {
@@ -405,12 +492,12 @@ impl World {
                         });
                     }
                 }
-                if !acc.pair(&mut sums, i, j, o.force, tangential.then_some(o.lever)) {
-                    error.get_or_insert(StepError::ForceOutOfRange {
-                        id: p.id[i],
-                        partner: p.id[j],
-                    });
-                }
+            }
+            if let Some((i, j)) = add_pairs(acc, &mut sums, outs, tangential) {
+                error.get_or_insert(StepError::ForceOutOfRange {
+                    id: p.id[i],
+                    partner: p.id[j],
+                });
             }
         }
         let wall_velocity = self.plan.models.wall_velocity;

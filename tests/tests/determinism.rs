@@ -180,3 +180,28 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
         );
     }
 }
+
+#[test]
+fn a_contact_beyond_the_fixed_point_range_is_an_error_naming_its_pair() {
+    // Two of the gas's spheres placed half a diameter into each other: the Hertz force
+    // (≈ 1e4 N at 3 GPa) is far beyond what one contact may contribute at this scene's
+    // units (≈ 1e3 N), so the first force evaluation, World::new's, fails and names the
+    // pair, lower id first, whichever of the two is stored first.
+    for (moved, kept) in [(41, 40), (40, 41)] {
+        let mut parts = one_size();
+        parts[moved].position = parts[kept].position + glam::DVec3::new(PAPER_RADIUS, 0.0, 0.0);
+        let c = small_silo(&gas()).plan().config.clone();
+        let plan = Plan::for_particles(c, &parts).unwrap();
+        let err = World::new(plan, &parts).unwrap_err().to_string();
+        let (a, b) = (
+            parts[40].id.min(parts[41].id),
+            parts[40].id.max(parts[41].id),
+        );
+        assert!(
+            err.contains(&format!(
+                "contact force between particle {a} and particle {b} is not finite or beyond"
+            )),
+            "{err}"
+        );
+    }
+}

@@ -409,7 +409,7 @@ mod x86 {
     pub(crate) struct F64x4(__m256d);
 
     // SAFETY (every `unsafe` block below): reached only where AVX is available (see the
-    // type's doc); the loads and stores go through arrays of four f64 on the stack.
+    // type's doc); the one store goes to an array of four f64 on the stack.
     macro_rules! binary4 {
         ($tr:ident, $f:ident, $op:ident) => {
             impl $tr for F64x4 {

@@ -415,7 +415,10 @@ impl World {
         // only the first `count` slots are read.
         let touching = &mut self.touching;
         touching.resize(self.grid.pairs.len(), 0);
+        // Every sphere of one radius when the plan's radius range is one value (every
+        // particle is checked against it): then neither pass loads radii.
         let (r_min, r_max) = self.plan.radius_range;
+        let uniform = (r_min == r_max).then_some(r_max);
         let count = touching_pairs(
             Candidates {
                 pairs: &self.grid.pairs,
@@ -423,7 +426,7 @@ impl World {
                 radius: &p.radius,
                 flags: &p.flags,
                 special: self.special,
-                uniform: (r_min == r_max).then_some(r_max + r_max),
+                uniform: uniform.map(|r| r + r),
             },
             tangential.then_some((&mut h.pair_on[..], &mut h.pair_xi[..])),
             touching,
@@ -459,8 +462,7 @@ impl World {
             table,
             single,
             single_law: (nm == 1).then(|| &laws[0]),
-            uniform: (self.plan.radius_range.0 == self.plan.radius_range.1)
-                .then_some(self.plan.radius_range.1),
+            uniform,
             pairs,
             laws,
             nm,

@@ -303,15 +303,33 @@ fn a_crowded_particle_owns_any_number_of_springs() {
     let owned = w.springs(slot).len();
     assert!(owned > 24, "the big sphere owns only {owned} springs");
     let before = w.spring_count();
+    let gone_slot = w.index_of(n).unwrap();
+    let gone_pos = w.position(gone_slot);
+    // Springs of the sphere that leaves (as owner or partner): the big one holds one.
+    let with_gone = (0..w.len())
+        .flat_map(|k| {
+            let id = w.particles().id[k];
+            w.springs(k)
+                .into_iter()
+                .filter(move |s| id == n || s.key == n)
+        })
+        .count();
+    assert!(with_gone >= 1, "the leaving sphere touches the big one");
     let mut out = Vec::new();
-    // Remove one small sphere: storage changes, the others keep their springs.
+    // Remove one small sphere: storage changes, the others keep their springs, and the
+    // springs of or with the one removed are gone.
     w.remove_where(|w, k| w.particles().id[k] == n, &mut out);
     assert_eq!(out.len(), 1);
     assert_eq!(
         w.spring_count(),
-        before,
-        "detached springs are all kept until the next build"
+        before - with_gone,
+        "every other detached spring is kept until the next build"
     );
+    // Its id comes back at once, at the same place (recycling): a new particle, without
+    // the old one's history.
+    w.insert(&ParticleInit::at_rest(n, R, gone_pos)).unwrap();
+    let big = w.index_of(0).unwrap();
+    assert!(w.springs(big).iter().all(|s| s.key != n));
     w.run(1).unwrap();
     assert!(w.springs(w.index_of(0).unwrap()).len() >= owned - 1);
     assert!(finite(&w));

@@ -1,8 +1,9 @@
 //! The hooks a domain decomposition needs: ghosts (copies of particles another domain
 //! owns), their per-step updates, retirement in place and the owned states.
 
-use super::particles::RawParticle;
+use super::particles::{each_array, RawParticle};
 use super::{to_f64_3, World, GHOST, RETIRED};
+use crate::history::Spring;
 use crate::plan::Plan;
 use crate::walls::Wall;
 use alloc::vec::Vec;
@@ -29,21 +30,109 @@ impl World {
     /// The stored states of the owned (neither ghost nor retired) particles, in storage
     /// order.
     pub fn states(&self) -> Vec<RawParticle> {
-        let mut springs = if self.plan.models.tangential {
-            self.springs_by_slot()
+        self.states_where(|_| true)
+    }
+
+    /// The stored states of the owned particles at the storage slots `pick` accepts, in
+    /// storage order, each with its springs sorted by key. One pass over the springs,
+    /// whatever the number picked (a domain's boundary layer costs what it holds).
+    pub fn states_where(&self, mut pick: impl FnMut(usize) -> bool) -> Vec<RawParticle> {
+        let n = self.len();
+        let mut index = alloc::vec![u32::MAX; n];
+        let mut out = Vec::new();
+        for (k, at) in index.iter_mut().enumerate() {
+            if self.p.flags[k] == 0 && pick(k) {
+                *at = out.len() as u32;
+                out.push(self.raw_without_springs(k));
+            }
+        }
+        if self.plan.models.tangential {
+            for (k, s) in self.springs_with_slots() {
+                if let Some(r) = out.get_mut(index[k] as usize) {
+                    r.springs.push(s);
+                }
+            }
+            for r in &mut out {
+                r.springs.sort_unstable_by_key(|s| s.key);
+            }
+        }
+        out
+    }
+
+    /// Keep, in place, the owned particles at the slots `stays` accepts, with their
+    /// springs; drop every other particle, ghost and retired slot (take what leaves with
+    /// [`World::states_where`] first). A domain's refresh: what stays keeps its storage
+    /// (no copy of the whole domain); the lists are built again by the next
+    /// [`World::force_rebuild`] or step, after [`World::add_states`] has added the
+    /// arrivals and the new ghosts.
+    pub fn retain_owned(&mut self, mut stays: impl FnMut(&World, usize) -> bool) {
+        let n = self.len();
+        let mut keep = core::mem::take(&mut self.visited);
+        keep.clear();
+        keep.extend((0..n).map(|k| self.p.flags[k] == 0 && stays(self, k)));
+        // The springs that stay, keyed by owner id (read before the loose list is
+        // reused: a detached world keeps them there).
+        let staying: Vec<(u32, Spring)> = if self.plan.models.tangential {
+            self.springs_with_slots()
+                .into_iter()
+                .filter(|(k, _)| keep[*k])
+                .map(|(k, s)| (self.p.id[k], s))
+                .collect()
         } else {
             Vec::new()
         };
-        (0..self.len())
-            .filter(|&k| self.p.flags[k] == 0)
-            .map(|k| {
-                let mut r = self.raw_without_springs(k);
-                if let Some(s) = springs.get_mut(k) {
-                    r.springs = core::mem::take(s);
-                }
-                r
-            })
-            .collect()
+        let mut loose = core::mem::take(&mut self.history.loose);
+        loose.clear();
+        loose.extend(staying);
+        let h = &mut self.history;
+        h.pair_xi.clear();
+        h.pair_on.clear();
+        h.wall_xi.clear();
+        h.wall_on.clear();
+        h.loose = loose;
+        h.detached = true;
+        let p = &mut self.p;
+        each_array!(p, v => if !v.is_empty() {
+            let mut k = 0;
+            v.retain(|_| {
+                k += 1;
+                keep[k - 1]
+            });
+        });
+        self.visited = keep;
+        self.needs_build = true;
+    }
+
+    /// Add `owned` particles and `ghosts` (copies of particles another domain owns) with
+    /// their springs; the lists are built again by the next [`World::force_rebuild`] or
+    /// step.
+    pub fn add_states(&mut self, owned: &[RawParticle], ghosts: &[RawParticle]) {
+        for r in owned {
+            self.push_raw(r.clone());
+        }
+        for r in ghosts {
+            self.push_raw(r.clone());
+            let last = self.p.flags.len() - 1;
+            self.p.flags[last] = GHOST;
+        }
+    }
+
+    /// What the owned particles cost a step, in the units of [`World::states`]' particles
+    /// without contacts: one each, and two per spring they own (contacts with higher ids
+    /// and with walls). The same sum as over [`World::states`], without building them.
+    pub fn owned_cost(&self) -> u64 {
+        let springs = if !self.plan.models.tangential {
+            0
+        } else if self.history.detached && self.p.flags.iter().all(|f| *f == 0) {
+            // Every detached spring has an owned owner (no ghosts, nothing retired).
+            self.history.loose.len()
+        } else {
+            self.springs_with_slots()
+                .iter()
+                .filter(|(k, _)| self.p.flags[*k] == 0)
+                .count()
+        };
+        (self.owned_count() + 2 * springs) as u64
     }
 
     /// Number of owned (neither ghost nor retired) particles.
@@ -64,14 +153,7 @@ impl World {
         let mut w = World::empty(plan);
         w.walls = walls.to_vec();
         w.plan.models.wall_velocity = w.walls.iter().any(|x| x.rotation.is_some());
-        for r in owned {
-            w.push_raw(r.clone());
-        }
-        for r in ghosts {
-            w.push_raw(r.clone());
-            let last = w.p.flags.len() - 1;
-            w.p.flags[last] = GHOST;
-        }
+        w.add_states(owned, ghosts);
         w.set_steps(steps);
         w.rebuild();
         w
@@ -79,7 +161,15 @@ impl World {
 
     /// Storage slots of the particles with these ids (`None` for ids not present).
     pub fn slots_of(&self, ids: &[u32]) -> Vec<Option<usize>> {
-        let mut by_id: Vec<(u32, usize)> = self.p.id.iter().copied().zip(0..).collect();
+        // A retired slot may hold an id that came back as a new particle: not it.
+        let mut by_id: Vec<(u32, usize)> = self
+            .p
+            .id
+            .iter()
+            .copied()
+            .zip(0..)
+            .filter(|&(_, k)| self.p.flags[k] & RETIRED == 0)
+            .collect();
         by_id.sort_unstable();
         ids.iter()
             .map(|id| {
@@ -126,6 +216,11 @@ impl World {
     /// Retire the particle at `slot`: it stays in storage (slots and the neighbour list
     /// stay valid) but takes no part in anything from now on.
     pub fn retire(&mut self, slot: usize) {
+        // Its springs and those held with it go (as in a serial removal): from the lists
+        // by its flag (see `live_springs`), from the detached list here.
+        if self.history.detached {
+            self.forget_springs_of(self.p.id[slot]);
+        }
         self.p.flags[slot] |= RETIRED;
         self.special = true;
     }

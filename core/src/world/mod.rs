@@ -208,8 +208,9 @@ impl World {
     }
 
     /// Remove every particle for which `pred(world, storage index)` holds; each removed
-    /// particle is appended to `out`. Springs other particles hold with it are dropped at
-    /// the next step (they are no longer touched). Forces a neighbour rebuild.
+    /// particle is appended to `out`, its springs and those other particles hold with it
+    /// are dropped (its id may come back as a new particle: recycling). Forces a
+    /// neighbour rebuild.
     pub fn remove_where(
         &mut self,
         mut pred: impl FnMut(&World, usize) -> bool,
@@ -218,8 +219,10 @@ impl World {
         let mut k = 0;
         while k < self.len() {
             if pred(self, k) {
-                out.push(self.removed(k));
+                let gone = self.removed(k);
+                out.push(gone);
                 self.detach_springs();
+                self.forget_springs_of(gone.id);
                 each_array!(self.p, v => if !v.is_empty() { v.swap_remove(k); });
                 self.needs_build = true;
             } else {

@@ -2,7 +2,7 @@
 //! from the candidate lists before storage changes, carrying them over a rebuild, and
 //! reading them per particle (states, checkpoints, the hash).
 
-use super::World;
+use super::{World, RETIRED};
 use crate::history::{Spring, WALL_KEY};
 use alloc::vec::Vec;
 use glam::DVec3;
@@ -21,26 +21,34 @@ impl World {
     }
 
     /// The live springs of the list slots with their owner's storage slot (attached
-    /// history only): pairs first, then wall candidates.
+    /// history only): pairs first, then wall candidates. A retired particle has none,
+    /// and no spring is kept with it: its id may come back at once (recycling) as a
+    /// new particle, which starts without history, as after a serial removal.
     fn live_springs(&self) -> impl Iterator<Item = (usize, Spring)> + '_ {
         let h = &self.history;
-        let pairs = (0..h.pair_on.len()).filter(|&q| h.pair_on[q]).map(|q| {
-            let (i, j) = self.pair_owner(q);
-            let key = self.p.id[j];
-            (
-                i,
-                Spring {
-                    key,
-                    xi: h.pair_xi[q],
-                },
-            )
-        });
+        let retired = |k: u32| self.p.flags[k as usize] & RETIRED != 0;
+        let pairs = (0..h.pair_on.len())
+            .filter(move |&q| {
+                let [a, b] = self.grid.pairs[q];
+                h.pair_on[q] && !(self.special && (retired(a) || retired(b)))
+            })
+            .map(|q| {
+                let (i, j) = self.pair_owner(q);
+                let key = self.p.id[j];
+                (
+                    i,
+                    Spring {
+                        key,
+                        xi: h.pair_xi[q],
+                    },
+                )
+            });
         let walls = self
             .grid
             .walls
             .iter()
             .enumerate()
-            .filter(|(q, _)| h.wall_on[*q])
+            .filter(move |(q, [k, _])| h.wall_on[*q] && !(self.special && retired(*k)))
             .map(|(q, &[k, w])| {
                 let key = WALL_KEY + w;
                 (
@@ -52,6 +60,15 @@ impl World {
                 )
             });
         pairs.chain(walls)
+    }
+
+    /// Forget every detached spring of particle `id` or with it (a particle that left
+    /// the world: its id may come back as a new particle, which starts without history).
+    pub(crate) fn forget_springs_of(&mut self, id: u32) {
+        debug_assert!(self.history.detached);
+        self.history
+            .loose
+            .retain(|(owner, s)| *owner != id && s.key != id);
     }
 
     /// Move the live springs from the list slots into the loose list (keyed by owner
@@ -148,7 +165,7 @@ impl World {
     }
 
     /// Every live spring with its owner's storage slot.
-    fn springs_with_slots(&self) -> Vec<(usize, Spring)> {
+    pub(crate) fn springs_with_slots(&self) -> Vec<(usize, Spring)> {
         let mut out = Vec::new();
         if self.history.detached {
             let slots = self.slots_of(
@@ -168,18 +185,6 @@ impl World {
         }
         out.extend(self.live_springs());
         out
-    }
-
-    /// The springs of every storage slot, each list sorted by key.
-    pub(crate) fn springs_by_slot(&self) -> Vec<Vec<Spring>> {
-        let mut lists = alloc::vec![Vec::new(); self.p.id.len()];
-        for (k, s) in self.springs_with_slots() {
-            lists[k].push(s);
-        }
-        for l in &mut lists {
-            l.sort_unstable_by_key(|s| s.key);
-        }
-        lists
     }
 
     /// The springs particle k owns (contacts with higher ids and with walls), sorted by

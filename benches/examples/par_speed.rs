@@ -50,7 +50,15 @@ fn main() {
         let exch: Vec<String> = par
             .times
             .iter()
-            .map(|t| format!("{:.1} %", 100.0 * t.exchange.as_secs_f64() / tp))
+            .map(|t| {
+                let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / tp;
+                format!(
+                    "{:.1} % (wait {:.1} %, refresh {:.1} %)",
+                    share(t.exchange),
+                    share(t.wait),
+                    share(t.refresh)
+                )
+            })
             .collect();
         println!(
             "domains = {d}: {tp:.3} s  {:.3e} particle-steps/s  speedup {:.2}x  balance {:?}  refreshes {}  exchange share per rank {exch:?}  (hash equal to serial)",

@@ -12,10 +12,15 @@
 //! since the last refresh (the same criterion as a neighbour rebuild), or particles were
 //! removed or inserted: the particles that crossed a slab's cut migrate to their new
 //! owner with their contact history, each slab's boundary layer is sent afresh as ghosts,
-//! and each rank rebuilds its own world — no rank gathers every particle. Only when the
-//! slabs' costs ([`cost`]: particles and their contacts) have drifted more than
-//! [`IMBALANCE`] apart do the cuts move (every rank then gathers every state and cuts
-//! equal costs). Between refreshes each step sends
+//! and each rank refreshes its own world in place: what stays keeps its storage and
+//! springs ([`World::retain_owned`]), the arrivals and new ghosts are added
+//! ([`World::add_states`]) and the lists are built again — no rank gathers every particle
+//! and none copies its own. Only when the slabs' costs ([`cost`]: particles and their
+//! contacts) have drifted more than [`IMBALANCE`] apart do the cuts move (every rank then
+//! gathers every state and cuts equal costs). A cut is a (z, id) pair, not a height alone:
+//! a particle is below it when its (z, id) sorts before, so a layer of spheres at one
+//! height (a settled bed's bottom layer) can be split, and slabs reach equal costs
+//! within one particle's. Between refreshes each step sends
 //! only the ghosts' new states. All communication goes through the [`Comm`] trait;
 //! [`ThreadComm`] implements it for threads of one process ([`Decomposed`]), and
 //! `mpi_comm::MpiComm` (feature `mpi`) for processes, each of which holds one domain as
@@ -44,7 +49,8 @@ pub trait Comm {
     /// Send `outgoing[to]` to each rank; fill `incoming` with what the other ranks sent
     /// to this one (buffers are reused between steps). `expected[from]`: how many updates
     /// rank `from` sends this one (known from the decomposition, so that ranks without
-    /// shared memory exchange with their neighbours only).
+    /// shared memory exchange with their neighbours only). Each sender's updates arrive
+    /// as one batch, in the order sent.
     fn exchange(
         &self,
         rank: usize,
@@ -177,14 +183,18 @@ impl Comm for ThreadComm {
     fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>> {
         self.gathered.lock().expect("comm lock")[rank] = mine;
         self.barrier.wait();
-        let all = self.gathered.lock().expect("comm lock").clone();
+        // Copies of the others' batches; this rank's own is taken back, not copied, once
+        // every rank has copied it (each rank touches only its own slot after the second
+        // barrier, so a rank already in the next gather cannot disturb this one).
+        let mut all: Vec<Vec<RawParticle>> = {
+            let g = self.gathered.lock().expect("comm lock");
+            g.iter()
+                .enumerate()
+                .map(|(r, v)| if r == rank { Vec::new() } else { v.clone() })
+                .collect()
+        };
         self.barrier.wait();
-        if rank == 0 {
-            for v in self.gathered.lock().expect("comm lock").iter_mut() {
-                v.clear();
-            }
-        }
-        self.barrier.wait();
+        all[rank] = std::mem::take(&mut self.gathered.lock().expect("comm lock")[rank]);
         all
     }
     fn all_gather_words(&self, rank: usize, mine: Vec<u64>) -> Vec<Vec<u64>> {
@@ -212,7 +222,8 @@ impl Comm for ThreadComm {
 pub struct Domain {
     /// Owned particles and ghosts.
     pub world: World,
-    /// `send[to]`: storage slots of owned particles that are ghosts on rank `to`.
+    /// `send[to]`: storage slots of owned particles that are ghosts on rank `to`, by
+    /// increasing id (the order their updates travel in).
     send: Vec<Vec<usize>>,
     /// (id, slot) of this rank's ghosts, sorted by id.
     ghost_slots: Vec<(u32, usize)>,
@@ -223,8 +234,8 @@ pub struct Domain {
     inbox: Vec<GhostBatch>,
     /// Particles owned by all domains together when this one was built.
     total: usize,
-    /// The slabs' z cuts (see [`owner`]).
-    cuts: Vec<i64>,
+    /// The slabs' cuts (see [`owner`]).
+    cuts: Vec<Cut>,
 }
 
 /// Width of the ghost layer, lattice steps: every candidate partner of an owned particle
@@ -233,10 +244,15 @@ pub fn ghost_width(plan: &Plan) -> i64 {
     ((2.0 * plan.radius_range.1 + plan.skin) * 1.001 * POS_SCALE).ceil() as i64
 }
 
-/// The z cuts of `n` slabs of (nearly) equal [`cost`] of `all` (any order; ties by id):
-/// slab r owns cuts[r − 1] ≤ z < cuts[r] ([`owner`]). They depend only on the states, so
-/// every rank computes the same ones.
-pub fn balanced_cuts(all: &[RawParticle], n: usize) -> Vec<i64> {
+/// Where one slab ends and the next begins: a height (lattice steps) and, for particles
+/// at exactly that height, an id. Heights alone would leave a layer of a packed lattice,
+/// hundreds of particles at one z, on one side: (z, id) splits it.
+pub type Cut = (i64, u32);
+
+/// The cuts of `n` slabs of (nearly) equal [`cost`] of `all` (any order): slab r owns
+/// the particles with cuts[r − 1] ≤ (z, id) < cuts[r] ([`owner`]). They depend only on
+/// the states, so every rank computes the same ones.
+pub fn balanced_cuts(all: &[RawParticle], n: usize) -> Vec<Cut> {
     let mut z: Vec<(i64, u32, u64)> = all.iter().map(|p| (p.pos[2], p.id, cost(p))).collect();
     z.sort_unstable();
     let total: u64 = z.iter().map(|e| e.2).sum();
@@ -252,7 +268,7 @@ pub fn balanced_cuts(all: &[RawParticle], n: usize) -> Vec<i64> {
             acc += e.2;
             it.next();
         }
-        cuts.push(it.peek().map_or(i64::MAX, |e| e.0));
+        cuts.push(it.peek().map_or((i64::MAX, u32::MAX), |e| (e.0, e.1)));
     }
     cuts
 }
@@ -267,20 +283,20 @@ pub fn cost(p: &RawParticle) -> u64 {
     1 + 2 * p.springs.len() as u64
 }
 
-/// The slab that owns a particle at height z (lattice steps).
-pub fn owner(cuts: &[i64], z: i64) -> usize {
-    cuts.partition_point(|&c| c <= z)
+/// The slab that owns particle `id` at height z (lattice steps).
+pub fn owner(cuts: &[Cut], z: i64, id: u32) -> usize {
+    cuts.partition_point(|&c| c <= (z, id))
 }
 
 /// Whether a particle at height z lies within `width` of slab s's extent (the ghosts slab
 /// s needs: every candidate partner of its particles until the next refresh).
-fn near_slab(cuts: &[i64], s: usize, z: i64, width: i64) -> bool {
+fn near_slab(cuts: &[Cut], s: usize, z: i64, width: i64) -> bool {
     let lo = if s == 0 {
         i64::MIN
     } else {
-        cuts[s - 1].saturating_sub(width)
+        cuts[s - 1].0.saturating_sub(width)
     };
-    let hi = cuts.get(s).map_or(i64::MAX, |c| c.saturating_add(width));
+    let hi = cuts.get(s).map_or(i64::MAX, |c| c.0.saturating_add(width));
     z >= lo && z <= hi
 }
 
@@ -299,33 +315,34 @@ impl Domain {
         // This rank's particles, and its ghosts by owner (as a migration receives them).
         let (mut owned, mut by_owner) = (Vec::new(), vec![Vec::new(); n]);
         for p in all {
-            let r = owner(&cuts, p.pos[2]);
+            let r = owner(&cuts, p.pos[2], p.id);
             if r == rank {
                 owned.push(p.clone());
             } else if near_slab(&cuts, rank, p.pos[2], width) {
                 by_owner[r].push(p.clone());
             }
         }
-        Domain::assemble(plan, steps, walls, &owned, &by_owner, rank, cuts, all.len())
+        let ghosts: Vec<RawParticle> = by_owner.concat();
+        let mut dom = Domain {
+            world: World::from_states(plan.clone(), steps, walls, &owned, &ghosts),
+            send: Vec::new(),
+            ghost_slots: Vec::new(),
+            from: Vec::new(),
+            outbox: Vec::new(),
+            inbox: Vec::new(),
+            total: all.len(),
+            cuts,
+        };
+        dom.wire_up(&by_owner, rank);
+        dom
     }
 
-    /// The domain of `owned` particles with the ghosts `by_owner[r]` that rank r owns,
-    /// for slabs at `cuts`, `total` particles on all ranks.
-    #[allow(clippy::too_many_arguments)]
-    fn assemble(
-        plan: &Plan,
-        steps: u64,
-        walls: &[Wall],
-        owned: &[RawParticle],
-        by_owner: &[Vec<RawParticle>],
-        rank: usize,
-        cuts: Vec<i64>,
-        total: usize,
-    ) -> Domain {
-        let n = cuts.len() + 1;
-        let width = ghost_width(plan);
-        let ghosts: Vec<RawParticle> = by_owner.concat();
-        let world = World::from_states(plan.clone(), steps, walls, owned, &ghosts);
+    /// With the world built (owned particles and the ghosts `by_owner[r]` that rank r
+    /// owns): who needs which of my particles, and where my ghosts are.
+    fn wire_up(&mut self, by_owner: &[Vec<RawParticle>], rank: usize) {
+        let n = self.cuts.len() + 1;
+        let width = ghost_width(self.world.plan());
+        let world = &self.world;
         // Which of my owned particles are ghosts elsewhere.
         let mut send = vec![Vec::new(); n];
         for k in 0..world.len() {
@@ -334,52 +351,60 @@ impl Domain {
             }
             let z = world.particles().pos[k][2];
             for (s, list) in send.iter_mut().enumerate() {
-                if s != rank && near_slab(&cuts, s, z, width) {
+                if s != rank && near_slab(&self.cuts, s, z, width) {
                     list.push(k);
                 }
             }
         }
-        let ghost_ids: Vec<u32> = ghosts.iter().map(|p| p.id).collect();
-        let mut ghost_slots: Vec<(u32, usize)> = ghost_ids
-            .iter()
-            .zip(world.slots_of(&ghost_ids))
-            .filter_map(|(id, s)| s.map(|s| (*id, s)))
+        // By increasing id: the receiver finds the slots by a merge walk.
+        let ids = &world.particles().id;
+        for list in &mut send {
+            list.sort_unstable_by_key(|&k| ids[k]);
+        }
+        let mut ghost_slots: Vec<(u32, usize)> = (0..world.len())
+            .filter(|&k| world.is_ghost(k))
+            .map(|k| (ids[k], k))
             .collect();
         ghost_slots.sort_unstable();
-        Domain {
-            world,
-            send,
-            ghost_slots,
-            from: by_owner.iter().map(Vec::len).collect(),
-            outbox: Vec::new(),
-            inbox: Vec::new(),
-            total,
-            cuts,
-        }
+        self.send = send;
+        self.ghost_slots = ghost_slots;
+        self.from = by_owner.iter().map(Vec::len).collect();
     }
 
-    /// Refresh without a global gather: particles that left this slab go to their new
-    /// owner, the boundary layers are sent afresh, and each rank rebuilds its world from
-    /// its own particles and ghosts. When the slabs' costs have drifted more than
-    /// [`IMBALANCE`] apart, `Err` with this rank's particles after the migration (every
-    /// particle is then on exactly one rank): the caller rebalances from them.
+    /// Refresh without a global gather, in place: the particles that left this slab go
+    /// to their new owner with their springs, every ghost is dropped and the boundary
+    /// layers are sent afresh, and each rank rebuilds its lists. What stays keeps its
+    /// storage ([`World::retain_owned`]): a refresh copies only what moves and what the
+    /// other ranks need. When the slabs' costs have drifted more than [`IMBALANCE`]
+    /// apart, `Err` with this rank's particles after the migration (every particle is
+    /// then on exactly one rank): the caller rebalances from them.
     fn migrate(&mut self, rank: usize, comm: &dyn Comm) -> Result<(), Vec<RawParticle>> {
         let n = comm.size();
         let width = ghost_width(self.world.plan());
-        let (mut owned, leaving): (Vec<RawParticle>, Vec<RawParticle>) = self
+        let cuts = std::mem::take(&mut self.cuts);
+        let near_others = |z: i64| (0..n).any(|s| s != rank && near_slab(&cuts, s, z, width));
+        // What leaves and what the others need of what stays, in one pass over the
+        // springs while the lists still hold them; then only what stays is kept.
+        let (pos, ids) = (&self.world.particles().pos, &self.world.particles().id);
+        let (leaving, mut boundary): (Vec<RawParticle>, Vec<RawParticle>) = self
             .world
-            .states()
+            .states_where(|k| owner(&cuts, pos[k][2], ids[k]) != rank || near_others(pos[k][2]))
             .into_iter()
-            .partition(|p| owner(&self.cuts, p.pos[2]) == rank);
-        for batch in comm.all_gather(rank, leaving) {
-            owned.extend(
-                batch
-                    .into_iter()
-                    .filter(|p| owner(&self.cuts, p.pos[2]) == rank),
-            );
-        }
-        let load: u64 = owned.iter().map(cost).sum();
-        let words = comm.all_gather_words(rank, vec![owned.len() as u64, load]);
+            .partition(|p| owner(&cuts, p.pos[2], p.id) != rank);
+        self.world.retain_owned(|w, k| {
+            let p = w.particles();
+            owner(&cuts, p.pos[k][2], p.id[k]) == rank
+        });
+        let arriving: Vec<RawParticle> = comm
+            .all_gather(rank, leaving)
+            .into_iter()
+            .flatten()
+            .filter(|p| owner(&cuts, p.pos[2], p.id) == rank)
+            .collect();
+        self.world.add_states(&arriving, &[]);
+        boundary.extend(arriving.into_iter().filter(|p| near_others(p.pos[2])));
+        let load = self.world.owned_cost();
+        let words = comm.all_gather_words(rank, vec![self.world.owned_count() as u64, load]);
         let total: u64 = words.iter().map(|w| w[0]).sum();
         let loads: Vec<u64> = words.iter().map(|w| w[1]).collect();
         let (lo, hi) = (
@@ -388,13 +413,9 @@ impl Domain {
         );
         let mean = loads.iter().sum::<u64>() as f64 / n as f64;
         if (hi - lo) as f64 > IMBALANCE * mean + 16.0 {
-            return Err(owned);
+            self.cuts = cuts;
+            return Err(self.world.states());
         }
-        let boundary: Vec<RawParticle> = owned
-            .iter()
-            .filter(|p| (0..n).any(|s| s != rank && near_slab(&self.cuts, s, p.pos[2], width)))
-            .cloned()
-            .collect();
         let by_owner: Vec<Vec<RawParticle>> = comm
             .all_gather(rank, boundary)
             .into_iter()
@@ -405,24 +426,16 @@ impl Domain {
                 } else {
                     batch
                         .into_iter()
-                        .filter(|p| near_slab(&self.cuts, rank, p.pos[2], width))
+                        .filter(|p| near_slab(&cuts, rank, p.pos[2], width))
                         .collect()
                 }
             })
             .collect();
-        let plan = self.world.plan().clone();
-        let walls = self.world.walls().to_vec();
-        let cuts = std::mem::take(&mut self.cuts);
-        *self = Domain::assemble(
-            &plan,
-            self.world.steps(),
-            &walls,
-            &owned,
-            &by_owner,
-            rank,
-            cuts,
-            total as usize,
-        );
+        self.world.add_states(&[], &by_owner.concat());
+        self.world.force_rebuild();
+        self.cuts = cuts;
+        self.total = total as usize;
+        self.wire_up(&by_owner, rank);
         Ok(())
     }
 }
@@ -438,6 +451,11 @@ pub struct RankTimes {
     pub compute: Duration,
     /// Time in communication (exchange, collectives, refreshes).
     pub exchange: Duration,
+    /// Of which: waiting for the other ranks at the step's first collective (the
+    /// imbalance of the previous step's work shows here).
+    pub wait: Duration,
+    /// Of which: refreshes (migration, ghosts sent afresh, the domain's world rebuilt).
+    pub refresh: Duration,
 }
 
 /// What a step of [`rank_step`] agreed on among the ranks.
@@ -484,6 +502,7 @@ pub fn rank_step(
         Ok(_) => 0,
     } | if stop { STOP } else { 0 };
     let flags = comm.any(rank, mine);
+    let t_agreed = Instant::now();
     if flags & FAILED != 0 {
         // Every rank stops here; the failing one reports its own error.
         begin?;
@@ -504,6 +523,7 @@ pub fn rank_step(
         // The rebuilt world records this step's contacts too (the forces come below), so
         // a sample due in a refreshing step is taken then, as in a serial run.
         dom.world.record_contacts(recording);
+        times.refresh += t_agreed.elapsed();
     } else {
         let mut outgoing: Vec<GhostBatch> = std::mem::take(&mut dom.outbox);
         outgoing.resize_with(dom.send.len(), GhostBatch::default);
@@ -515,11 +535,19 @@ pub fn rank_step(
         }
         let mut incoming = std::mem::take(&mut dom.inbox);
         comm.exchange(rank, &mut outgoing, &dom.from, &mut incoming);
+        // Each owner sends its updates by increasing id (`Domain::send`), a subsequence
+        // of `ghost_slots`: one merge walk per batch finds their slots.
         for batch in &incoming {
+            debug_assert!(batch.updates.windows(2).all(|w| w[0].id < w[1].id));
+            let mut j = 0;
             for u in &batch.updates {
-                if let Ok(k) = dom.ghost_slots.binary_search_by_key(&u.id, |e| e.0) {
-                    let slot = dom.ghost_slots[k].1;
-                    dom.world.apply_ghost_update(slot, u);
+                while j < dom.ghost_slots.len() && dom.ghost_slots[j].0 < u.id {
+                    j += 1;
+                }
+                if let Some(&(id, slot)) = dom.ghost_slots.get(j) {
+                    if id == u.id {
+                        dom.world.apply_ghost_update(slot, u);
+                    }
                 }
             }
         }
@@ -539,6 +567,7 @@ pub fn rank_step(
     let t3 = Instant::now();
     times.compute += (t1 - t0) + (t3 - t2);
     times.exchange += t2 - t1;
+    times.wait += t_agreed - t1;
     Ok(StepOutcome {
         refreshed: refresh,
         rebalanced,
@@ -924,17 +953,39 @@ mod tests {
         let cuts = balanced_cuts(&all, 2);
         let below: u64 = all
             .iter()
-            .filter(|p| owner(&cuts, p.pos[2]) == 0)
+            .filter(|p| owner(&cuts, p.pos[2], p.id) == 0)
             .map(cost)
             .sum();
         // The lower slab takes particles while its cost stays within half (17): the ten
         // light ones and one dense one (15); the cut is at the second dense particle.
-        assert_eq!(cuts, vec![11]);
+        assert_eq!(cuts, vec![(11, 11)]);
         assert_eq!(below, 10 + 5);
         // One slab: no cut; more slabs than particles: the extra slabs are empty.
         assert!(balanced_cuts(&all, 1).is_empty());
         let many = balanced_cuts(&all[..2], 4);
         assert_eq!(many.len(), 3);
         assert!(many.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    #[test]
+    fn a_layer_at_one_height_is_split_by_id() {
+        // Ten particles at one height (a lattice layer) and nothing else: two slabs of
+        // five each, the cut between ids 4 and 5 at that height, whatever the order.
+        let mut all: Vec<RawParticle> = (0..10).rev().map(|k| at(k, 7, 0)).collect();
+        let cuts = balanced_cuts(&all, 2);
+        assert_eq!(cuts, vec![(7, 5)]);
+        let lower: Vec<u32> = all
+            .iter()
+            .filter(|p| owner(&cuts, p.pos[2], p.id) == 0)
+            .map(|p| p.id)
+            .collect();
+        assert_eq!(lower, vec![4, 3, 2, 1, 0]);
+        // Both slabs need the whole layer as ghosts.
+        let width = 1;
+        assert!(all
+            .iter()
+            .all(|p| near_slab(&cuts, 0, p.pos[2], width) && near_slab(&cuts, 1, p.pos[2], width)));
+        all.reverse();
+        assert_eq!(balanced_cuts(&all, 2), cuts);
     }
 }

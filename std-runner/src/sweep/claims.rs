@@ -537,10 +537,22 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
     }
     let list = |v: &[(f64, f64, f64)], digits: usize| {
         v.iter()
-            .map(|x| format!("{:.*}±{:.*}", digits, x.1, digits, x.2))
+            .map(|x| {
+                if x.2.is_finite() {
+                    format!("{:.*}±{:.*}", digits, x.1, digits, x.2)
+                } else {
+                    format!("{:.*} (no interval)", digits, x.1)
+                }
+            })
             .collect::<Vec<_>>()
             .join(", ")
     };
+    // One run per (D, f) gives a value without an interval (the profile is a time
+    // average): the courses are then only the points' order, not evidence.
+    let no_interval = per_d
+        .iter()
+        .flat_map(|c| c.phi.iter().chain(&c.pz).chain(&c.vz))
+        .any(|x| !x.2.is_finite());
     let mut lines = Vec::new();
     let mut shown = Vec::new();
     for c in per_d {
@@ -566,7 +578,9 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
             _ => Trend::No,
         });
     }
-    let verdict = if shown.iter().all(|&t| t == Trend::Yes) {
+    let verdict = if no_interval {
+        "not evaluated: one run per (D, f) gives the orifice-centre fields no 95 % interval (needs 2 or more seeds)"
+    } else if shown.iter().all(|&t| t == Trend::Yes) {
         "reproduced"
     } else if shown.iter().any(|&t| t == Trend::Yes || t == Trend::Partly) {
         "partly"
@@ -794,6 +808,28 @@ mod tests {
             v(&[wide]),
             "not resolved (95 % intervals too wide for the effect)"
         );
+        // One seed: values without intervals are listed as such and judge nothing, even
+        // when the points alone would look like the paper's.
+        let one_seed = c(
+            [0.31, 0.29, 0.315],
+            [-330.0, -310.0, -335.0],
+            [-0.40, -0.405, -0.41],
+            [f64::NAN, f64::NAN, f64::NAN],
+        );
+        let claim = orifice_fields(std::slice::from_ref(&one_seed));
+        assert!(
+            claim.verdict.starts_with("not evaluated"),
+            "{}",
+            claim.verdict
+        );
+        assert!(
+            claim
+                .here
+                .contains("φ 0.310 (no interval), 0.290 (no interval)"),
+            "{}",
+            claim.here
+        );
+        assert!(!claim.here.contains("NaN"), "{}", claim.here);
         let monotonic = c(
             [0.29, 0.30, 0.31],
             [-300.0, -310.0, -320.0],

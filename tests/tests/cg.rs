@@ -6,11 +6,14 @@
 //! Run with `--nocapture` to see the measured numbers.
 
 use glam::DVec3;
-use silodem::cg::fields::{kinetic_stress, probe, sample, ParticleSample, Snapshot, SYM};
+use silodem::cg::fields::{
+    kinetic_stress, mean_with_ci95, probe, sample, ParticleSample, Snapshot, SYM,
+};
 use silodem::cg::CgSpec;
 use silodem::cg::{AnyKernel, Grid, Kernel, KernelKind};
 use silodem::run::{Run, RunOptions, Summary};
 use silodem::scene::{Scene, TINY_SCENE};
+use silodem::sweep::CsvTable;
 use silodem_core::history::WALL_KEY;
 use silodem_core::{
     Config, ContactModel, Material, ParticleInit, Plan, Plane, Wall, WallShape, World,
@@ -907,6 +910,30 @@ fn steady_discharge_flow_rate_from_the_fields_matches_the_particle_count() {
     ] {
         assert!(run.dir.join(f).exists(), "{f}");
     }
+    // The per-sample orifice-centre values average to the profile's axis values (the
+    // profile is the mean of the same samples) and give a batch-means interval.
+    let samples_t = CsvTable::read(&run.dir.join("fields/cg_samples.csv")).unwrap();
+    let profile_t = CsvTable::read(&run.dir.join("fields/orifice_profile.csv")).unwrap();
+    assert_eq!(samples_t.rows.len() as u64, s.cg_samples.unwrap());
+    for (per_sample, axis) in [
+        ("volume_fraction_centre", "volume_fraction"),
+        ("momentum_z_centre_kg_m2s", "momentum_z_kg_m2s"),
+    ] {
+        let v = samples_t.column(per_sample).unwrap();
+        let (mean, ci) = mean_with_ci95(&v, 10).unwrap();
+        let want = profile_t.first(axis).unwrap();
+        assert!(
+            (mean - want).abs() <= 1e-9 * want.abs(),
+            "{per_sample}: mean {mean} against the profile's {want}"
+        );
+        let ci = ci.unwrap();
+        assert!(ci > 0.0 && ci < want.abs(), "{per_sample}: ± {ci}");
+    }
+    assert!(samples_t
+        .column("velocity_z_centre_m_s")
+        .unwrap()
+        .iter()
+        .any(|v| *v < 0.0));
     let csv = std::fs::read_to_string(run.dir.join("fields/fields.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 8 * 16);
     assert!(csv.starts_with("r_m,z_m,density_kg_m3,volume_fraction"));

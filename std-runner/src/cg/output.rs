@@ -478,9 +478,39 @@ pub fn draw_profiles(
     Ok(())
 }
 
+/// `fields/cg_samples.csv`: per sample kept, its time, Q through z = 0, ⟨p^k⟩ over the
+/// orifice region and φ, P_z, V_z at the orifice centre (the batch-means intervals of
+/// the report's orifice-centre values come from these; cells are empty where a state
+/// saved before they existed has none, and V_z where no particle reaches the centre).
+pub fn samples_csv(bins: &Bins, particle_density: f64) -> String {
+    let mut s = String::from(
+        "time_s,flow_rate_z0_kg_per_s,kinetic_pressure_orifice_pa,\
+         volume_fraction_centre,momentum_z_centre_kg_m2s,velocity_z_centre_m_s\n",
+    );
+    for k in 0..bins.times.len() {
+        let centre = match bins.centre.get(k) {
+            Some(&[rho, pz]) => {
+                let vz = if rho > 0.0 {
+                    (pz / rho).to_string()
+                } else {
+                    String::new()
+                };
+                format!("{},{pz},{vz}", rho / particle_density)
+            }
+            None => ",,".to_string(),
+        };
+        let _ = writeln!(
+            s,
+            "{},{},{},{centre}",
+            bins.times[k], bins.flow_rate[k], bins.kinetic_pressure[k]
+        );
+    }
+    s
+}
+
 /// Write everything of a coarse-graining into `out`: `fields/fields.csv`,
-/// `fields/fields.vtk`, `fields/orifice_profile.csv`, `fields/cg_samples.csv` (time,
-/// Q through z = 0, ⟨p^k⟩ over the orifice region, per sample kept) and, with `plots`
+/// `fields/fields.vtk`, `fields/orifice_profile.csv`, `fields/cg_samples.csv`
+/// ([`samples_csv`]) and, with `plots`
 /// and at least one sample, the maps and profiles under `plots/`. Returns Q_cg and
 /// ⟨p^k⟩ with their intervals.
 pub fn write_all(
@@ -507,15 +537,7 @@ pub fn write_all(
         &fields.join("orifice_profile.csv"),
         &profile_csv(&sampler.profile, &profile, rho_p, sampler.silo_radius),
     )?;
-    let mut s = String::from("time_s,flow_rate_z0_kg_per_s,kinetic_pressure_orifice_pa\n");
-    for k in 0..bins.times.len() {
-        let _ = writeln!(
-            s,
-            "{},{},{}",
-            bins.times[k], bins.flow_rate[k], bins.kinetic_pressure[k]
-        );
-    }
-    write(&fields.join("cg_samples.csv"), &s)?;
+    write(&fields.join("cg_samples.csv"), &samples_csv(bins, rho_p))?;
     if plots && bins.samples() > 0 {
         let dir = out.join("plots");
         draw_maps(&dir, sampler, &main, label)?;

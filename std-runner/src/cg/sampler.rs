@@ -143,6 +143,8 @@ impl Sampler {
             time: snap.time,
             kinetic_pressure: region_mean(&self.region, &pk),
             flow_rate: plane_flow_rate(&self.profile, &profile),
+            // The profile's first node is on the axis at z = 0.
+            centre: [profile.rho[0], profile.momentum[0][2]],
             main,
             profile,
         }
@@ -172,6 +174,8 @@ pub struct Sample {
     pub kinetic_pressure: f64,
     /// −∫ P_z dA over z = 0, kg/s.
     pub flow_rate: f64,
+    /// ρ (kg/m³) and P_z (kg/(m² s)) at the orifice centre (r = 0, z = 0).
+    pub centre: [f64; 2],
 }
 
 /// Accumulated samples: field sums and the per-sample scalars (for batch means).
@@ -187,6 +191,11 @@ pub struct Bins {
     pub kinetic_pressure: Vec<f64>,
     /// Per-sample flow rates through z = 0, kg/s.
     pub flow_rate: Vec<f64>,
+    /// Per-sample ρ and P_z at the orifice centre ([`Sample::centre`]), for the batch-means
+    /// intervals of the centre's φ, P_z and V_z. Empty in states saved before it existed
+    /// (then shorter than `times`: those intervals are not given).
+    #[serde(default)]
+    pub centre: Vec<[f64; 2]>,
 }
 
 impl Bins {
@@ -198,6 +207,7 @@ impl Bins {
             times: Vec::new(),
             kinetic_pressure: Vec::new(),
             flow_rate: Vec::new(),
+            centre: Vec::new(),
         }
     }
 
@@ -208,6 +218,7 @@ impl Bins {
         self.times.push(s.time);
         self.kinetic_pressure.push(s.kinetic_pressure);
         self.flow_rate.push(s.flow_rate);
+        self.centre.push(s.centre);
     }
 
     /// Move everything of `other` in (and empty it).
@@ -217,6 +228,7 @@ impl Bins {
         self.times.append(&mut other.times);
         self.kinetic_pressure.append(&mut other.kinetic_pressure);
         self.flow_rate.append(&mut other.flow_rate);
+        self.centre.append(&mut other.centre);
         other.clear();
     }
 
@@ -227,6 +239,7 @@ impl Bins {
         self.times.clear();
         self.kinetic_pressure.clear();
         self.flow_rate.clear();
+        self.centre.clear();
     }
 
     /// Samples held.

@@ -547,8 +547,9 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    // One run per (D, f) gives a value without an interval (the profile is a time
-    // average): the courses are then only the points' order, not evidence.
+    // A run made before `cg_samples.csv` had the per-sample centre values, alone at its
+    // (D, f), gives a value without an interval: the courses are then only the points'
+    // order, not evidence.
     let no_interval = per_d
         .iter()
         .flat_map(|c| c.phi.iter().chain(&c.pz).chain(&c.vz))
@@ -579,7 +580,7 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
         });
     }
     let verdict = if no_interval {
-        "not evaluated: one run per (D, f) gives the orifice-centre fields no 95 % interval (needs 2 or more seeds)"
+        "not evaluated: a single run at some (D, f) without per-sample orifice-centre values in fields/cg_samples.csv (made before they were written) gives no 95 % interval; rerun it or add a seed"
     } else if shown.iter().all(|&t| t == Trend::Yes) {
         "reproduced"
     } else if shown.iter().any(|&t| t == Trend::Yes || t == Trend::Partly) {

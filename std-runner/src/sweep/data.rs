@@ -128,12 +128,36 @@ pub fn mean_orifice_centre(points: &[&RunPoint], column: &str) -> Option<(f64, f
             .iter()
             .filter(|p| !p.summary.clogged)
             .filter_map(|p| {
-                let profile = CsvTable::read(&p.dir.join("fields").join("orifice_profile.csv"))?;
+                let fields = p.dir.join("fields");
+                let profile = CsvTable::read(&fields.join("orifice_profile.csv"))?;
                 let v = profile.first(column)?;
-                v.is_finite().then_some((v, f64::NAN))
+                v.is_finite()
+                    .then(|| (v, centre_ci95(&fields.join("cg_samples.csv"), column)))
             })
             .collect(),
     )
+}
+
+/// A run's own 95 % half-width of an orifice-centre value (`column` of
+/// `orifice_profile.csv`): batch means of the per-sample values in `cg_samples.csv`, as
+/// for the run's ⟨p^k⟩. NaN when the file has no such column (runs made before it was
+/// written) or too few samples.
+fn centre_ci95(samples: &Path, column: &str) -> f64 {
+    let name = match column {
+        "volume_fraction" => "volume_fraction_centre",
+        "momentum_z_kg_m2s" => "momentum_z_centre_kg_m2s",
+        "velocity_z_m_s" => "velocity_z_centre_m_s",
+        _ => return f64::NAN,
+    };
+    let values: Vec<f64> = CsvTable::read(samples)
+        .and_then(|t| t.column(name))
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .collect();
+    crate::cg::fields::mean_with_ci95(&values, crate::cg::sampler::BATCHES)
+        .and_then(|x| x.1)
+        .unwrap_or(f64::NAN)
 }
 
 /// The mean of per-run (value, own 95 % half-width) pairs, as [`mean_ci`] describes.
@@ -359,5 +383,37 @@ mod tests {
         assert!(i > 0.3 && i < 0.6, "graded flow index {i}");
         assert!(flow_pattern_index(&base.join("missing"), rc).is_none());
         std::fs::remove_dir_all(&base).unwrap();
+    }
+    #[test]
+    fn an_orifice_centre_interval_comes_from_the_runs_own_samples() {
+        let dir = std::env::temp_dir().join(format!("silodem-centre-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("cg_samples.csv");
+        // 40 samples alternating around φ = 0.4 (±0.01): batch means of 4 samples each
+        // are all 0.4, so the interval is (rounding apart) zero; a drift widens it.
+        let mut s = String::from(
+            "time_s,flow_rate_z0_kg_per_s,kinetic_pressure_orifice_pa,\
+             volume_fraction_centre,momentum_z_centre_kg_m2s,velocity_z_centre_m_s\n",
+        );
+        for k in 0..40 {
+            let phi = 0.4 + if k % 2 == 0 { 0.01 } else { -0.01 };
+            let drift = 0.001 * k as f64;
+            s.push_str(&format!("{k},0.3,20,{phi},{},\n", -500.0 - drift));
+        }
+        std::fs::write(&file, &s).unwrap();
+        let phi = centre_ci95(&file, "volume_fraction");
+        assert!(phi.is_finite() && phi < 1e-12, "{phi}");
+        let pz = centre_ci95(&file, "momentum_z_kg_m2s");
+        assert!(pz > 1e-4 && pz < 0.1, "{pz}");
+        // V_z's cells are empty (no particle at the centre): no interval.
+        assert!(centre_ci95(&file, "velocity_z_m_s").is_nan());
+        // A file from before the per-sample columns: no interval.
+        std::fs::write(
+            &file,
+            "time_s,flow_rate_z0_kg_per_s,kinetic_pressure_orifice_pa\n0,0.3,20\n",
+        )
+        .unwrap();
+        assert!(centre_ci95(&file, "volume_fraction").is_nan());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

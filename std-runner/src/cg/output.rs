@@ -487,8 +487,11 @@ pub fn samples_csv(bins: &Bins, particle_density: f64) -> String {
         "time_s,flow_rate_z0_kg_per_s,kinetic_pressure_orifice_pa,\
          volume_fraction_centre,momentum_z_centre_kg_m2s,velocity_z_centre_m_s\n",
     );
+    // A state saved before the centre values existed lacks them for its first samples
+    // only (every sample since has one): they align with the last samples.
+    let missing = bins.times.len().saturating_sub(bins.centre.len());
     for k in 0..bins.times.len() {
-        let centre = match bins.centre.get(k) {
+        let centre = match k.checked_sub(missing).and_then(|j| bins.centre.get(j)) {
             Some(&[rho, pz]) => {
                 let vz = if rho > 0.0 {
                     (pz / rho).to_string()
@@ -544,4 +547,36 @@ pub fn write_all(
         draw_profiles(&dir, sampler, &profile, label)?;
     }
     Ok(bins.results())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_of_a_state_saved_before_the_centre_values_have_empty_centre_cells() {
+        let bins = Bins {
+            times: vec![0.1, 0.2, 0.3],
+            flow_rate: vec![0.3; 3],
+            kinetic_pressure: vec![20.0; 3],
+            // Only the last sample (taken after a resume) has them.
+            centre: vec![[1000.0, -500.0]],
+            ..Bins::default()
+        };
+        let csv = samples_csv(&bins, 2500.0);
+        let rows: Vec<&str> = csv.lines().skip(1).collect();
+        assert_eq!(rows[0], "0.1,0.3,20,,,");
+        assert_eq!(rows[1], "0.2,0.3,20,,,");
+        assert_eq!(rows[2], "0.3,0.3,20,0.4,-500,-0.5");
+        // No particle at the centre: φ and P_z zero, V_z undefined.
+        let empty = Bins {
+            centre: vec![[0.0, 0.0]; 3],
+            ..bins
+        };
+        assert!(samples_csv(&empty, 2500.0)
+            .lines()
+            .nth(1)
+            .unwrap()
+            .ends_with(",0,0,"));
+    }
 }

@@ -192,8 +192,9 @@ pub struct Bins {
     /// Per-sample flow rates through z = 0, kg/s.
     pub flow_rate: Vec<f64>,
     /// Per-sample ρ and P_z at the orifice centre ([`Sample::centre`]), for the batch-means
-    /// intervals of the centre's φ, P_z and V_z. Empty in states saved before it existed
-    /// (then shorter than `times`: those intervals are not given).
+    /// intervals of the centre's φ, P_z and V_z. Empty in states saved before it existed;
+    /// such a run, resumed, has them for its last samples only (`centre` is then shorter
+    /// than `times` and aligned with its end).
     #[serde(default)]
     pub centre: Vec<[f64; 2]>,
 }

@@ -251,12 +251,13 @@ mod with_mpi {
                         eprintln!(
                             "mpi rank {r} of {size}: {} steps, {:.0} bytes sent per step \
                              ({:.0} in ghost updates), compute {:.3} s, communication {:.3} s \
-                             ({:.3} s in {} refreshes)",
+                             ({:.3} s waiting for the other ranks, {:.3} s in {} refreshes)",
                             s.steps,
                             s.bytes as f64 / s.steps.max(1) as f64,
                             ghost_bytes as f64 / s.steps.max(1) as f64,
                             s.compute.as_secs_f64(),
                             s.exchange.as_secs_f64(),
+                            s.wait.as_secs_f64(),
                             s.refresh_time.as_secs_f64(),
                             s.refreshes
                         );

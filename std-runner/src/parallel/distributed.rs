@@ -22,6 +22,9 @@ pub struct RankStats {
     pub compute: std::time::Duration,
     /// Time in communication (exchange, collectives, refreshes).
     pub exchange: std::time::Duration,
+    /// Of which: waiting for the other ranks at each step's first collective (the load
+    /// imbalance, as [`RankTimes::wait`]).
+    pub wait: std::time::Duration,
     /// Refreshes.
     pub refreshes: u64,
     /// Ghost updates sent on the steps without a refresh.
@@ -333,6 +336,7 @@ impl Distributed {
             self.refreshes,
             self.ghost_updates,
             self.refresh_time.as_nanos() as u64,
+            self.times.wait.as_nanos() as u64,
         ];
         self.comm
             .all_gather_words(self.rank, mine)
@@ -345,6 +349,7 @@ impl Distributed {
                 refreshes: w[4],
                 ghost_updates: w[5],
                 refresh_time: std::time::Duration::from_nanos(w[6]),
+                wait: std::time::Duration::from_nanos(w[7]),
             })
             .collect()
     }

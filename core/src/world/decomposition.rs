@@ -3,7 +3,6 @@
 
 use super::particles::{each_array, RawParticle};
 use super::{to_f64_3, World, GHOST, RETIRED};
-use crate::history::Spring;
 use crate::plan::Plan;
 use crate::walls::Wall;
 use alloc::vec::Vec;
@@ -70,27 +69,17 @@ impl World {
         let mut keep = core::mem::take(&mut self.visited);
         keep.clear();
         keep.extend((0..n).map(|k| self.p.flags[k] == 0 && stays(self, k)));
-        // The springs that stay, keyed by owner id (read before the loose list is
-        // reused: a detached world keeps them there).
-        let staying: Vec<(u32, Spring)> = if self.plan.models.tangential {
-            self.springs_with_slots()
-                .into_iter()
-                .filter(|(k, _)| keep[*k])
-                .map(|(k, s)| (self.p.id[k], s))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let mut loose = core::mem::take(&mut self.history.loose);
-        loose.clear();
-        loose.extend(staying);
-        let h = &mut self.history;
-        h.pair_xi.clear();
-        h.pair_on.clear();
-        h.wall_xi.clear();
-        h.wall_on.clear();
-        h.loose = loose;
-        h.detached = true;
+        // The springs go to the loose list by owner id (as before any storage change);
+        // only those of owners that stay are kept.
+        self.detach_springs();
+        let mut staying = core::mem::take(&mut self.scratch_ids);
+        staying.clear();
+        staying.extend((0..n).filter(|&k| keep[k]).map(|k| (self.p.id[k], 0)));
+        staying.sort_unstable();
+        self.history
+            .loose
+            .retain(|(owner, _)| staying.binary_search_by_key(owner, |e| e.0).is_ok());
+        self.scratch_ids = staying;
         let p = &mut self.p;
         each_array!(p, v => if !v.is_empty() {
             let mut k = 0;
@@ -106,12 +95,16 @@ impl World {
     /// Add `owned` particles and `ghosts` (copies of particles another domain owns) with
     /// their springs; the lists are built again by the next [`World::force_rebuild`] or
     /// step.
-    pub fn add_states(&mut self, owned: &[RawParticle], ghosts: &[RawParticle]) {
+    pub fn add_states(
+        &mut self,
+        owned: impl IntoIterator<Item = RawParticle>,
+        ghosts: impl IntoIterator<Item = RawParticle>,
+    ) {
         for r in owned {
-            self.push_raw(r.clone());
+            self.push_raw(r);
         }
         for r in ghosts {
-            self.push_raw(r.clone());
+            self.push_raw(r);
             let last = self.p.flags.len() - 1;
             self.p.flags[last] = GHOST;
         }
@@ -153,7 +146,7 @@ impl World {
         let mut w = World::empty(plan);
         w.walls = walls.to_vec();
         w.plan.models.wall_velocity = w.walls.iter().any(|x| x.rotation.is_some());
-        w.add_states(owned, ghosts);
+        w.add_states(owned.iter().cloned(), ghosts.iter().cloned());
         w.set_steps(steps);
         w.rebuild();
         w

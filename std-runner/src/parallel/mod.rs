@@ -333,13 +333,13 @@ impl Domain {
             total: all.len(),
             cuts,
         };
-        dom.wire_up(&by_owner, rank);
+        dom.wire_up(by_owner.iter().map(Vec::len).collect(), rank);
         dom
     }
 
-    /// With the world built (owned particles and the ghosts `by_owner[r]` that rank r
-    /// owns): who needs which of my particles, and where my ghosts are.
-    fn wire_up(&mut self, by_owner: &[Vec<RawParticle>], rank: usize) {
+    /// With the world built (owned particles and the ghosts, `from[r]` of them owned by
+    /// rank r): who needs which of my particles, and where my ghosts are.
+    fn wire_up(&mut self, from: Vec<usize>, rank: usize) {
         let n = self.cuts.len() + 1;
         let width = ghost_width(self.world.plan());
         let world = &self.world;
@@ -368,7 +368,7 @@ impl Domain {
         ghost_slots.sort_unstable();
         self.send = send;
         self.ghost_slots = ghost_slots;
-        self.from = by_owner.iter().map(Vec::len).collect();
+        self.from = from;
     }
 
     /// Refresh without a global gather, in place: the particles that left this slab go
@@ -401,8 +401,8 @@ impl Domain {
             .flatten()
             .filter(|p| owner(&cuts, p.pos[2], p.id) == rank)
             .collect();
-        self.world.add_states(&arriving, &[]);
-        boundary.extend(arriving.into_iter().filter(|p| near_others(p.pos[2])));
+        boundary.extend(arriving.iter().filter(|p| near_others(p.pos[2])).cloned());
+        self.world.add_states(arriving, []);
         let load = self.world.owned_cost();
         let words = comm.all_gather_words(rank, vec![self.world.owned_count() as u64, load]);
         let total: u64 = words.iter().map(|w| w[0]).sum();
@@ -431,11 +431,12 @@ impl Domain {
                 }
             })
             .collect();
-        self.world.add_states(&[], &by_owner.concat());
+        let from = by_owner.iter().map(Vec::len).collect();
+        self.world.add_states([], by_owner.into_iter().flatten());
         self.world.force_rebuild();
         self.cuts = cuts;
         self.total = total as usize;
-        self.wire_up(&by_owner, rank);
+        self.wire_up(from, rank);
         Ok(())
     }
 }

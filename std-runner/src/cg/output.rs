@@ -478,15 +478,25 @@ pub fn draw_profiles(
     Ok(())
 }
 
+/// The orifice-centre columns of `cg_samples.csv` ([`samples_csv`], in this order), each
+/// with the column of `orifice_profile.csv` whose axis value it is per sample.
+pub const CENTRE_SAMPLE_COLUMNS: [(&str, &str); 3] = [
+    ("volume_fraction", "volume_fraction_centre"),
+    ("momentum_z_kg_m2s", "momentum_z_centre_kg_m2s"),
+    ("velocity_z_m_s", "velocity_z_centre_m_s"),
+];
+
 /// `fields/cg_samples.csv`: per sample kept, its time, Q through z = 0, ⟨p^k⟩ over the
 /// orifice region and φ, P_z, V_z at the orifice centre (the batch-means intervals of
 /// the report's orifice-centre values come from these; cells are empty where a state
 /// saved before they existed has none, and V_z where no particle reaches the centre).
 pub fn samples_csv(bins: &Bins, particle_density: f64) -> String {
-    let mut s = String::from(
-        "time_s,flow_rate_z0_kg_per_s,kinetic_pressure_orifice_pa,\
-         volume_fraction_centre,momentum_z_centre_kg_m2s,velocity_z_centre_m_s\n",
-    );
+    let mut s = String::from("time_s,flow_rate_z0_kg_per_s,kinetic_pressure_orifice_pa");
+    for (_, name) in CENTRE_SAMPLE_COLUMNS {
+        s.push(',');
+        s.push_str(name);
+    }
+    s.push('\n');
     // A state saved before the centre values existed lacks them for its first samples
     // only (every sample since has one): they align with the last samples.
     let missing = bins.times.len().saturating_sub(bins.centre.len());

@@ -143,11 +143,11 @@ pub fn mean_orifice_centre(points: &[&RunPoint], column: &str) -> Option<(f64, f
 /// for the run's ⟨p^k⟩. NaN when the file has no such column (runs made before it was
 /// written) or too few samples.
 fn centre_ci95(samples: &Path, column: &str) -> f64 {
-    let name = match column {
-        "volume_fraction" => "volume_fraction_centre",
-        "momentum_z_kg_m2s" => "momentum_z_centre_kg_m2s",
-        "velocity_z_m_s" => "velocity_z_centre_m_s",
-        _ => return f64::NAN,
+    let Some(&(_, name)) = crate::cg::output::CENTRE_SAMPLE_COLUMNS
+        .iter()
+        .find(|c| c.0 == column)
+    else {
+        return f64::NAN;
     };
     let values: Vec<f64> = CsvTable::read(samples)
         .and_then(|t| t.column(name))
@@ -384,6 +384,7 @@ mod tests {
         assert!(flow_pattern_index(&base.join("missing"), rc).is_none());
         std::fs::remove_dir_all(&base).unwrap();
     }
+
     #[test]
     fn an_orifice_centre_interval_comes_from_the_runs_own_samples() {
         let dir = std::env::temp_dir().join(format!("silodem-centre-{}", std::process::id()));

@@ -3,7 +3,9 @@
 //! (`par_speed DIR STEPS DOMAINS...`, e.g. a default-scene run stopped mid-discharge):
 //! `cargo run --release -p silodem-benches --example par_speed -- ARGS`.
 //! Prints particle-steps/s per configuration, the speedup over serial, the load balance
-//! and the share of time each rank spent communicating.
+//! and the share of time each rank spent computing and communicating, and how many of the domains'
+//! candidate pairs hold a ghost (the pairs both sides of a cut compute, against the
+//! serial run's list).
 
 use silodem::parallel::Decomposed;
 use std::time::Instant;
@@ -53,7 +55,8 @@ fn main() {
             .map(|t| {
                 let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / tp;
                 format!(
-                    "{:.1} % (wait {:.1} %, refresh {:.1} %)",
+                    "compute {:.1} %, exchange {:.1} % (wait {:.1} %, refresh {:.1} %)",
+                    share(t.compute),
                     share(t.exchange),
                     share(t.wait),
                     share(t.refresh)
@@ -61,11 +64,29 @@ fn main() {
             })
             .collect();
         println!(
-            "domains = {d}: {tp:.3} s  {:.3e} particle-steps/s  speedup {:.2}x  balance {:?}  refreshes {}  exchange share per rank {exch:?}  (hash equal to serial)",
+            "domains = {d}: {tp:.3} s  {:.3e} particle-steps/s  speedup {:.2}x  balance {:?}  refreshes {}  share of the time per rank {exch:?}  (hash equal to serial)",
             serial.len() as f64 * steps as f64 / tp,
             ts / tp,
             par.balance(),
             par.refreshes
+        );
+        let mut with_ghost = 0;
+        let mut total = 0;
+        for r in 0..par.domain_count() {
+            let w = par.domain_world(r);
+            let pairs = w.candidate_pairs();
+            total += pairs.len();
+            with_ghost += pairs
+                .iter()
+                .filter(|[i, j]| w.is_ghost(*i as usize) || w.is_ghost(*j as usize))
+                .count();
+        }
+        let serial_pairs = serial.candidate_pairs().len();
+        println!(
+            "  candidate pairs: serial {serial_pairs}, domains {total} ({:+.1} %), of which \
+             {with_ghost} hold a ghost ({:.1} % of the domains' pairs)",
+            100.0 * (total as f64 / serial_pairs as f64 - 1.0),
+            100.0 * with_ghost as f64 / total as f64
         );
     }
 }

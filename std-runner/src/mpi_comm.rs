@@ -93,6 +93,15 @@ pub struct MpiComm {
     recv: RefCell<Vec<u64>>,
 }
 
+/// States as the words that travel ([`wire::put_particle`] each).
+fn encode(states: &[RawParticle]) -> Vec<u64> {
+    let mut words = Vec::with_capacity(states.len() * wire::PARTICLE_WORDS);
+    for p in states {
+        wire::put_particle(&mut words, p);
+    }
+    words
+}
+
 /// Offsets of consecutive parts of the given sizes.
 fn displacements(counts: &[Count]) -> Vec<Count> {
     counts
@@ -204,11 +213,48 @@ impl Comm for MpiComm {
     }
 
     fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>> {
-        let mut words = Vec::with_capacity(mine.len() * wire::PARTICLE_WORDS);
-        for p in &mine {
-            wire::put_particle(&mut words, p);
-        }
-        self.all_gather_words(rank, words)
+        self.all_gather_words(rank, encode(&mine))
+            .iter()
+            .map(|w| wire::particles(w).unwrap_or_else(|e| panic!("{e}")))
+            .collect()
+    }
+
+    /// Point to point with the peers only: every batch is sent at once (non-blocking),
+    /// then each peer's is received whole in the order of `peers` (its size learnt by
+    /// probing), so no rank waits on one that is not its peer.
+    fn neighbour_exchange(
+        &self,
+        _rank: usize,
+        peers: &[usize],
+        outgoing: Vec<Vec<RawParticle>>,
+    ) -> Vec<Vec<RawParticle>> {
+        let batches: Vec<Vec<u64>> = outgoing.iter().map(|b| encode(b)).collect();
+        let received = mpi::request::scope(|scope| {
+            let sends: Vec<_> = peers
+                .iter()
+                .zip(&batches)
+                .map(|(&to, words)| {
+                    self.world
+                        .process_at_rank(to as mpi::Rank)
+                        .immediate_send(scope, &words[..])
+                })
+                .collect();
+            let received: Vec<Vec<u64>> = peers
+                .iter()
+                .map(|&from| {
+                    self.world
+                        .process_at_rank(from as mpi::Rank)
+                        .receive_vec::<u64>()
+                        .0
+                })
+                .collect();
+            for s in sends {
+                s.wait();
+            }
+            received
+        });
+        self.sent(batches.iter().map(Vec::len).sum());
+        received
             .iter()
             .map(|w| wire::particles(w).unwrap_or_else(|e| panic!("{e}")))
             .collect()

@@ -4,7 +4,7 @@
 //! the boundaries moving to rebalance. Checkpoints cross between the two freely.
 
 use silodem::parallel::{cost, Decomposed};
-use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
+use silodem::validate::{gas_in_cylinder, glass_config, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::{FrequencySchedule, Plan, World};
 
 fn silo() -> World {
@@ -176,4 +176,41 @@ fn a_runaway_stops_every_domain_count_in_the_serial_step_with_its_error() {
         };
         assert_eq!((steps, err), (serial.steps(), serial_err), "{n} domains");
     }
+}
+
+/// A refresh sends a migrant only to the slabs near its old one (`parallel::near_ranks`).
+/// A sphere fast enough to pass a whole slab in one step (12 cm in a step of 5e-5 s:
+/// within the step limit of 0.25 m and the momentum range of 64 × the 40 m/s impact
+/// velocity) lands in a slab that is not near; its rank keeps it and every rank
+/// rebalances from all states, and the run stays the serial one.
+#[test]
+fn a_sphere_that_jumps_past_the_next_slab_makes_every_rank_rebalance() {
+    use glam::DVec3;
+    use silodem_core::ParticleInit;
+    let c = glass_config(3e5, 5e-5, 0.9, 0.5, vec![], 0.0, 40.0);
+    // A column of 40 spheres 1 cm apart, cut into 4 slabs of 10; beside it, at the top
+    // of the lowest slab, one flying up at 2400 m/s.
+    let mut parts: Vec<ParticleInit> = (0..40u32)
+        .map(|k| ParticleInit::at_rest(k, PAPER_RADIUS, DVec3::new(0.0, 0.0, 0.01 * k as f64)))
+        .collect();
+    parts.push(ParticleInit {
+        velocity: DVec3::new(0.0, 0.0, 2400.0),
+        ..ParticleInit::at_rest(40, PAPER_RADIUS, DVec3::new(0.03, 0.0, 0.085))
+    });
+    let plan = Plan::for_particles(c, &parts).unwrap();
+    let start = World::new(plan, &parts).unwrap();
+    let mut serial = start.clone();
+    let mut par = Decomposed::new(&start, 4);
+    assert_eq!(par.balance(), vec![10, 10, 10, 11]);
+    for step in 0..4 {
+        serial.step().unwrap();
+        par.step().unwrap();
+        assert_eq!(par.state_hash(), serial.state_hash(), "step {step}");
+        assert_eq!(par.len(), 41, "step {step}");
+    }
+    assert!(
+        par.rebalances >= 1,
+        "{} refreshes, none rebalanced",
+        par.refreshes
+    );
 }

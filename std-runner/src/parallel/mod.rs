@@ -15,7 +15,8 @@
 //! and each rank refreshes its own world in place: what stays keeps its storage and
 //! springs ([`World::retain_owned`]), the arrivals and new ghosts are added
 //! ([`World::add_states`]) and the lists are built again — no rank gathers every particle
-//! and none copies its own. Only when the slabs' costs ([`cost`]: particles and their
+//! and none copies its own, and each sends only to the slabs near its own ([`near_ranks`]).
+//! Only when the slabs' costs ([`cost`]: particles and their
 //! contacts) have drifted more than [`IMBALANCE`] apart do the cuts move (every rank then
 //! gathers every state and cuts equal costs). A cut is a (z, id) pair, not a height alone:
 //! a particle is below it when its (z, id) sorts before, so a layer of spheres at one
@@ -58,8 +59,18 @@ pub trait Comm {
         expected: &[usize],
         incoming: &mut Vec<GhostBatch>,
     );
-    /// Every rank's `mine`, in rank order (migration and rebalancing).
+    /// Every rank's `mine`, in rank order (rebalancing).
     fn all_gather(&self, rank: usize, mine: Vec<RawParticle>) -> Vec<Vec<RawParticle>>;
+    /// Send `outgoing[i]` to rank `peers[i]` (an empty batch too) and return what each of
+    /// `peers` sent this one, in the order of `peers` (a refresh's migrants and boundary
+    /// layers, which only slabs near each other exchange: [`near_ranks`]). `peers` is
+    /// ascending, without `rank`, and symmetric: s lists r exactly when r lists s.
+    fn neighbour_exchange(
+        &self,
+        rank: usize,
+        peers: &[usize],
+        outgoing: Vec<Vec<RawParticle>>,
+    ) -> Vec<Vec<RawParticle>>;
     /// Sum of `x` over ranks, added in rank order (diagnostics).
     fn sum(&self, rank: usize, x: f64) -> f64;
     /// Every rank's `mine`, in rank order (removed particles, counts, fingerprints).
@@ -118,6 +129,9 @@ impl SpinBarrier {
     }
 }
 
+/// A batch of states and the rank that sent it.
+type StatesFrom = (usize, Vec<RawParticle>);
+
 /// [`Comm`] for threads sharing memory: mailboxes behind mutexes and a barrier.
 pub struct ThreadComm {
     n: usize,
@@ -125,6 +139,8 @@ pub struct ThreadComm {
     flags: Mutex<Vec<u8>>,
     values: Mutex<Vec<f64>>,
     mail: Vec<Mutex<Vec<GhostBatch>>>,
+    /// Per rank: the batches its peers sent it in a [`Comm::neighbour_exchange`].
+    states_mail: Vec<Mutex<Vec<StatesFrom>>>,
     gathered: Mutex<Vec<Vec<RawParticle>>>,
     words: Mutex<Vec<Vec<u64>>>,
 }
@@ -138,6 +154,7 @@ impl ThreadComm {
             flags: Mutex::new(vec![0; n]),
             values: Mutex::new(vec![0.0; n]),
             mail: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
+            states_mail: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             gathered: Mutex::new(vec![Vec::new(); n]),
             words: Mutex::new(vec![Vec::new(); n]),
         }
@@ -196,6 +213,27 @@ impl Comm for ThreadComm {
         self.barrier.wait();
         all[rank] = std::mem::take(&mut self.gathered.lock().expect("comm lock")[rank]);
         all
+    }
+    fn neighbour_exchange(
+        &self,
+        rank: usize,
+        peers: &[usize],
+        outgoing: Vec<Vec<RawParticle>>,
+    ) -> Vec<Vec<RawParticle>> {
+        for (&to, batch) in peers.iter().zip(outgoing) {
+            self.states_mail[to]
+                .lock()
+                .expect("comm lock")
+                .push((rank, batch));
+        }
+        self.barrier.wait();
+        let mut got = std::mem::take(&mut *self.states_mail[rank].lock().expect("comm lock"));
+        // The second barrier keeps a rank already in its next exchange from posting into
+        // a mailbox that has not been emptied yet.
+        self.barrier.wait();
+        got.sort_unstable_by_key(|(from, _)| *from);
+        debug_assert!(got.iter().map(|(from, _)| *from).eq(peers.iter().copied()));
+        got.into_iter().map(|(_, batch)| batch).collect()
     }
     fn all_gather_words(&self, rank: usize, mine: Vec<u64>) -> Vec<Vec<u64>> {
         self.words.lock().expect("comm lock")[rank] = mine;
@@ -300,6 +338,20 @@ fn near_slab(cuts: &[Cut], s: usize, z: i64, width: i64) -> bool {
     z >= lo && z <= hi
 }
 
+/// The ranks other than r whose slabs lie within `width` of slab r (ascending): those
+/// that can hold ghosts of r's particles or give r ghosts, and the only ones a refresh
+/// exchanges with. Symmetric: s is near r exactly when r is near s. Slab s holds heights
+/// cuts[s − 1].0 ..= cuts[s].0 (each end open at the first and last slab).
+pub fn near_ranks(cuts: &[Cut], r: usize, width: i64) -> Vec<usize> {
+    let lo = |s: usize| if s == 0 { i64::MIN } else { cuts[s - 1].0 };
+    let hi = |s: usize| cuts.get(s).map_or(i64::MAX, |c| c.0);
+    (0..=cuts.len())
+        .filter(|&s| {
+            s != r && lo(r) <= hi(s).saturating_add(width) && hi(r) >= lo(s).saturating_sub(width)
+        })
+        .collect()
+}
+
 impl Domain {
     /// Rank `rank`'s domain of the decomposition of `all` into `n` slabs of equal cost.
     pub fn build(
@@ -375,14 +427,19 @@ impl Domain {
     /// to their new owner with their springs, every ghost is dropped and the boundary
     /// layers are sent afresh, and each rank rebuilds its lists. What stays keeps its
     /// storage ([`World::retain_owned`]): a refresh copies only what moves and what the
-    /// other ranks need. When the slabs' costs have drifted more than [`IMBALANCE`]
-    /// apart, `Err` with this rank's particles after the migration (every particle is
-    /// then on exactly one rank): the caller rebalances from them.
+    /// other ranks need, and sends it only to the slabs near this one ([`near_ranks`]),
+    /// so what a rank receives does not grow with the rank count. When the slabs' costs
+    /// have drifted more than [`IMBALANCE`] apart, or a particle left for a slab that is
+    /// not near (it would have moved further than a ghost layer since the last refresh,
+    /// which the refresh criterion rules out), `Err` with this rank's particles after the
+    /// migration (every particle is then on exactly one rank): the caller rebalances from
+    /// them.
     fn migrate(&mut self, rank: usize, comm: &dyn Comm) -> Result<(), Vec<RawParticle>> {
         let n = comm.size();
         let width = ghost_width(self.world.plan());
         let cuts = std::mem::take(&mut self.cuts);
-        let near_others = |z: i64| (0..n).any(|s| s != rank && near_slab(&cuts, s, z, width));
+        let peers = near_ranks(&cuts, rank, width);
+        let near_others = |z: i64| peers.iter().any(|&s| near_slab(&cuts, s, z, width));
         // What leaves and what the others need of what stays, in one pass over the
         // springs while the lists still hold them; then only what stays is kept.
         let (pos, ids) = (&self.world.particles().pos, &self.world.particles().id);
@@ -395,16 +452,31 @@ impl Domain {
             let p = w.particles();
             owner(&cuts, p.pos[k][2], p.id[k]) == rank
         });
+        // Each migrant to its new owner; one bound for a slab that is not near stays
+        // here and makes every rank rebalance.
+        let mut to_peers = vec![Vec::new(); peers.len()];
+        let mut strays = Vec::new();
+        for p in leaving {
+            let to = owner(&cuts, p.pos[2], p.id);
+            match peers.binary_search(&to) {
+                Ok(i) => to_peers[i].push(p),
+                Err(_) => strays.push(p),
+            }
+        }
         let arriving: Vec<RawParticle> = comm
-            .all_gather(rank, leaving)
+            .neighbour_exchange(rank, &peers, to_peers)
             .into_iter()
             .flatten()
-            .filter(|p| owner(&cuts, p.pos[2], p.id) == rank)
             .collect();
         boundary.extend(arriving.iter().filter(|p| near_others(p.pos[2])).cloned());
-        self.world.add_states(arriving, []);
+        let stray = !strays.is_empty();
+        self.world
+            .add_states(arriving.into_iter().chain(strays), []);
         let load = self.world.owned_cost();
-        let words = comm.all_gather_words(rank, vec![self.world.owned_count() as u64, load]);
+        let words = comm.all_gather_words(
+            rank,
+            vec![self.world.owned_count() as u64, load, stray as u64],
+        );
         let total: u64 = words.iter().map(|w| w[0]).sum();
         let loads: Vec<u64> = words.iter().map(|w| w[1]).collect();
         let (lo, hi) = (
@@ -412,25 +484,28 @@ impl Domain {
             loads.iter().copied().max().unwrap_or(0),
         );
         let mean = loads.iter().sum::<u64>() as f64 / n as f64;
-        if (hi - lo) as f64 > IMBALANCE * mean + 16.0 {
+        if (hi - lo) as f64 > IMBALANCE * mean + 16.0 || words.iter().any(|w| w[2] != 0) {
             self.cuts = cuts;
             return Err(self.world.states());
         }
-        let by_owner: Vec<Vec<RawParticle>> = comm
-            .all_gather(rank, boundary)
-            .into_iter()
-            .enumerate()
-            .map(|(r, batch)| {
-                if r == rank {
-                    Vec::new()
-                } else {
-                    batch
-                        .into_iter()
-                        .filter(|p| near_slab(&cuts, rank, p.pos[2], width))
-                        .collect()
-                }
+        // The layer near each peer, in the order kept here (by owner, then storage).
+        let layers = peers
+            .iter()
+            .map(|&s| {
+                boundary
+                    .iter()
+                    .filter(|p| near_slab(&cuts, s, p.pos[2], width))
+                    .cloned()
+                    .collect()
             })
             .collect();
+        let mut by_owner: Vec<Vec<RawParticle>> = vec![Vec::new(); n];
+        for (&r, batch) in peers
+            .iter()
+            .zip(comm.neighbour_exchange(rank, &peers, layers))
+        {
+            by_owner[r] = batch;
+        }
         let from = by_owner.iter().map(Vec::len).collect();
         self.world.add_states([], by_owner.into_iter().flatten());
         self.world.force_rebuild();
@@ -988,5 +1063,48 @@ mod tests {
             .all(|p| near_slab(&cuts, 0, p.pos[2], width) && near_slab(&cuts, 1, p.pos[2], width)));
         all.reverse();
         assert_eq!(balanced_cuts(&all, 2), cuts);
+    }
+
+    #[test]
+    fn near_ranks_are_symmetric_and_hold_every_slab_a_particle_is_near() {
+        // Random cut sets (equal heights and thin slabs included) and widths: s is near r
+        // exactly when r is near s, and a particle anywhere in slab r's heights is near
+        // only slabs that near_ranks lists (so a refresh loses no ghost by sending only
+        // to them).
+        let mut rng = crate::rng::Rng(7);
+        for _ in 0..300 {
+            let n = 1 + (rng.next_u64() % 7) as usize;
+            let mut cuts: Vec<Cut> = (1..n)
+                .map(|_| ((rng.next_u64() % 40) as i64, (rng.next_u64() % 4) as u32))
+                .collect();
+            cuts.sort_unstable();
+            let width = (rng.next_u64() % 12) as i64;
+            let near: Vec<Vec<usize>> = (0..n).map(|r| near_ranks(&cuts, r, width)).collect();
+            for r in 0..n {
+                assert!(!near[r].contains(&r));
+                assert!(near[r].windows(2).all(|w| w[0] < w[1]));
+                for &s in &near[r] {
+                    assert!(
+                        near[s].contains(&r),
+                        "{cuts:?} w {width}: {s} near {r}, not back"
+                    );
+                }
+                for z in -20..60 {
+                    for id in 0..4 {
+                        if owner(&cuts, z, id) != r {
+                            continue;
+                        }
+                        for s in (0..n).filter(|&s| s != r) {
+                            if near_slab(&cuts, s, z, width) {
+                                assert!(
+                                    near[r].contains(&s),
+                                    "{cuts:?} w {width}: ({z}, {id}) of slab {r} is near {s}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 }

@@ -548,28 +548,43 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
             .join(", ")
     };
     // A run made before `cg_samples.csv` had the per-sample centre values, alone at its
-    // (D, f), gives a value without an interval: the courses are then only the points'
-    // order, not evidence.
-    let no_interval = per_d
-        .iter()
-        .flat_map(|c| c.phi.iter().chain(&c.pz).chain(&c.vz))
-        .any(|x| !x.2.is_finite());
+    // (D, f), gives a value without an interval: that D's courses would be only the
+    // points' order, not evidence, so it is listed and not judged.
     let mut lines = Vec::new();
     let mut shown = Vec::new();
+    let mut unjudged = Vec::new();
     for c in per_d {
-        let (phi, pz, vz) = (course(&c.phi), course(&c.pz), course(&c.vz));
         let freqs: Vec<String> = c.phi.iter().map(|x| x.0.to_string()).collect();
+        let judged = c
+            .phi
+            .iter()
+            .chain(&c.pz)
+            .chain(&c.vz)
+            .all(|x| x.2.is_finite());
+        let (phi, pz, vz) = (course(&c.phi), course(&c.pz), course(&c.vz));
+        let word = |k: Course| {
+            if judged {
+                format!(" ({})", k.word())
+            } else {
+                String::new()
+            }
+        };
         lines.push(format!(
-            "{:.2} d at f = {} Hz: φ {} ({}); P_z {} kg/(m² s) ({}); V_z {} m/s ({})",
+            "{:.2} d at f = {} Hz: φ {}{}; P_z {} kg/(m² s){}; V_z {} m/s{}{}",
             c.dd,
             freqs.join(", "),
             list(&c.phi, 3),
-            phi.word(),
+            word(phi),
             list(&c.pz, 1),
-            pz.word(),
+            word(pz),
             list(&c.vz, 3),
-            vz.word(),
+            word(vz),
+            if judged { "" } else { " (not judged)" },
         ));
+        if !judged {
+            unjudged.push(format!("{:.2} d", c.dd));
+            continue;
+        }
         shown.push(match (phi, pz, vz) {
             (Course::NonMonotonic, Course::NonMonotonic, v) if v != Course::NonMonotonic => {
                 Trend::Yes
@@ -579,8 +594,8 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
             _ => Trend::No,
         });
     }
-    let verdict = if no_interval {
-        "not evaluated: a single run at some (D, f) without per-sample orifice-centre values in fields/cg_samples.csv (made before they were written) gives no 95 % interval; rerun it or add a seed"
+    let judged = if shown.is_empty() {
+        "not evaluated: at every orifice some f has a single run without per-sample orifice-centre values in fields/cg_samples.csv (made before they were written), so no 95 % interval; rerun it or add a seed"
     } else if shown.iter().all(|&t| t == Trend::Yes) {
         "reproduced"
     } else if shown.iter().any(|&t| t == Trend::Yes || t == Trend::Partly) {
@@ -591,6 +606,14 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
         "not resolved or not reproduced (see the orifices)"
     } else {
         "not reproduced"
+    };
+    let verdict = if unjudged.is_empty() || shown.is_empty() {
+        judged.to_string()
+    } else {
+        format!(
+            "{judged} (not judged at {}: a value without an interval)",
+            unjudged.join(", ")
+        )
     };
     row(CLAIM, lines.join("; "), verdict)
 }
@@ -831,6 +854,22 @@ mod tests {
             claim.here
         );
         assert!(!claim.here.contains("NaN"), "{}", claim.here);
+        assert!(!claim.here.contains("monotonic"), "{}", claim.here);
+        // An orifice with intervals is judged beside one without, which is named.
+        let older = OrificeCentre {
+            dd: 6.0,
+            ..one_seed.clone()
+        };
+        let mixed = orifice_fields(&[paper.clone(), older]);
+        assert_eq!(
+            mixed.verdict,
+            "reproduced (not judged at 6.00 d: a value without an interval)"
+        );
+        assert!(
+            mixed.here.contains("(non-monotonic)") && mixed.here.ends_with("(not judged)"),
+            "{}",
+            mixed.here
+        );
         let monotonic = c(
             [0.29, 0.30, 0.31],
             [-300.0, -310.0, -320.0],

@@ -214,3 +214,55 @@ fn a_sphere_that_jumps_past_the_next_slab_makes_every_rank_rebalance() {
         par.refreshes
     );
 }
+
+/// Recycling on 4 slabs (each sphere out at the bottom comes back at the top, same id):
+/// the serial bits after every step, and an inserted sphere goes to the slab of its
+/// position, so the refreshes recycling causes move it nowhere and rebalance no more
+/// often than the same run without reinsertion. (Put on the first slab, each one would
+/// be bound for a slab that is not near and make every rank rebalance.)
+#[test]
+fn recycled_spheres_go_to_their_slab_without_rebalancing() {
+    use glam::DVec3;
+    use silodem_core::ParticleInit;
+    let start = silo();
+    let run = |recycle: bool| {
+        let mut serial = start.clone();
+        let mut par = Decomposed::new(&start, 4);
+        let (mut out_s, mut out_p) = (Vec::new(), Vec::new());
+        let mut recycled = 0usize;
+        for step in 0..TOTAL {
+            if step == FILL {
+                serial.set_plugged(false);
+                par.set_plugged(false);
+            }
+            serial.step().unwrap();
+            par.step().unwrap();
+            out_s.clear();
+            out_p.clear();
+            serial.remove_where(remove_below, &mut out_s);
+            par.remove_where(remove_below, &mut out_p);
+            assert_eq!(out_s.len(), out_p.len(), "step {step}");
+            if recycle {
+                for r in &out_s {
+                    // A row of 6 across the silo, rows 6 mm apart, above the bed.
+                    let (i, j) = (recycled % 6, recycled / 6);
+                    let at = DVec3::new(-0.015 + 0.006 * i as f64, 0.0, 0.32 + 0.006 * j as f64);
+                    let init = ParticleInit::at_rest(r.id, r.radius, at);
+                    serial.insert(&init).unwrap();
+                    par.insert(&init).unwrap();
+                    recycled += 1;
+                }
+            }
+            assert_eq!(par.state_hash(), serial.state_hash(), "step {step}");
+        }
+        (par.refreshes, par.rebalances, recycled)
+    };
+    let (_, plain, _) = run(false);
+    let (refreshes, rebalances, recycled) = run(true);
+    assert!(recycled >= 10, "only {recycled} spheres recycled");
+    assert!(
+        rebalances <= plain + 2,
+        "{rebalances} of {refreshes} refreshes rebalanced with {recycled} spheres recycled, \
+         {plain} without"
+    );
+}

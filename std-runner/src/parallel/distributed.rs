@@ -7,7 +7,8 @@
 //! equal unless the two compensated sums round apart, never seen in the tests).
 
 use super::wire;
-use super::{rank_step, Comm, Domain, RankTimes};
+use super::{owner, rank_step, Comm, Domain, RankTimes};
+use silodem_core::fixed::metres_to_lattice;
 use silodem_core::world::{hash_states, RawParticle, Removed};
 use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, World};
 
@@ -271,11 +272,13 @@ impl Distributed {
         self.count -= gone;
     }
 
-    /// Insert a particle (collective: every rank calls it with the same `init`). The
-    /// lowest rank whose storage does not hold the id (a particle removed this step
-    /// stays there, retired, until the next refresh) holds it until the next step's
-    /// refresh gives it to its slab. Refused, on every rank alike, when the id is owned
-    /// anywhere or when its values are out of range.
+    /// Insert a particle (collective: every rank calls it with the same `init`). The rank
+    /// whose slab owns its position holds it, unless that rank's storage holds the id (a
+    /// particle removed this step stays there, retired, until the next refresh): then the
+    /// lowest rank whose storage does not, until a refresh gives it to its slab (as a
+    /// stray, with every rank rebalancing, when that slab is not near). Refused, on
+    /// every rank alike, when the id is owned anywhere or when its values are out of
+    /// range.
     pub fn insert(&mut self, init: &ParticleInit) -> Result<(), ConfigError> {
         let w = &self.dom.world;
         let slot = w.slots_of(&[init.id])[0];
@@ -285,7 +288,11 @@ impl Distributed {
         ];
         let all = self.comm.all_gather_words(self.rank, mine);
         let in_use = all.iter().any(|f| f.first() == Some(&1));
-        let holder = all.iter().position(|f| f.get(1) == Some(&0));
+        let free = |r: usize| all[r].get(1) == Some(&0);
+        let slab = metres_to_lattice(init.position.z).map(|z| owner(&self.dom.cuts, z, init.id));
+        let holder = slab
+            .filter(|&r| r < all.len() && free(r))
+            .or_else(|| (0..all.len()).find(|&r| free(r)));
         let Some(holder) = holder.filter(|_| !in_use) else {
             return Err(ConfigError::new(
                 "particles.id",

@@ -28,7 +28,7 @@
 //! a [`Distributed`] and runs the same per-rank code ([`rank_step`]). What processes
 //! send each other is encoded by [`wire`].
 
-use silodem_core::fixed::POS_SCALE;
+use silodem_core::fixed::{metres_to_lattice, POS_SCALE};
 use silodem_core::world::{hash_states, GhostUpdate, RawParticle, Removed};
 use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Wall, World};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -232,7 +232,10 @@ impl Comm for ThreadComm {
         // a mailbox that has not been emptied yet.
         self.barrier.wait();
         got.sort_unstable_by_key(|(from, _)| *from);
-        debug_assert!(got.iter().map(|(from, _)| *from).eq(peers.iter().copied()));
+        assert!(
+            got.iter().map(|(from, _)| *from).eq(peers.iter().copied()),
+            "rank {rank}: the peers of a neighbour exchange must be symmetric"
+        );
         got.into_iter().map(|(_, batch)| batch).collect()
     }
     fn all_gather_words(&self, rank: usize, mine: Vec<u64>) -> Vec<Vec<u64>> {
@@ -430,10 +433,10 @@ impl Domain {
     /// other ranks need, and sends it only to the slabs near this one ([`near_ranks`]),
     /// so what a rank receives does not grow with the rank count. When the slabs' costs
     /// have drifted more than [`IMBALANCE`] apart, or a particle left for a slab that is
-    /// not near (it would have moved further than a ghost layer since the last refresh,
-    /// which the refresh criterion rules out), `Err` with this rank's particles after the
-    /// migration (every particle is then on exactly one rank): the caller rebalances from
-    /// them.
+    /// not near (it passed more than a ghost layer since the last refresh, or was inserted
+    /// on a rank other than its slab's because that rank still held its id retired),
+    /// `Err` with this rank's particles after the migration (every particle is then on
+    /// exactly one rank): the caller rebalances from them.
     fn migrate(&mut self, rank: usize, comm: &dyn Comm) -> Result<(), Vec<RawParticle>> {
         let n = comm.size();
         let width = ghost_width(self.world.plan());
@@ -939,7 +942,13 @@ impl Decomposed {
                 "an id not in use",
             ));
         }
-        self.domains[0].world.insert(init)?;
+        // Into the slab that owns its position, so the next refresh has nothing to move
+        // (given to another slab, it would migrate there, and from a slab that is not
+        // near as a stray that makes every rank rebalance: recycling inserts at the top
+        // what left at the bottom). A retired slot there may still hold the id.
+        let to = metres_to_lattice(init.position.z)
+            .map_or(0, |z| owner(&self.domains[0].cuts, z, init.id));
+        self.domains[to].world.insert(init)?;
         self.pending = true;
         Ok(())
     }

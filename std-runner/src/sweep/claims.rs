@@ -525,7 +525,9 @@ pub fn course(v: &[(f64, f64, f64)]) -> Course {
 /// and φ at the orifice larger at f = 0 and 1 Hz than at 0.3 Hz; the velocity changes
 /// less, monotonically), from the orifice-centre values of each large D. Per D: shown
 /// when φ and P_z are non-monotonic beyond the 95 % intervals ([`course`]) and V_z is
-/// not; reproduced when shown at every such D.
+/// not; reproduced when shown at every such D whose values all have intervals. A D with
+/// a value without one is listed, not judged, and the verdict names the orifices it
+/// covers.
 pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
     const CLAIM: &str = "large D: orifice φ and P_z non-monotonic in f, V_z monotonic";
     if per_d.is_empty() {
@@ -610,8 +612,14 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
     let verdict = if unjudged.is_empty() || shown.is_empty() {
         judged.to_string()
     } else {
+        let at: Vec<String> = per_d
+            .iter()
+            .map(|c| format!("{:.2} d", c.dd))
+            .filter(|d| !unjudged.contains(d))
+            .collect();
         format!(
-            "{judged} (not judged at {}: a value without an interval)",
+            "{judged} at {} (not judged at {}: a value without an interval)",
+            at.join(", "),
             unjudged.join(", ")
         )
     };
@@ -863,7 +871,7 @@ mod tests {
         let mixed = orifice_fields(&[paper.clone(), older]);
         assert_eq!(
             mixed.verdict,
-            "reproduced (not judged at 6.00 d: a value without an interval)"
+            "reproduced at 5.00 d (not judged at 6.00 d: a value without an interval)"
         );
         assert!(
             mixed.here.contains("(non-monotonic)") && mixed.here.ends_with("(not judged)"),

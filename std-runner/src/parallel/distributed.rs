@@ -7,8 +7,7 @@
 //! equal unless the two compensated sums round apart, never seen in the tests).
 
 use super::wire;
-use super::{owner, rank_step, Comm, Domain, RankTimes};
-use silodem_core::fixed::metres_to_lattice;
+use super::{rank_step, slab_of, Comm, Domain, RankTimes};
 use silodem_core::world::{hash_states, RawParticle, Removed};
 use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, World};
 
@@ -289,8 +288,7 @@ impl Distributed {
         let all = self.comm.all_gather_words(self.rank, mine);
         let in_use = all.iter().any(|f| f.first() == Some(&1));
         let free = |r: usize| all[r].get(1) == Some(&0);
-        let slab = metres_to_lattice(init.position.z).map(|z| owner(&self.dom.cuts, z, init.id));
-        let holder = slab
+        let holder = slab_of(&self.dom.cuts, init)
             .filter(|&r| r < all.len() && free(r))
             .or_else(|| (0..all.len()).find(|&r| free(r)));
         let Some(holder) = holder.filter(|_| !in_use) else {

@@ -329,6 +329,12 @@ pub fn owner(cuts: &[Cut], z: i64, id: u32) -> usize {
     cuts.partition_point(|&c| c <= (z, id))
 }
 
+/// The slab that owns a particle inserted as `init` (`None`: a position out of range,
+/// which the insertion refuses).
+fn slab_of(cuts: &[Cut], init: &ParticleInit) -> Option<usize> {
+    metres_to_lattice(init.position.z).map(|z| owner(cuts, z, init.id))
+}
+
 /// Whether a particle at height z lies within `width` of slab s's extent (the ghosts slab
 /// s needs: every candidate partner of its particles until the next refresh).
 fn near_slab(cuts: &[Cut], s: usize, z: i64, width: i64) -> bool {
@@ -946,8 +952,7 @@ impl Decomposed {
         // (given to another slab, it would migrate there, and from a slab that is not
         // near as a stray that makes every rank rebalance: recycling inserts at the top
         // what left at the bottom). A retired slot there may still hold the id.
-        let to = metres_to_lattice(init.position.z)
-            .map_or(0, |z| owner(&self.domains[0].cuts, z, init.id));
+        let to = slab_of(&self.domains[0].cuts, init).unwrap_or(0);
         self.domains[to].world.insert(init)?;
         self.pending = true;
         Ok(())

@@ -554,7 +554,7 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
     // points' order, not evidence, so it is listed and not judged.
     let mut lines = Vec::new();
     let mut shown = Vec::new();
-    let mut unjudged = Vec::new();
+    let (mut judged_at, mut unjudged) = (Vec::new(), Vec::new());
     for c in per_d {
         let freqs: Vec<String> = c.phi.iter().map(|x| x.0.to_string()).collect();
         let judged = c
@@ -587,6 +587,7 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
             unjudged.push(format!("{:.2} d", c.dd));
             continue;
         }
+        judged_at.push(format!("{:.2} d", c.dd));
         shown.push(match (phi, pz, vz) {
             (Course::NonMonotonic, Course::NonMonotonic, v) if v != Course::NonMonotonic => {
                 Trend::Yes
@@ -612,14 +613,9 @@ pub fn orifice_fields(per_d: &[OrificeCentre]) -> Claim {
     let verdict = if unjudged.is_empty() || shown.is_empty() {
         judged.to_string()
     } else {
-        let at: Vec<String> = per_d
-            .iter()
-            .map(|c| format!("{:.2} d", c.dd))
-            .filter(|d| !unjudged.contains(d))
-            .collect();
         format!(
             "{judged} at {} (not judged at {}: a value without an interval)",
-            at.join(", "),
+            judged_at.join(", "),
             unjudged.join(", ")
         )
     };

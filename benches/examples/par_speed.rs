@@ -64,11 +64,12 @@ fn main() {
             })
             .collect();
         println!(
-            "domains = {d}: {tp:.3} s  {:.3e} particle-steps/s  speedup {:.2}x  balance {:?}  refreshes {}  share of the time per rank {exch:?}  (hash equal to serial)",
+            "domains = {d}: {tp:.3} s  {:.3e} particle-steps/s  speedup {:.2}x  balance {:?}  refreshes {} (rebalances {})  share of the time per rank {exch:?}  (hash equal to serial)",
             serial.len() as f64 * steps as f64 / tp,
             ts / tp,
             par.balance(),
-            par.refreshes
+            par.refreshes,
+            par.rebalances
         );
         let mut with_ghost = 0;
         let mut total = 0;

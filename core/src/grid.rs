@@ -7,6 +7,7 @@
 //! late never changes a bit of the trajectory.
 
 use crate::fixed::POS_UNIT;
+use crate::world::{GHOST, RETIRED};
 use alloc::vec::Vec;
 
 /// Half-shell of neighbour cells (each unordered cell pair visited once).
@@ -99,11 +100,42 @@ impl NeighbourList {
         &self.order
     }
 
-    /// Build the pair list; `pos`, `radius` and `ids` must be in the order returned by
-    /// `sort`. Each pair is oriented lower id first (the orientation the contact law
-    /// computes in, so that both domains of a boundary pair get the same bits), decided
-    /// here once per build instead of in every step.
-    pub fn build_pairs(&mut self, pos: &[[i64; 3]], radius: &[f64], ids: &[u32], skin: f64) {
+    /// Build the pair list; `pos`, `radius`, `ids` and `flags` must be in the order
+    /// returned by `sort`. Each pair is oriented lower id first (the orientation the
+    /// contact law computes in, so that both domains of a boundary pair get the same
+    /// bits), decided here once per build instead of in every step.
+    ///
+    /// `flags` (a domain's ghost and retired bits, `None` when every particle is owned)
+    /// leaves out the pairs the force loop would skip: two ghosts (another domain owns
+    /// both) or a retired particle. A domain's ghost layer is one cutoff deep, so most
+    /// pairs within it join two ghosts; without them the list holds only pairs to
+    /// compute and the force loop need not read the flags.
+    pub fn build_pairs(
+        &mut self,
+        pos: &[[i64; 3]],
+        radius: &[f64],
+        ids: &[u32],
+        flags: Option<&[u8]>,
+        skin: f64,
+    ) {
+        match flags {
+            None => self.build_pairs_where(pos, radius, ids, skin, |_, _| true),
+            Some(f) => self.build_pairs_where(pos, radius, ids, skin, |a, b| {
+                (f[a] & f[b] & GHOST) == 0 && ((f[a] | f[b]) & RETIRED) == 0
+            }),
+        }
+    }
+
+    /// [`NeighbourList::build_pairs`] keeping the pairs within reach that `keep` accepts.
+    #[inline(always)]
+    fn build_pairs_where(
+        &mut self,
+        pos: &[[i64; 3]],
+        radius: &[f64],
+        ids: &[u32],
+        skin: f64,
+        keep: impl Fn(usize, usize) -> bool,
+    ) {
         self.pairs.clear();
         let oriented = |a: usize, b: usize| {
             if ids[a] < ids[b] {
@@ -119,7 +151,7 @@ impl NeighbourList {
             let dx = pos[a][0].wrapping_sub(pos[b][0]) as f64 * POS_UNIT;
             let dy = pos[a][1].wrapping_sub(pos[b][1]) as f64 * POS_UNIT;
             let dz = pos[a][2].wrapping_sub(pos[b][2]) as f64 * POS_UNIT;
-            dx * dx + dy * dy + dz * dz < r * r
+            dx * dx + dy * dy + dz * dz < r * r && keep(a, b)
         };
         for cz in 0..dims[2] {
             for cy in 0..dims[1] {

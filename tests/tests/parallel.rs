@@ -68,6 +68,19 @@ fn decomposition_equals_serial_after_every_step() {
                 h,
                 "{n} domains differ from serial at step {step}"
             );
+            if step % 250 == 0 {
+                // A domain lists no pair of two ghosts: their owners compute it (the list
+                // is built without them, so the force loop does not test for them).
+                for r in 0..n {
+                    let w = p.domain_world(r);
+                    let both = w
+                        .candidate_pairs()
+                        .iter()
+                        .filter(|[i, j]| w.is_ghost(*i as usize) && w.is_ghost(*j as usize))
+                        .count();
+                    assert_eq!(both, 0, "{n} domains, rank {r}, step {step}: ghost pairs");
+                }
+            }
             if step % 50 == 0 {
                 // The fill's settle test reads it: the same bits, not only close.
                 assert_eq!(

@@ -84,7 +84,9 @@ pub struct World {
     scratch_ids: Vec<(u32, u32)>,
     /// Candidate pairs that touch, from the first pass of the force loop.
     touching: Vec<u32>,
-    /// Whether any particle is a ghost or retired (the force loop checks flags only then).
+    /// Whether some candidate pair may join two ghosts or a retired particle (the force
+    /// loop checks flags only then): false after a build, which leaves such pairs out,
+    /// until a particle retires.
     special: bool,
     /// How many contacts the pair law evaluates at once: by default the widest the
     /// processor has (`crate::lanes::widest`); every width gives the same bits.

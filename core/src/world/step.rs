@@ -3,7 +3,7 @@
 
 use super::particles::each_array;
 use super::particles::Species;
-use super::{add3, rel_metres, to_f64_3, World, GHOST};
+use super::{add3, rel_metres, to_f64_3, World};
 use crate::error::StepError;
 use crate::fixed::{round_small, sqrt, POS_SCALE, STEP_LIMIT};
 use crate::grid::{apply_swaps, permutation_swaps};
@@ -41,13 +41,23 @@ impl World {
         let p = &mut self.p;
         each_array!(p, v => if !v.is_empty() { apply_swaps(v, s) });
         p.pos_at_build.copy_from_slice(&p.pos);
-        self.special = p.flags.iter().any(|f| *f != 0);
-        self.grid.build_pairs(&p.pos, &p.radius, &p.id, skin);
+        // A list built without the pairs the force loop skips (two ghosts, a retired
+        // particle) needs no flag checks until a particle retires (`World::retire`).
+        let flagged = p.flags.iter().any(|f| *f != 0);
+        self.grid.build_pairs(
+            &p.pos,
+            &p.radius,
+            &p.id,
+            flagged.then_some(&p.flags[..]),
+            skin,
+        );
+        self.special = false;
         // Wall candidates: a particle farther than a skin from a wall cannot reach it
         // before it has moved half a skin, which triggers the next build.
         self.grid.walls.clear();
         for k in 0..p.id.len() {
-            if p.flags[k] & GHOST != 0 {
+            // No ghost (its owner computes its walls) and no retired particle.
+            if p.flags[k] != 0 {
                 continue;
             }
             let rel = rel_metres(&p.pos[k], &self.origin);

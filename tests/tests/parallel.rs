@@ -3,8 +3,9 @@
 //! bottom, particles leaving through the orifice, migrating across slab boundaries and
 //! the boundaries moving to rebalance. Checkpoints cross between the two freely.
 
-use silodem::parallel::{cost, Decomposed};
+use silodem::parallel::Decomposed;
 use silodem::validate::{gas_in_cylinder, glass_config, paper_config, silo_walls, PAPER_RADIUS};
+use silodem_core::world::particle_cost;
 use silodem_core::{FrequencySchedule, Plan, World};
 
 fn silo() -> World {
@@ -113,7 +114,7 @@ fn decomposition_equals_serial_after_every_step() {
             // moves the cuts once the costs drift 5 % apart, and contacts come and go
             // between refreshes, so at an arbitrary step allow a quarter.
             let b: Vec<u64> = (0..n)
-                .map(|r| p.domain_world(r).states().iter().map(cost).sum())
+                .map(|r| p.domain_world(r).states().iter().map(particle_cost).sum())
                 .collect();
             let (lo, hi) = (*b.iter().min().unwrap(), *b.iter().max().unwrap());
             let mean = b.iter().sum::<u64>() as f64 / n as f64;

@@ -8,6 +8,18 @@ use crate::walls::Wall;
 use alloc::vec::Vec;
 use glam::DQuat;
 
+/// What a particle and a spring it owns cost a domain per step, in common units: the
+/// weights of the load a decomposition balances ([`particle_cost`], [`World::owned_cost`]).
+/// A particle pays its update and its candidate tests, a spring the contact law of its
+/// pair (about one per contact: the lower id or the particle against a wall keeps it).
+pub const COST_WEIGHTS: (u64, u64) = (1, 2);
+
+/// What `p` costs its domain per step ([`COST_WEIGHTS`]). Without friction there are no
+/// springs and this is the particle count.
+pub fn particle_cost(p: &RawParticle) -> u64 {
+    COST_WEIGHTS.0 + COST_WEIGHTS.1 * p.springs.len() as u64
+}
+
 /// What a ghost copy needs from its owner each step. No springs: both sides of a
 /// boundary pair hold the pair's spring in their own list slot and update it with the
 /// same bits; springs travel only when particles migrate (in [`RawParticle`]).
@@ -110,9 +122,9 @@ impl World {
         }
     }
 
-    /// What the owned particles cost a step, in the units of [`World::states`]' particles
-    /// without contacts: one each, and two per spring they own (contacts with higher ids
-    /// and with walls). The same sum as over [`World::states`], without building them.
+    /// What the owned particles cost a step, in the units of [`COST_WEIGHTS`]: each
+    /// particle, and each spring they own (contacts with higher ids and with walls). The
+    /// same sum as [`particle_cost`] over [`World::states`], without building them.
     pub fn owned_cost(&self) -> u64 {
         let springs = if !self.plan.models.tangential {
             0
@@ -125,7 +137,8 @@ impl World {
                 .filter(|(k, _)| self.p.flags[*k] == 0)
                 .count()
         };
-        (self.owned_count() + 2 * springs) as u64
+        let (particle, spring) = COST_WEIGHTS;
+        particle * self.owned_count() as u64 + spring * springs as u64
     }
 
     /// Number of owned (neither ghost nor retired) particles.

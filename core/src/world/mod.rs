@@ -25,7 +25,7 @@ mod particles;
 mod springs;
 mod step;
 
-pub use decomposition::GhostUpdate;
+pub use decomposition::{particle_cost, GhostUpdate, COST_WEIGHTS};
 pub use forces::{pair_overlap, ContactRecord};
 pub use hash::hash_states;
 use particles::PairTable;

@@ -16,7 +16,7 @@
 //! springs ([`World::retain_owned`]), the arrivals and new ghosts are added
 //! ([`World::add_states`]) and the lists are built again — no rank gathers every particle
 //! and none copies its own, and each sends only to the slabs near its own ([`near_ranks`]).
-//! Only when the slabs' costs ([`cost`]: particles and their
+//! Only when the slabs' costs ([`particle_cost`]: particles and their
 //! contacts) have drifted more than [`IMBALANCE`] apart do the cuts move (every rank then
 //! gathers every state and cuts equal costs). A cut is a (z, id) pair, not a height alone:
 //! a particle is below it when its (z, id) sorts before, so a layer of spheres at one
@@ -29,7 +29,7 @@
 //! send each other is encoded by [`wire`].
 
 use silodem_core::fixed::{metres_to_lattice, POS_SCALE};
-use silodem_core::world::{hash_states, GhostUpdate, RawParticle, Removed};
+use silodem_core::world::{hash_states, particle_cost, GhostUpdate, RawParticle, Removed};
 use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Wall, World};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -290,11 +290,14 @@ pub fn ghost_width(plan: &Plan) -> i64 {
 /// hundreds of particles at one z, on one side: (z, id) splits it.
 pub type Cut = (i64, u32);
 
-/// The cuts of `n` slabs of (nearly) equal [`cost`] of `all` (any order): slab r owns
+/// The cuts of `n` slabs of (nearly) equal [`particle_cost`] of `all` (any order): slab r owns
 /// the particles with cuts[r − 1] ≤ (z, id) < cuts[r] ([`owner`]). They depend only on
 /// the states, so every rank computes the same ones.
 pub fn balanced_cuts(all: &[RawParticle], n: usize) -> Vec<Cut> {
-    let mut z: Vec<(i64, u32, u64)> = all.iter().map(|p| (p.pos[2], p.id, cost(p))).collect();
+    let mut z: Vec<(i64, u32, u64)> = all
+        .iter()
+        .map(|p| (p.pos[2], p.id, particle_cost(p)))
+        .collect();
     z.sort_unstable();
     let total: u64 = z.iter().map(|e| e.2).sum();
     let mut cuts = Vec::with_capacity(n.saturating_sub(1));
@@ -312,16 +315,6 @@ pub fn balanced_cuts(all: &[RawParticle], n: usize) -> Vec<Cut> {
         cuts.push(it.peek().map_or((i64::MAX, u32::MAX), |e| (e.0, e.1)));
     }
     cuts
-}
-
-/// What a particle costs its domain per step, in units of a particle without contacts:
-/// its own update and candidate tests (1) and, for each contact it keeps the spring of
-/// (about one per pair contact: the lower id keeps it), the contact law (2). Slabs cut
-/// to equal cost put fewer particles where the bed is dense (the orifice region) and
-/// more where they fly apart (the fill's rain). Without friction (no springs), the
-/// particle count.
-pub fn cost(p: &RawParticle) -> u64 {
-    1 + 2 * p.springs.len() as u64
 }
 
 /// The slab that owns particle `id` at height z (lattice steps).
@@ -525,7 +518,7 @@ impl Domain {
     }
 }
 
-/// Largest spread of the slabs' [`cost`], as a fraction of the mean, that a refresh keeps
+/// Largest spread of the slabs' [`particle_cost`], as a fraction of the mean, that a refresh keeps
 /// the slabs' cuts for (beyond, it moves them to balance the costs).
 const IMBALANCE: f64 = 0.05;
 
@@ -1038,13 +1031,13 @@ mod tests {
         // each above (cost 5 each): the two slabs split the cost, not the count.
         let mut all: Vec<RawParticle> = (0..10).map(|k| at(k, k as i64, 0)).collect();
         all.extend((10..15).map(|k| at(k, k as i64, 2)));
-        let total: u64 = all.iter().map(cost).sum();
+        let total: u64 = all.iter().map(particle_cost).sum();
         assert_eq!(total, 10 + 5 * 5);
         let cuts = balanced_cuts(&all, 2);
         let below: u64 = all
             .iter()
             .filter(|p| owner(&cuts, p.pos[2], p.id) == 0)
-            .map(cost)
+            .map(particle_cost)
             .sum();
         // The lower slab takes particles while its cost stays within half (17): the ten
         // light ones and one dense one (15); the cut is at the second dense particle.

@@ -60,7 +60,8 @@ impl Trade {
     /// Per Y: (Y, deviation of the pooled Q from the stiffest Y's, its 95 % half-width).
     pub fn pooled_q_deviation(&self) -> Vec<(f64, f64, f64)> {
         let pooled = self.pooled_q();
-        let Some(&(_, q0, c0, _)) = pooled.first() else {
+        // The stiffest Y, wherever `--youngs` listed it.
+        let Some(&(_, q0, c0, _)) = pooled.iter().max_by(|a, b| a.0.total_cmp(&b.0)) else {
             return Vec::new();
         };
         pooled
@@ -127,4 +128,41 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
         .collect();
     front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
     front
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::Summary;
+
+    /// A point of Young's modulus `y` whose one discharge has Q = `q` ± `c` kg/s.
+    fn point(y: f64, q: f64, c: f64) -> TradePoint {
+        let mut s: Summary = serde_json::from_str(include_str!(
+            "../../../results/trade-long/runs/Y=3e9_k=25/summary.json"
+        ))
+        .expect("a committed trade summary");
+        s.flow_rate_kg_per_s = Some(q);
+        s.flow_rate_ci95_kg_per_s = Some(c);
+        TradePoint {
+            youngs: y,
+            divisor: 25.0,
+            dt: 1e-5,
+            discharges: vec![s],
+            ..TradePoint::default()
+        }
+    }
+
+    #[test]
+    fn pooled_deviations_are_from_the_stiffest_y_in_any_order() {
+        // Softer Y listed first (`--youngs 3e7,3e9`): the reference is still 3e9.
+        let t = Trade {
+            points: vec![point(3e7, 0.0835, 0.0014), point(3e9, 0.0866, 0.0017)],
+        };
+        let d = t.pooled_q_deviation();
+        assert_eq!(d.len(), 2);
+        assert_eq!((d[0].0, d[1].0), (3e7, 3e9));
+        assert_eq!(d[1].1, 0.0);
+        assert!((d[0].1 - (0.0835 / 0.0866 - 1.0)).abs() < 1e-12, "{d:?}");
+        assert_eq!(t.reference().map(|p| p.youngs), Some(3e9));
+    }
 }

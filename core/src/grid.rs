@@ -7,7 +7,7 @@
 //! late never changes a bit of the trajectory.
 
 use crate::fixed::POS_UNIT;
-use crate::world::{GHOST, RETIRED};
+use crate::world::pair_computed;
 use alloc::vec::Vec;
 
 /// Half-shell of neighbour cells (each unordered cell pair visited once).
@@ -120,9 +120,9 @@ impl NeighbourList {
     ) {
         match flags {
             None => self.build_pairs_where(pos, radius, ids, skin, |_, _| true),
-            Some(f) => self.build_pairs_where(pos, radius, ids, skin, |a, b| {
-                (f[a] & f[b] & GHOST) == 0 && ((f[a] | f[b]) & RETIRED) == 0
-            }),
+            Some(f) => {
+                self.build_pairs_where(pos, radius, ids, skin, |a, b| pair_computed(f[a], f[b]))
+            }
         }
     }
 

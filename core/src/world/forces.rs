@@ -3,7 +3,7 @@
 
 use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
-use super::{rel_metres, World, GHOST, RETIRED};
+use super::{pair_computed, rel_metres, World};
 use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
 use crate::error::StepError;
 use crate::history::WALL_KEY;
@@ -304,10 +304,7 @@ fn scan<const SPECIAL: bool, const UNIFORM: bool, const TANGENTIAL: bool>(
         if a >= n || b >= n {
             unreachable!("candidate pairs index storage");
         }
-        let computed = !SPECIAL || {
-            let (fa, fb) = (flags[a], flags[b]);
-            (fa & fb & GHOST) == 0 && ((fa | fb) & RETIRED) == 0
-        };
+        let computed = !SPECIAL || pair_computed(flags[a], flags[b]);
         // d(a, b) = −d(b, a) exactly, so d² has the bits of the oriented pair's.
         let rsum = if UNIFORM {
             two_r

@@ -51,6 +51,14 @@ pub const GHOST: u8 = 1;
 /// [`Particles::flags`] bit: retired (removed, awaiting the decomposition's refresh).
 pub const RETIRED: u8 = 2;
 
+/// Whether a domain computes the pair of particles with flags `fa` and `fb`: not when
+/// both are ghosts (their owner computes it) nor when either is retired. The pair list's
+/// build leaves the others out with it, and the force loop tests it after a retirement.
+#[inline(always)]
+pub(crate) fn pair_computed(fa: u8, fb: u8) -> bool {
+    (fa & fb & GHOST) == 0 && ((fa | fb) & RETIRED) == 0
+}
+
 /// A DEM world: the serial reference.
 #[derive(Clone, Debug)]
 pub struct World {

@@ -62,6 +62,7 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
                     plugged: orifice == 0.0,
                 }),
                 rotation: Some(FrequencySchedule::Constant(f)),
+                translation: None,
                 material: 0,
             },
         ],

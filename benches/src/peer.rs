@@ -86,6 +86,7 @@ impl Setup {
                     }),
                     rotation: (self.frequency != 0.0)
                         .then_some(FrequencySchedule::Constant(self.frequency)),
+                    translation: None,
                     material: 0,
                 },
             ],

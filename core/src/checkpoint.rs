@@ -5,10 +5,14 @@
 //! Layout (all little-endian):
 //! `magic "SILODEMK" | version u32 | config fingerprint u64 | force bits i32 | torque
 //! bits i32 | steps u64 | walls u32 |
-//! per wall: plugged u8, rotation tag u8, 3 × f64 | flags u8 (bit0 orientation, bit1
-//! springs) | particles u64 | per particle: id u32, material u16, radius f64, pos 3×i64,
-//! mom 3×i64, ang 3×i64, force 3×i64, torque 3×i64, [quat 4×f64], [springs: n u32,
-//! n × (key u32, ξ 3×f64), sorted by key] | extra length u64 | extra bytes | checksum u64`.
+//! per wall: plugged u8, rotation tag u8 (bit 7: a translation follows), 3 × f64,
+//! [translation: kind u8, 7 × f64] | flags u8 (bit0 orientation, bit1
+//! springs, bit2 float sums, bit3 wall features) | particles u64 | per particle: id u32,
+//! material u16, radius f64, pos 3×i64, mom 3×i64, ang 3×i64, force 3×i64, torque 3×i64,
+//! [quat 4×f64], [springs: n u32, n × (key u32, [feature u32], ξ 3×f64), sorted by
+//! (key, feature)] | extra length u64 | extra bytes | checksum u64`. A scene without
+//! multi-feature walls writes no feature, and one without a translating wall no
+//! translation, so its images are those of earlier builds.
 //!
 //! Version 3 (this one) came with the `i64` momenta and sums in units the plan chooses per
 //! scene ([`crate::fixed::Units`], stored so that a plan with other units is refused).
@@ -25,12 +29,61 @@ use crate::hash::StateHasher;
 use crate::history::Spring;
 use crate::material::ContactModel;
 use crate::plan::Plan;
-use crate::walls::{FrequencySchedule, WallShape};
+use crate::walls::{FrequencySchedule, Translation, WallShape};
 use crate::world::{RawParticle, World};
 use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
 use glam::{DQuat, DVec3};
+
+/// The flags byte: bit 0 orientation, bit 1 springs, bit 2 float sums, bit 3 wall
+/// features on springs (each spring then carries its feature after its key).
+fn flags(models: &crate::plan::Models, float: bool) -> u8 {
+    models.orientation as u8
+        | (models.tangential as u8) << 1
+        | (float as u8) << 2
+        | (models.wall_features as u8) << 3
+}
+
+/// Bit of a wall's rotation tag that says a translation record follows.
+const TRANSLATES: u8 = 0x80;
+
+/// A translation as a kind byte and seven words (unused words 0).
+fn translation_words(m: Translation) -> (u8, [f64; 7]) {
+    match m {
+        Translation::Linear {
+            velocity: [x, y, z],
+            start,
+            stop,
+        } => (1, [x, y, z, start, stop, 0.0, 0.0]),
+        Translation::Vibration {
+            amplitude,
+            frequency,
+            direction: [x, y, z],
+            start,
+            stop,
+        } => (2, [amplitude, frequency, x, y, z, start, stop]),
+    }
+}
+
+/// The inverse of [`translation_words`]; `None` for an unknown kind.
+fn translation_of(kind: u8, w: [f64; 7]) -> Option<Translation> {
+    match kind {
+        1 => Some(Translation::Linear {
+            velocity: [w[0], w[1], w[2]],
+            start: w[3],
+            stop: w[4],
+        }),
+        2 => Some(Translation::Vibration {
+            amplitude: w[0],
+            frequency: w[1],
+            direction: [w[2], w[3], w[4]],
+            start: w[5],
+            stop: w[6],
+        }),
+        _ => None,
+    }
+}
 
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"SILODEMK";
@@ -241,15 +294,20 @@ impl World {
                     frequency,
                 }) => (3, start, end, frequency),
             };
-            w.u8(tag);
+            let moving = wall.translation.map(translation_words);
+            w.u8(tag | if moving.is_some() { TRANSLATES } else { 0 });
             w.f64(a);
             w.f64(b);
             w.f64(c);
+            if let Some((kind, words)) = moving {
+                w.u8(kind);
+                for x in words {
+                    w.f64(x);
+                }
+            }
         }
         let models = self.plan().models;
-        w.u8(models.orientation as u8
-            | ((models.tangential as u8) << 1)
-            | (self.float_mode() as u8) << 2);
+        w.u8(flags(&models, self.float_mode()));
         w.u64(self.owned_count() as u64);
         for r in self.states() {
             w.u32(r.id);
@@ -272,6 +330,9 @@ impl World {
                 w.u32(r.springs.len() as u32);
                 for s in &r.springs {
                     w.u32(s.key);
+                    if models.wall_features {
+                        w.u32(s.feature);
+                    }
                     w.f64(s.xi.x);
                     w.f64(s.xi.y);
                     w.f64(s.xi.z);
@@ -329,8 +390,22 @@ impl World {
         let mut world = World::empty(plan);
         for wi in 0..n_walls {
             let plugged = r.u8()?;
-            let tag = r.u8()?;
+            let tagged = r.u8()?;
             let (a, b, c) = (r.f64()?, r.f64()?, r.f64()?);
+            let translation =
+                if tagged & TRANSLATES != 0 {
+                    let kind = r.u8()?;
+                    let mut words = [0.0; 7];
+                    for x in words.iter_mut() {
+                        *x = r.f64()?;
+                    }
+                    Some(translation_of(kind, words).ok_or_else(|| {
+                        invalid(alloc::format!("wall {wi} translation kind {kind}"))
+                    })?)
+                } else {
+                    None
+                };
+            let tag = tagged & !TRANSLATES;
             let rotation = match tag {
                 0 => None,
                 1 => Some(FrequencySchedule::Constant(a)),
@@ -355,12 +430,13 @@ impl World {
             world
                 .set_wall_rotation(wi, rotation)
                 .map_err(|e| invalid(alloc::format!("{e}")))?;
+            world
+                .set_wall_translation(wi, translation)
+                .map_err(|e| invalid(alloc::format!("{e}")))?;
         }
         let flags = r.u8()?;
         let float = world.plan().accumulation == crate::plan::Accumulation::Float;
-        if flags
-            != (models.orientation as u8 | ((models.tangential as u8) << 1) | (float as u8) << 2)
-        {
+        if flags != self::flags(&models, float) {
             return Err(CheckpointError::SceneMismatch);
         }
         let n = r.u64()?;
@@ -402,15 +478,17 @@ impl World {
                 if count > (body.len() - r.at) / 28 {
                     return Err(CheckpointError::Truncated);
                 }
-                let mut keys: Vec<u32> = Vec::with_capacity(count);
+                let mut keys: Vec<u64> = Vec::with_capacity(count);
                 for _ in 0..count {
                     let key = r.u32()?;
+                    let feature = if models.wall_features { r.u32()? } else { 0 };
                     let xi = DVec3::new(r.f64()?, r.f64()?, r.f64()?);
                     if !xi.is_finite() {
                         return Err(invalid(alloc::format!("particle {id} spring")));
                     }
-                    keys.push(key);
-                    springs.push(Spring { key, xi });
+                    let s = Spring { key, feature, xi };
+                    keys.push(s.sort_key());
+                    springs.push(s);
                 }
                 keys.sort_unstable();
                 if keys.windows(2).any(|w| w[0] == w[1]) {
@@ -418,7 +496,7 @@ impl World {
                         "particle {id} has two springs with one key"
                     )));
                 }
-                springs.sort_unstable_by_key(|s| s.key);
+                springs.sort_unstable_by_key(Spring::sort_key);
             }
             seen.push(id);
             world.push_raw(RawParticle {

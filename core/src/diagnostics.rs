@@ -57,10 +57,10 @@ impl World {
             pg.add(-m * g.dot(self.position(k)));
             let rel = self.relative_position(k);
             for (wi, wall) in self.walls().iter().enumerate() {
-                if let Some(c) = wall.touch(rel, p.radius[k], &self.wall_frames()[wi]) {
+                wall.contacts(rel, p.radius[k], &self.wall_frames()[wi], |_, c| {
                     let law = &plan.wall_laws[wi * nm + p.material[k] as usize];
                     el.add(hertz_elastic_energy(law.youngs, p.radius[k], c.overlap));
-                }
+                });
             }
         }
         for &[a, b] in self.candidate_pairs() {
@@ -139,11 +139,11 @@ impl World {
         for k in 0..self.len() {
             let rel = self.relative_position(k);
             for (wi, wall) in self.walls().iter().enumerate() {
-                if let Some(c) = wall.touch(rel, p.radius[k], &self.wall_frames()[wi]) {
+                wall.contacts(rel, p.radius[k], &self.wall_frames()[wi], |_, c| {
                     if c.overlap / p.radius[k] > worst {
                         worst = c.overlap / p.radius[k];
                     }
-                }
+                });
             }
         }
         worst

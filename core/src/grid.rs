@@ -35,6 +35,10 @@ pub struct NeighbourList {
     /// Wall candidates as (storage index, wall index): the particles within a skin of
     /// a wall surface at build time, in storage then wall order.
     pub walls: Vec<[u32; 2]>,
+    /// The feature of each wall candidate (`walls[q]` touches feature `wall_features[q]`
+    /// of its wall), kept only when some wall has several ([`crate::Models::wall_features`];
+    /// empty otherwise: every candidate is feature 0).
+    pub wall_features: Vec<u32>,
     /// Number of builds so far.
     pub builds: u64,
     cell_start: Vec<u32>,

@@ -27,6 +27,8 @@ pub const WALL_KEY: u32 = 0xFFFF_0000;
 pub struct Spring {
     /// Partner: the other particle's id, or `WALL_KEY + wall index`.
     pub key: u32,
+    /// The wall's feature (`walls::Shape::near`); 0 for pairs and for walls with one.
+    pub feature: u32,
     /// Tangential displacement ξ, m.
     pub xi: DVec3,
 }
@@ -53,6 +55,16 @@ pub struct History {
     fill: Vec<u32>,
 }
 
+impl Spring {
+    /// The order springs are stored, hashed and checkpointed in: by partner key, then
+    /// feature. As one word, the key in the low half: for feature 0 the word is the key,
+    /// so a scene without multi-feature walls hashes what it always did.
+    #[inline]
+    pub fn sort_key(&self) -> u64 {
+        self.key as u64 | (self.feature as u64) << 32
+    }
+}
+
 impl History {
     /// Bucket `springs` (owner slot, spring) by owner slot for [`History::take`], for
     /// `n` slots. Order inside a bucket does not matter (lookups are by key).
@@ -72,6 +84,7 @@ impl History {
             self.start[n] as usize,
             Spring {
                 key: 0,
+                feature: 0,
                 xi: DVec3::ZERO,
             },
         );
@@ -82,13 +95,13 @@ impl History {
         }
     }
 
-    /// The bucketed spring of owner `slot` with partner `key`, if any.
+    /// The bucketed spring of owner `slot` with partner `key` at `feature`, if any.
     #[inline]
-    pub(crate) fn take(&self, slot: usize, key: u32) -> Option<DVec3> {
+    pub(crate) fn take(&self, slot: usize, key: u32, feature: u32) -> Option<DVec3> {
         let (s, e) = (self.start[slot] as usize, self.start[slot + 1] as usize);
         self.bucket[s..e]
             .iter()
-            .find(|b| b.key == key)
+            .find(|b| b.key == key && b.feature == feature)
             .map(|b| b.xi)
     }
 

@@ -64,5 +64,8 @@ pub use diagnostics::Energies;
 pub use error::{ConfigError, StepError};
 pub use material::{ContactModel, Material, PairLaw};
 pub use plan::{Accumulation, Models, Plan, TimeScales};
-pub use walls::{BottomPlate, Cylinder, FrequencySchedule, Plane, Wall, WallShape};
+pub use walls::{
+    BottomPlate, Cone, Cylinder, FrequencySchedule, Hole, HolePlate, Mesh, Plane, Translation,
+    Wall, WallShape,
+};
 pub use world::World;

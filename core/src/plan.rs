@@ -6,7 +6,7 @@ use crate::config::{Config, ParticleInit};
 use crate::error::ConfigError;
 use crate::fixed::{Units, POS_LIMIT_M, VELOCITY_HEADROOM, WEIGHT_RESOLUTION_BITS};
 use crate::material::{ContactModel, PairLaw};
-use crate::walls::WallShape;
+use crate::walls::{Wall, WallContext};
 use alloc::format;
 use alloc::vec::Vec;
 use core::f64::consts::PI;
@@ -28,10 +28,20 @@ pub struct Models {
     pub tangential: bool,
     /// Rotational integration (torques exist only with friction).
     pub rotation: bool,
-    /// Wall surface velocities (some wall rotates).
+    /// Wall surface velocities (some wall rotates or translates).
     pub wall_velocity: bool,
+    /// Wall translations (some wall translates): the sphere is taken into the wall's
+    /// place before the contact, and a wall's displacement since the last neighbour
+    /// build counts like a particle's.
+    pub wall_translation: bool,
+    /// Whether a turning wall's candidates depend on its angle (a turning mesh): the
+    /// world then rebuilds them once it has turned half a skin at its farthest point.
+    pub wall_pose: bool,
     /// Orientation quaternions.
     pub orientation: bool,
+    /// Feature numbers on wall candidates and springs (some wall can touch a sphere at
+    /// several features at once: `walls::Shape::multi_feature`).
+    pub wall_features: bool,
 }
 
 /// Time scales of the contact law, s.
@@ -305,9 +315,13 @@ impl Plan {
                 ));
             }
         }
-        // Walls validate themselves (walls/*.rs): cylinders first, because a bottom's
-        // orifice must fit inside the narrowest one.
-        let mut cylinder_radius = f64::INFINITY;
+        // Walls validate themselves (walls/*.rs): confining walls (cylinders) first,
+        // because an opening of another wall must fit inside the narrowest one.
+        let mut ctx = WallContext {
+            r_max,
+            confining_radius: f64::INFINITY,
+            margin: if c.skin > 0.0 { c.skin } else { 0.4 * r_min },
+        };
         for (w, wall) in c.walls.iter().enumerate() {
             if wall.material as usize >= n {
                 return Err(ConfigError::new(
@@ -316,15 +330,15 @@ impl Plan {
                     format!("an index below {n}"),
                 ));
             }
-            if let WallShape::Cylinder(cyl) = &wall.shape {
-                cyl.validate(w, r_max)?;
-                if cyl.radius < cylinder_radius {
-                    cylinder_radius = cyl.radius;
+            if let Some(radius) = wall.shape.confining_radius() {
+                wall.shape.validate(w, &ctx)?;
+                if radius < ctx.confining_radius {
+                    ctx.confining_radius = radius;
                 }
             }
         }
         for (w, wall) in c.walls.iter().enumerate() {
-            wall.validate(w, cylinder_radius)?;
+            wall.validate(w, &ctx)?;
         }
 
         let mut laws = Vec::with_capacity(n * n);
@@ -346,8 +360,14 @@ impl Plan {
         let models = Models {
             tangential,
             rotation: tangential,
-            wall_velocity: c.walls.iter().any(|w| w.rotation.is_some()),
+            wall_velocity: c.walls.iter().any(Wall::moves),
+            wall_translation: c.walls.iter().any(|w| w.translation.is_some()),
+            wall_pose: c
+                .walls
+                .iter()
+                .any(|w| w.rotation.is_some() && w.shape.posed().is_some()),
             orientation: c.track_orientation,
+            wall_features: c.walls.iter().any(|w| w.shape.multi_feature()),
         };
 
         // Time scales for the worst case among the materials present.

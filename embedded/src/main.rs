@@ -8,7 +8,8 @@
 //!
 //! Output, one line per checkpoint, then a final line:
 //! ```text
-//! silodem-embedded hash <steps> <16 hex digits>
+//! silodem-embedded hash <steps> <16 hex digits>       (the reference scene)
+//! silodem-embedded mesh-hash <steps> <16 hex digits>  (the scene with a mesh)
 //! silodem-embedded done
 //! ```
 
@@ -45,20 +46,24 @@ fn main() -> ! {
         // SAFETY: called once, before any allocation; HEAP_MEM is used only by the heap.
         unsafe { HEAP.init(core::ptr::addr_of_mut!(HEAP_MEM) as usize, HEAP_SIZE) }
     }
-    let mut world = match scene::world() {
-        Ok(w) => w,
-        Err(e) => fail("scene", &e),
-    };
-    for target in scene::CHECKPOINTS {
-        let todo = target - world.steps();
-        if let Err(e) = world.run(todo) {
-            fail("step", &e);
+    // The reference scene, then the same with a mesh wall.
+    for (kind, world) in [("hash", scene::world()), ("mesh-hash", scene::mesh_world())] {
+        let mut world = match world {
+            Ok(w) => w,
+            Err(e) => fail("scene", &e),
+        };
+        for target in scene::CHECKPOINTS {
+            let todo = target - world.steps();
+            if let Err(e) = world.run(todo) {
+                fail("step", &e);
+            }
+            hprintln!(
+                "silodem-embedded {} {} {:016x}",
+                kind,
+                world.steps(),
+                world.state_hash()
+            );
         }
-        hprintln!(
-            "silodem-embedded hash {} {:016x}",
-            world.steps(),
-            world.state_hash()
-        );
     }
     hprintln!("silodem-embedded done");
     debug::exit(debug::EXIT_SUCCESS);

@@ -12,13 +12,34 @@
 //! cylinder of radius 2.5 cm; friction on and orientations tracked, so the run exercises pair and wall
 //! contacts, the rim, tangential springs, the rotating-wall frame (libm `sincos`) and the
 //! quaternion integration.
+//!
+//! A second scene, [`mesh_world`], is the same with a small pyramid given as a triangle
+//! mesh over the orifice (the spheres fall onto its faces, edges and apex), so the mesh
+//! path is compared across platforms too.
 
 use alloc::vec::Vec;
 use glam::DVec3;
+use silodem_core::walls::Kinematics;
 use silodem_core::{
-    BottomPlate, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Material,
+    BottomPlate, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Material, Mesh,
     ParticleInit, Plan, Wall, WallShape, World,
 };
+
+/// The pyramid of [`mesh_world`]: four faces over a base 6 mm square at the plate,
+/// centred at (3.1, 3.1) mm (between four columns of the lattice, over the orifice), the
+/// apex 6 mm up. Every corner is a short decimal, so its f64 is the same everywhere.
+pub fn pyramid() -> Wall {
+    let (cx, cy, h, top) = (0.0031, 0.0031, 0.003, 0.006);
+    let base = [
+        [cx - h, cy - h, 0.0],
+        [cx + h, cy - h, 0.0],
+        [cx + h, cy + h, 0.0],
+        [cx - h, cy + h, 0.0],
+    ];
+    let apex = [cx, cy, top];
+    let faces: Vec<[[f64; 3]; 3]> = (0..4).map(|k| [base[k], base[(k + 1) % 4], apex]).collect();
+    Wall::fixed(WallShape::Mesh(Mesh::new(&faces)))
+}
 
 /// Steps at which the state hash is compared (the last one is the end of the run).
 pub const CHECKPOINTS: [u64; 3] = [0, 1000, 3000];
@@ -61,6 +82,7 @@ pub fn config() -> Config {
                 end: 0.002,
                 frequency: 5.0,
             }),
+            translation: None,
             material: 0,
         },
     ];
@@ -132,5 +154,23 @@ pub fn particles() -> Vec<ParticleInit> {
 pub fn world() -> Result<World, ConfigError> {
     let particles = particles();
     let plan = Plan::for_particles(config(), &particles)?;
+    World::new(plan, &particles)
+}
+
+/// The world of the second scene at step 0: [`config`] with the [`pyramid`] as a third
+/// wall, [`particles`] less the four that would start on it.
+pub fn mesh_world() -> Result<World, ConfigError> {
+    let pyramid = pyramid();
+    let particles: Vec<ParticleInit> = particles()
+        .into_iter()
+        .filter(|p| {
+            let mut free = true;
+            pyramid.contacts(p.position, p.radius, &Kinematics::REST, |_, _| free = false);
+            free
+        })
+        .collect();
+    let mut config = config();
+    config.walls.push(pyramid);
+    let plan = Plan::for_particles(config, &particles)?;
     World::new(plan, &particles)
 }

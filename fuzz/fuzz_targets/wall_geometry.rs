@@ -1,6 +1,11 @@
 //! Wall and rim geometry: for any sphere and any bottom plate (orifice size, offset,
-//! angle, plug) or cylinder, a reported contact has a unit normal, an overlap in (0, r],
-//! and a contact point on the wall surface (on the plate outside the hole, or on the rim).
+//! angle, plug), cylinder, cone (a hopper) or plate with a circular hole and a slot, a
+//! reported contact has a unit normal, an overlap in (0, r], and a contact point on the
+//! wall surface (on the plate outside its holes, on a rim or a slot's edge, on the cone's
+//! face or one of its circles), or a triangle mesh of up to eight triangles on a coarse
+//! grid of corners (shared corners, edges and flat or folded neighbours occur): its
+//! candidates come in increasing order and each of its contacts lies on one of its
+//! triangles (that a flat tessellation gives one contact is a proptest in the core).
 #![no_main]
 
 mod common;
@@ -8,7 +13,7 @@ mod common;
 use common::Bytes;
 use glam::DVec3;
 use libfuzzer_sys::fuzz_target;
-use silodem_core::walls::{BottomPlate, Cylinder, Kinematics};
+use silodem_core::walls::{BottomPlate, Cone, Cylinder, Hole, HolePlate, Kinematics, Mesh, Shape};
 
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes(data);
@@ -21,6 +26,7 @@ fuzz_target!(|data: &[u8]| {
         omega: b.unit(-60.0, 60.0),
         cos: libm::cos(angle),
         sin: libm::sin(angle),
+        ..Kinematics::REST
     };
     let plate = BottomPlate {
         height: 0.0,
@@ -28,7 +34,7 @@ fuzz_target!(|data: &[u8]| {
         orifice_offset: offset,
         plugged: b.u8() % 4 == 0,
     };
-    if let Some(c) = plate.touch(centre, r, &frame) {
+    if let Some(c) = plate.touch(centre, r, 0, &frame) {
         assert!((c.normal.length() - 1.0).abs() < 1e-9, "{c:?}");
         assert!(c.overlap > 0.0 && c.overlap <= r * (1.0 + 1e-12), "{c:?}");
         let p = centre - c.normal * (r - c.overlap);
@@ -49,7 +55,7 @@ fuzz_target!(|data: &[u8]| {
     let cyl = Cylinder {
         radius: b.unit(0.011, 0.2),
     };
-    if let Some(c) = cyl.touch(centre, r, &frame) {
+    if let Some(c) = cyl.touch(centre, r, 0, &frame) {
         assert!((c.normal.length() - 1.0).abs() < 1e-9);
         assert!(c.overlap > 0.0);
         let p = centre - c.normal * (r - c.overlap);
@@ -59,5 +65,135 @@ fuzz_target!(|data: &[u8]| {
             "{rho} vs {}",
             cyl.radius
         );
+    }
+    let (lo, hi) = (b.unit(-0.02, 0.0), b.unit(0.0, 0.05));
+    let cone = Cone {
+        bottom_height: lo,
+        bottom_radius: b.unit(0.0, 0.05),
+        top_height: hi,
+        top_radius: b.unit(0.0, 0.1),
+    };
+    let degenerate = (cone.top_radius - cone.bottom_radius).abs() + (hi - lo) < 1e-6;
+    if let Some(c) = (!degenerate)
+        .then(|| cone.touch(centre, r, 0, &frame))
+        .flatten()
+    {
+        assert!((c.normal.length() - 1.0).abs() < 1e-9, "{c:?}");
+        // A two-sided shell: the overlap never exceeds the radius.
+        assert!(c.overlap > 0.0 && c.overlap <= r * (1.0 + 1e-12), "{c:?}");
+        let p = centre - c.normal * (r - c.overlap);
+        // On the generatrix: between the two heights, at the radius the segment has there.
+        let rho = (p.x * p.x + p.y * p.y).sqrt();
+        let tol = 1e-9 * (1.0 + rho + p.z.abs());
+        assert!(p.z >= lo - tol && p.z <= hi + tol, "{p:?} off [{lo}, {hi}]");
+        let (dr, dz) = (
+            cone.top_radius - cone.bottom_radius,
+            cone.top_height - cone.bottom_height,
+        );
+        let off = (rho - cone.bottom_radius) * dz - (p.z - cone.bottom_height) * dr;
+        assert!(
+            off.abs() <= tol * (dr.abs() + dz.abs()).max(1e-12) * 10.0,
+            "contact point off the cone: {p:?}, {off}"
+        );
+    }
+    let holes = vec![
+        Hole::Circle {
+            centre: [b.unit(-0.03, -0.015), 0.0],
+            diameter: b.unit(0.0, 0.012),
+        },
+        Hole::Slot {
+            centre: [b.unit(0.015, 0.03), 0.0],
+            length: b.unit(0.0, 0.012),
+            width: b.unit(0.0, 0.012),
+            angle: b.unit(0.0, 7.0),
+        },
+    ];
+    let slotted = HolePlate {
+        height: 0.0,
+        holes: holes.clone(),
+    };
+    let mut features = Vec::new();
+    slotted.near(centre, r, 0.0, &frame, |f| features.push(f));
+    for f in features {
+        let Some(c) = slotted.touch(centre, r, f, &frame) else {
+            continue;
+        };
+        assert!((c.normal.length() - 1.0).abs() < 1e-9, "{f}: {c:?}");
+        assert!(
+            c.overlap > 0.0 && c.overlap <= r * (1.0 + 1e-12),
+            "{f}: {c:?}"
+        );
+        let p = centre - c.normal * (r - c.overlap);
+        assert!(p.z.abs() <= 1e-9, "contact point off the plate: {p:?}");
+        // Back in the plate's frame at angle 0, the point is in no hole's interior.
+        let (x, y) = (
+            frame.cos * p.x + frame.sin * p.y,
+            -frame.sin * p.x + frame.cos * p.y,
+        );
+        for h in &holes {
+            let inside = match *h {
+                Hole::Circle { centre, diameter } => {
+                    let s = ((x - centre[0]).powi(2) + (y - centre[1]).powi(2)).sqrt();
+                    s < 0.5 * diameter - 1e-9
+                }
+                Hole::Slot {
+                    centre,
+                    length,
+                    width,
+                    angle,
+                } => {
+                    let (dx, dy) = (x - centre[0], y - centre[1]);
+                    let (u, v) = (
+                        dx * angle.cos() + dy * angle.sin(),
+                        -dx * angle.sin() + dy * angle.cos(),
+                    );
+                    u.abs() < 0.5 * length - 1e-9 && v.abs() < 0.5 * width - 1e-9
+                }
+            };
+            assert!(
+                !inside,
+                "feature {f}: contact point inside {h:?}: ({x}, {y})"
+            );
+        }
+    }
+    // A small mesh: corners on a grid of 3 x 3 x 2 points in a 2 cm box, so triangles
+    // share corners and edges, lie flat side by side or fold.
+    let corner = |b: &mut Bytes| {
+        let k = b.u8();
+        [
+            0.01 * (k % 3) as f64 - 0.01,
+            0.01 * ((k / 3) % 3) as f64 - 0.01,
+            0.005 * ((k / 9) % 2) as f64,
+        ]
+    };
+    let n = 1 + (b.u8() % 8) as usize;
+    let tris: Vec<[[f64; 3]; 3]> = (0..n)
+        .map(|_| [corner(&mut b), corner(&mut b), corner(&mut b)])
+        .collect();
+    let mesh = Mesh::new(&tris);
+    let ctx = silodem_core::walls::WallContext {
+        r_max: r,
+        confining_radius: f64::INFINITY,
+        margin: 0.0,
+    };
+    if mesh.validate(0, &ctx).is_ok() {
+        let mut features = Vec::new();
+        mesh.near(centre, r, 0.0, &Kinematics::REST, |f| features.push(f));
+        assert!(features.windows(2).all(|w| w[0] < w[1]), "{features:?}");
+        for f in features {
+            let Some(c) = mesh.touch(centre, r, f, &Kinematics::REST) else {
+                continue;
+            };
+            assert!((c.normal.length() - 1.0).abs() < 1e-9, "{f}: {c:?}");
+            assert!(c.overlap > 0.0 && c.overlap <= r, "{f}: {c:?}");
+            let p = centre - c.normal * (r - c.overlap);
+            let on = tris.iter().any(|t| {
+                let [a, b2, c2] = t.map(DVec3::from_array);
+                let n = (b2 - a).cross(c2 - a).normalize();
+                let inside = |u: DVec3, v: DVec3| (v - u).cross(p - u).dot(n) >= -1e-9;
+                (p - a).dot(n).abs() <= 1e-9 && inside(a, b2) && inside(b2, c2) && inside(c2, a)
+            });
+            assert!(on, "triangle {f}: contact point {p:?} on no triangle");
+        }
     }
 });

@@ -2,8 +2,8 @@
 //! one interface (both give the same bits; see `parallel`).
 
 use crate::parallel::{Decomposed, Distributed};
-use silodem_core::world::Removed;
-use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, World};
+use silodem_core::world::{ContactRecord, Removed};
+use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, Translation, World};
 use std::borrow::Cow;
 
 /// Serial or decomposed. (One engine per run, so the size difference between the
@@ -115,6 +115,18 @@ impl Engine {
             Engine::Distributed(d) => d.set_wall_rotation(index, r),
         }
     }
+    /// Set a wall's translation.
+    pub fn set_wall_translation(
+        &mut self,
+        index: usize,
+        m: Option<Translation>,
+    ) -> Result<(), ConfigError> {
+        match self {
+            Engine::Serial(w) => w.set_wall_translation(index, m),
+            Engine::Parallel(d) => d.set_wall_translation(index, m),
+            Engine::Distributed(d) => d.set_wall_translation(index, m),
+        }
+    }
     /// The state hash (the same for both).
     pub fn state_hash(&self) -> u64 {
         match self {
@@ -160,6 +172,22 @@ impl Engine {
             Engine::Parallel(d) => d.set_record_contacts(on),
             Engine::Distributed(d) => d.set_record_contacts(on),
         }
+    }
+
+    /// The contacts recorded in the last force evaluation (with recording on, see
+    /// [`Engine::set_record_contacts`]), from every domain, in their one order
+    /// (`cg::fields::sort_records`: the same serially and on any number of domains or
+    /// processes). Over processes a collective.
+    pub fn contact_records(&self) -> Vec<ContactRecord> {
+        let mut records = match self {
+            Engine::Serial(w) => w.contact_records().to_vec(),
+            Engine::Parallel(d) => (0..d.domain_count())
+                .flat_map(|r| d.domain_world(r).contact_records().iter().copied())
+                .collect(),
+            Engine::Distributed(d) => d.contact_records(),
+        };
+        crate::cg::fields::sort_records(&mut records);
+        records
     }
 
     /// The worlds holding the particles: the serial world, or every domain's (whose

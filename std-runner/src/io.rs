@@ -46,23 +46,52 @@ pub fn at<E>(path: &Path) -> impl Fn(E) -> AtPath<E> + '_ {
 /// Write `bytes` to `path` atomically: a temporary file in the same folder, flushed to
 /// disk, then renamed over the target (a crash leaves the old file or the new one).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
-    write_atomically_raw(path, bytes).map_err(at(path))
+    write_through_temporary(
+        path,
+        |tmp| {
+            let mut f = std::fs::File::create(tmp).map_err(at(path))?;
+            f.write_all(bytes).map_err(at(path))
+        },
+        at(path),
+    )
 }
 
-fn write_atomically_raw(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// The temporary file beside `path` that [`write_through_temporary`] writes: hidden, in
+/// the same folder (so the rename is atomic), and ending in `path`'s extension (an image
+/// encoder picks its format from it): `DIR/.NAME.tmp.EXT`.
+pub fn temporary_beside(path: &Path) -> PathBuf {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
+    let stem = path
+        .file_stem()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp"));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+    match path.extension() {
+        Some(ext) => dir.join(format!(".{stem}.tmp.{}", ext.to_string_lossy())),
+        None => dir.join(format!(".{stem}.tmp")),
     }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+}
+
+/// Write `path` atomically through `write`, which writes the file it is given (the
+/// [`temporary_beside`] `path`) completely or fails: the temporary is then flushed to
+/// disk and renamed over `path`. On any failure the temporary is removed and `path` is
+/// as it was, so no partial file is ever left (a full disk, a folder in the way).
+/// `io_error` turns the flush's or the rename's failure into `write`'s error type.
+pub fn write_through_temporary<E>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+    io_error: impl Fn(std::io::Error) -> E,
+) -> Result<(), E> {
+    let tmp = temporary_beside(path);
+    let result = write(&tmp).and_then(|()| {
+        std::fs::File::open(&tmp)
+            .and_then(|f| f.sync_all())
+            .and_then(|()| std::fs::rename(&tmp, path))
+            .map_err(&io_error)
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// The text of `path`.

@@ -7,7 +7,7 @@
 //!
 //! | layer | modules | what |
 //! |---|---|---|
-//! | utilities | [`maths`], [`io`], [`stats`], [`rng`], [`ranges`], [`fpenv`], [`plot`], [`fit`] | platform-independent float helpers, files, statistics, random draws, range checks, the float environment, figures, fits |
+//! | utilities | [`maths`], [`io`], [`stats`], [`rng`], [`ranges`], [`fpenv`], [`plot`], [`fit`], [`vtk`] | platform-independent float helpers, files, statistics, random draws, range checks, the float environment, figures, fits, binary VTK files and `.pvd` series |
 //! | domain | [`flow`], [`cg`], [`scene`], [`dump`], [`parallel`], `mpi_comm`, [`engine`], [`validate`] | Q and clogs, coarse-graining, scene files, particle dumps, the domain decomposition, its MPI communication (feature `mpi`) and the engine over it, the kernel's validation scenes |
 //! | run | [`run`] | one run: its stages, observers, outputs, checkpoints |
 //! | studies | [`sweep`], [`trade`] | many runs: grids, their report, the speed–accuracy study |
@@ -36,3 +36,4 @@ pub mod stats;
 pub mod sweep;
 pub mod trade;
 pub mod validate;
+pub mod vtk;

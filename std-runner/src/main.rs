@@ -27,8 +27,8 @@ enum Command {
     /// Print what a scene models and its derived constants and cost.
     Plan(plan::PlanArgs),
     /// Time-averaged coarse-grained fields from the particle dumps of a run folder
-    /// (kinetic fields only: dumps hold no forces); writes OUT/fields, OUT/plots and
-    /// OUT/cg_summary.json.
+    /// (the contact stress too where the dumps hold their contacts); writes OUT/fields,
+    /// OUT/plots and OUT/cg_summary.json.
     Cg(cg::CgArgs),
     /// Run a grid of scenes (resumable: finished runs are skipped; runs sharing a fill
     /// start from one bed settled in OUT/beds) and write results.csv.

@@ -94,6 +94,22 @@ impl std::fmt::Display for PlotError {
 
 impl std::error::Error for PlotError {}
 
+/// Write the image `path` through `draw`, which draws it into the file it is given: a
+/// temporary beside `path`, renamed over it once complete ([`crate::io::write_through_temporary`]),
+/// so a failed figure (a full disk, a folder in the way) leaves no partial image. The
+/// drawing is dropped (and with it the backend, which may write on drop) before the
+/// rename or the removal of the temporary. The image's folder is created first; a folder
+/// that cannot be (a file where it must be) is this image's error too.
+fn image_file(
+    path: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| PlotError::new(path, &e))?;
+    }
+    crate::io::write_through_temporary(path, draw, |e| PlotError::new(path, &e))
+}
+
 /// Registers the embedded font as "sans-serif" (once per process).
 fn ensure_font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
@@ -231,6 +247,19 @@ pub fn line_plot_with_error_bars(
     errors: &[Vec<f64>],
     paired: bool,
 ) -> Result<(), PlotError> {
+    image_file(path, |file| {
+        draw_line_plot(path, file, plot, errors, paired)
+    })
+}
+
+/// [`line_plot_with_error_bars`] drawn into `file` (errors name `path`).
+fn draw_line_plot(
+    path: &Path,
+    file: &Path,
+    plot: &LinePlot,
+    errors: &[Vec<f64>],
+    paired: bool,
+) -> Result<(), PlotError> {
     let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
     ensure_font().map_err(|e| fail(&e))?;
 
@@ -278,7 +307,7 @@ pub fn line_plot_with_error_bars(
             .chain(bars.iter().flatten().flat_map(|b| [b.1, b.2])),
     );
 
-    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
+    let root = BitMapBackend::new(file, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(plot.title, ("sans-serif", 26))
@@ -476,6 +505,11 @@ pub struct FieldMap<'a> {
 /// # Errors
 /// A message naming `path` when the image cannot be drawn or written.
 pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
+    image_file(path, |file| draw_field_map(path, file, map))
+}
+
+/// [`field_map`] drawn into `file` (errors name `path`).
+fn draw_field_map(path: &Path, file: &Path, map: &FieldMap) -> Result<(), PlotError> {
     let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
     ensure_font().map_err(|e| fail(&e))?;
     let (x0, x1) = map.x_range;
@@ -493,7 +527,7 @@ pub fn field_map(path: &Path, map: &FieldMap) -> Result<(), PlotError> {
     let bar_w = 150u32;
     let size = (left_w + bar_w, plot_h + 40 + 56 + 30);
     // The field at every pixel centre of the plotting area, then the colour range.
-    let root = BitMapBackend::new(path, size).into_drawing_area();
+    let root = BitMapBackend::new(file, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let (left, right) = root.split_horizontally(left_w);
     let mut chart = ChartBuilder::on(&left)
@@ -737,6 +771,9 @@ pub struct SlicePicture<'a> {
     pub orifice: Option<(f64, f64)>,
     /// Whether the plug closes the orifice (drawn grey across it).
     pub plugged: bool,
+    /// Other walls where the plane cuts them, as segments ((x, z), (x, z)), m: a cone's
+    /// two generatrices.
+    pub segments: &'a [[(f64, f64); 2]],
     /// Heights shown, m (the bottom at z = 0).
     pub z_range: (f64, f64),
     /// Top of the colour scale, m/s (0 at the bottom).
@@ -779,10 +816,11 @@ pub fn slice_png(path: &Path, pic: &SlicePicture) -> Result<(), PlotError> {
     let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
     ensure_font().map_err(|e| fail(&e))?;
     check_slice(pic).map_err(|e| fail(&e))?;
-    let root = BitMapBackend::new(path, slice_size(pic)).into_drawing_area();
-    draw_slice(&root, pic).map_err(|e| fail(&e))?;
-    root.present().map_err(|e| fail(&e))?;
-    Ok(())
+    image_file(path, |file| {
+        let root = BitMapBackend::new(file, slice_size(pic)).into_drawing_area();
+        draw_slice(&root, pic).map_err(|e| fail(&e))?;
+        root.present().map_err(|e| fail(&e))
+    })
 }
 
 /// Draws `frames` as an animated GIF at `path`, `delay_ms` per frame (the size of the
@@ -794,15 +832,17 @@ pub fn slice_gif(path: &Path, frames: &[SlicePicture], delay_ms: u32) -> Result<
     let fail = |e: &dyn std::fmt::Display| PlotError::new(path, e);
     ensure_font().map_err(|e| fail(&e))?;
     let first = frames.first().ok_or_else(|| fail(&"no frames"))?;
-    let root = BitMapBackend::gif(path, slice_size(first), delay_ms)
-        .map_err(|e| fail(&e))?
-        .into_drawing_area();
-    for pic in frames {
-        check_slice(pic).map_err(|e| fail(&e))?;
-        draw_slice(&root, pic).map_err(|e| fail(&e))?;
-        root.present().map_err(|e| fail(&e))?;
-    }
-    Ok(())
+    image_file(path, |file| {
+        let root = BitMapBackend::gif(file, slice_size(first), delay_ms)
+            .map_err(|e| fail(&e))?
+            .into_drawing_area();
+        for pic in frames {
+            check_slice(pic).map_err(|e| fail(&e))?;
+            draw_slice(&root, pic).map_err(|e| fail(&e))?;
+            root.present().map_err(|e| fail(&e))?;
+        }
+        Ok(())
+    })
 }
 
 fn check_slice(pic: &SlicePicture) -> Result<(), &'static str> {
@@ -880,6 +920,9 @@ fn draw_slice<DB: DrawingBackend>(
     let wall = BLACK.stroke_width(3);
     for x in [-r, r] {
         chart.draw_series(LineSeries::new([(x, 0.0), (x, z1)], wall))?;
+    }
+    for seg in pic.segments {
+        chart.draw_series(LineSeries::new(seg.iter().copied(), wall))?;
     }
     match pic.orifice {
         Some((a, b)) => {
@@ -1146,6 +1189,7 @@ mod tests {
             silo_radius: 0.03,
             orifice: Some((-0.0174, 0.0174)),
             plugged,
+            segments: &[[(-0.01, 0.02), (0.0, 0.03)], [(0.01, 0.02), (0.0, 0.03)]],
             z_range: (-0.01, 0.06),
             speed_max: 0.5,
         }
@@ -1201,8 +1245,10 @@ mod tests {
 
     #[test]
     fn plot_reports_path_on_error() {
+        // A file where the image's folder must be (a missing folder is created).
         let dir = TempDir::new();
-        let path = dir.0.join("no-such-dir").join("plot.png");
+        std::fs::write(dir.0.join("a-file"), "").unwrap();
+        let path = dir.0.join("a-file").join("plot.png");
         let err = line_plot(
             &path,
             &LinePlot {
@@ -1216,5 +1262,43 @@ mod tests {
         )
         .unwrap_err();
         assert!(err.to_string().contains("plot.png"), "{err}");
+    }
+
+    #[test]
+    fn a_figure_that_cannot_be_written_leaves_no_partial_file() {
+        let dir = TempDir::new();
+        let plot = LinePlot {
+            title: "t",
+            x_label: "x",
+            y_label: "y",
+            series: &[series("a", vec![(0.0, 0.0), (1.0, 1.0)])],
+            markers: &[],
+            shaded_x: &[],
+        };
+        // A folder (not empty) where the image goes: drawing works, the rename fails
+        // (for root too), and the error names the image.
+        let path = dir.0.join("discharge.png");
+        std::fs::create_dir_all(path.join("in-the-way")).unwrap();
+        let err = line_plot(&path, &plot).unwrap_err();
+        assert_eq!(err.path, path);
+        assert!(err.to_string().starts_with("plot "), "{err}");
+        let picture = slice(&[], true);
+        let err = slice_png(&path, &picture).unwrap_err();
+        assert_eq!(err.path, path);
+        let listing = |d: &Path| {
+            let mut names: Vec<String> = std::fs::read_dir(d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            names.sort();
+            names
+        };
+        assert_eq!(listing(&dir.0), ["discharge.png"], "a temporary was left");
+        assert!(path.is_dir());
+        // Written where it can be: the image, and no temporary beside it.
+        let ok = dir.0.join("ok.png");
+        line_plot(&ok, &plot).unwrap();
+        assert!(std::fs::read(&ok).unwrap().starts_with(&PNG_SIGNATURE));
+        assert_eq!(listing(&dir.0), ["discharge.png", "ok.png"]);
     }
 }

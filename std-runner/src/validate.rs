@@ -9,8 +9,8 @@ use crate::rng::Rng;
 use glam::DVec3;
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
-    BottomPlate, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Material,
-    ParticleInit, Plan, Plane, Wall, WallShape, World,
+    BottomPlate, Cone, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Hole,
+    HolePlate, Material, Mesh, ParticleInit, Plan, Plane, Translation, Wall, WallShape, World,
 };
 use std::f64::consts::PI;
 
@@ -110,6 +110,7 @@ pub fn floor(f: Option<f64>) -> Wall {
             plugged: true,
         }),
         rotation: f.map(FrequencySchedule::Constant),
+        translation: None,
         material: 0,
     }
 }
@@ -134,6 +135,7 @@ pub fn silo_walls(
                 plugged,
             }),
             rotation,
+            translation: None,
             material: 0,
         },
     ]
@@ -636,6 +638,526 @@ pub fn falls_through_hole() -> (u64, f64) {
     (contacts, w.velocity(0).z)
 }
 
+/// A hopper of half-angle α = 60° from the axis (its face 30° from the horizontal),
+/// outlet radius 1 cm at z = 0, 5 cm tall.
+pub fn hopper_wall() -> Wall {
+    let alpha = 60f64.to_radians();
+    Wall::fixed(WallShape::Cone(Cone {
+        bottom_height: 0.0,
+        bottom_radius: 0.01,
+        top_height: 0.05,
+        top_radius: 0.01 + 0.05 * libm::tan(alpha),
+    }))
+}
+
+/// The hopper's face at height z in the x–z meridian plane: the point (ρ, z) on it, the
+/// inward normal and the downhill direction along the generatrix.
+fn hopper_face(z: f64) -> (DVec3, DVec3, DVec3) {
+    let alpha = 60f64.to_radians();
+    let point = DVec3::new(0.01 + z * libm::tan(alpha), 0.0, z);
+    let normal = DVec3::new(-libm::cos(alpha), 0.0, libm::sin(alpha));
+    let down = DVec3::new(-libm::sin(alpha), 0.0, -libm::cos(alpha));
+    (point, normal, down)
+}
+
+/// A sphere thrown at the hopper's inclined face along its normal (no gravity, no
+/// friction), restitution `e` = 0.9: the rebound along the normal is e times the
+/// approach and the contact lasts Hertz's sphere–plane time, as on a flat plate; and a
+/// sphere rolling from rest down the face (μ = 0.5, gravity) gains speed at
+/// a = (5/7) g sin 30° along the generatrix.
+pub fn hopper_checks() -> Vec<Check> {
+    let (r, m, e, v0) = (PAPER_RADIUS, paper_mass(), 0.9, 0.5);
+    let th = hertz_contact_time(m, r, PAPER_YOUNGS, v0);
+    let dt = th / 500.0;
+    // The same impact on the hopper's face and on a flat floor: (rebound, contact time).
+    let impact = |wall: Wall, face: DVec3, n: DVec3| {
+        let p = ParticleInit {
+            velocity: -v0 * n,
+            ..ParticleInit::at_rest(0, r, face + n * (1.01 * r))
+        };
+        let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, v0), &[p]);
+        let (mut steps_in_contact, mut touched) = (0u64, false);
+        for _ in 0..200_000 {
+            w.step().expect("impact is stable");
+            if w.contact_count() > 0 {
+                touched = true;
+                steps_in_contact += 1;
+            } else if touched {
+                break;
+            }
+        }
+        (w.velocity(0), steps_in_contact as f64 * dt)
+    };
+    let (face, n, down) = hopper_face(0.02);
+    let (rebound, duration) = impact(hopper_wall(), face, n);
+    let (flat_rebound, flat_duration) = impact(floor(None), DVec3::ZERO, DVec3::Z);
+    // Rolling: resting on the face at its static overlap under the normal component of
+    // gravity, then released.
+    let beta = 30f64.to_radians();
+    let delta = libm::pow(
+        3.0 * m * G * libm::cos(beta) / (4.0 * PAPER_YOUNGS * r.sqrt()),
+        2.0 / 3.0,
+    );
+    let th_roll = hertz_contact_time(m, r, PAPER_YOUNGS, 0.01);
+    let dt_roll = th_roll / 100.0;
+    let (face, n, _) = hopper_face(0.03);
+    let p = ParticleInit::at_rest(0, r, face + n * (r - delta));
+    let mut roll = world(
+        paper_config(dt_roll, 0.3, 0.5, vec![hopper_wall()], G, 0.1),
+        &[p],
+    );
+    let t_end = 0.02;
+    roll.run((t_end / dt_roll).round() as u64)
+        .expect("rolling in the hopper is stable");
+    let a = 5.0 / 7.0 * G * libm::sin(beta);
+    vec![
+        Check {
+            name: "hopper (α = 60°) face impact: restitution along the face normal".into(),
+            expected: e,
+            measured: rebound.dot(n) / v0,
+            tolerance: 0.01,
+            unit: "",
+        },
+        Check {
+            name: "hopper face impact: restitution against the same impact on a flat floor".into(),
+            expected: flat_rebound.z / v0,
+            measured: rebound.dot(n) / v0,
+            tolerance: 0.002,
+            unit: "",
+        },
+        Check {
+            name: "hopper face impact: rebound off the normal (|v_t| / v₀)".into(),
+            expected: 0.0,
+            measured: (rebound - n * rebound.dot(n)).length() / v0,
+            tolerance: 1e-9,
+            unit: "",
+        },
+        Check {
+            name: "hopper face impact: contact time (Hertz's elastic, sphere on a plane)".into(),
+            expected: th,
+            measured: duration,
+            tolerance: 0.02,
+            unit: "s",
+        },
+        Check {
+            name: "hopper face impact: contact time against the same impact on a flat floor".into(),
+            expected: flat_duration,
+            measured: duration,
+            tolerance: 1e-9,
+            unit: "s",
+        },
+        Check {
+            name: "rolling down the hopper face (30°): speed at t = 0.02 s, (5/7) g sin β t".into(),
+            expected: a * roll.time(),
+            measured: roll.velocity(0).dot(down),
+            tolerance: 0.01,
+            unit: "m/s",
+        },
+    ]
+}
+
+/// The square [−L/2, L/2]² at z = 0 cut into 2 n² triangles (diagonals alternating),
+/// then turned by `rot`: each corner computed once from its grid index, so that the
+/// triangles sharing it weld.
+pub fn mesh_square(n: usize, side: f64, rot: glam::DMat3) -> Vec<[[f64; 3]; 3]> {
+    let h = side / n as f64;
+    let corner = |i: usize, j: usize| {
+        let p = DVec3::new(
+            (i as f64 - 0.5 * n as f64) * h,
+            (j as f64 - 0.5 * n as f64) * h,
+            0.0,
+        );
+        (rot * p).to_array()
+    };
+    let mut t = Vec::with_capacity(2 * n * n);
+    for i in 0..n {
+        for j in 0..n {
+            let (a, b, c, d) = (
+                corner(i, j),
+                corner(i + 1, j),
+                corner(i + 1, j + 1),
+                corner(i, j + 1),
+            );
+            if (i + j) % 2 == 0 {
+                t.push([a, b, c]);
+                t.push([a, c, d]);
+            } else {
+                t.push([a, b, d]);
+                t.push([b, c, d]);
+            }
+        }
+    }
+    t
+}
+
+/// A plane tessellated into 800 triangles 5 mm wide against the analytic plane: an
+/// impact on a face, on an edge and on a vertex gives the flat floor's restitution and
+/// contact time; a sphere released on the plane tilted by 30° rolls across the triangles'
+/// edges and vertices at the analytic plane's speed, step by step (so its normal force has
+/// no step at an edge), and at (5/7) g sin β t.
+pub fn mesh_checks() -> Vec<Check> {
+    let (r, m, e, v0) = (PAPER_RADIUS, paper_mass(), 0.9, 0.5);
+    let th = hertz_contact_time(m, r, PAPER_YOUNGS, v0);
+    let dt = th / 500.0;
+    let (n, side) = (20, 0.1);
+    let h = side / n as f64;
+    let flat = || {
+        Wall::fixed(WallShape::Mesh(Mesh::new(&mesh_square(
+            n,
+            side,
+            glam::DMat3::IDENTITY,
+        ))))
+    };
+    let impact = |wall: Wall, at: DVec3| {
+        let p = ParticleInit {
+            velocity: DVec3::new(0.0, 0.0, -v0),
+            ..ParticleInit::at_rest(0, r, at + DVec3::new(0.0, 0.0, 1.01 * r))
+        };
+        let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, v0), &[p]);
+        let (mut steps_in_contact, mut touched, mut most) = (0u64, false, 0);
+        for _ in 0..200_000 {
+            w.step().expect("impact is stable");
+            most = most.max(w.contact_count());
+            if w.contact_count() > 0 {
+                touched = true;
+                steps_in_contact += 1;
+            } else if touched {
+                break;
+            }
+        }
+        (w.velocity(0), steps_in_contact as f64 * dt, most)
+    };
+    let (floor_v, floor_t, _) = impact(floor(None), DVec3::ZERO);
+    let targets = [
+        ("a face", DVec3::new(0.3 * h, 0.6 * h, 0.0)),
+        ("an edge", DVec3::new(0.5 * h, 0.0, 0.0)),
+        ("a vertex", DVec3::ZERO),
+    ];
+    let mut out = Vec::new();
+    for (what, at) in targets {
+        let (v, t, most) = impact(flat(), at);
+        out.push(Check {
+            name: format!(
+                "sphere dropped on {what} of a plane of 800 triangles (e_n = 0.9): restitution against the flat floor's"
+            ),
+            expected: floor_v.z / v0,
+            measured: v.z / v0,
+            tolerance: 0.002,
+            unit: "",
+        });
+        out.push(Check {
+            name: format!("… on {what}: contact time against the flat floor's"),
+            expected: floor_t,
+            measured: t,
+            tolerance: 1e-9,
+            unit: "s",
+        });
+        out.push(Check {
+            name: format!("… on {what}: contacts at once (one, as on the plane)"),
+            expected: 1.0,
+            measured: most as f64,
+            tolerance: 0.0,
+            unit: "",
+        });
+    }
+    // Rolling on the plane tilted by β about x: the mesh against the analytic plane.
+    let beta = 30f64.to_radians();
+    let rot = glam::DMat3::from_rotation_x(beta);
+    let normal = rot * DVec3::Z;
+    let down = (normal * libm::cos(beta) - DVec3::Z).normalize();
+    let delta = libm::pow(
+        3.0 * m * G * libm::cos(beta) / (4.0 * PAPER_YOUNGS * r.sqrt()),
+        2.0 / 3.0,
+    );
+    let th_roll = hertz_contact_time(m, r, PAPER_YOUNGS, 0.01);
+    let dt_roll = th_roll / 100.0;
+    // Start over a face near the square's uphill side, roll 0.15 s (about 40 mm).
+    let start = rot * DVec3::new(0.3 * h, 0.03, 0.0) + normal * (r - delta);
+    let rolling = |wall: Wall| {
+        let p = ParticleInit::at_rest(0, r, start);
+        world(paper_config(dt_roll, 0.3, 0.5, vec![wall], G, 0.1), &[p])
+    };
+    let mut on_mesh = rolling(Wall::fixed(WallShape::Mesh(Mesh::new(&mesh_square(
+        n, side, rot,
+    )))));
+    let mut on_plane = rolling(Wall::fixed(WallShape::Plane(Plane {
+        point: [0.0; 3],
+        normal: normal.to_array(),
+    })));
+    let steps = (0.15 / dt_roll).round() as u64;
+    let mut worst = 0.0f64;
+    let mut triangles = std::collections::BTreeSet::new();
+    let mesh_triangle = |w: &World| {
+        let x = w.position(0);
+        let local = rot.transpose() * x;
+        let (i, j) = (
+            ((local.x + 0.5 * side) / h).floor() as i64,
+            ((local.y + 0.5 * side) / h).floor() as i64,
+        );
+        (i, j)
+    };
+    for k in 0..steps {
+        on_mesh.step().expect("rolling on the mesh is stable");
+        on_plane.step().expect("rolling on the plane is stable");
+        if k > 1000 {
+            let (a, b) = (on_mesh.velocity(0), on_plane.velocity(0));
+            worst = crate::maths::max(worst, (a - b).length() / b.length());
+        }
+        triangles.insert(mesh_triangle(&on_mesh));
+    }
+    // A sphere at rest on the flat mesh turning at 1 Hz about the axis, against the same
+    // on the turning analytic floor: dragged round alike, step by step.
+    let at = DVec3::new(
+        0.03,
+        0.0,
+        r - libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0),
+    );
+    let turning = |shape: WallShape| {
+        let p = ParticleInit::at_rest(0, r, at);
+        let wall = Wall::turning(shape, Some(FrequencySchedule::Constant(1.0)));
+        world(paper_config(dt_roll, 0.3, 0.5, vec![wall], G, 0.2), &[p])
+    };
+    let mut on_disc = turning(WallShape::Mesh(Mesh::new(&mesh_square(
+        n,
+        side,
+        glam::DMat3::IDENTITY,
+    ))));
+    let mut on_floor = turning(floor(None).shape);
+    let mut dragged_worst = 0.0f64;
+    let builds = on_disc.neighbour_builds();
+    for k in 0..(0.1 / dt_roll).round() as u64 {
+        on_disc.step().expect("the turning mesh is stable");
+        on_floor.step().expect("the turning floor is stable");
+        if k > 1000 {
+            let (a, b) = (on_disc.velocity(0), on_floor.velocity(0));
+            dragged_worst = crate::maths::max(dragged_worst, (a - b).length() / b.length());
+        }
+    }
+    let a = 5.0 / 7.0 * G * libm::sin(beta);
+    out.push(Check {
+        name: format!(
+            "sphere at rest on the 800-triangle mesh turning at 1 Hz, 0.1 s ({} list rebuilds as it turns): largest |v_mesh − v_floor| / |v_floor| against the turning analytic floor after the first 1000 steps",
+            on_disc.neighbour_builds() - builds
+        ),
+        expected: 0.0,
+        measured: dragged_worst,
+        tolerance: 1e-6,
+        unit: "",
+    });
+    out.push(Check {
+        name: format!(
+            "sphere rolling down the 800-triangle plane tilted 30° (μ = 0.5), over {} squares of the tessellation: largest |v_mesh − v_plane| / |v_plane| after the first 1000 steps",
+            triangles.len()
+        ),
+        expected: 0.0,
+        measured: worst,
+        tolerance: 1e-6,
+        unit: "",
+    });
+    out.push(Check {
+        name: "… speed at t = 0.15 s, (5/7) g sin β t".into(),
+        expected: a * on_mesh.time(),
+        measured: on_mesh.velocity(0).dot(down),
+        tolerance: 1e-5,
+        unit: "m/s",
+    });
+    out
+}
+
+/// A sphere resting across a slot 1.2 r wide (a plate with one rectangular hole, μ = 0,
+/// damped): it sits on both long edges, two contacts, each carrying N = m g / (2 cos θ)
+/// with sin θ = 0.6 r / (r − δ); its overlap is Hertz's (3 N / (4 Y √r))^{2/3}.
+pub fn slot_checks() -> Vec<Check> {
+    let (r, m) = (PAPER_RADIUS, paper_mass());
+    let half = 0.6 * r;
+    let plate = Wall::fixed(WallShape::HolePlate(HolePlate {
+        height: 0.0,
+        holes: vec![Hole::Slot {
+            centre: [0.0, 0.0],
+            length: 10.0 * r,
+            width: 2.0 * half,
+            angle: 0.0,
+        }],
+    }));
+    let cos = (1.0 - 0.36f64).sqrt();
+    // Start just above the edges (no overlap), settle for many contact periods.
+    let p = ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, cos * r + 1e-7));
+    let th = hertz_contact_time(m, r, PAPER_YOUNGS, 0.01);
+    let dt = th / 100.0;
+    let mut w = world(paper_config(dt, 0.3, 0.0, vec![plate], G, 0.01), &[p]);
+    w.run((400.0 * th / dt) as u64)
+        .expect("sphere in the slot is stable");
+    let z = w.position(0).z;
+    let dist = (z * z + half * half).sqrt();
+    let measured = r - dist;
+    let n = m * G / (2.0 * z / dist);
+    let expected = libm::pow(3.0 * n / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    vec![
+        Check {
+            name: "sphere across a slot 1.2 r wide: contacts (both long edges)".into(),
+            expected: 2.0,
+            measured: w.contact_count() as f64,
+            tolerance: 0.0,
+            unit: "",
+        },
+        Check {
+            name: "sphere across a slot: overlap on each edge, Hertz under m g / (2 cos θ)".into(),
+            expected,
+            measured,
+            tolerance: 0.005,
+            unit: "m",
+        },
+    ]
+}
+
+/// A closed floor at z = 0 that translates with `m` from t = 0.
+pub fn moving_floor(m: Translation) -> Wall {
+    Wall {
+        translation: Some(m),
+        ..floor(None)
+    }
+}
+
+/// A translating wall (`Translation`) against what its motion implies:
+/// - a sphere at rest on a floor that starts moving along x at V (a belt) slides until
+///   it rolls, at t = 2V/(7 μ g), and then moves at 2V/7 (the sliding-to-rolling
+///   result seen from the belt: the surface velocity of a translating wall);
+/// - a sphere dropped on a floor rising at V rebounds, relative to the floor, with the
+///   restitution of the same impact on a floor at rest (the sphere is taken into the
+///   wall's place: the contact is Galilean);
+/// - a sphere on a floor vibrating vertically, z = A sin ωt with Γ = A ω²/g = 2, leaves
+///   it when the floor's acceleration reaches −g: at ωt = arcsin(1/Γ) = π/6 (for a rigid
+///   contact; the Hertz contact's own delay is below 1 % at 5 Hz).
+pub fn moving_wall_checks() -> Vec<Check> {
+    let (r, m) = (PAPER_RADIUS, paper_mass());
+    let rest = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    // The belt.
+    let (mu, belt) = (0.5, 0.5);
+    let dt = 2e-6;
+    let p = ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - rest));
+    let moving = Translation::Linear {
+        velocity: [belt, 0.0, 0.0],
+        start: 0.0,
+        stop: f64::INFINITY,
+    };
+    let mut w = world(
+        paper_config(dt, 0.5, mu, vec![moving_floor(moving)], G, belt),
+        &[p],
+    );
+    let t_roll = 2.0 * belt / (7.0 * mu * G);
+    let slip = |w: &World| w.velocity(0).x - r * w.angular_velocity(0).y - belt;
+    let (mut t_stop, mut prev) = (None, slip(&w));
+    while w.time() < 1.5 * t_roll {
+        w.step().expect("a sphere on a belt is stable");
+        let s = slip(&w);
+        if t_stop.is_none() && s >= -0.001 * belt {
+            t_stop = Some(w.time() - dt * (s + 0.001 * belt) / (s - prev));
+        }
+        prev = s;
+    }
+    let belt_speed = w.velocity(0).x;
+    // The rising floor, against a floor at rest (no gravity, no friction).
+    let (e, v0, rise) = (0.9, 0.5, 0.2);
+    let th = hertz_contact_time(m, r, PAPER_YOUNGS, v0 + rise);
+    let dt = th / 500.0;
+    let impact = |wall: Wall, approach: f64| {
+        let p = ParticleInit {
+            velocity: DVec3::new(0.0, 0.0, -approach),
+            ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, 1.01 * r))
+        };
+        let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, v0 + rise), &[p]);
+        let mut touched = false;
+        for _ in 0..200_000 {
+            w.step().expect("impact is stable");
+            if w.contact_count() > 0 {
+                touched = true;
+            } else if touched {
+                break;
+            }
+        }
+        w.velocity(0).z
+    };
+    let rising = Translation::Linear {
+        velocity: [0.0, 0.0, rise],
+        start: 0.0,
+        stop: f64::INFINITY,
+    };
+    let rebound = (impact(moving_floor(rising), v0) - rise) / (v0 + rise);
+    let at_rest = impact(floor(None), v0 + rise) / (v0 + rise);
+    // The vibrated floor: Γ = 2 at 5 Hz (A = 19.9 mm); the sphere starts with the
+    // floor's velocity. A Hertz contact is soft as its force vanishes (its period grows
+    // as F^(-1/6)), so the sphere leaves some 70 µs after a rigid one would: 1.6 % of
+    // the phase at 20 Hz, 0.5 % at 5 Hz.
+    let (f, gamma) = (5.0, 2.0);
+    let omega = 2.0 * PI * f;
+    let amplitude = gamma * G / (omega * omega);
+    let dt = 1e-6;
+    let p = ParticleInit {
+        velocity: DVec3::new(0.0, 0.0, amplitude * omega),
+        ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - rest))
+    };
+    let shaking = Translation::Vibration {
+        amplitude,
+        frequency: f,
+        direction: [0.0, 0.0, 1.0],
+        start: 0.0,
+        stop: f64::INFINITY,
+    };
+    // Elastic (e = 1): with damping the law's force stays attractive for a while as
+    // the floor drops away (the paper's law does not clip it), so the contact would
+    // outlast the lift-off of a rigid contact that the analytic phase describes.
+    let mut w = world(
+        paper_config(dt, 1.0, 0.0, vec![moving_floor(shaking)], G, 1.0),
+        &[p],
+    );
+    let mut lift = f64::NAN;
+    while w.time() < 0.5 / f {
+        w.step().expect("a sphere on a vibrated floor is stable");
+        if w.contact_count() == 0 {
+            lift = w.time();
+            break;
+        }
+    }
+    vec![
+        Check {
+            name: "floor moving at V = 0.5 m/s under a sphere at rest: time slip ends, 2V/(7 μ g)"
+                .into(),
+            expected: t_roll,
+            measured: t_stop.unwrap_or(f64::NAN),
+            tolerance: 0.01,
+            unit: "s",
+        },
+        Check {
+            name: "floor moving at V under a sphere at rest: final speed 2V/7".into(),
+            expected: 2.0 / 7.0 * belt,
+            measured: belt_speed,
+            tolerance: 0.01,
+            unit: "m/s",
+        },
+        Check {
+            name: "floor rising at 0.2 m/s: restitution relative to the floor".into(),
+            expected: e,
+            measured: rebound,
+            tolerance: 0.01,
+            unit: "",
+        },
+        Check {
+            name: "floor rising: restitution against the same impact on a floor at rest".into(),
+            expected: at_rest,
+            measured: rebound,
+            tolerance: 0.002,
+            unit: "",
+        },
+        Check {
+            name: "floor vibrated at Γ = 2 (5 Hz): a resting sphere lifts off at ωt = π/6".into(),
+            expected: PI / 6.0 / omega,
+            measured: lift,
+            tolerance: 0.01,
+            unit: "s",
+        },
+    ]
+}
+
 /// Every validation, in the README's order.
 pub fn all(energy_steps: u64) -> Vec<Check> {
     let mut out = collisions();
@@ -660,6 +1182,10 @@ pub fn all(energy_steps: u64) -> Vec<Check> {
         tolerance: 0.0,
         unit: "",
     });
+    out.extend(hopper_checks());
+    out.extend(slot_checks());
+    out.extend(moving_wall_checks());
+    out.extend(mesh_checks());
     out
 }
 

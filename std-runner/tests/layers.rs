@@ -10,7 +10,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     (
         "utilities",
         &[
-            "maths", "io", "stats", "rng", "ranges", "fpenv", "plot", "fit",
+            "maths", "io", "stats", "rng", "ranges", "fpenv", "plot", "fit", "vtk",
         ],
     ),
     (

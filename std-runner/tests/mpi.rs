@@ -2,8 +2,8 @@
 //! hash and `discharge.csv` for 1, 2, 3 and 4 ranks, through a fill, the opening, a
 //! discharge through the orifice (particles removed) with a rotating bottom and
 //! particles migrating between the ranks' slabs; checkpoints cross between serial and
-//! MPI both ways; SIGTERM to `mpirun` stops every rank cleanly; ranks that read
-//! different scenes are refused.
+//! MPI both ways; a vibrating bottom and a turning mesh keep the serial bits; SIGTERM to
+//! `mpirun` stops every rank cleanly; ranks that read different scenes are refused.
 //!
 //! MPI initialises once per process, so each case launches the binary under `mpirun`.
 //! Built only with `--features mpi` (`cargo test -p silodem --features mpi --test mpi`;
@@ -178,6 +178,71 @@ fn recycling_on_ranks_gives_the_serial_bits() {
         );
         assert_eq!(summary(&out_dir), want, "{n} ranks vs serial, recycling");
         assert_eq!(recycled(&out_dir), recycled(&reference));
+    }
+}
+
+#[test]
+fn a_vibrated_bottom_on_ranks_gives_the_serial_bits_and_resumes_across() {
+    // The bottom vibrates obliquely from the opening (1 mm at 20 Hz) as it turns: each
+    // rank sets the translation, and the wall-driven list rebuilds stay collective.
+    let dir = scratch("vibration");
+    let scene = scene_with(
+        &dir,
+        &[(
+            "[particles]",
+            "[vibration]\namplitude = 0.001\nfrequency = 20.0\ndirection = [0.0, 0.6, 0.8]\n\n[particles]",
+        )],
+    );
+    let scene = scene.to_str().unwrap();
+    let (_, want) = reference(scene, &dir);
+    assert!(want.3 && want.2 > 20, "{want:?}");
+    for n in [2, 4] {
+        let out_dir = dir.join(format!("ranks{n}"));
+        on_ranks(
+            n,
+            &["run", scene, "--quiet", "--out", out_dir.to_str().unwrap()],
+        );
+        assert_eq!(summary(&out_dir), want, "{n} ranks vs serial, vibrated");
+    }
+    // Interrupted on 3 ranks mid-discharge, resumed serially.
+    let b = dir.join("mpi-then-serial");
+    let b = b.to_str().unwrap();
+    on_ranks(
+        3,
+        &["run", scene, "--quiet", "--max-steps", "3100", "--out", b],
+    );
+    assert!(!summary(Path::new(b)).3);
+    serial(&["resume", b, "--quiet"]);
+    assert_eq!(
+        summary(Path::new(b)),
+        want,
+        "3 ranks, then serially, vibrated"
+    );
+}
+
+#[test]
+fn a_turning_mesh_on_ranks_gives_the_serial_bits() {
+    // The committed roof (144 triangles) over the orifice, turning with the bottom.
+    let dir = scratch("mesh");
+    let roof = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/meshes/roof.stl");
+    std::fs::copy(&roof, dir.join("roof.stl")).unwrap();
+    let scene = scene_with(
+        &dir,
+        &[(
+            "[particles]",
+            "[[meshes]]\nstl = \"roof.stl\"\nscale = 0.001\nturning = true\n\n[particles]",
+        )],
+    );
+    let scene = scene.to_str().unwrap();
+    let (_, want) = reference(scene, &dir);
+    assert!(want.3 && want.2 > 20, "{want:?}");
+    for n in [2, 3] {
+        let out_dir = dir.join(format!("ranks{n}"));
+        on_ranks(
+            n,
+            &["run", scene, "--quiet", "--out", out_dir.to_str().unwrap()],
+        );
+        assert_eq!(summary(&out_dir), want, "{n} ranks vs serial, turning mesh");
     }
 }
 

@@ -114,6 +114,10 @@ pub fn scenes() -> Vec<(&'static str, World)> {
             "cortex-m4f-reference",
             crate::embedded_scene::world().expect("embedded reference scene is valid"),
         ),
+        (
+            "cortex-m4f-mesh",
+            crate::embedded_scene::mesh_world().expect("embedded mesh scene is valid"),
+        ),
     ]
 }
 
@@ -132,6 +136,7 @@ pub const CHECKPOINTS: &[(&str, &[u64])] = &[
     ("small-silo", &[0, 1000, 5000, 20000]),
     ("discharge", &[0, 1000, 5000, 20000]),
     ("cortex-m4f-reference", &crate::embedded_scene::CHECKPOINTS),
+    ("cortex-m4f-mesh", &crate::embedded_scene::CHECKPOINTS),
 ];
 
 /// The checkpoints of scene `name`.
@@ -179,6 +184,14 @@ pub const EXPECTED: &[(&str, &[(u64, u64)])] = &[
             (0, 0xb4195f5c3b53e79c),
             (1000, 0x78b8f6d8042db0e1),
             (3000, 0xb964a54df91697ce),
+        ],
+    ),
+    (
+        "cortex-m4f-mesh",
+        &[
+            (0, 0x20e08226dc6e0336),
+            (1000, 0xfc1e617668e5e765),
+            (3000, 0x107871dce82a5e0b),
         ],
     ),
 ];

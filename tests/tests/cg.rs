@@ -53,6 +53,7 @@ fn box_config(wall_friction: f64) -> Config {
     let plane = |point: [f64; 3], normal: [f64; 3], material: u16| Wall {
         shape: WallShape::Plane(Plane { point, normal }),
         rotation: None,
+        translation: None,
         material,
     };
     Config {
@@ -897,7 +898,7 @@ fn steady_discharge_flow_rate_from_the_fields_matches_the_particle_count() {
     // The outputs exist and read back.
     for f in [
         "fields/fields.csv",
-        "fields/fields.vtk",
+        "fields/fields.vti",
         "fields/orifice_profile.csv",
         "fields/cg_samples.csv",
         "plots/cg_phi.png",
@@ -1111,7 +1112,12 @@ fn fields_from_dumps() {
         !phi_bed.is_empty() && mean > 0.45 && mean < 0.7,
         "φ = {mean}"
     );
-    assert!(!csv.lines().next().unwrap().contains("contact"));
+    // The dumps carry their contacts (`output.dump_contacts`): σ^c from them too.
+    assert!(csv.lines().next().unwrap().contains("contact_pressure_pa"));
+    assert_eq!(
+        report.contact_stress,
+        "computed from the contacts dumped with the particles"
+    );
     assert!(out.join("cg_summary.json").exists());
     assert!(out.join("plots/cg_phi.png").exists());
     assert!(report.flow_rate_cg_kg_per_s.unwrap() > 0.0);

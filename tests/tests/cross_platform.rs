@@ -13,6 +13,10 @@
 //! Without `qemu-system-arm` or the thumbv7em-none-eabihf standard library it prints a line
 //! starting with `SKIPPED:` (to the process's stderr, past the test harness's capture)
 //! and returns; `.ci/run` installs both so that in CI it really runs.
+//!
+//! The emulated comparison builds a second workspace for ARM and starts QEMU, so it is
+//! `#[ignore]`d in the README's quick `cargo test --workspace`; `.ci/run` runs it with
+//! `-- --ignored` (by hand: `cargo test -p silodem-tests --test cross_platform -- --ignored`).
 
 use silodem_tests::build::{clean_command, loud, output_text, runs, std_installed};
 use silodem_tests::{embedded_scene, golden};
@@ -39,24 +43,34 @@ fn missing_tools() -> Option<String> {
     None
 }
 
-/// Parse `silodem-embedded hash <steps> <hex>` lines; require the final `done` line.
-fn parse_hashes(stdout: &str) -> Result<Vec<(u64, u64)>, String> {
-    let mut out = Vec::new();
+/// The `(steps, hash)` of each checkpoint of the two scenes.
+type Hashes = Vec<(u64, u64)>;
+
+/// Parse `silodem-embedded hash <steps> <hex>` lines (the reference scene) and
+/// `silodem-embedded mesh-hash <steps> <hex>` lines (the scene with a mesh); require the
+/// final `done` line.
+fn parse_hashes(stdout: &str) -> Result<(Hashes, Hashes), String> {
+    let (mut plain, mut mesh) = (Vec::new(), Vec::new());
     let mut done = false;
     for line in stdout.lines() {
         let words: Vec<&str> = line.split_whitespace().collect();
         match words.as_slice() {
-            ["silodem-embedded", "hash", steps, hex] => {
+            ["silodem-embedded", kind @ ("hash" | "mesh-hash"), steps, hex] => {
                 let steps = steps.parse().map_err(|e| format!("{line:?}: {e}"))?;
                 let hash = u64::from_str_radix(hex, 16).map_err(|e| format!("{line:?}: {e}"))?;
-                out.push((steps, hash));
+                if *kind == "hash" {
+                    &mut plain
+                } else {
+                    &mut mesh
+                }
+                .push((steps, hash));
             }
             ["silodem-embedded", "done"] => done = true,
             _ => {}
         }
     }
     if done {
-        Ok(out)
+        Ok((plain, mesh))
     } else {
         Err("no `silodem-embedded done` line".into())
     }
@@ -64,17 +78,52 @@ fn parse_hashes(stdout: &str) -> Result<Vec<(u64, u64)>, String> {
 
 #[test]
 fn parse_accepts_only_complete_output() {
-    let good = "silodem-embedded hash 0 00000000000000ff\nsilodem-embedded done\n";
-    assert_eq!(parse_hashes(good), Ok(vec![(0, 255)]));
+    let good = "silodem-embedded hash 0 00000000000000ff\nsilodem-embedded mesh-hash 0 01\nsilodem-embedded done\n";
+    assert_eq!(parse_hashes(good), Ok((vec![(0, 255)], vec![(0, 1)])));
     assert!(parse_hashes("silodem-embedded hash 0 00000000000000ff\n").is_err());
     assert!(parse_hashes("silodem-embedded hash x 00\nsilodem-embedded done\n").is_err());
 }
 
+/// The mesh scene reaches its pyramid (the mesh path is part of what the two platforms
+/// compare), and starts with no sphere on it.
 #[test]
+fn the_mesh_scene_touches_its_mesh() {
+    let mut world = embedded_scene::mesh_world().expect("mesh scene is valid");
+    let n = world.len();
+    assert_eq!(n, 96, "four of the 100 would start on the pyramid");
+    let mesh = world.walls()[2].clone();
+    let frame = world.wall_frames()[2];
+    let touching = |w: &silodem_core::World| {
+        (0..w.len())
+            .filter(|&k| {
+                let mut hit = false;
+                mesh.contacts(
+                    w.relative_position(k),
+                    w.particles().radius[k],
+                    &frame,
+                    |_, _| hit = true,
+                );
+                hit
+            })
+            .count()
+    };
+    assert_eq!(touching(&world), 0);
+    let mut most = 0;
+    for _ in 0..30 {
+        world.run(100).unwrap();
+        most = most.max(touching(&world));
+    }
+    assert!(most > 0, "no sphere reached the pyramid in 3000 steps");
+}
+
+#[test]
+#[ignore = "slow: run by .ci/run"]
 fn x86_64_and_cortex_m4f_give_the_same_state_hashes() {
     // (i) the host.
     let mut world = embedded_scene::world().expect("reference scene is valid");
     let (host, _) = golden::checkpoint_hashes(&mut world, &embedded_scene::CHECKPOINTS);
+    let mut world = embedded_scene::mesh_world().expect("mesh scene is valid");
+    let (host_mesh, _) = golden::checkpoint_hashes(&mut world, &embedded_scene::CHECKPOINTS);
 
     if let Some(why) = missing_tools() {
         loud(&format!(
@@ -130,16 +179,22 @@ fn x86_64_and_cortex_m4f_give_the_same_state_hashes() {
         "QEMU run failed (124: timed out after 120 s)\n{}",
         output_text(&run)
     );
-    let target = parse_hashes(&String::from_utf8_lossy(&run.stdout))
+    let (target, target_mesh) = parse_hashes(&String::from_utf8_lossy(&run.stdout))
         .unwrap_or_else(|e| panic!("unreadable QEMU output: {e}\n{}", output_text(&run)));
     assert_eq!(
         target, host,
         "Cortex-M4F (QEMU) hashes differ from x86_64 (left: QEMU, right: host)"
     );
+    assert_eq!(
+        target_mesh, host_mesh,
+        "Cortex-M4F (QEMU) hashes of the mesh scene differ from x86_64 (left: QEMU, right: host)"
+    );
     loud(&format!(
         "cross-platform: x86_64 and Cortex-M4F (QEMU mps2-an386) agree at steps {:?}, \
-         last hash {:016x} (ARM build {build_s:.1} s, QEMU run {qemu_s:.1} s)",
+         last hashes {:016x} and {:016x} with a mesh (ARM build {build_s:.1} s, QEMU run \
+         {qemu_s:.1} s)",
         embedded_scene::CHECKPOINTS,
-        host.last().unwrap().1
+        host.last().unwrap().1,
+        host_mesh.last().unwrap().1
     ));
 }

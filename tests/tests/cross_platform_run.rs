@@ -20,6 +20,11 @@
 //! line starting with `SKIPPED:` (past the test harness's capture) and returns; `.ci/run`
 //! installs them (Debian `qemu-user`, `gcc-aarch64-linux-gnu`, `libc6-dev-arm64-cross`;
 //! `rustup target add aarch64-unknown-linux-gnu`) so that in CI it really runs.
+//!
+//! It builds `silodem` for aarch64 and emulates two runs (about 9 min in all on 2 cores),
+//! so it is `#[ignore]`d in the README's quick `cargo test --workspace`; `.ci/run` runs it
+//! with `-- --ignored` (by hand: `cargo test -p silodem-tests --test cross_platform_run --
+//! --ignored`).
 
 use silodem::commands::run::{run, RunArgs};
 use silodem::run::plan_scene;
@@ -107,6 +112,8 @@ fn run_host(scene: &str, max_steps: Option<u64>, dir: &Path) {
         animate: false,
         frame_interval: 0.02,
         mpi: false,
+        dump_interval: None,
+        dump_formats: None,
     })
     .unwrap_or_else(|e| panic!("host run of {scene}: {e}"));
 }
@@ -188,6 +195,7 @@ fn assert_same(scene: &str, host: &Path, arm: &Path) -> (String, String) {
 }
 
 #[test]
+#[ignore = "slow: run by .ci/run"]
 fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     if let Some(why) = missing_tools() {
         loud(&format!(

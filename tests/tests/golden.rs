@@ -30,7 +30,7 @@ fn check(name: &str) -> (World, u64) {
 #[test]
 fn table_covers_every_scene_and_checkpoint() {
     let names: Vec<&str> = golden::scenes().iter().map(|(n, _)| *n).collect();
-    assert_eq!(names.len(), 4);
+    assert_eq!(names.len(), 5);
     let expected: Vec<&str> = golden::EXPECTED.iter().map(|(n, _)| *n).collect();
     assert_eq!(names, expected, "EXPECTED must list every scene, in order");
     for (name, rows) in golden::EXPECTED {
@@ -87,4 +87,16 @@ fn cortex_m4f_reference() {
     let (w, contact_steps) = check("cortex-m4f-reference");
     assert_eq!(w.len(), 100);
     assert!(contact_steps > 5_000, "too few contacts: {contact_steps}");
+}
+
+#[test]
+fn cortex_m4f_mesh() {
+    let (w, contact_steps) = check("cortex-m4f-mesh");
+    // Four of the lattice's 100 would start on the pyramid.
+    assert_eq!(w.len(), 96);
+    assert!(contact_steps > 5_000, "too few contacts: {contact_steps}");
+    assert!(
+        w.plan().models.wall_features,
+        "the pyramid is a multi-feature wall"
+    );
 }

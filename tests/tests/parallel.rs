@@ -38,6 +38,34 @@ fn remove_below(w: &World, k: usize) -> bool {
     w.relative_position(k).z < -0.01
 }
 
+/// Step `serial` and each decomposition in `par` (of `counts` domains) once, removing the
+/// particles `below` from each: every domain count must remove as many and end the step
+/// with the serial state hash. Returns how many the serial run removed.
+fn step_alike(
+    serial: &mut World,
+    par: &mut [Decomposed],
+    counts: &[usize],
+    below: impl Fn(&World, usize) -> bool + Copy,
+    step: u64,
+) -> usize {
+    let (mut removed_s, mut removed_p) = (Vec::new(), Vec::new());
+    serial.step().unwrap();
+    serial.remove_where(below, &mut removed_s);
+    let h = serial.state_hash();
+    for (p, n) in par.iter_mut().zip(counts) {
+        p.step().unwrap();
+        removed_p.clear();
+        p.remove_where(below, &mut removed_p);
+        assert_eq!(removed_p.len(), removed_s.len(), "{n} domains, step {step}");
+        assert_eq!(
+            p.state_hash(),
+            h,
+            "{n} domains differ from serial at step {step}"
+        );
+    }
+    removed_s.len()
+}
+
 #[test]
 fn decomposition_equals_serial_after_every_step() {
     let mut serial = silo();
@@ -279,4 +307,131 @@ fn recycled_spheres_go_to_their_slab_without_rebalancing() {
         "{rebalances} of {refreshes} refreshes rebalanced with {recycled} spheres recycled, \
          {plain} without"
     );
+}
+
+/// A hopper (cone, α = 30°) above a plate with a slot and a circular hole: particles
+/// slide down the cone's face, cross its outlet rim, rest across the slot on both its
+/// long edges (two contacts, two springs keyed by feature) or fall through. 1, 2 and 3
+/// domains equal the serial run after every step, and a decomposed run's checkpoint
+/// (springs with their features) restarts serially with the same bits.
+#[test]
+fn a_hopper_over_a_slotted_plate_decomposes_with_the_serial_bits() {
+    use glam::DVec3;
+    use silodem_core::{Cone, Cylinder, Hole, HolePlate, ParticleInit, Wall, WallShape};
+    let r = PAPER_RADIUS;
+    let tan = 1.0 / 3f64.sqrt(); // tan 30°
+    let top = 0.01 + 0.05 * tan;
+    let walls = vec![
+        Wall::fixed(WallShape::Cylinder(Cylinder { radius: top })),
+        Wall::fixed(WallShape::Cone(Cone {
+            bottom_height: 0.0,
+            bottom_radius: 0.01,
+            top_height: 0.05,
+            top_radius: top,
+        })),
+        Wall::fixed(WallShape::HolePlate(HolePlate {
+            height: -0.01,
+            holes: vec![
+                Hole::Slot {
+                    centre: [-0.004, 0.0],
+                    length: 0.012,
+                    width: 1.4 * r,
+                    angle: 0.5 * std::f64::consts::PI,
+                },
+                Hole::Circle {
+                    centre: [0.0045, 0.0],
+                    diameter: 0.0085,
+                },
+            ],
+        })),
+    ];
+    let mut c = paper_config(2e-5, 0.5, 0.5, walls, 9.81, 2.0);
+    c.contact = silodem_core::ContactModel::Effective {
+        youngs_modulus: 3e6,
+        shear_modulus: 1e5,
+        restitution: 0.5,
+        friction: 0.5,
+    };
+    c.materials[0].youngs_modulus = 3e6;
+    let parts: Vec<ParticleInit> = gas_in_cylinder(240, 0.8 * r, r, 0.08, 0.2, 21, top)
+        .into_iter()
+        .map(|p| ParticleInit {
+            position: p.position + DVec3::new(0.0, 0.0, 0.005),
+            ..p
+        })
+        .filter(|p| {
+            let rho = p.position.truncate().length();
+            let z = p.position.z;
+            z > 0.0 && rho < 0.01 + z.min(0.05) * tan - 1.5 * p.radius
+        })
+        .collect();
+    assert!(parts.len() > 100, "{} particles", parts.len());
+    let plan = Plan::for_particles(c, &parts).unwrap();
+    let start = World::new(plan, &parts).unwrap();
+    let mut serial = start.clone();
+    let counts = [1usize, 2, 3];
+    let mut par: Vec<Decomposed> = counts.iter().map(|&n| Decomposed::new(&start, n)).collect();
+    let below = |w: &World, k: usize| w.relative_position(k).z < -0.03;
+    let mut total_removed = 0;
+    const STEPS: u64 = 8000;
+    for step in 0..STEPS {
+        total_removed += step_alike(&mut serial, &mut par, &counts, below, step);
+    }
+    assert!(total_removed > 0, "none fell through the circular hole");
+    // Some rest across the slot, on its two long edges.
+    let in_slot = (0..serial.len())
+        .filter(|&k| {
+            let x = serial.position(k);
+            x.y.abs() < 0.006 && (x.x + 0.004).abs() < 0.7 * r && (x.z + 0.01).abs() < r
+        })
+        .count();
+    assert!(in_slot > 0, "no particle rests in the slot");
+    // A decomposed run's checkpoint restarts serially with the same bits.
+    let image = par[2].gather().checkpoint(b"");
+    let (mut restored, _) = World::restore(start.plan().clone(), &image).unwrap();
+    assert_eq!(restored.state_hash(), serial.state_hash());
+    restored.run(300).unwrap();
+    serial.run(300).unwrap();
+    assert_eq!(restored.state_hash(), serial.state_hash());
+}
+
+/// The silo's turning bottom also vibrates from the opening (0.6 mm at 40 Hz, obliquely,
+/// set on every domain as the runner sets it): 1, 2 and 4 domains equal the serial run
+/// after every step, through the wall-driven list rebuilds, and a decomposed run's
+/// checkpoint (the translation with it) restarts serially with the same bits.
+#[test]
+fn a_vibrating_bottom_decomposes_with_the_serial_bits() {
+    use silodem_core::Translation;
+    let start = silo();
+    let mut serial = start.clone();
+    let counts = [1usize, 2, 4];
+    let mut par: Vec<Decomposed> = counts.iter().map(|&n| Decomposed::new(&start, n)).collect();
+    let mut total_removed = 0;
+    const STEPS: u64 = 3500;
+    for step in 0..STEPS {
+        if step == FILL {
+            let t = serial.time();
+            let m = Some(Translation::Vibration {
+                amplitude: 6e-4,
+                frequency: 40.0,
+                direction: [0.0, 0.6, 0.8],
+                start: t,
+                stop: f64::INFINITY,
+            });
+            serial.set_plugged(false);
+            serial.set_wall_translation(1, m).unwrap();
+            for p in &mut par {
+                p.set_plugged(false);
+                p.set_wall_translation(1, m).unwrap();
+            }
+        }
+        total_removed += step_alike(&mut serial, &mut par, &counts, remove_below, step);
+    }
+    assert!(total_removed > 5, "only {total_removed} left");
+    let image = par[2].gather().checkpoint(b"");
+    let (mut restored, _) = World::restore(start.plan().clone(), &image).unwrap();
+    assert_eq!(restored.state_hash(), serial.state_hash());
+    restored.run(400).unwrap();
+    serial.run(400).unwrap();
+    assert_eq!(restored.state_hash(), serial.state_hash());
 }

@@ -13,6 +13,8 @@ fn assert_checks(checks: &[Check]) {
         );
         assert!(c.passed(), "{} outside tolerance\n{table}", c.name);
     }
+    // Shown with `-- --nocapture`.
+    println!("{table}");
 }
 
 #[test]
@@ -68,4 +70,24 @@ fn sphere_falls_through_a_wide_orifice_untouched() {
     let (contacts, vz) = validate::falls_through_hole();
     assert_eq!(contacts, 0);
     assert!(vz < 0.0);
+}
+
+#[test]
+fn hopper_face_rebounds_along_its_normal_and_rolls_at_five_sevenths_g_sin_beta() {
+    assert_checks(&validate::hopper_checks());
+}
+
+#[test]
+fn translating_floors_drag_bounce_and_release_a_sphere_as_their_motion_implies() {
+    assert_checks(&validate::moving_wall_checks());
+}
+
+#[test]
+fn a_tessellated_plane_bounces_and_rolls_a_sphere_as_the_analytic_plane_does() {
+    assert_checks(&validate::mesh_checks());
+}
+
+#[test]
+fn sphere_across_a_slot_rests_on_both_edges_with_hertz_overlap() {
+    assert_checks(&validate::slot_checks());
 }

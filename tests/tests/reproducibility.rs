@@ -15,7 +15,7 @@
 use glam::DVec3;
 use proptest::prelude::*;
 use silodem_core::fixed::POS_UNIT;
-use silodem_core::{Config, ParticleInit, World};
+use silodem_core::{Config, ParticleInit, Translation, World};
 use silodem_tests::golden;
 use std::sync::OnceLock;
 
@@ -80,6 +80,11 @@ const SHIFT_STEPS: u64 = 3000;
 /// orientations), positions snapped to the 2^-40 m grid, shifted by `shift` units of
 /// 2^-20 m together with its origin.
 fn shifted_silo(shift: [i64; 3]) -> World {
+    shifted_silo_with(shift, |c| c)
+}
+
+/// [`shifted_silo`] with its config changed by `edit` (before the shift).
+fn shifted_silo_with(shift: [i64; 3], edit: impl Fn(Config) -> Config) -> World {
     let s = DVec3::new(
         shift[0] as f64 * SHIFT_UNIT,
         shift[1] as f64 * SHIFT_UNIT,
@@ -99,7 +104,7 @@ fn shifted_silo(shift: [i64; 3]) -> World {
             }
         })
         .collect();
-    let mut config = golden::silo_config();
+    let mut config = edit(golden::silo_config());
     config.origin += s;
     let world = golden::build(config, &particles);
     let lattice_per_unit = (SHIFT_UNIT / POS_UNIT) as i64;
@@ -217,4 +222,59 @@ proptest! {
         b.run(1000).unwrap();
         prop_assert_eq!(a.state_hash(), b.state_hash());
     }
+}
+
+/// The golden silo's turning bottom also vibrating, obliquely (0.2 mm at 200 Hz along
+/// (0.6, 0, 0.8), from 0.5 ms): the plate's offset enters the wall candidates, the
+/// contact points and the surface velocity.
+fn vibrating(mut c: Config) -> Config {
+    c.walls[1].translation = Some(Translation::Vibration {
+        amplitude: 2e-4,
+        frequency: 200.0,
+        direction: [0.6, 0.0, 0.8],
+        start: 5e-4,
+        stop: f64::INFINITY,
+    });
+    c
+}
+
+/// Under a vibrating, turning bottom the storage order and a shift of the whole scene
+/// (with its origin, to which the plate's offset is relative) change no bit.
+#[test]
+fn a_vibrating_turning_bottom_keeps_storage_order_and_lattice_shift_invariance() {
+    let run = |w: &mut World| {
+        for _ in 0..SHIFT_STEPS {
+            w.step().unwrap();
+        }
+    };
+    let mut plain = shifted_silo_with([0, 0, 0], vibrating);
+    run(&mut plain);
+    let want = relative_state(&plain);
+    assert_ne!(
+        want,
+        reference().0,
+        "the vibration must change the run, or the test is vacuous"
+    );
+    for shift in [[MAX_SHIFT, -MAX_SHIFT, 12_345], [-777, 0, MAX_SHIFT]] {
+        let mut w = shifted_silo_with(shift, vibrating);
+        run(&mut w);
+        assert_eq!(w.neighbour_builds(), plain.neighbour_builds(), "{shift:?}");
+        assert!(
+            relative_state(&w) == want,
+            "shift {shift:?} changed the state"
+        );
+    }
+    let particles = golden::silo_particles(5);
+    let mut order: Vec<ParticleInit> = particles.clone();
+    order.reverse();
+    let n = order.len();
+    for k in 0..n {
+        order.swap(k, (k * 7919 + 13) % n);
+    }
+    let mut a = golden::build(vibrating(golden::silo_config()), &particles);
+    let mut b = golden::build(vibrating(golden::silo_config()), &order);
+    run(&mut a);
+    run(&mut b);
+    assert_eq!(a.state_hash(), b.state_hash());
+    assert!(a.contact_count() > 0);
 }

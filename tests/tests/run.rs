@@ -181,7 +181,8 @@ fn tiny_silo_fills_settles_and_discharges() {
     // and the CSV reads back as a scene's particle list.
     let first = std::fs::read_to_string(dir.join("particles_000000.csv")).unwrap();
     assert_eq!(first.lines().count(), 1 + s.particles);
-    let vtu = std::fs::read_to_string(dir.join("particles_000000.vtu")).unwrap();
+    let vtu = std::fs::read(dir.join("particles_000000.vtu")).unwrap();
+    let vtu = String::from_utf8_lossy(&vtu);
     assert!(vtu.contains(&format!("NumberOfPoints=\"{}\"", s.particles)));
     let last = std::fs::read_to_string(dir.join("particles_000002.csv")).unwrap();
     assert!(last.lines().count() < first.lines().count());

@@ -7,7 +7,7 @@
 //! With the plug in, the bottom is one closed plane (no rim and plug features side by
 //! side, so no phantom double contact at their junction).
 
-use super::{WallContact, WallFrame};
+use super::{Shape, WallContact, WallContext, WallFrame};
 use crate::error::ConfigError;
 use crate::fixed::sqrt;
 use crate::hash::StateHasher;
@@ -27,13 +27,14 @@ pub struct BottomPlate {
     pub plugged: bool,
 }
 
-impl BottomPlate {
-    /// Fingerprint tag of this kind (checkpoints refuse a scene whose walls differ).
-    pub const TAG: u64 = 2;
+impl Shape for BottomPlate {
+    const TAG: u64 = 2;
+    const NAME: &'static str = "bottom";
 
     /// Check wall `w`: a finite height, and an orifice that fits inside the narrowest
-    /// cylinder of the scene (radius `cylinder_radius`, infinite without one).
-    pub fn validate(&self, w: usize, cylinder_radius: f64) -> Result<(), ConfigError> {
+    /// cylinder of the scene (infinite without one).
+    fn validate(&self, w: usize, ctx: &WallContext) -> Result<(), ConfigError> {
+        let cylinder_radius = ctx.confining_radius;
         if !self.height.is_finite() {
             return Err(ConfigError::new(
                 format!("walls[{w}].height"),
@@ -71,7 +72,7 @@ impl BottomPlate {
     }
 
     /// Add the geometry to a checkpoint fingerprint (the plug is runtime state).
-    pub fn fingerprint(&self, h: &mut StateHasher) {
+    fn fingerprint(&self, h: &mut StateHasher) {
         h.word(Self::TAG);
         h.f64(self.height);
         h.f64(self.orifice_diameter);
@@ -79,27 +80,19 @@ impl BottomPlate {
         h.f64(self.orifice_offset[1]);
     }
 
-    /// The orifice centre (x, y) relative to the axis in the frame's rotation: the
-    /// orifice turns with the plate.
+    /// Feature 0 (face and rim) when the sphere (centre `rel`, radius r) is within
+    /// `margin` of touching (the rim lies in the plate's plane, so the plane's distance
+    /// decides for both).
     #[inline]
-    pub fn orifice_centre(&self, frame: &WallFrame) -> [f64; 2] {
-        let [ox0, oy0] = self.orifice_offset;
-        [
-            frame.cos * ox0 - frame.sin * oy0,
-            frame.sin * ox0 + frame.cos * oy0,
-        ]
-    }
-
-    /// Whether a sphere (centre `rel`, radius r) is within `margin` of touching (the rim
-    /// lies in the plate's plane, so the plane's distance decides for both features).
-    #[inline]
-    pub fn near(&self, rel: DVec3, r: f64, margin: f64) -> bool {
-        (rel.z - self.height).abs() < r + margin
+    fn near(&self, rel: DVec3, r: f64, margin: f64, _: &WallFrame, mut feature: impl FnMut(u32)) {
+        if (rel.z - self.height).abs() < r + margin {
+            feature(0);
+        }
     }
 
     /// Contact of a sphere (centre `rel` relative to the axis point at z = 0, radius r).
     #[inline]
-    pub fn touch(&self, rel: DVec3, r: f64, frame: &WallFrame) -> Option<WallContact> {
+    fn touch(&self, rel: DVec3, r: f64, _: u32, frame: &WallFrame) -> Option<WallContact> {
         let dz = rel.z - self.height;
         if !(dz.abs() < r) {
             // Not even the plane is reached; the rim lies in the plane, so it is not either.
@@ -117,34 +110,59 @@ impl BottomPlate {
         if s2 >= radius * radius {
             return Some(face(dz, r));
         }
-        // Over the hole: the nearest point of the plate is on the rim circle.
-        let s = sqrt(s2);
-        let (ux, uy) = if s > 0.0 {
-            (sx / s, sy / s)
-        } else {
-            (1.0, 0.0)
-        };
-        let d = DVec3::new((s - radius) * ux, (s - radius) * uy, dz);
-        let dist2 = d.dot(d);
-        if dist2 >= r * r {
-            return None;
-        }
-        let dist = sqrt(dist2);
-        let normal = if dist > 0.0 {
-            d * (1.0 / dist)
-        } else {
-            DVec3::Z
-        };
-        Some(WallContact {
-            normal,
-            overlap: r - dist,
-        })
+        rim(sx, sy, s2, radius, dz, r)
     }
+}
+
+impl BottomPlate {
+    /// The orifice centre (x, y) relative to the axis in the frame's rotation: the
+    /// orifice turns with the plate.
+    #[inline]
+    pub fn orifice_centre(&self, frame: &WallFrame) -> [f64; 2] {
+        turn(self.orifice_offset, frame)
+    }
+}
+
+/// A point (x, y) of a plate at rotation angle 0, turned to the frame's angle.
+#[inline]
+pub(crate) fn turn([x0, y0]: [f64; 2], frame: &WallFrame) -> [f64; 2] {
+    [
+        frame.cos * x0 - frame.sin * y0,
+        frame.sin * x0 + frame.cos * y0,
+    ]
+}
+
+/// Contact with the rim circle of radius `radius` of a sphere (radius r) whose centre
+/// lies over the hole at (sx, sy) from the hole's centre (s2 = sx² + sy²) and dz above
+/// the plate: the nearest point of the plate is on the rim.
+#[inline]
+pub(crate) fn rim(sx: f64, sy: f64, s2: f64, radius: f64, dz: f64, r: f64) -> Option<WallContact> {
+    let s = sqrt(s2);
+    let (ux, uy) = if s > 0.0 {
+        (sx / s, sy / s)
+    } else {
+        (1.0, 0.0)
+    };
+    let d = DVec3::new((s - radius) * ux, (s - radius) * uy, dz);
+    let dist2 = d.dot(d);
+    if dist2 >= r * r {
+        return None;
+    }
+    let dist = sqrt(dist2);
+    let normal = if dist > 0.0 {
+        d * (1.0 / dist)
+    } else {
+        DVec3::Z
+    };
+    Some(WallContact {
+        normal,
+        overlap: r - dist,
+    })
 }
 
 /// Contact with the flat face, from the side the centre is on.
 #[inline]
-fn face(dz: f64, r: f64) -> WallContact {
+pub(crate) fn face(dz: f64, r: f64) -> WallContact {
     let (normal, gap) = if dz >= 0.0 {
         (DVec3::Z, dz)
     } else {

@@ -1,6 +1,6 @@
 //! The silo's lateral wall: the inner surface of a circular cylinder about the z axis.
 
-use super::{WallContact, WallFrame};
+use super::{Shape, WallContact, WallContext, WallFrame};
 use crate::error::ConfigError;
 use crate::fixed::sqrt;
 use crate::hash::StateHasher;
@@ -14,12 +14,17 @@ pub struct Cylinder {
     pub radius: f64,
 }
 
-impl Cylinder {
-    /// Fingerprint tag of this kind (checkpoints refuse a scene whose walls differ).
-    pub const TAG: u64 = 1;
+impl Shape for Cylinder {
+    const TAG: u64 = 1;
+    const NAME: &'static str = "cylinder";
 
-    /// Check wall `w`: a finite radius larger than the largest particle (`r_max`).
-    pub fn validate(&self, w: usize, r_max: f64) -> Result<(), ConfigError> {
+    fn confining_radius(&self) -> Option<f64> {
+        Some(self.radius)
+    }
+
+    /// Check wall `w`: a finite radius larger than the largest particle.
+    fn validate(&self, w: usize, ctx: &WallContext) -> Result<(), ConfigError> {
+        let r_max = ctx.r_max;
         if !(self.radius.is_finite() && self.radius > 0.0) {
             return Err(ConfigError::new(
                 format!("walls[{w}].radius"),
@@ -37,23 +42,24 @@ impl Cylinder {
         Ok(())
     }
 
-    /// Add the geometry to a checkpoint fingerprint.
-    pub fn fingerprint(&self, h: &mut StateHasher) {
+    fn fingerprint(&self, h: &mut StateHasher) {
         h.word(Self::TAG);
         h.f64(self.radius);
     }
 
-    /// Whether a sphere (centre `rel`, radius r) is within `margin` of touching.
+    /// Feature 0 when the sphere (centre `rel`, radius r) is within `margin` of touching.
     #[inline]
-    pub fn near(&self, rel: DVec3, r: f64, margin: f64) -> bool {
+    fn near(&self, rel: DVec3, r: f64, margin: f64, _: &WallFrame, mut feature: impl FnMut(u32)) {
         let inner = self.radius - r - margin;
-        !(inner > 0.0 && rel.x * rel.x + rel.y * rel.y <= inner * inner)
+        if !(inner > 0.0 && rel.x * rel.x + rel.y * rel.y <= inner * inner) {
+            feature(0);
+        }
     }
 
     /// Contact of a sphere (centre `rel` relative to the axis point, radius r) with the
     /// inside of the cylinder.
     #[inline]
-    pub fn touch(&self, rel: DVec3, r: f64, _frame: &WallFrame) -> Option<WallContact> {
+    fn touch(&self, rel: DVec3, r: f64, _: u32, _frame: &WallFrame) -> Option<WallContact> {
         let rho2 = rel.x * rel.x + rel.y * rel.y;
         let inner = self.radius - r;
         if inner > 0.0 && rho2 <= inner * inner {

@@ -1,15 +1,32 @@
-//! Walls: one file per kind, all behind [`Wall::touch`]. A wall has infinite mass and
-//! radius and may rotate about the silo axis (z through the world's origin), so its
-//! surface velocity at a point p (relative to the axis) is Ω ẑ × p.
+//! Walls: one file per shape, each implementing [`Shape`], and one line per shape in the
+//! [`walls!`] registration below, which writes the [`WallShape`] enum and every dispatch
+//! (docs/architecture.md, "The next two seams"). A wall has infinite mass and radius; it
+//! may rotate about the silo axis (z through the world's origin) and translate
+//! ([`Translation`]), so its surface velocity at a point p is v + Ω ẑ × (p − T) (T and v
+//! the translation's offset and velocity, p relative to the axis point).
+//!
+//! **Features.** A shape's contacts are numbered: feature 0 is the one contact most
+//! shapes have (a face together with the rims that continue it, which share one spring
+//! so that a sphere rolling over a rim keeps its history). A shape with several
+//! simultaneous contacts (a plate whose rectangular slot a sphere straddles) reports its
+//! other features as well; [`Shape::multi_feature`] tells the plan whether any wall of a
+//! scene can, and only then do candidates and springs carry a feature number
+//! ([`crate::Models::wall_features`]).
 
 pub mod bottom;
+pub mod cone;
 pub mod cylinder;
+pub mod hole_plate;
+pub mod mesh;
 pub mod motion;
 pub mod plane;
 
 pub use bottom::BottomPlate;
+pub use cone::Cone;
 pub use cylinder::Cylinder;
-pub use motion::{FrequencySchedule, Kinematics};
+pub use hole_plate::{Hole, HolePlate};
+pub use mesh::Mesh;
+pub use motion::{FrequencySchedule, Kinematics, Translation};
 pub use plane::Plane;
 
 use crate::error::ConfigError;
@@ -28,24 +45,168 @@ pub struct WallContact {
     pub overlap: f64,
 }
 
-/// The shape of a wall.
+/// What a shape's validation may depend on besides itself.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum WallShape {
+pub struct WallContext {
+    /// The largest particle radius of the scene, m.
+    pub r_max: f64,
+    /// The radius of the narrowest confining wall (a cylinder), infinite without one, m:
+    /// an opening must fit inside it.
+    pub confining_radius: f64,
+    /// How far a sphere may move between two neighbour builds, m (the plan's skin): a
+    /// wall's candidates for one sphere are those within its radius plus this.
+    pub margin: f64,
+}
+
+/// Everything about one kind of wall. A new shape is a file implementing this and one
+/// line in [`walls!`].
+pub trait Shape {
+    /// Fingerprint tag of the kind (checkpoints refuse a scene whose walls differ).
+    const TAG: u64;
+    /// Short name for reports.
+    const NAME: &'static str;
+
+    /// Whether a sphere may touch this wall at more than one feature at once.
+    fn multi_feature(&self) -> bool {
+        false
+    }
+    /// The radius within which this wall confines the particles (a cylinder's), if it
+    /// does: openings of other walls must fit inside the narrowest one.
+    fn confining_radius(&self) -> Option<f64> {
+        None
+    }
+    /// Check wall `w` (confining walls are checked first, then the others).
+    fn validate(&self, w: usize, ctx: &WallContext) -> Result<(), ConfigError>;
+    /// Check that this shape may rotate about the silo axis.
+    fn validate_rotation(&self, _w: usize) -> Result<(), ConfigError> {
+        Ok(())
+    }
+    /// Add the geometry (not runtime state such as a plug) to a checkpoint fingerprint.
+    fn fingerprint(&self, h: &mut StateHasher);
+    /// Call `feature` for each feature a sphere (centre `rel` relative to the axis point,
+    /// radius r) is within `margin` of touching, in increasing order: a feature not named
+    /// cannot be touched before the sphere has moved `margin` — in any rotation of the
+    /// wall for a shape that is not [`Shape::posed`], at `frame`'s for one that is (the
+    /// world then rebuilds the candidates once the wall has turned far enough).
+    fn near(&self, rel: DVec3, r: f64, margin: f64, frame: &WallFrame, feature: impl FnMut(u32));
+    /// Whether the candidates `near` names depend on the wall's angle (a mesh, which has
+    /// no symmetry about the axis), and how far its surface reaches from the axis, m.
+    fn posed(&self) -> Option<f64> {
+        None
+    }
+    /// The contact of a sphere (centre `rel`, radius r) with one feature at `frame`.
+    fn touch(&self, rel: DVec3, r: f64, feature: u32, frame: &WallFrame) -> Option<WallContact>;
+    /// Whether a spring may pass from feature `a` to feature `b` when a sphere moves
+    /// from one to the other in a step (they join without a corner between them).
+    fn adjacent(&self, _a: u32, _b: u32) -> bool {
+        false
+    }
+}
+
+/// The registration: one line per shape (`Variant(Type)`), writing [`WallShape`] and
+/// its dispatch over [`Shape`].
+macro_rules! walls {
+    ($($(#[$doc:meta])* $variant:ident($ty:ty),)*) => {
+        /// The shape of a wall.
+        #[derive(Clone, Debug, PartialEq)]
+        pub enum WallShape {
+            $($(#[$doc])* $variant($ty),)*
+        }
+
+        $(impl From<$ty> for WallShape {
+            fn from(s: $ty) -> Self {
+                WallShape::$variant(s)
+            }
+        })*
+
+        impl WallShape {
+            /// [`Shape::TAG`].
+            pub fn tag(&self) -> u64 {
+                match self { $(WallShape::$variant(_) => <$ty as Shape>::TAG,)* }
+            }
+            /// [`Shape::NAME`].
+            pub fn name(&self) -> &'static str {
+                match self { $(WallShape::$variant(_) => <$ty as Shape>::NAME,)* }
+            }
+            /// [`Shape::multi_feature`].
+            pub fn multi_feature(&self) -> bool {
+                match self { $(WallShape::$variant(s) => s.multi_feature(),)* }
+            }
+            /// [`Shape::confining_radius`].
+            pub fn confining_radius(&self) -> Option<f64> {
+                match self { $(WallShape::$variant(s) => s.confining_radius(),)* }
+            }
+            /// [`Shape::validate`].
+            pub fn validate(&self, w: usize, ctx: &WallContext) -> Result<(), ConfigError> {
+                match self { $(WallShape::$variant(s) => s.validate(w, ctx),)* }
+            }
+            /// [`Shape::validate_rotation`].
+            pub fn validate_rotation(&self, w: usize) -> Result<(), ConfigError> {
+                match self { $(WallShape::$variant(s) => s.validate_rotation(w),)* }
+            }
+            /// [`Shape::fingerprint`].
+            pub fn fingerprint(&self, h: &mut StateHasher) {
+                match self { $(WallShape::$variant(s) => s.fingerprint(h),)* }
+            }
+            /// [`Shape::near`].
+            #[inline]
+            pub fn near(
+                &self,
+                rel: DVec3,
+                r: f64,
+                margin: f64,
+                frame: &WallFrame,
+                feature: impl FnMut(u32),
+            ) {
+                match self { $(WallShape::$variant(s) => s.near(rel, r, margin, frame, feature),)* }
+            }
+            /// [`Shape::posed`].
+            pub fn posed(&self) -> Option<f64> {
+                match self { $(WallShape::$variant(s) => s.posed(),)* }
+            }
+            /// [`Shape::touch`].
+            #[inline]
+            pub fn touch(
+                &self,
+                rel: DVec3,
+                r: f64,
+                feature: u32,
+                frame: &WallFrame,
+            ) -> Option<WallContact> {
+                match self { $(WallShape::$variant(s) => s.touch(rel, r, feature, frame),)* }
+            }
+            /// [`Shape::adjacent`].
+            pub fn adjacent(&self, a: u32, b: u32) -> bool {
+                match self { $(WallShape::$variant(s) => s.adjacent(a, b),)* }
+            }
+        }
+    };
+}
+
+walls! {
     /// The lateral wall of the silo.
     Cylinder(Cylinder),
     /// The bottom with its orifice (and plug).
     Bottom(BottomPlate),
     /// A static one-sided plane.
     Plane(Plane),
+    /// The inner face of a cone or frustum about the silo axis (a hopper).
+    Cone(Cone),
+    /// A flat plate with several holes: circular orifices and rectangular slots.
+    HolePlate(HolePlate),
+    /// A triangle mesh (from STL in the runner): a two-sided shell.
+    Mesh(Mesh),
 }
 
-/// A wall: shape, optional rotation about the silo axis, material index.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A wall: shape, optional rotation about the silo axis and translation, material index.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
     /// Geometry.
     pub shape: WallShape,
-    /// Rotation schedule about the silo axis; `None` for a wall at rest.
+    /// Rotation schedule about the silo axis; `None` for a wall that does not turn.
     pub rotation: Option<FrequencySchedule>,
+    /// Translation (after the rotation); `None` for a wall that stays in place.
+    pub translation: Option<Translation>,
     /// Index into the scene's materials (used by [`crate::ContactModel::Mixed`]).
     pub material: u16,
 }
@@ -56,25 +217,38 @@ impl Wall {
         Self {
             shape,
             rotation: None,
+            translation: None,
             material: 0,
         }
     }
 
-    /// Check wall `w` of a scene whose narrowest cylinder has radius `cylinder_radius`
-    /// (cylinders themselves are checked first, by [`Cylinder::validate`]).
-    pub fn validate(&self, w: usize, cylinder_radius: f64) -> Result<(), ConfigError> {
-        match &self.shape {
-            WallShape::Cylinder(_) => {}
-            WallShape::Bottom(b) => b.validate(w, cylinder_radius)?,
-            WallShape::Plane(p) => {
-                p.validate(w)?;
-                if self.rotation.is_some() {
-                    p.validate_rotation(w)?;
-                }
-            }
+    /// A wall of `shape` turning with `rotation` (material 0, no translation).
+    pub fn turning(shape: WallShape, rotation: Option<FrequencySchedule>) -> Self {
+        Self {
+            rotation,
+            ..Self::fixed(shape)
+        }
+    }
+
+    /// Whether the wall moves at some time (turns or translates): its surface has a
+    /// velocity then.
+    pub fn moves(&self) -> bool {
+        self.rotation.is_some() || self.translation.is_some()
+    }
+
+    /// Check wall `w` (a confining shape was checked already, by the plan's first pass).
+    pub fn validate(&self, w: usize, ctx: &WallContext) -> Result<(), ConfigError> {
+        if self.shape.confining_radius().is_none() {
+            self.shape.validate(w, ctx)?;
+        }
+        if self.rotation.is_some() {
+            self.shape.validate_rotation(w)?;
         }
         if let Some(s) = &self.rotation {
             s.validate(&alloc::format!("walls[{w}].rotation"))?;
+        }
+        if let Some(m) = &self.translation {
+            m.validate(&alloc::format!("walls[{w}].translation"))?;
         }
         Ok(())
     }
@@ -82,46 +256,60 @@ impl Wall {
     /// Check a rotation schedule set on wall `w` at run time.
     pub fn validate_rotation(&self, w: usize, s: &FrequencySchedule) -> Result<(), ConfigError> {
         s.validate(&alloc::format!("walls[{w}].rotation"))?;
-        if let WallShape::Plane(p) = &self.shape {
-            p.validate_rotation(w)?;
-        }
-        Ok(())
+        self.shape.validate_rotation(w)
     }
 
-    /// Add the wall's physics (material and geometry, not the runtime plug and
-    /// rotation state) to a checkpoint fingerprint.
+    /// Add the wall's physics (material and geometry, not the runtime plug, rotation
+    /// and translation state) to a checkpoint fingerprint.
     pub fn fingerprint(&self, h: &mut StateHasher) {
         h.word(self.material as u64);
-        match &self.shape {
-            WallShape::Cylinder(c) => c.fingerprint(h),
-            WallShape::Bottom(b) => b.fingerprint(h),
-            WallShape::Plane(p) => p.fingerprint(h),
-        }
+        self.shape.fingerprint(h);
     }
 
-    /// Whether a sphere (centre `rel`, radius r) is within `margin` of touching the wall
-    /// in any rotation of it: a sphere that is not cannot touch it before it has moved
-    /// `margin`.
+    /// Call `feature` for each feature a sphere is within `margin` of touching.
     #[inline]
-    pub fn near(&self, rel: DVec3, r: f64, margin: f64) -> bool {
-        match &self.shape {
-            WallShape::Cylinder(c) => c.near(rel, r, margin),
-            WallShape::Bottom(b) => b.near(rel, r, margin),
-            WallShape::Plane(p) => p.near(rel, r, margin),
-        }
+    pub fn near(
+        &self,
+        rel: DVec3,
+        r: f64,
+        margin: f64,
+        frame: &WallFrame,
+        feature: impl FnMut(u32),
+    ) {
+        self.shape.near(rel, r, margin, frame, feature)
     }
 
-    /// Contact of a sphere (centre `rel` relative to the silo axis point, radius r).
+    /// Contact of a sphere (centre `rel` relative to the silo axis point, radius r) with
+    /// one feature of the wall.
     #[inline]
-    pub fn touch(&self, rel: DVec3, r: f64, frame: &WallFrame) -> Option<WallContact> {
-        match &self.shape {
-            WallShape::Cylinder(c) => c.touch(rel, r, frame),
-            WallShape::Bottom(b) => b.touch(rel, r, frame),
-            WallShape::Plane(p) => p.touch(rel, r, frame),
-        }
+    pub fn touch(
+        &self,
+        rel: DVec3,
+        r: f64,
+        feature: u32,
+        frame: &WallFrame,
+    ) -> Option<WallContact> {
+        self.shape.touch(rel, r, feature, frame)
     }
 
-    /// Surface velocity Ω ẑ × p at the point p (relative to the axis), m/s.
+    /// Every contact of a sphere with the wall, feature by feature in increasing order
+    /// (for tools and tests; the force loop goes through the candidate lists).
+    pub fn contacts(
+        &self,
+        rel: DVec3,
+        r: f64,
+        frame: &WallFrame,
+        mut each: impl FnMut(u32, WallContact),
+    ) {
+        self.shape.near(rel, r, 0.0, frame, |f| {
+            if let Some(c) = self.shape.touch(rel, r, f, frame) {
+                each(f, c);
+            }
+        });
+    }
+
+    /// Surface velocity Ω ẑ × p of the rotation at the point p (relative to the axis in
+    /// the wall's translated place, p − T), m/s; a translating wall adds `frame.velocity`.
     #[inline]
     pub fn surface_velocity(frame: &WallFrame, p: DVec3) -> DVec3 {
         DVec3::new(-frame.omega * p.y, frame.omega * p.x, 0.0)
@@ -129,10 +317,6 @@ impl Wall {
 
     /// Short name for reports.
     pub fn kind_name(&self) -> &'static str {
-        match self.shape {
-            WallShape::Cylinder(_) => "cylinder",
-            WallShape::Bottom(_) => "bottom",
-            WallShape::Plane(_) => "plane",
-        }
+        self.shape.name()
     }
 }

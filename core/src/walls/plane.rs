@@ -1,6 +1,6 @@
 //! A static plane, one-sided: the half-space behind it is solid (boxes, lids).
 
-use super::{WallContact, WallFrame};
+use super::{Shape, WallContact, WallContext, WallFrame};
 use crate::error::ConfigError;
 use crate::hash::StateHasher;
 use alloc::format;
@@ -15,12 +15,12 @@ pub struct Plane {
     pub normal: [f64; 3],
 }
 
-impl Plane {
-    /// Fingerprint tag of this kind (checkpoints refuse a scene whose walls differ).
-    pub const TAG: u64 = 3;
+impl Shape for Plane {
+    const TAG: u64 = 3;
+    const NAME: &'static str = "plane";
 
     /// Check wall `w`: a finite point and a unit normal.
-    pub fn validate(&self, w: usize) -> Result<(), ConfigError> {
+    fn validate(&self, w: usize, _: &WallContext) -> Result<(), ConfigError> {
         for k in 0..3 {
             for (name, x) in [("point", self.point[k]), ("normal", self.normal[k])] {
                 if !x.is_finite() {
@@ -45,7 +45,7 @@ impl Plane {
     }
 
     /// Only a plane with normal ±z may rotate about the silo axis (it maps onto itself).
-    pub fn validate_rotation(&self, w: usize) -> Result<(), ConfigError> {
+    fn validate_rotation(&self, w: usize) -> Result<(), ConfigError> {
         if self.normal[0] == 0.0 && self.normal[1] == 0.0 {
             Ok(())
         } else {
@@ -57,24 +57,25 @@ impl Plane {
         }
     }
 
-    /// Add the geometry to a checkpoint fingerprint.
-    pub fn fingerprint(&self, h: &mut StateHasher) {
+    fn fingerprint(&self, h: &mut StateHasher) {
         h.word(Self::TAG);
         for x in self.point.iter().chain(self.normal.iter()) {
             h.f64(*x);
         }
     }
 
-    /// Whether a sphere (centre `rel`, radius r) is within `margin` of touching.
+    /// Feature 0 when the sphere (centre `rel`, radius r) is within `margin` of touching.
     #[inline]
-    pub fn near(&self, rel: DVec3, r: f64, margin: f64) -> bool {
+    fn near(&self, rel: DVec3, r: f64, margin: f64, _: &WallFrame, mut feature: impl FnMut(u32)) {
         let n = DVec3::from_array(self.normal);
-        (rel - DVec3::from_array(self.point)).dot(n) < r + margin
+        if (rel - DVec3::from_array(self.point)).dot(n) < r + margin {
+            feature(0);
+        }
     }
 
     /// Contact of a sphere (centre `rel`, radius r) with the plane.
     #[inline]
-    pub fn touch(&self, rel: DVec3, r: f64, _frame: &WallFrame) -> Option<WallContact> {
+    fn touch(&self, rel: DVec3, r: f64, _: u32, _frame: &WallFrame) -> Option<WallContact> {
         let n = DVec3::from_array(self.normal);
         let gap = (rel - DVec3::from_array(self.point)).dot(n);
         let overlap = r - gap;

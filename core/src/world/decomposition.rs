@@ -158,7 +158,7 @@ impl World {
     ) -> World {
         let mut w = World::empty(plan);
         w.walls = walls.to_vec();
-        w.plan.models.wall_velocity = w.walls.iter().any(|x| x.rotation.is_some());
+        w.walls_changed();
         w.add_states(owned.iter().cloned(), ghosts.iter().cloned());
         w.set_steps(steps);
         w.rebuild();

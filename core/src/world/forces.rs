@@ -10,7 +10,7 @@ use crate::history::WALL_KEY;
 use crate::lanes::{choose, per_lane, Real, V3};
 use crate::material::PairLaw;
 use crate::plan::Accumulation;
-use crate::walls::Wall;
+use crate::walls::{Wall, WallContact};
 use alloc::vec::Vec;
 use glam::DVec3;
 
@@ -325,6 +325,129 @@ fn scan<const SPECIAL: bool, const UNIFORM: bool, const TANGENTIAL: bool>(
     count
 }
 
+/// The most candidate features of one wall for one sphere: a mesh's triangles within
+/// reach, which the plan bounds (`walls::mesh::MAX_NEAR`; a plate's face and slot edges
+/// are far fewer).
+const MANIFOLD: usize = crate::walls::mesh::MAX_NEAR;
+
+/// What the law of a wall contact reads besides the particle.
+struct WallPass<'a> {
+    walls: &'a [Wall],
+    frames: &'a [crate::walls::WallFrame],
+    laws: &'a [PairLaw],
+    nm: usize,
+    dt: f64,
+    tangential: bool,
+    wall_velocity: bool,
+    translation: bool,
+    ids: &'a [u32],
+    radius: &'a [f64],
+    vel: &'a [DVec3],
+    omega: &'a [DVec3],
+    mass: &'a [f64],
+    material: &'a [u16],
+}
+
+impl WallPass<'_> {
+    /// The force of one wall contact (particle slot k, wall w, centre `rel` relative to
+    /// the world's axis point, not moved into a translated wall's place) through the law
+    /// into the sums, recorded when asked. `Err` names
+    /// the partner key of a contribution that cannot be represented.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn contact<A: Accumulate>(
+        &self,
+        acc: &mut A,
+        sums: &mut Sums,
+        records: Option<&mut Vec<ContactRecord>>,
+        k: usize,
+        w: usize,
+        rel: DVec3,
+        wc: WallContact,
+        spring: Option<&mut DVec3>,
+    ) -> Result<(), u32> {
+        let p = self;
+        let wall = &self.walls[w];
+        let frame = &self.frames[w];
+        let r = p.radius[k];
+        let n = wc.normal;
+        let a = r - 0.5 * wc.overlap;
+        let v_wall = if !self.wall_velocity {
+            DVec3::ZERO
+        } else if !self.translation {
+            // No wall of the scene translates (the seed's silo): the rotation alone.
+            if wall.rotation.is_some() {
+                Wall::surface_velocity(frame, rel - n * a)
+            } else {
+                DVec3::ZERO
+            }
+        } else {
+            // v + Ω ẑ × (p − T) at the contact point p.
+            match (wall.rotation.is_some(), wall.translation.is_some()) {
+                (true, true) => {
+                    Wall::surface_velocity(frame, rel - n * a - frame.offset) + frame.velocity
+                }
+                (true, false) => Wall::surface_velocity(frame, rel - n * a),
+                (false, true) => frame.velocity,
+                (false, false) => DVec3::ZERO,
+            }
+        };
+        let c = ContactPoint {
+            normal: n,
+            overlap: wc.overlap,
+            relative_velocity: p.vel[k] - v_wall - (p.omega[k] * a).cross(n),
+            r_eff: r,
+            reduced_mass: p.mass[k],
+        };
+        let law = &self.laws[w * self.nm + p.material[k] as usize];
+        let key = WALL_KEY + w as u32;
+        let f = hertz_mindlin_force(law, &c, spring, self.dt);
+        let total = f.normal + f.tangential;
+        if let Some(r) = records {
+            r.push(ContactRecord {
+                i: p.ids[k],
+                j: key,
+                force: total,
+                centre_i: rel,
+                other: rel - n * a,
+            });
+        }
+        let torque = self.tangential.then(|| n.cross(f.tangential) * -a);
+        if acc.wall(sums, k, total, torque) {
+            Ok(())
+        } else {
+            Err(key)
+        }
+    }
+}
+
+/// Within one (particle, wall) group of candidates: a spring whose feature touched at
+/// the last evaluation and touches no more passes to a feature that touches now for the
+/// first time and that the shape calls adjacent to it, in feature order (each spring
+/// once). The law then turns it into the new contact's tangent plane, as every spring.
+fn pass_springs(
+    wall: &Wall,
+    features: &[u32],
+    touches: &[Option<WallContact>],
+    on: &mut [bool],
+    xi: &mut [DVec3],
+) {
+    for to in 0..features.len() {
+        if on[to] || touches[to].is_none() {
+            continue;
+        }
+        let from = (0..features.len()).find(|&g| {
+            on[g] && touches[g].is_none() && wall.shape.adjacent(features[g], features[to])
+        });
+        if let Some(g) = from {
+            xi[to] = xi[g];
+            on[to] = true;
+            on[g] = false;
+            xi[g] = DVec3::ZERO;
+        }
+    }
+}
+
 impl World {
     /// Evaluate at most `width` pair contacts at once (1, 2 or 4; by default the widest
     /// the processor has) and return the width used, which the processor may limit.
@@ -500,63 +623,140 @@ impl World {
             }
         }
         let wall_velocity = self.plan.models.wall_velocity;
-        for (q, &[k, w]) in self.grid.walls.iter().enumerate() {
-            let (k, w) = (k as usize, w as usize);
-            let wall = &self.walls[w];
-            let frame = &self.frames[w];
-            let rel = rel_metres(&p.pos[k], &self.origin);
-            let r = p.radius[k];
-            let touch = if p.flags[k] != 0 {
-                None
+        let translation = self.plan.models.wall_translation;
+        // The sphere's centre in the place of a translated wall (where no wall of the
+        // scene translates, nothing is subtracted: the seed's path is unchanged).
+        let placed = |rel: DVec3, f: &crate::walls::WallFrame| {
+            if translation {
+                rel - f.offset
             } else {
-                wall.touch(rel, r, frame)
-            };
-            let Some(wc) = touch else {
-                if tangential && h.wall_on[q] {
-                    h.wall_on[q] = false;
-                    h.wall_xi[q] = DVec3::ZERO;
-                }
-                continue;
-            };
-            contacts += 1;
-            let n = wc.normal;
-            let a = r - 0.5 * wc.overlap;
-            let v_wall = if wall_velocity && wall.rotation.is_some() {
-                Wall::surface_velocity(frame, rel - n * a)
-            } else {
-                DVec3::ZERO
-            };
-            let c = ContactPoint {
-                normal: n,
-                overlap: wc.overlap,
-                relative_velocity: p.vel[k] - v_wall - (p.omega[k] * a).cross(n),
-                r_eff: r,
-                reduced_mass: p.mass[k],
-            };
-            let law = &wall_laws[w * nm + p.material[k] as usize];
-            let key = WALL_KEY + w as u32;
-            let f = if tangential {
-                h.wall_on[q] = true;
-                hertz_mindlin_force(law, &c, Some(&mut h.wall_xi[q]), dt)
-            } else {
-                hertz_mindlin_force(law, &c, None, dt)
-            };
-            let total = f.normal + f.tangential;
-            if let Some(r) = records.as_mut() {
-                r.push(ContactRecord {
-                    i: p.id[k],
-                    j: key,
-                    force: total,
-                    centre_i: rel,
-                    other: rel - n * a,
-                });
+                rel
             }
-            let torque = tangential.then(|| n.cross(f.tangential) * -a);
-            if !acc.wall(&mut sums, k, total, torque) {
-                error.get_or_insert(StepError::ForceOutOfRange {
-                    id: p.id[k],
-                    partner: key,
-                });
+        };
+        let walls = WallPass {
+            walls: &self.walls,
+            frames: &self.frames,
+            laws: wall_laws,
+            nm,
+            dt,
+            tangential,
+            wall_velocity,
+            translation,
+            ids,
+            radius,
+            vel,
+            omega,
+            mass,
+            material,
+        };
+        let features = &self.grid.wall_features;
+        let candidates = &self.grid.walls;
+        if self.plan.models.wall_features {
+            let mut q = 0;
+            while q < candidates.len() {
+                // The candidates of one (particle, wall): contiguous, ordered by feature.
+                let first = candidates[q];
+                let mut end = q + 1;
+                while end < candidates.len() && candidates[end] == first {
+                    end += 1;
+                }
+                let [k, w] = first;
+                let (k, w) = (k as usize, w as usize);
+                let group = q..end;
+                q = end;
+                if p.flags[k] != 0 {
+                    if tangential {
+                        for g in group {
+                            h.wall_on[g] = false;
+                            h.wall_xi[g] = DVec3::ZERO;
+                        }
+                    }
+                    continue;
+                }
+                let rel = rel_metres(&p.pos[k], &origin);
+                let r = p.radius[k];
+                let wall = &self.walls[w];
+                let frame = &self.frames[w];
+                // Geometry first, so that a spring whose feature stopped touching can
+                // pass to an adjacent one that started (docs/architecture.md, "The next
+                // two seams"): a sphere crossing from a plate's face onto a slot's edge
+                // keeps its history.
+                let mut touches: heapless::Vec<Option<WallContact>, MANIFOLD> =
+                    heapless::Vec::new();
+                let at = placed(rel, frame);
+                for g in group.clone() {
+                    let c = wall.touch(at, r, features[g], frame);
+                    if touches.push(c).is_err() {
+                        unreachable!("a wall names at most {MANIFOLD} features for one sphere");
+                    }
+                }
+                // A spring passes only between two features of a group.
+                if tangential && group.len() > 1 {
+                    pass_springs(
+                        wall,
+                        &features[group.clone()],
+                        &touches,
+                        &mut h.wall_on[group.clone()],
+                        &mut h.wall_xi[group.clone()],
+                    );
+                }
+                for (g, c) in group.zip(touches.iter().copied()) {
+                    let Some(wc) = c else {
+                        if tangential && h.wall_on[g] {
+                            h.wall_on[g] = false;
+                            h.wall_xi[g] = DVec3::ZERO;
+                        }
+                        continue;
+                    };
+                    contacts += 1;
+                    let spring = if tangential {
+                        h.wall_on[g] = true;
+                        Some(&mut h.wall_xi[g])
+                    } else {
+                        None
+                    };
+                    if let Err(key) =
+                        walls.contact(acc, &mut sums, records.as_mut(), k, w, rel, wc, spring)
+                    {
+                        error.get_or_insert(StepError::ForceOutOfRange {
+                            id: p.id[k],
+                            partner: key,
+                        });
+                    }
+                }
+            }
+        } else {
+            for (q, &[k, w]) in candidates.iter().enumerate() {
+                let (k, w) = (k as usize, w as usize);
+                let rel = rel_metres(&p.pos[k], &origin);
+                let touch = if p.flags[k] != 0 {
+                    None
+                } else {
+                    let frame = &self.frames[w];
+                    self.walls[w].touch(placed(rel, frame), p.radius[k], 0, frame)
+                };
+                let Some(wc) = touch else {
+                    if tangential && h.wall_on[q] {
+                        h.wall_on[q] = false;
+                        h.wall_xi[q] = DVec3::ZERO;
+                    }
+                    continue;
+                };
+                contacts += 1;
+                let spring = if tangential {
+                    h.wall_on[q] = true;
+                    Some(&mut h.wall_xi[q])
+                } else {
+                    None
+                };
+                if let Err(key) =
+                    walls.contact(acc, &mut sums, records.as_mut(), k, w, rel, wc, spring)
+                {
+                    error.get_or_insert(StepError::ForceOutOfRange {
+                        id: p.id[k],
+                        partner: key,
+                    });
+                }
             }
         }
         if let Err(k) = acc.finish(&mut sums) {

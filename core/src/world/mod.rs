@@ -66,6 +66,8 @@ pub struct World {
     p: Particles,
     walls: Vec<Wall>,
     frames: Vec<Kinematics>,
+    /// Each wall's frame (offset, angle) when the wall candidates were last found.
+    frames_at_build: Vec<Kinematics>,
     origin: [i64; 3],
     grid: NeighbourList,
     /// Contact history beside the candidate lists.
@@ -168,6 +170,7 @@ impl World {
         let walls = plan.config.walls.clone();
         World {
             frames: alloc::vec![Kinematics::REST; walls.len()],
+            frames_at_build: alloc::vec![Kinematics::REST; walls.len()],
             walls,
             plan,
             p: Particles::default(),
@@ -279,9 +282,45 @@ impl World {
             self.walls[index].validate_rotation(index, s)?;
         }
         self.walls[index].rotation = rotation;
-        self.plan.models.wall_velocity = self.walls.iter().any(|w| w.rotation.is_some());
-        self.update_frames();
+        self.walls_changed();
         Ok(())
+    }
+
+    /// Set (or clear) the translation of wall `index` from now on (its offset T(t) is
+    /// taken from t = 0 in closed form: a motion that starts now has its `start` now).
+    pub fn set_wall_translation(
+        &mut self,
+        index: usize,
+        translation: Option<crate::walls::Translation>,
+    ) -> Result<(), ConfigError> {
+        if index >= self.walls.len() {
+            return Err(ConfigError::new(
+                "wall index",
+                index,
+                format!("below {}", self.walls.len()),
+            ));
+        }
+        if let Some(m) = &translation {
+            m.validate(&format!("walls[{index}].translation"))?;
+        }
+        self.walls[index].translation = translation;
+        // The candidates stay valid until the wall has moved half a skin from where the
+        // last build found them (`World::walls_moved`), as for a particle.
+        self.walls_changed();
+        Ok(())
+    }
+
+    /// What follows from the walls' motions: which surface velocities and translations
+    /// the force loop computes, and the frames now.
+    pub(crate) fn walls_changed(&mut self) {
+        let m = &mut self.plan.models;
+        m.wall_velocity = self.walls.iter().any(Wall::moves);
+        m.wall_translation = self.walls.iter().any(|w| w.translation.is_some());
+        m.wall_pose = self
+            .walls
+            .iter()
+            .any(|w| w.rotation.is_some() && w.shape.posed().is_some());
+        self.update_frames();
     }
 
     /// Create a world from a plan and particles (validated here).

@@ -39,6 +39,7 @@ impl World {
                     i,
                     Spring {
                         key,
+                        feature: 0,
                         xi: h.pair_xi[q],
                     },
                 )
@@ -55,6 +56,7 @@ impl World {
                     k as usize,
                     Spring {
                         key,
+                        feature: self.grid.wall_features.get(q).copied().unwrap_or(0),
                         xi: h.wall_xi[q],
                     },
                 )
@@ -137,6 +139,7 @@ impl World {
     pub(crate) fn scatter_springs(&mut self) {
         let h = &mut self.history;
         let (pairs, walls) = (&self.grid.pairs, &self.grid.walls);
+        let features = &self.grid.wall_features;
         h.pair_xi.clear();
         h.pair_on.clear();
         h.wall_xi.clear();
@@ -151,12 +154,13 @@ impl World {
             for &[a, b] in pairs {
                 let (a, b) = (a as usize, b as usize);
                 let (i, j) = if id[a] < id[b] { (a, b) } else { (b, a) };
-                let xi = h.take(i, id[j]);
+                let xi = h.take(i, id[j], 0);
                 h.pair_xi.push(xi.unwrap_or(DVec3::ZERO));
                 h.pair_on.push(xi.is_some());
             }
-            for &[k, w] in walls {
-                let xi = h.take(k as usize, WALL_KEY + w);
+            for (q, &[k, w]) in walls.iter().enumerate() {
+                let feature = features.get(q).copied().unwrap_or(0);
+                let xi = h.take(k as usize, WALL_KEY + w, feature);
                 h.wall_xi.push(xi.unwrap_or(DVec3::ZERO));
                 h.wall_on.push(xi.is_some());
             }
@@ -196,7 +200,7 @@ impl World {
             .filter(|(slot, _)| *slot == k)
             .map(|(_, s)| s)
             .collect();
-        l.sort_unstable_by_key(|s| s.key);
+        l.sort_unstable_by_key(Spring::sort_key);
         l
     }
 
@@ -229,6 +233,7 @@ impl World {
             + p.quat.len() * size_of::<glam::DQuat>();
         let lists = self.grid.pairs.len() * size_of::<[u32; 2]>()
             + self.grid.walls.len() * size_of::<[u32; 2]>()
+            + self.grid.wall_features.len() * size_of::<u32>()
             + (self.history.pair_xi.len() + self.history.wall_xi.len()) * size_of::<DVec3>()
             + self.history.pair_on.len()
             + self.history.wall_on.len();

@@ -14,8 +14,41 @@ impl World {
     pub(crate) fn update_frames(&mut self) {
         let t = self.time();
         for (f, w) in self.frames.iter_mut().zip(&self.walls) {
-            *f = Kinematics::at(w.rotation.as_ref(), t);
+            *f = Kinematics::at(w.rotation.as_ref(), w.translation.as_ref(), t);
         }
+    }
+
+    /// Whether a moving wall will, at the end of the step now begun, have moved half a
+    /// skin from where the last build found the wall candidates — a translating wall by
+    /// its offset, a turning wall whose candidates depend on its angle (a mesh,
+    /// `Shape::posed`) by the chord its farthest point has swept: then the lists are
+    /// rebuilt as when a particle has (the step's phase 1 reports it, so that a
+    /// decomposition refreshes every domain together). A particle farther than a skin
+    /// from a wall at the build cannot reach it while both have moved less than half.
+    fn walls_moved(&self) -> bool {
+        let m = &self.plan.models;
+        if !(m.wall_translation || m.wall_pose) {
+            return false;
+        }
+        let t = (self.steps + 1) as f64 * self.plan.config.dt;
+        let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9);
+        self.walls
+            .iter()
+            .zip(&self.frames_at_build)
+            .any(|(w, at_build)| {
+                let shifted = w
+                    .translation
+                    .is_some_and(|m| (m.offset(t) - at_build.offset).length() >= half_skin);
+                let turned = match (w.rotation.as_ref(), w.shape.posed()) {
+                    (Some(s), Some(reach)) => {
+                        let now = Kinematics::at(Some(s), None, t);
+                        let (dc, ds) = (now.cos - at_build.cos, now.sin - at_build.sin);
+                        reach * crate::fixed::sqrt(dc * dc + ds * ds) >= half_skin
+                    }
+                    _ => false,
+                };
+                shifted || turned
+            })
     }
 
     /// Re-sort storage by cell and rebuild the candidate list now (never changes the
@@ -54,7 +87,14 @@ impl World {
         self.special = false;
         // Wall candidates: a particle farther than a skin from a wall cannot reach it
         // before it has moved half a skin, which triggers the next build.
-        self.grid.walls.clear();
+        // Each wall names the features a particle is near, in increasing order, so the
+        // candidates of one (particle, wall) are contiguous and ordered by feature.
+        let grid = &mut self.grid;
+        grid.walls.clear();
+        grid.wall_features.clear();
+        let features = self.plan.models.wall_features;
+        let translation = self.plan.models.wall_translation;
+        self.frames_at_build.clone_from(&self.frames);
         for k in 0..p.id.len() {
             // No ghost (its owner computes its walls) and no retired particle.
             if p.flags[k] != 0 {
@@ -62,9 +102,18 @@ impl World {
             }
             let rel = rel_metres(&p.pos[k], &self.origin);
             for (w, wall) in self.walls.iter().enumerate() {
-                if wall.near(rel, p.radius[k], skin) {
-                    self.grid.walls.push([k as u32, w as u32]);
-                }
+                // A translated wall is asked about the sphere in the wall's own place.
+                let rel = if translation {
+                    rel - self.frames[w].offset
+                } else {
+                    rel
+                };
+                wall.near(rel, p.radius[k], skin, &self.frames[w], |f| {
+                    grid.walls.push([k as u32, w as u32]);
+                    if features {
+                        grid.wall_features.push(f);
+                    }
+                });
             }
         }
         if self.plan.models.tangential {
@@ -102,7 +151,7 @@ impl World {
         let drift_scale = dt * POS_SCALE; // lattice steps per (m/s)
         let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
         let half_skin2 = half_skin * half_skin;
-        let mut moved = false;
+        let mut moved = self.walls_moved();
         // The lowest id of the particles that fail, so that the error does not depend on
         // storage order or on the domain a particle is in.
         let mut runaway: Option<u32> = None;

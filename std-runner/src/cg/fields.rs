@@ -34,14 +34,20 @@ use super::kernel::{
 };
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
+use silodem_core::world::ContactRecord;
 use silodem_core::World;
 use std::f64::consts::PI;
 
-/// A particle dump that is not in the `particles_csv` format.
+/// A dump (`particles_csv` or `contacts_csv`) that is not in its format.
 #[derive(Clone, Debug, PartialEq)]
 pub enum DumpCsvError {
     /// The first line is not the expected header.
-    Header(String),
+    Header {
+        /// The first line.
+        found: String,
+        /// The format's header.
+        expected: &'static str,
+    },
     /// A cell that is not a number (1-based line).
     Number {
         /// The line.
@@ -49,24 +55,30 @@ pub enum DumpCsvError {
         /// The parser's complaint.
         source: std::num::ParseFloatError,
     },
-    /// A row without 11 columns.
+    /// A row without the format's number of columns.
     Columns {
         /// The line.
         line: usize,
         /// Columns found.
         found: usize,
+        /// Columns of the format.
+        expected: usize,
     },
 }
 
 impl std::fmt::Display for DumpCsvError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            DumpCsvError::Header(h) => {
-                write!(f, "header `{h}` is not `id,radius,x,y,z,vx,vy,vz,wx,wy,wz`")
+            DumpCsvError::Header { found, expected } => {
+                write!(f, "header `{found}` is not `{expected}`")
             }
             DumpCsvError::Number { line, source } => write!(f, "line {line}: {source}"),
-            DumpCsvError::Columns { line, found } => {
-                write!(f, "line {line}: {found} columns, not 11")
+            DumpCsvError::Columns {
+                line,
+                found,
+                expected,
+            } => {
+                write!(f, "line {line}: {found} columns, not {expected}")
             }
         }
     }
@@ -101,6 +113,27 @@ pub struct ContactSample {
     pub centre: DVec3,
     /// r_i − r_j for a pair, r_i − c (c the contact point) for a wall contact, m.
     pub branch: DVec3,
+}
+
+impl ContactSample {
+    /// The sample of a recorded contact.
+    pub fn of(r: &ContactRecord) -> ContactSample {
+        ContactSample {
+            force: r.force,
+            centre: r.centre_i,
+            branch: r.centre_i - r.other,
+        }
+    }
+}
+
+/// Put contact records in their one order, whatever the storage or the decomposition
+/// they came from: by (i, j), which names a contact, with the bits breaking ties (so
+/// equal keys with different values would still come out in one order).
+pub fn sort_records(records: &mut [ContactRecord]) {
+    records.sort_unstable_by_key(|r| {
+        let bits = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        (r.i, r.j, bits(r.other), bits(r.force))
+    });
 }
 
 /// Particles (and optionally contacts) at one instant.
@@ -148,17 +181,8 @@ impl Snapshot {
         }
         s.particles.sort_unstable_by_key(|p| p.id);
         if let Some(list) = s.contacts.as_mut() {
-            // (i, j) names a contact; the bits break ties, so equal keys with different
-            // values would still come out in one order.
-            records.sort_unstable_by_key(|r| {
-                let bits = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
-                (r.i, r.j, bits(r.other), bits(r.force))
-            });
-            list.extend(records.iter().map(|r| ContactSample {
-                force: r.force,
-                centre: r.centre_i,
-                branch: r.centre_i - r.other,
-            }));
+            sort_records(&mut records);
+            list.extend(records.iter().map(ContactSample::of));
         }
         s
     }
@@ -169,8 +193,12 @@ impl Snapshot {
     pub fn from_dump_csv(text: &str, density: f64, time: f64) -> Result<Snapshot, DumpCsvError> {
         let mut lines = text.lines();
         let header = lines.next().unwrap_or("").replace(' ', "");
-        if header != "id,radius,x,y,z,vx,vy,vz,wx,wy,wz" {
-            return Err(DumpCsvError::Header(header));
+        const HEADER: &str = "id,radius,x,y,z,vx,vy,vz,wx,wy,wz";
+        if header != HEADER {
+            return Err(DumpCsvError::Header {
+                found: header,
+                expected: HEADER,
+            });
         }
         let mut particles = Vec::new();
         for (k, line) in lines.enumerate() {
@@ -189,6 +217,7 @@ impl Snapshot {
                 return Err(DumpCsvError::Columns {
                     line: k + 2,
                     found: cols.len(),
+                    expected: 11,
                 });
             }
             particles.push(ParticleSample {

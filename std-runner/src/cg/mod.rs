@@ -39,7 +39,7 @@ pub use error::CgError;
 pub use fields::{probe, sample, Accumulator, Fields, MeanFields, Snapshot};
 pub use geometry::{Geometry, Grid};
 pub use kernel::{AnyKernel, Kernel, KernelKind};
-pub use output::{write_all, MAPS};
+pub use output::{draw_fields, write_all, write_fields, MAPS};
 pub use sampler::{Bins, CgResults, CgState, Sample, Sampler, Site};
 pub use spec::CgSpec;
 

@@ -1,4 +1,4 @@
-//! Outputs of a coarse-graining: `fields/` (CSV and legacy VTK of the time-averaged
+//! Outputs of a coarse-graining: `fields/` (CSV and binary VTK of the time-averaged
 //! fields, the orifice profile, the per-sample scalars) and `plots/` (colour maps in
 //! the style of the seed paper's Figs. 6–8 and 10, axes in units of R_c, and the
 //! orifice profiles of its Fig. 9).
@@ -9,6 +9,7 @@ use super::sampler::{Bins, CgResults, Sampler};
 use super::CgError;
 use crate::io::{create_dir_all, write_atomically};
 use crate::plot::{field_map, line_plot, ColourMap, FieldMap, LinePlot, Series};
+use crate::vtk::{Array, Compression, XmlFile};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -108,70 +109,82 @@ pub fn fields_csv(grid: &Grid, f: &MeanFields, particle_density: f64) -> String 
     s
 }
 
-/// `fields.vtk`: legacy VTK structured points (ParaView). An axisymmetric grid is the
-/// (r, z) half-plane: x = r, y = 0, and its vectors and tensors are in (r, θ, z)
-/// components; V is written as 0 where ρ = 0.
-pub fn fields_vtk(grid: &Grid, f: &MeanFields, particle_density: f64) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "# vtk DataFile Version 3.0");
-    let _ = writeln!(
-        s,
-        "silodem coarse-grained fields, {} (components {})",
-        grid.geometry.name(),
-        grid.geometry.components().join(", ")
-    );
-    let _ = writeln!(s, "ASCII\nDATASET STRUCTURED_POINTS");
-    let _ = writeln!(s, "DIMENSIONS {} {} {}", grid.n[0], grid.n[1], grid.n[2]);
-    let _ = writeln!(
-        s,
-        "ORIGIN {} {} {}",
-        grid.origin[0], grid.origin[1], grid.origin[2]
-    );
+/// `fields.vti`: binary VTK image data (XML, the arrays appended raw, [`crate::vtk`]) on
+/// the grid's nodes, x fastest. An axisymmetric grid is the (r, z) half-plane: x = r,
+/// y = 0, and its vectors and tensors are in (r, θ, z) components (the field data
+/// `components` names them). Point arrays: `density` (kg/m³), `volume_fraction`,
+/// `kinetic_pressure` (Pa), `contact_pressure` (Pa, with σ^c), `momentum` (kg/(m² s)),
+/// `velocity` (m/s; 0 where ρ = 0), `kinetic_stress` and `contact_stress` (Pa, 9
+/// components, row-major).
+pub fn fields_vti(grid: &Grid, f: &MeanFields, particle_density: f64) -> Vec<u8> {
+    let n = grid.len();
+    let extent = grid.n.map(|m| m.saturating_sub(1));
+    let extent = format!("0 {} 0 {} 0 {}", extent[0], extent[1], extent[2]);
     let sp = grid.spacing.map(|h| if h > 0.0 { h } else { 1.0 });
-    let _ = writeln!(s, "SPACING {} {} {}", sp[0], sp[1], sp[2]);
-    let _ = writeln!(s, "POINT_DATA {}", grid.len());
-    let mut scalar = |name: &str, v: &dyn Fn(usize) -> f64| {
-        let _ = writeln!(s, "SCALARS {name} double 1\nLOOKUP_TABLE default");
-        for k in 0..grid.len() {
-            let _ = writeln!(s, "{}", v(k));
-        }
-    };
-    scalar("density", &|k| f.rho[k]);
-    scalar("volume_fraction", &|k| f.rho[k] / particle_density);
-    scalar("kinetic_pressure", &|k| f.kinetic_pressure(k));
+    let o = grid.origin;
+    let mut x = XmlFile::new(
+        "ImageData",
+        &format!(
+            "WholeExtent=\"{extent}\" Origin=\"{:?} {:?} {:?}\" Spacing=\"{:?} {:?} {:?}\"",
+            o[0], o[1], o[2], sp[0], sp[1], sp[2]
+        ),
+        Compression::None,
+    );
+    x.tag(&format!(
+        "<FieldData>\n<Array type=\"String\" Name=\"components\" NumberOfTuples=\"1\" \
+         format=\"ascii\">{}</Array>\n</FieldData>",
+        ascii_string(&format!(
+            "{}: {}",
+            grid.geometry.name(),
+            grid.geometry.components().join(", ")
+        ))
+    ));
+    x.tag(&format!("<Piece Extent=\"{extent}\">"));
+    x.tag("<PointData Scalars=\"volume_fraction\" Vectors=\"velocity\">");
+    let scalar = |v: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..n).map(v).collect() };
+    x.array(&Array::f64("density", 1, &f.rho));
+    x.array(&Array::f64(
+        "volume_fraction",
+        1,
+        &scalar(&|k| f.rho[k] / particle_density),
+    ));
+    x.array(&Array::f64(
+        "kinetic_pressure",
+        1,
+        &scalar(&|k| f.kinetic_pressure(k)),
+    ));
     if f.contact.is_some() {
-        scalar("contact_pressure", &|k| {
-            f.contact_pressure(k).unwrap_or(0.0)
-        });
+        x.array(&Array::f64(
+            "contact_pressure",
+            1,
+            &scalar(&|k| f.contact_pressure(k).unwrap_or(0.0)),
+        ));
     }
-    let _ = writeln!(s, "VECTORS momentum double");
-    for p in &f.momentum {
-        let _ = writeln!(s, "{} {} {}", p[0], p[1], p[2]);
-    }
-    let _ = writeln!(s, "VECTORS velocity double");
-    for k in 0..grid.len() {
-        let v = f.velocity(k).unwrap_or([0.0; 3]);
-        let _ = writeln!(s, "{} {} {}", v[0], v[1], v[2]);
-    }
-    let _ = writeln!(s, "TENSORS kinetic_stress double");
-    for t in &f.kinetic {
-        let _ = writeln!(
-            s,
-            "{} {} {}\n{} {} {}\n{} {} {}\n",
-            t[0], t[3], t[4], t[3], t[1], t[5], t[4], t[5], t[2]
-        );
-    }
+    x.array(&Array::vec3("momentum", &f.momentum));
+    let velocity: Vec<[f64; 3]> = (0..n).map(|k| f.velocity(k).unwrap_or([0.0; 3])).collect();
+    x.array(&Array::vec3("velocity", &velocity));
+    let kinetic: Vec<f64> = f
+        .kinetic
+        .iter()
+        .flat_map(|t| [t[0], t[3], t[4], t[3], t[1], t[5], t[4], t[5], t[2]])
+        .collect();
+    x.array(&Array::f64("kinetic_stress", 9, &kinetic));
     if let Some(ct) = &f.contact {
-        let _ = writeln!(s, "TENSORS contact_stress double");
-        for t in ct {
-            let _ = writeln!(
-                s,
-                "{} {} {}\n{} {} {}\n{} {} {}\n",
-                t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[8]
-            );
-        }
+        let contact: Vec<f64> = ct.iter().flatten().copied().collect();
+        x.array(&Array::f64("contact_stress", 9, &contact));
     }
-    s
+    x.tag("</PointData>");
+    x.tag("</Piece>");
+    x.finish()
+}
+
+/// The bytes of `s` and a closing 0 as VTK's ASCII string array writes them.
+fn ascii_string(s: &str) -> String {
+    s.bytes()
+        .chain([0])
+        .map(|b| b.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// `orifice_profile.csv`: the rings at z = 0 — r (m), r/R_c, ⟨φ⟩, ⟨P_z⟩ (kg/(m² s)),
@@ -367,7 +380,6 @@ pub fn draw_maps(
             [right, left]
         })
         .collect();
-    create_dir_all(dir)?;
     for name in &sampler.spec.maps {
         let (values, title, bar, cmap): (&[f64], &str, &str, _) = match name.as_str() {
             "phi" => (&phi, "φ", "volume fraction φ", ColourMap::Viridis),
@@ -422,7 +434,6 @@ pub fn draw_profiles(
     f: &MeanFields,
     label: &str,
 ) -> Result<(), CgError> {
-    create_dir_all(dir)?;
     let rc = sampler.silo_radius;
     let grid = &sampler.profile;
     let nodes: Vec<usize> = (0..grid.len())
@@ -521,11 +532,9 @@ pub fn samples_csv(bins: &Bins, particle_density: f64) -> String {
     s
 }
 
-/// Write everything of a coarse-graining into `out`: `fields/fields.csv`,
-/// `fields/fields.vtk`, `fields/orifice_profile.csv`, `fields/cg_samples.csv`
-/// ([`samples_csv`]) and, with `plots`
-/// and at least one sample, the maps and profiles under `plots/`. Returns Q_cg and
-/// ⟨p^k⟩ with their intervals.
+/// Write everything of a coarse-graining into `out`: its data ([`write_fields`]) and
+/// then, with `plots`, its figures ([`draw_fields`]). Returns Q_cg and ⟨p^k⟩ with their
+/// intervals.
 pub fn write_all(
     out: &Path,
     sampler: &Sampler,
@@ -533,6 +542,17 @@ pub fn write_all(
     plots: bool,
     label: &str,
 ) -> Result<CgResults, CgError> {
+    let results = write_fields(out, sampler, bins)?;
+    if plots {
+        draw_fields(out, sampler, bins, label)?;
+    }
+    Ok(results)
+}
+
+/// The data of a coarse-graining in `out`: `fields/fields.csv`, `fields/fields.vti`,
+/// `fields/orifice_profile.csv` and `fields/cg_samples.csv` ([`samples_csv`]). Returns
+/// Q_cg and ⟨p^k⟩ with their intervals.
+pub fn write_fields(out: &Path, sampler: &Sampler, bins: &Bins) -> Result<CgResults, CgError> {
     let fields = out.join("fields");
     create_dir_all(&fields)?;
     let main = bins.main.mean(sampler.main.geometry);
@@ -542,21 +562,32 @@ pub fn write_all(
         &fields.join("fields.csv"),
         &fields_csv(&sampler.main, &main, rho_p),
     )?;
-    write(
-        &fields.join("fields.vtk"),
-        &fields_vtk(&sampler.main, &main, rho_p),
+    write_atomically(
+        &fields.join("fields.vti"),
+        &fields_vti(&sampler.main, &main, rho_p),
     )?;
     write(
         &fields.join("orifice_profile.csv"),
         &profile_csv(&sampler.profile, &profile, rho_p, sampler.silo_radius),
     )?;
     write(&fields.join("cg_samples.csv"), &samples_csv(bins, rho_p))?;
-    if plots && bins.samples() > 0 {
-        let dir = out.join("plots");
-        draw_maps(&dir, sampler, &main, label)?;
-        draw_profiles(&dir, sampler, &profile, label)?;
-    }
     Ok(bins.results())
+}
+
+/// The figures of a coarse-graining with at least one sample: the maps and the orifice
+/// profiles under `out/plots/`, titled with `label`.
+pub fn draw_fields(out: &Path, sampler: &Sampler, bins: &Bins, label: &str) -> Result<(), CgError> {
+    if bins.samples() > 0 {
+        let dir = out.join("plots");
+        draw_maps(&dir, sampler, &bins.main.mean(sampler.main.geometry), label)?;
+        draw_profiles(
+            &dir,
+            sampler,
+            &bins.profile.mean(Geometry::Axisymmetric),
+            label,
+        )?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -81,8 +81,7 @@ pub fn cg(a: &CgArgs) -> Result<(), CommandError> {
     let r = from_dumps(&a.dir, &overrides, &out)?;
     println!(
         "{} of {} dumps averaged; Q_cg = {} ± {} kg/s (particle count: {} kg/s); \
-         <p^k> over the orifice = {} ± {} Pa; contact stress not computed (dumps \
-         hold no forces) -> {}",
+         <p^k> over the orifice = {} ± {} Pa; contact stress {} -> {}",
         r.samples,
         r.dumps,
         five(r.flow_rate_cg_kg_per_s),
@@ -90,6 +89,7 @@ pub fn cg(a: &CgArgs) -> Result<(), CommandError> {
         five(r.flow_rate_kg_per_s),
         five(r.kinetic_pressure_orifice_pa),
         five(r.kinetic_pressure_orifice_ci95_pa),
+        r.contact_stress,
         out.display()
     );
     Ok(())

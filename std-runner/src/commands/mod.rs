@@ -190,6 +190,8 @@ mod tests {
             animate: false,
             frame_interval: 0.02,
             mpi: true,
+            dump_interval: None,
+            dump_formats: None,
         })
         .unwrap_err();
         assert_eq!(e.exit_code(), 2);

@@ -53,7 +53,6 @@ mod with_mpi {
     use crate::mpi_comm::Mpi;
     use crate::parallel::wire;
     use crate::run::{Run, RunError, RunOptions};
-    use crate::scene::Scene;
     use crate::sweep::{jobs, load, run_jobs, run_sweep, write_results, Job, Shard};
     use crate::sweep::{SweepError, SweepOptions, SweepOutcome};
     use std::path::{Path, PathBuf};
@@ -69,20 +68,15 @@ mod with_mpi {
 
     fn run_on(mpi: &Mpi, a: &RunArgs) -> Result<(), CommandError> {
         let writes = mpi.rank() == 0;
-        let started = Scene::load(&a.scene)
-            .map_err(|source| CommandError::Scene {
-                what: a.scene.clone(),
-                source,
-            })
-            .and_then(|(scene, source)| {
-                // Refused before rank 0 creates the run folder.
-                Run::check_ranks(&scene)
-                    .and_then(|()| Run::start_writing(scene, &source, &a.out, writes))
-                    .map_err(|source| CommandError::Start {
-                        what: a.scene.clone(),
-                        source,
-                    })
-            });
+        let started = super::super::run::load_scene(a).and_then(|(scene, source)| {
+            // Refused before rank 0 creates the run folder.
+            Run::check_ranks(&scene)
+                .and_then(|()| Run::start_writing(scene, &source, &a.out, writes))
+                .map_err(|source| CommandError::Start {
+                    what: a.scene.clone(),
+                    source,
+                })
+        });
         let run = agree(mpi, started, &a.scene)?;
         on_ranks(mpi, run, a.quiet, a.max_steps, &a.out)
     }

@@ -37,6 +37,14 @@ pub struct RunArgs {
     /// `--features mpi`.
     #[arg(long)]
     pub mpi: bool,
+    /// Particle dumps every this much simulated time, s (the scene's
+    /// `output.dump_interval`; 0: none). The saved `scene.toml` holds the value used.
+    #[arg(long)]
+    pub dump_interval: Option<f64>,
+    /// Dump formats, comma-separated: csv (particle list and contacts), vtu (binary VTK
+    /// with `.pvd` series for ParaView) (the scene's `output.dump_formats`).
+    #[arg(long, value_delimiter = ',')]
+    pub dump_formats: Option<Vec<String>>,
 }
 
 /// Arguments of `silodem resume`.
@@ -59,16 +67,44 @@ pub struct ResumeArgs {
     pub mpi: bool,
 }
 
+/// The scene of `silodem run` and its text, with the dump options of the command line
+/// applied (then the text is the scene's TOML, so the run folder's `scene.toml` holds
+/// what ran).
+pub fn load_scene(a: &RunArgs) -> Result<(Scene, String), CommandError> {
+    let scene_error = |source| CommandError::Scene {
+        what: a.scene.clone(),
+        source,
+    };
+    let (mut parsed, source) = Scene::load(&a.scene).map_err(scene_error)?;
+    if a.dump_interval.is_none() && a.dump_formats.is_none() {
+        return Ok((parsed, source));
+    }
+    if let Some(d) = a.dump_interval {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(CommandError::Argument(format!(
+                "--dump-interval {d}: allowed a finite interval >= 0 s (0: no dumps)"
+            )));
+        }
+        parsed.output.dump_interval = d;
+    }
+    if let Some(f) = &a.dump_formats {
+        if let Some(bad) = f.iter().find(|f| *f != "csv" && *f != "vtu") {
+            return Err(CommandError::Argument(format!(
+                "--dump-formats {bad}: allowed csv, vtu"
+            )));
+        }
+        parsed.output.dump_formats = f.clone();
+    }
+    let text = parsed.to_toml();
+    Ok((parsed, text))
+}
+
 /// `silodem run`.
 pub fn run(a: &RunArgs) -> Result<(), CommandError> {
     if a.mpi {
         return super::ranks::run(a);
     }
-    let scene_error = |source| CommandError::Scene {
-        what: a.scene.clone(),
-        source,
-    };
-    let (parsed, source) = Scene::load(&a.scene).map_err(scene_error)?;
+    let (parsed, source) = load_scene(a)?;
     if a.animate && !(a.frame_interval.is_finite() && a.frame_interval > 0.0) {
         return Err(CommandError::Argument(format!(
             "--frame-interval {}: allowed a finite interval > 0 s",

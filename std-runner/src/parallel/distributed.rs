@@ -8,8 +8,9 @@
 
 use super::wire;
 use super::{rank_step, slab_of, Comm, Domain, RankTimes};
-use silodem_core::world::{hash_states, RawParticle, Removed};
-use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, World};
+use glam::DVec3;
+use silodem_core::world::{hash_states, ContactRecord, RawParticle, Removed};
+use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, Translation, World};
 
 /// One rank's communication and timing ([`Distributed::stats`]).
 #[derive(Clone, Copy, Debug, Default)]
@@ -325,9 +326,58 @@ impl Distributed {
         self.dom.world.set_wall_rotation(index, rotation)
     }
 
+    /// Set a wall's translation.
+    pub fn set_wall_translation(
+        &mut self,
+        index: usize,
+        m: Option<Translation>,
+    ) -> Result<(), ConfigError> {
+        self.dom.world.set_wall_translation(index, m)
+    }
+
     /// Record contact forces on this rank's domain from the next step on.
     pub fn set_record_contacts(&mut self, on: bool) {
         self.dom.world.record_contacts(on);
+    }
+
+    /// Every rank's contact records of the last force evaluation, in rank order (a
+    /// collective): together the serial world's records (a pair across a cut is kept by
+    /// the owner of its particle i only). Sent as words: (i, j), then the nine f64 bits.
+    pub fn contact_records(&self) -> Vec<ContactRecord> {
+        let mine: Vec<u64> = self
+            .dom
+            .world
+            .contact_records()
+            .iter()
+            .flat_map(|r| {
+                let mut w = [0u64; 10];
+                w[0] = ((r.i as u64) << 32) | r.j as u64;
+                for (k, v) in [r.force, r.centre_i, r.other].iter().enumerate() {
+                    for (c, x) in v.to_array().into_iter().enumerate() {
+                        w[1 + 3 * k + c] = x.to_bits();
+                    }
+                }
+                w
+            })
+            .collect();
+        let all = self.comm.all_gather_words(self.rank, mine);
+        let vec = |w: &[u64]| {
+            DVec3::new(
+                f64::from_bits(w[0]),
+                f64::from_bits(w[1]),
+                f64::from_bits(w[2]),
+            )
+        };
+        all.iter()
+            .flat_map(|words| words.chunks_exact(10))
+            .map(|w| ContactRecord {
+                i: (w[0] >> 32) as u32,
+                j: w[0] as u32,
+                force: vec(&w[1..4]),
+                centre_i: vec(&w[4..7]),
+                other: vec(&w[7..10]),
+            })
+            .collect()
     }
 
     /// Every rank's communication and timing since it was set up, in rank order

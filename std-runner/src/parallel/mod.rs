@@ -30,7 +30,9 @@
 
 use silodem_core::fixed::{metres_to_lattice, POS_SCALE};
 use silodem_core::world::{hash_states, particle_cost, GhostUpdate, RawParticle, Removed};
-use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Wall, World};
+use silodem_core::{
+    ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Translation, Wall, World,
+};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -970,6 +972,18 @@ impl Decomposed {
         Ok(())
     }
 
+    /// Set a wall's translation on every domain.
+    pub fn set_wall_translation(
+        &mut self,
+        index: usize,
+        m: Option<Translation>,
+    ) -> Result<(), ConfigError> {
+        for d in &mut self.domains {
+            d.world.set_wall_translation(index, m)?;
+        }
+        Ok(())
+    }
+
     /// Mean kinetic energy per particle over all domains, J.
     pub fn mean_kinetic_energy(&self) -> f64 {
         let n = self.len();
@@ -1018,6 +1032,7 @@ mod tests {
             springs: vec![
                 Spring {
                     key: 0,
+                    feature: 0,
                     xi: DVec3::ZERO
                 };
                 springs

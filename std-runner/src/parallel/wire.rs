@@ -103,7 +103,8 @@ pub fn put_particle(out: &mut Vec<u64>, p: &RawParticle) {
     put_quat(out, p.quat);
     out.push(p.springs.len() as u64);
     for s in &p.springs {
-        out.push(s.key as u64);
+        // The key and, in the high half, the wall feature.
+        out.push(s.sort_key());
         for v in [s.xi.x, s.xi.y, s.xi.z] {
             put_f64(out, v);
         }
@@ -126,9 +127,10 @@ pub fn particles(words: &[u64]) -> Result<Vec<RawParticle>, WireError> {
         let n = r.word()? as usize;
         let mut springs = Vec::with_capacity(n.min(r.words.len() / SPRING_WORDS));
         for _ in 0..n {
-            let key = r.word()? as u32;
+            let word = r.word()?;
             springs.push(Spring {
-                key,
+                key: word as u32,
+                feature: (word >> 32) as u32,
                 xi: r.dvec3()?,
             });
         }
@@ -232,6 +234,7 @@ mod tests {
             springs: (0..springs)
                 .map(|k| Spring {
                     key: u32::MAX - k as u32,
+                    feature: (k as u32).wrapping_mul(0x9E37_79B9),
                     xi: DVec3::new(1e-300, -0.0, k as f64),
                 })
                 .collect(),

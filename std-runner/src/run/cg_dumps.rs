@@ -5,7 +5,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::RunError;
+use crate::cg::fields::{sort_records, ContactSample};
 use crate::cg::{write_all, Bins, CgError, CgSpec, Geometry, KernelKind, Snapshot};
+use crate::dump::read_contacts_csv;
 use crate::io::{at, read_to_string, write_atomically};
 use crate::scene::Scene;
 use serde::Serialize;
@@ -90,7 +92,8 @@ pub struct CgDumpSummary {
     pub kinetic_pressure_orifice_pa: Option<f64>,
     /// Its 95 % half-width, Pa.
     pub kinetic_pressure_orifice_ci95_pa: Option<f64>,
-    /// Why σ^c is missing.
+    /// Whether σ^c was computed (from the contacts dumped beside the particles), or why
+    /// not.
     pub contact_stress: &'static str,
 }
 
@@ -99,24 +102,28 @@ pub struct CgDumpSummary {
 /// `summary.json` the opening time and flowing intervals), with the scene's `[cg]`
 /// settings (else the defaults) changed by `overrides`. Dump k is taken at time k · dump_interval (its
 /// real time is at most one step later). Writes `out/fields`, `out/plots` and
-/// `out/cg_summary.json`. Dumps hold positions and velocities but no forces, so the
-/// contact stress is not computed.
+/// `out/cg_summary.json`. The contact stress σ^c is computed when every dump averaged
+/// has its contacts beside it (`contacts_NNNNNN.csv`, written with
+/// `output.dump_contacts`) and the `[cg]` table asks for it: the same records, in the
+/// same order, as the on-the-fly sampler reads at that step.
 pub fn from_dumps(
     dir: &Path,
     overrides: &DumpOverrides,
     out: &Path,
 ) -> Result<CgDumpSummary, RunError> {
     let scene_path = dir.join("scene.toml");
-    let scene =
-        Scene::parse(&read_to_string(&scene_path)?).map_err(|source| RunError::SceneFile {
+    let scene = Scene::parse_in(&read_to_string(&scene_path)?, dir).map_err(|source| {
+        RunError::SceneFile {
             path: scene_path.clone(),
             source,
-        })?;
+        }
+    })?;
     let mut spec = overrides.apply(scene.cg.clone().unwrap_or_default());
+    let asked = spec.contact_stress;
     spec.contact_stress = false;
     spec.check_ranges(scene.silo.radius)
         .map_err(CgError::from)?;
-    let sampler = scene.cg_sampler(&spec)?;
+    let mut sampler = scene.cg_sampler(&spec)?;
     let summary_path = dir.join("summary.json");
     let summary: serde_json::Value =
         serde_json::from_str(&read_to_string(&summary_path)?).map_err(at(&summary_path))?;
@@ -150,21 +157,39 @@ pub fn from_dumps(
         })
         .collect();
     dumps.sort();
+    let contacts_of = |k: u64| dir.join(format!("contacts_{k:06}.csv"));
+    let used: Vec<(u64, &PathBuf)> = dumps
+        .iter()
+        .filter(|(k, _)| {
+            let t = *k as f64 * interval;
+            let since = t - opened;
+            let in_window = since >= sampler.start && sampler.end.is_none_or(|e| since <= e);
+            let in_flow = !spec.flowing_only || flowing.iter().any(|&(a, b)| t >= a && t <= b);
+            in_window && in_flow
+        })
+        .map(|(k, p)| (*k, p))
+        .collect();
+    let with_contacts =
+        asked && !used.is_empty() && used.iter().all(|(k, _)| contacts_of(*k).exists());
+    sampler.contact_stress = with_contacts;
+    sampler.spec.contact_stress = with_contacts;
     let mut bins = Bins::new(&sampler);
     let mut times = Vec::new();
-    for (k, path) in &dumps {
-        let t = *k as f64 * interval;
-        let since = t - opened;
-        let in_window = since >= sampler.start && sampler.end.is_none_or(|e| since <= e);
-        let in_flow = !spec.flowing_only || flowing.iter().any(|&(a, b)| t >= a && t <= b);
-        if !(in_window && in_flow) {
-            continue;
+    for (k, path) in used {
+        let t = k as f64 * interval;
+        let dump_error = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| CgError::Dump { path, source }
+        };
+        let mut snap = Snapshot::from_dump_csv(&read_to_string(path)?, sampler.particle_density, t)
+            .map_err(dump_error(path))?;
+        if with_contacts {
+            let path = contacts_of(k);
+            let mut records =
+                read_contacts_csv(&read_to_string(&path)?).map_err(dump_error(&path))?;
+            sort_records(&mut records);
+            snap.contacts = Some(records.iter().map(ContactSample::of).collect());
         }
-        let snap = Snapshot::from_dump_csv(&read_to_string(path)?, sampler.particle_density, t)
-            .map_err(|source| CgError::Dump {
-                path: path.clone(),
-                source,
-            })?;
         bins.add(&sampler.take(&snap));
         times.push(t);
     }
@@ -189,7 +214,15 @@ pub fn from_dumps(
         flow_rate_kg_per_s: summary["flow_rate_kg_per_s"].as_f64(),
         kinetic_pressure_orifice_pa: results.kinetic_pressure,
         kinetic_pressure_orifice_ci95_pa: results.kinetic_pressure_ci95,
-        contact_stress: "not computed: particle dumps hold no contact forces (sample on the fly with a [cg] table in the scene for σ^c)",
+        contact_stress: if with_contacts {
+            "computed from the contacts dumped with the particles"
+        } else if !asked {
+            "not computed: the [cg] table has contact_stress = false"
+        } else {
+            "not computed: a dump averaged has no contacts beside it (dump them with \
+             output.dump_contacts and the \"csv\" format, or sample on the fly with a [cg] \
+             table in the scene)"
+        },
     };
     let path = out.join("cg_summary.json");
     write_atomically(

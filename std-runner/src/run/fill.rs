@@ -6,7 +6,8 @@ use super::{FillOutcome, MassSample, PendingOpening, Phase, Run, RunError};
 use crate::rng::{counter_uniform, cylinder_point};
 use crate::scene::{Scene, SceneError, BOTTOM_WALL};
 use glam::DVec3;
-use silodem_core::ParticleInit;
+use silodem_core::walls::Kinematics;
+use silodem_core::{ParticleInit, Wall, WallShape};
 use std::collections::HashMap;
 
 /// Deterministic insertion: particle `id` tries positions drawn from counters
@@ -25,6 +26,23 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
             (x.z / cell).floor() as i64,
         )
     };
+    // The walls inside the silo that insertion must keep clear of: its cones and meshes
+    // (a hopper's face, an obstacle), as the scene compiles them.
+    let obstacles: Vec<Wall> = scene
+        .config()
+        .map_err(SceneError::from)?
+        .walls
+        .into_iter()
+        .filter(|w| matches!(w.shape, WallShape::Cone(_) | WallShape::Mesh(_)))
+        .collect();
+    let on_obstacle = |x: DVec3, r: f64| {
+        let mut hit = false;
+        for w in &obstacles {
+            w.contacts(x, r, &Kinematics::REST, |_, _| hit = true);
+        }
+        hit
+    };
+    let base = scene.fill.insert_from;
     let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
     let mut out: Vec<ParticleInit> = Vec::with_capacity(p.count);
     for id in 0..p.count as u64 {
@@ -32,8 +50,15 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
         let mut placed = None;
         for attempt in 0..10_000u64 {
             let x = cylinder_point(scene.seed, id, 1 + 3 * attempt, rc, r, |w| {
-                r * 1.001 + (height - 2.0 * r) * w
+                if base == 0.0 {
+                    r * 1.001 + (height - 2.0 * r) * w
+                } else {
+                    base + r * 1.001 + (height - base - 2.0 * r) * w
+                }
             });
+            if on_obstacle(x, r * 1.001) {
+                continue;
+            }
             let (cx, cy, cz) = key(x);
             let mut free = true;
             'near: for dx in -1..=1 {
@@ -92,6 +117,13 @@ pub fn fill_key(scene: &Scene) -> Result<u64, super::RunError> {
     for text in [env!("CARGO_PKG_VERSION"), &fill.to_toml()] {
         super::hash_bytes(&mut h, text.as_bytes());
     }
+    // A mesh's triangles, not only the name of its file.
+    if !fill.meshes.is_empty() {
+        let config = fill.config().map_err(SceneError::from)?;
+        for w in &config.walls {
+            w.fingerprint(&mut h);
+        }
+    }
     h.word(particles.len() as u64);
     for p in &particles {
         h.word(u64::from(p.id));
@@ -147,7 +179,7 @@ impl Run {
         }
     }
 
-    /// Open the orifice now: remove the plug and start the rotation.
+    /// Open the orifice now: remove the plug and start the rotation and the vibration.
     pub(super) fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
         let t = self.engine.time();
         self.engine.set_plugged(false);
@@ -155,6 +187,14 @@ impl Run {
         if r.frequency != 0.0 && !r.during_fill {
             let schedule = self.scene.schedule_from(t);
             self.engine.set_wall_rotation(BOTTOM_WALL, Some(schedule))?;
+            for w in self.scene.turning_walls() {
+                self.engine.set_wall_rotation(w, Some(schedule))?;
+            }
+        }
+        if !self.scene.vibration.during_fill {
+            if let Some(m) = self.scene.vibration.translation_from(t) {
+                self.engine.set_wall_translation(BOTTOM_WALL, Some(m))?;
+            }
         }
         let world = self.engine.snapshot();
         let bed_top_m = (0..world.len())

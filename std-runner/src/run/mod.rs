@@ -18,8 +18,8 @@
 //! 6. **outputs** ([`outputs`]) — checkpoint, then particle dump (every phase);
 //! 7. **progress** ([`progress`]) — the progress bar.
 //!
-//! At the end of a session: a checkpoint, the observers' outputs, `summary.json`,
-//! `discharge.csv` and the plot ([`plot`]). [`plan`] compiles a scene and describes it.
+//! At the end of a session: a checkpoint, the observers' data, `summary.json`,
+//! `discharge.csv`, and then the figures (the observers' and [`plot`]'s). [`plan`] compiles a scene and describes it.
 
 pub mod cg_dumps;
 pub mod error;
@@ -210,8 +210,9 @@ pub struct Summary {
     pub state_hash: String,
     /// Hash of the whole run's state (hex): the kernel's state hash, the walls' runtime
     /// state (plug, rotation schedule) and the runner's state (exits, M(t) samples,
-    /// recycling and fill records, coarse-graining sums; not the wall-clock time or how
-    /// the run was split into sessions). Equal runs have equal run hashes.
+    /// recycling and fill records, coarse-graining sums; not the wall-clock time, how
+    /// the run was split into sessions or which particle dumps it wrote). Equal runs have
+    /// equal run hashes.
     #[serde(default)]
     pub run_hash: String,
     /// Domains of the last session and their particle counts at the end.
@@ -246,22 +247,60 @@ fn restore_checkpoint(
     Ok((world, state))
 }
 
+/// The file a CSV particle list is copied to in a run folder ([`saved_scene`]).
+const PARTICLES_COPY: &str = "particles_input.csv";
+
+/// The file mesh k's STL is copied to in a run folder ([`saved_scene`]).
+fn mesh_copy(k: usize) -> String {
+    format!("mesh_{k}.stl")
+}
+
+/// The text a run of `scene` (from the TOML `source`) saves as its `scene.toml`: the
+/// source, or, for a scene naming a CSV particle list or STL meshes, the scene pointing
+/// at the copies of those files in the run folder (whatever the path they were read
+/// from).
+pub fn saved_scene(scene: &Scene, source: &str) -> String {
+    if scene.particles.csv.is_none() && scene.meshes.is_empty() {
+        return source.to_string();
+    }
+    let mut saved = scene.clone();
+    if saved.particles.csv.is_some() {
+        saved.particles.csv = Some(PARTICLES_COPY.into());
+    }
+    for (k, m) in saved.meshes.iter_mut().enumerate() {
+        m.stl = mesh_copy(k);
+    }
+    saved.to_toml()
+}
+
 /// Write `scene.toml` into the run folder `dir` (created). The folder must be
-/// self-contained for `resume`: a CSV particle list is copied next to the scene and the
-/// saved scene points at the copy.
+/// self-contained for `resume`: a CSV particle list and the STL meshes are copied next
+/// to the scene and the saved scene points at the copies ([`saved_scene`]).
 fn save_scene(scene: &Scene, source: &str, dir: &Path) -> Result<(), RunError> {
     create_dir_all(dir)?;
-    let scene_path = dir.join("scene.toml");
-    match &scene.particles.csv {
-        Some(csv) => {
-            let copy = dir.join("particles_input.csv");
-            std::fs::copy(csv, &copy).map_err(crate::io::at(&copy))?;
-            let mut saved = scene.clone();
-            saved.particles.csv = Some("particles_input.csv".into());
-            write_atomically(&scene_path, saved.to_toml().as_bytes())?;
+    let copies = scene
+        .particles
+        .csv
+        .iter()
+        .map(|csv| (csv.clone(), PARTICLES_COPY.to_string()))
+        .chain(
+            scene
+                .meshes
+                .iter()
+                .enumerate()
+                .map(|(k, m)| (m.stl.clone(), mesh_copy(k))),
+        );
+    for (from, to) in copies {
+        let copy = dir.join(to);
+        // Resuming in place reads the copy itself.
+        if Path::new(&from) != copy {
+            std::fs::copy(&from, &copy).map_err(crate::io::at(&copy))?;
         }
-        None => write_atomically(&scene_path, source.as_bytes())?,
     }
+    write_atomically(
+        &dir.join("scene.toml"),
+        saved_scene(scene, source).as_bytes(),
+    )?;
     Ok(())
 }
 
@@ -276,6 +315,10 @@ pub struct RunOptions<'a> {
     pub max_steps: Option<u64>,
 }
 
+/// Called with each M(t) sample as the run takes it ([`Run::on_sample`]); returning
+/// `false` stops the run after that step, resumably, as a Ctrl-C does.
+pub type SampleHook = Box<dyn FnMut(&MassSample) -> bool + Send>;
+
 /// A run in progress: the world, the runner state and where outputs go.
 pub struct Run {
     /// The scene.
@@ -288,13 +331,27 @@ pub struct Run {
     pub state: RunState,
     /// The observers the scene asks for (the coarse-graining with a `[cg]` table).
     observers: Vec<Box<dyn Observer>>,
-    /// Whether the engine records contact forces now (for a coming observer sample).
+    /// Whether the engine records contact forces now (for a coming observer sample or
+    /// dump).
     recording: bool,
+    /// Whether the observers asked for this recording (what they are told: a dump's
+    /// recording does not make their samples complete, so they see what they would
+    /// without dumps).
+    observers_recording: bool,
+    /// The VTK time series written so far.
+    series: outputs::Series,
     /// Stop when the fill decides to open, without opening (a bed for branching).
     until_opening: bool,
     /// Whether this process writes the run's files (false on MPI ranks other than 0,
     /// which compute the same run in lock-step).
     writes: bool,
+    /// Told each M(t) sample ([`Run::on_sample`]).
+    sample_hook: Option<SampleHook>,
+    /// The sample hook asked to stop.
+    hook_stop: bool,
+    /// Record contact forces in every step, whatever the observers want
+    /// ([`Run::keep_contact_records`]).
+    keep_contacts: bool,
 }
 
 impl Run {
@@ -328,13 +385,46 @@ impl Run {
                     h.f64(frequency);
                 }
             }
+            // A translation, where a wall has one (nothing for the others: the run
+            // hashes of scenes without one are those of earlier builds).
+            match wall.translation {
+                None => {}
+                Some(silodem_core::Translation::Linear {
+                    velocity,
+                    start,
+                    stop,
+                }) => {
+                    h.word(4);
+                    for x in velocity.into_iter().chain([start, stop]) {
+                        h.f64(x);
+                    }
+                }
+                Some(silodem_core::Translation::Vibration {
+                    amplitude,
+                    frequency,
+                    direction,
+                    start,
+                    stop,
+                }) => {
+                    h.word(5);
+                    for x in [amplitude, frequency]
+                        .into_iter()
+                        .chain(direction)
+                        .chain([start, stop])
+                    {
+                        h.f64(x);
+                    }
+                }
+            }
         }
         // The runner's state as the checkpoint stores it (JSON: shortest round-trip
         // decimals, the same text on every platform), less what depends on the clock
-        // or on where sessions were split.
+        // or on where sessions were split, and the dump counter (dumps are outputs: a
+        // run with them is the run without them).
         let mut state = self.state.clone();
         state.wall_time_s = 0.0;
         state.particle_steps = 0.0;
+        state.next_dump = 0;
         let bytes = serde_json::to_vec(&state).expect("the runner state serialises");
         hash_bytes(&mut h, &bytes);
         h.finish()
@@ -404,8 +494,13 @@ impl Run {
             state,
             observers,
             recording: false,
+            observers_recording: false,
+            series: outputs::Series::default(),
             until_opening: false,
             writes,
+            sample_hook: None,
+            hook_stop: false,
+            keep_contacts: false,
         })
     }
 
@@ -420,7 +515,11 @@ impl Run {
         let mut fill = scene.fill_scene();
         if fill.particles.csv.is_some() {
             // The bed keeps its own copy of the list (`save_scene`); the key hashed its rows.
-            fill.particles.csv = Some("particles_input.csv".into());
+            fill.particles.csv = Some(PARTICLES_COPY.into());
+        }
+        // So do the meshes; the key hashed their triangles.
+        for (k, m) in fill.meshes.iter_mut().enumerate() {
+            m.stl = mesh_copy(k);
         }
         let bed_scene_path = bed_dir.join("scene.toml");
         let bed_scene = Scene::parse(&read_to_string(&bed_scene_path)?).map_err(|source| {
@@ -465,30 +564,47 @@ impl Run {
             });
         }
         save_scene(&scene, source, dir)?;
+        let t = world.time();
+        let mut series = outputs::Series::default();
         if scene.output.dump_interval > 0.0 {
             for k in 0..state.next_dump {
                 for fmt in &scene.output.dump_formats {
                     let name = format!("particles_{k:06}.{fmt}");
                     let to = dir.join(&name);
                     std::fs::copy(bed_dir.join(&name), &to).map_err(crate::io::at(&to))?;
+                    let contacts = bed_dir.join(format!("contacts_{k:06}.csv"));
+                    if fmt == "csv" && contacts.exists() {
+                        let to = dir.join(contacts.file_name().expect("a file name"));
+                        std::fs::copy(&contacts, &to).map_err(crate::io::at(&to))?;
+                    }
                 }
             }
+            // The bed's VTK series and the files they list.
+            series = outputs::Series::load(bed_dir, t)?;
+            for file in series.files() {
+                let to = dir.join(file);
+                std::fs::copy(bed_dir.join(file), &to).map_err(crate::io::at(&to))?;
+            }
+            series.write(dir)?;
         }
-        Run::assemble(scene, dir, world, state, true)
+        let mut run = Run::assemble(scene, dir, world, state, true)?;
+        run.series = series;
+        Ok(run)
     }
 
     /// Continue the run saved in `dir` (its `scene.toml` and `checkpoint.bin`).
     pub fn resume(dir: &Path) -> Result<Run, RunError> {
         let source = read_to_string(&dir.join("scene.toml"))?;
-        let mut scene = Scene::parse(&source)?;
-        if let Some(csv) = &scene.particles.csv {
-            scene.particles.csv = Some(dir.join(csv).to_string_lossy().into_owned());
-        }
+        // The copies of the scene's files lie beside it (`save_scene`).
+        let scene = Scene::parse_in(&source, dir)?;
         let plan = plan_scene(&scene, &source)?;
         let path = dir.join("checkpoint.bin");
         let bytes = read(&path)?;
         let (world, state) = restore_checkpoint(plan, &bytes, &path)?;
-        Run::assemble(scene, dir, world, state, true)
+        let series = outputs::Series::load(dir, world.time())?;
+        let mut run = Run::assemble(scene, dir, world, state, true)?;
+        run.series = series;
+        Ok(run)
     }
 
     /// Keep a slice frame every `frame_interval` s of the discharge from now on and write
@@ -500,12 +616,36 @@ impl Run {
         Ok(())
     }
 
+    /// Tell the sample hook the samples taken since there were `taken`.
+    fn tell_samples(&mut self, taken: usize) {
+        if let Some(hook) = self.sample_hook.as_mut() {
+            for s in &self.state.samples[taken..] {
+                self.hook_stop |= !hook(s);
+            }
+        }
+    }
+
+    /// Call `hook` with each M(t) sample as it is taken, from now on (`None`: no hook).
+    /// When it returns `false` the run stops after that step, resumably, as a Ctrl-C
+    /// does. Results do not change.
+    pub fn on_sample(&mut self, hook: Option<SampleHook>) {
+        self.sample_hook = hook;
+    }
+
+    /// Record the contact forces of every step from now on (`true`), so that
+    /// [`Engine::contact_records`] lists the contacts of the last step, or only when an
+    /// observer needs them (`false`). Results do not change.
+    pub fn keep_contact_records(&mut self, on: bool) {
+        self.keep_contacts = on;
+    }
+
     /// Run on `n` domains from now on (1: serial). Results do not change.
     pub fn set_domains(&mut self, n: usize) {
         let world = self.take_world();
         self.engine = Engine::new(world, n);
         // The new engine records nothing until asked.
         self.recording = false;
+        self.observers_recording = false;
     }
 
     /// Run as rank `rank` of the processes `comm` connects, one domain each, from now on
@@ -517,6 +657,7 @@ impl Run {
         let world = self.take_world();
         self.engine = Engine::Distributed(Distributed::new(&world, comm, rank));
         self.recording = false;
+        self.observers_recording = false;
         self.writes = rank == 0;
         Ok(())
     }
@@ -568,16 +709,20 @@ impl Run {
             / crate::maths::max(self.scene.gravity, 1e-9))
         .sqrt();
         let mut removed = Vec::new();
+        self.hook_stop = false;
         if !self.until_opening {
             if let Some(p) = self.state.opening.take() {
                 // Branched from a bed: the opening its fill decided on, then the rest
                 // of that step's stages, as the run done alone does them.
+                // Its contacts were not recorded (the bed's step is not
+                // repeated): the opening's dump holds none.
                 self.open(p.settled, p.mean_kinetic_energy_j)?;
-                self.outputs_stage(self.engine.time(), started, 0.0)?;
+                self.outputs_stage(self.engine.time(), started, 0.0, false, true)?;
             }
         }
         if self.state.next_dump == 0 && self.scene.output.dump_interval > 0.0 {
-            self.write_dump(0)?;
+            // Before the first force evaluation: no contacts, forces zero.
+            self.write_dump("000000", false)?;
             self.state.next_dump = 1;
         }
         // An interrupted run keeps its phase: the summary says `finished: false` and
@@ -587,11 +732,16 @@ impl Run {
             particle_steps += self.engine.len() as f64;
             self.engine.step()?;
             // Recording is set before the step and kept by a domain refresh.
-            let records_complete = self.recording;
+            let records_complete = self.observers_recording;
+            let records = self.recording;
             let t = self.engine.time();
+            let filling = self.state.phase == Phase::Fill;
             match self.state.phase {
                 Phase::Fill => {
+                    let taken = self.state.samples.len();
                     self.fill_stage(t, fall_time)?;
+                    // The opening's step takes the first M(t) sample.
+                    self.tell_samples(taken);
                     if self.state.opening.is_some() {
                         // A bed: saved as it is when the fill decides to open.
                         break;
@@ -605,11 +755,14 @@ impl Run {
                     for o in &self.observers {
                         o.after_exits(&self.scene, &mut self.state);
                     }
+                    let taken = self.state.samples.len();
                     self.mass_curve_and_end_stage(t);
+                    self.tell_samples(taken);
                 }
                 Phase::Done => {}
             }
-            self.outputs_stage(t, started, particle_steps)?;
+            let opened = filling && self.state.phase != Phase::Fill;
+            self.outputs_stage(t, started, particle_steps, records, opened)?;
             progress.update(self, t, particle_steps, started);
         }
         progress.finish();
@@ -633,7 +786,7 @@ impl Run {
     /// processes a stop asked on one rank (its Ctrl-C flag) is told to the others in the
     /// next step, and all stop after that same step.
     fn stops(&mut self, opts: &RunOptions, steps_at_start: u64) -> bool {
-        let asked = opts.stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let asked = self.hook_stop || opts.stop.is_some_and(|s| s.load(Ordering::Relaxed));
         let stopped = match &mut self.engine {
             Engine::Distributed(d) => {
                 if asked {
@@ -652,17 +805,21 @@ impl Run {
     }
 
     /// Turn contact recording on for the coming step when an observer needs contact
-    /// forces at its end, off otherwise.
+    /// forces at its end or a dump its contacts, off otherwise.
     fn prepare_contact_recording(&mut self) {
         let next = self.engine.time() + self.scene.time.dt;
-        let want = self
+        let observers = self
             .observers
             .iter()
             .any(|o| o.wants_contacts(&self.state, next));
+        // The dump's test at the time the step will end, exactly as stage 6 computes it.
+        let end = (self.engine.steps() + 1) as f64 * self.scene.time.dt;
+        let want = observers || self.keep_contacts || self.dump_wants_contacts(end);
         if want != self.recording {
             self.engine.set_record_contacts(want);
             self.recording = want;
         }
+        self.observers_recording = observers;
     }
 
     /// The summary of the run so far.

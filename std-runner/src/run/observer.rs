@@ -8,7 +8,7 @@
 //! A new observer is a new file implementing [`Observer`], pushed in [`observers_of`].
 
 use super::{Phase, RunError, RunState};
-use crate::cg::{write_all, Sampler, Snapshot};
+use crate::cg::{draw_fields, write_fields, Sampler, Snapshot};
 use crate::engine::Engine;
 use crate::scene::Scene;
 use std::path::Path;
@@ -32,9 +32,21 @@ pub trait Observer: Send {
     /// may take a snapshot, which is a collective), before [`Observer::write_outputs`].
     fn session_end(&self, _state: &RunState, _engine: &Engine) {}
     /// At the end of a session, before `summary.json`, on the process that writes the
-    /// run's files only: write this observer's outputs
-    /// (`engine`: the state at the end of the session).
+    /// run's files only: write this observer's data (`engine`: the state at the end of
+    /// the session). Figures belong in [`Observer::write_plots`].
     fn write_outputs(
+        &self,
+        _dir: &Path,
+        _scene: &Scene,
+        _state: &RunState,
+        _engine: &Engine,
+    ) -> Result<(), RunError> {
+        Ok(())
+    }
+    /// At the end of a session, after `summary.json` and `discharge.csv` (so a figure
+    /// that cannot be written never costs the results), on the process that writes the
+    /// run's files only: draw this observer's figures.
+    fn write_plots(
         &self,
         _dir: &Path,
         _scene: &Scene,
@@ -62,7 +74,7 @@ pub fn observers_of(scene: &Scene, dir: &Path) -> Result<Vec<Box<dyn Observer>>,
 }
 
 /// The coarse-graining observer of a `[cg]` table: samples the fields on the fly and
-/// writes `fields/`, the maps and the orifice profiles.
+/// writes `fields/`, then (with `output.plots`) the maps and the orifice profiles.
 pub struct CgObserver(pub Sampler);
 
 impl Observer for CgObserver {
@@ -115,13 +127,26 @@ impl Observer for CgObserver {
     fn write_outputs(
         &self,
         dir: &Path,
-        scene: &Scene,
+        _scene: &Scene,
         state: &RunState,
         _engine: &Engine,
     ) -> Result<(), RunError> {
         if let Some(st) = &state.cg {
+            write_fields(dir, &self.0, &st.kept)?;
+        }
+        Ok(())
+    }
+
+    fn write_plots(
+        &self,
+        dir: &Path,
+        scene: &Scene,
+        state: &RunState,
+        _engine: &Engine,
+    ) -> Result<(), RunError> {
+        if let (Some(st), true) = (&state.cg, scene.output.plots) {
             let label = scene.cg_label(st.kept.samples(), self.0.spec.flowing_only);
-            write_all(dir, &self.0, &st.kept, scene.output.plots, &label)?;
+            draw_fields(dir, &self.0, &st.kept, &label)?;
         }
         Ok(())
     }

@@ -17,9 +17,17 @@ pub fn plan_scene(scene: &Scene, source: &str) -> Result<Plan, SceneError> {
             .map(|p| p.material)
             .collect()
     };
-    Plan::new(config, range, &mats).map_err(|e| SceneError {
-        line: crate::scene::locate_field(source, &e.field),
-        message: e.to_string(),
+    Plan::new(config, range, &mats).map_err(|e| {
+        // Named as the scene names it (`cones[0].top_height`, not the kernel's
+        // `walls[2].top_height`).
+        let e = silodem_core::ConfigError {
+            field: scene.scene_field(&e.field),
+            ..e
+        };
+        SceneError {
+            line: crate::scene::locate_field(source, &e.field),
+            message: e.to_string(),
+        }
     })
 }
 
@@ -96,19 +104,84 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         "  rotation (torques, angular momentum): {}\n",
         yes(m.rotation)
     ));
+    let turns = scene.rotation.frequency != 0.0;
+    let vibrates = !scene.vibration.is_off();
+    let moving: Vec<&str> = [
+        (turns, "the bottom turns"),
+        (vibrates, "the bottom vibrates"),
+    ]
+    .into_iter()
+    .filter_map(|(on, what)| on.then_some(what))
+    .collect();
     s.push_str(&format!(
-        "  wall velocities: {} (the bottom rotates{})\n",
-        yes(m.wall_velocity || scene.rotation.frequency != 0.0),
-        if scene.rotation.frequency == 0.0 {
-            ": no"
+        "  wall velocities: {}{}\n",
+        yes(m.wall_velocity || turns || vibrates),
+        if moving.is_empty() {
+            String::new()
         } else {
-            ""
+            format!(" ({})", moving.join(", "))
         }
+    ));
+    s.push_str(&format!(
+        "  wall translation: {}\n",
+        yes(m.wall_translation || vibrates)
+    ));
+    s.push_str(&format!(
+        "  several contacts per sphere and wall (slots, meshes): {}\n",
+        yes(m.wall_features)
     ));
     s.push_str(&format!(
         "  orientation quaternions: {}\n",
         yes(m.orientation)
     ));
+    describe_walls(s, scene, plan);
+}
+
+/// Each wall the scene compiles to (`walls:`), with what moves it.
+fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
+    use silodem_core::WallShape;
+    let turning = scene.turning_walls();
+    s.push_str("walls:\n");
+    for (w, wall) in plan.config.walls.iter().enumerate() {
+        let what = match &wall.shape {
+            WallShape::Cylinder(c) => format!("cylinder, R = {} m", c.radius),
+            WallShape::Bottom(b) => format!("bottom plate, orifice D = {} m", b.orifice_diameter),
+            WallShape::Plane(p) => format!("plane through {:?}, normal {:?}", p.point, p.normal),
+            WallShape::Cone(c) => format!(
+                "cone, r {} m at z = {} m to r {} m at z = {} m ({:.1}° from the axis)",
+                c.bottom_radius,
+                c.bottom_height,
+                c.top_radius,
+                c.top_height,
+                c.half_angle_degrees()
+            ),
+            WallShape::HolePlate(p) => format!("plate with {} holes", p.holes.len()),
+            WallShape::Mesh(m) => format!(
+                "mesh, {} triangles, {} vertices",
+                m.len(),
+                m.vertices().len()
+            ),
+        };
+        let bottom = w == crate::scene::BOTTOM_WALL;
+        let name = match w {
+            0 => "silo (lateral wall)".to_string(),
+            1 => "silo (bottom)".to_string(),
+            _ => scene
+                .scene_field(&format!("walls[{w}].x"))
+                .trim_end_matches(".x")
+                .to_string(),
+        };
+        let turns = scene.rotation.frequency != 0.0 && (bottom || turning.contains(&w));
+        let vibrates = bottom && !scene.vibration.is_off();
+        let motion = match (turns, vibrates, bottom) {
+            (true, true, _) => "; turns and vibrates",
+            (true, false, true) => "; turns",
+            (true, false, false) => "; turns with the bottom",
+            (false, true, _) => "; vibrates",
+            (false, false, _) => "",
+        };
+        s.push_str(&format!("  {name}: {what}{motion}\n"));
+    }
 }
 
 /// The derived constants (`derived:`).

@@ -23,7 +23,6 @@ pub struct DischargePlot<'a> {
 /// `DIR/discharge.png`: M(t) since the opening, the fitted Q over the flowing
 /// intervals (shaded), and the clogs.
 pub fn discharge_plot(dir: &Path, data: &DischargePlot) -> Result<(), RunError> {
-    crate::io::create_dir_all(dir)?;
     let (opened, summary) = (data.opened, data.summary);
     let m = Series {
         label: "M(t)".into(),

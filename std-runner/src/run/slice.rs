@@ -74,6 +74,23 @@ struct View {
     removal_depth: f64,
     speed_max: f64,
     z_top: f64,
+    /// The cones (`[[cones]]`) where the plane y = 0 cuts them, two segments each, and
+    /// the meshes (`[[meshes]]`), a segment per triangle the plane crosses.
+    segments: Vec<[(f64, f64); 2]>,
+}
+
+/// Where the plane y = 0 cuts a triangle: the segment between the points where two of
+/// its edges cross it, as (x, z).
+fn cut(t: &crate::scene::stl::Triangle) -> Option<[(f64, f64); 2]> {
+    let mut points = Vec::with_capacity(2);
+    for k in 0..3 {
+        let (a, b) = (t[k], t[(k + 1) % 3]);
+        if (a[1] < 0.0) != (b[1] < 0.0) {
+            let u = a[1] / (a[1] - b[1]);
+            points.push((a[0] + u * (b[0] - a[0]), a[2] + u * (b[2] - a[2])));
+        }
+    }
+    (points.len() == 2).then(|| [points[0], points[1]])
 }
 
 impl View {
@@ -94,6 +111,30 @@ impl View {
             // removal depth: the colour scale of every picture of the run.
             speed_max: (2.0 * scene.gravity * (d + depth)).sqrt(),
             z_top: scene.fill_height()?,
+            segments: scene
+                .cones
+                .iter()
+                .flat_map(|c| {
+                    [-1.0, 1.0].map(|side| {
+                        [
+                            (side * c.bottom_radius, c.bottom_height),
+                            (side * c.top_radius, c.top_height),
+                        ]
+                    })
+                })
+                .chain(
+                    scene
+                        .meshes
+                        .iter()
+                        .enumerate()
+                        .map(|(k, m)| m.triangles(k))
+                        .collect::<Result<Vec<_>, _>>()
+                        .map_err(crate::scene::SceneError::from)?
+                        .iter()
+                        .flatten()
+                        .filter_map(cut),
+                )
+                .collect(),
         })
     }
 
@@ -106,13 +147,14 @@ impl View {
         )
     }
 
-    fn picture<'a>(&self, title: &'a str, frame: &'a Frame, z_top: f64) -> SlicePicture<'a> {
+    fn picture<'a>(&'a self, title: &'a str, frame: &'a Frame, z_top: f64) -> SlicePicture<'a> {
         SlicePicture {
             title,
             discs: &frame.discs,
             silo_radius: self.silo_radius,
             orifice: frame.orifice,
             plugged: frame.plugged,
+            segments: &self.segments,
             z_range: (-self.removal_depth, z_top),
             speed_max: self.speed_max,
         }
@@ -160,7 +202,6 @@ impl Snapshots {
     }
 
     fn write(&self, k: usize, what: &str, frame: &Frame, state: &RunState) -> Result<(), RunError> {
-        crate::io::create_dir_all(&self.dir)?;
         let opened = state.fill.map_or(0.0, |f| f.opening_time_s);
         let title = self.view.title(what, frame.time, opened);
         let pic = self.view.picture(&title, frame, self.view.top(state));
@@ -201,7 +242,7 @@ impl Observer for Snapshots {
         }
     }
 
-    fn write_outputs(
+    fn write_plots(
         &self,
         _dir: &Path,
         _scene: &Scene,
@@ -250,7 +291,7 @@ impl Observer for Animation {
         }
     }
 
-    fn write_outputs(
+    fn write_plots(
         &self,
         dir: &Path,
         _scene: &Scene,
@@ -262,7 +303,6 @@ impl Observer for Animation {
             return Ok(());
         }
         let plots = dir.join("plots");
-        crate::io::create_dir_all(&plots)?;
         let opened = state.fill.map_or(0.0, |f| f.opening_time_s);
         let titles: Vec<String> = frames
             .iter()

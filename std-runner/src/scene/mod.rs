@@ -13,6 +13,24 @@ use silodem_core::{
 use std::fmt;
 use std::path::Path;
 
+pub mod stl;
+
+/// The scene fields that name files, as dotted paths (the fields [`Scene::resolve_files`]
+/// resolves). A relative path in one is relative to the folder of the file that names it:
+/// the scene file, or the sweep file for a value of its grid. A new file field (a mesh, a
+/// table) is added here and in [`Scene::resolve_files`].
+/// A path through an array of tables (`meshes.stl`) names the field in each element.
+pub const FILE_FIELDS: [&str; 2] = ["particles.csv", "meshes.stl"];
+
+/// `path` resolved against the folder `dir` when it is relative; as written when absolute.
+pub fn resolve_path(dir: &Path, path: &str) -> String {
+    if Path::new(path).is_absolute() {
+        path.to_string()
+    } else {
+        dir.join(path).to_string_lossy().into_owned()
+    }
+}
+
 /// The embedded default scene: a small silo that runs in under two minutes.
 pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.toml");
 /// The seed paper's exact parameters (N = 30144).
@@ -53,9 +71,18 @@ pub struct Scene {
     /// Rotation of the bottom.
     #[serde(default)]
     pub rotation: RotationSpec,
+    /// Vibration of the bottom (none without the table).
+    #[serde(default, skip_serializing_if = "VibrationSpec::is_off")]
+    pub vibration: VibrationSpec,
     /// Extra static planes.
     #[serde(default)]
     pub planes: Vec<PlaneSpec>,
+    /// Cones or frustums about the silo axis: a hopper, or an obstacle above the orifice.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cones: Vec<ConeSpec>,
+    /// Triangle meshes read from STL files (a hopper or an obstacle from CAD).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub meshes: Vec<MeshSpec>,
     /// The particles.
     pub particles: ParticleSpec,
     /// Fill and settle.
@@ -175,6 +202,68 @@ impl Default for RotationSpec {
     }
 }
 
+/// `[vibration]` of the bottom: a sinusoidal displacement A d sin(2π f (t − t₀)) of the
+/// plate (with its orifice and plug) from the opening t₀, or from t = 0 with
+/// `during_fill` (`silodem_core::Translation::Vibration`); it combines with
+/// `[rotation]` (the plate turns about the axis and moves with the vibration).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VibrationSpec {
+    /// Amplitude A, m (0: no vibration).
+    #[serde(default)]
+    pub amplitude: f64,
+    /// Frequency f, Hz.
+    #[serde(default)]
+    pub frequency: f64,
+    /// Direction d (normalised; vertical by default).
+    #[serde(default = "vertical")]
+    pub direction: [f64; 3],
+    /// Vibrate during the fill too (from t = 0).
+    #[serde(default)]
+    pub during_fill: bool,
+    /// Stop after this long from its start, s (none: until the end).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+}
+
+fn vertical() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+impl Default for VibrationSpec {
+    fn default() -> Self {
+        Self {
+            amplitude: 0.0,
+            frequency: 0.0,
+            direction: vertical(),
+            during_fill: false,
+            duration: None,
+        }
+    }
+}
+
+impl VibrationSpec {
+    /// Whether the bottom does not vibrate (amplitude 0).
+    pub fn is_off(&self) -> bool {
+        self.amplitude == 0.0
+    }
+
+    /// The bottom's translation when the vibration starts at `t0` (`None` when off).
+    pub fn translation_from(&self, t0: f64) -> Option<silodem_core::Translation> {
+        if self.is_off() {
+            return None;
+        }
+        let d = glam::DVec3::from_array(self.direction);
+        Some(silodem_core::Translation::Vibration {
+            amplitude: self.amplitude,
+            frequency: self.frequency,
+            direction: (d / d.length()).to_array(),
+            start: t0,
+            stop: self.duration.map_or(f64::INFINITY, |d| t0 + d),
+        })
+    }
+}
+
 /// `[[planes]]`: a static one-sided plane.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -186,6 +275,86 @@ pub struct PlaneSpec {
     /// Material index.
     #[serde(default)]
     pub material: u16,
+}
+
+/// `[[cones]]`: a static cone or frustum about the silo axis, a shell with two faces
+/// (`silodem_core::Cone`): the surface of revolution of the segment from
+/// (`bottom_radius`, `bottom_height`) to (`top_radius`, `top_height`). A hopper widens
+/// upwards; a cone that narrows upwards (`top_radius` < `bottom_radius`, down to 0: a
+/// roof) is an obstacle that particles flow around.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConeSpec {
+    /// Height of the lower circle above the bottom plate, m.
+    pub bottom_height: f64,
+    /// Radius of the lower circle, m.
+    pub bottom_radius: f64,
+    /// Height of the upper circle, m (at least `bottom_height`).
+    pub top_height: f64,
+    /// Radius of the upper circle, m.
+    pub top_radius: f64,
+    /// Material index.
+    #[serde(default)]
+    pub material: u16,
+    /// Turn with the bottom (`[rotation]`, from the opening or during the fill) about
+    /// the silo axis.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub turning: bool,
+}
+
+impl ConeSpec {
+    /// The kernel's shape.
+    pub fn shape(&self) -> silodem_core::Cone {
+        silodem_core::Cone {
+            bottom_height: self.bottom_height,
+            bottom_radius: self.bottom_radius,
+            top_height: self.top_height,
+            top_radius: self.top_radius,
+        }
+    }
+}
+
+/// `[[meshes]]`: a static triangle mesh read from an STL file (ASCII or binary), a shell
+/// with two faces (`silodem_core::Mesh`); each corner is `scale` × (the file's value) +
+/// `offset`, in the silo's frame (z up from the bottom plate, the axis at x = y = 0).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// The STL file, relative to the scene file.
+    pub stl: String,
+    /// Factor from the file's unit to metres (0.001 for a file in mm).
+    #[serde(default = "unit_scale")]
+    pub scale: f64,
+    /// Added to every corner after scaling, m.
+    #[serde(default)]
+    pub offset: [f64; 3],
+    /// Material index.
+    #[serde(default)]
+    pub material: u16,
+    /// Turn with the bottom (`[rotation]`, from the opening or during the fill) about
+    /// the silo axis.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub turning: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+
+impl MeshSpec {
+    /// The triangles, m; `k`: the mesh's index in the scene (for errors).
+    pub fn triangles(&self, k: usize) -> Result<Vec<stl::Triangle>, ConfigError> {
+        stl::read(
+            &self.stl,
+            self.scale,
+            self.offset,
+            &format!("meshes[{k}].stl"),
+        )
+    }
 }
 
 /// `[particles]`: a fill recipe (count and size distribution) or an explicit list.
@@ -251,6 +420,14 @@ pub struct FillSpec {
     /// Open at exactly this simulated time instead of when settled, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub opening_time: Option<f64>,
+    /// Insert the particles from this height up, m (above a hopper: 0 inserts from the
+    /// bottom plate).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub insert_from: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 fn default_check() -> f64 {
@@ -320,6 +497,29 @@ pub struct OutputSpec {
     /// Write PNG plots.
     #[serde(default = "default_true")]
     pub plots: bool,
+    /// Compression of the arrays of the binary VTK dumps ("vtu"): "none" (the default)
+    /// or "zlib".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vtk_compression: Option<String>,
+    /// Whether each dump also holds the contacts of its step (`contacts_NNNNNN.csv`
+    /// with "csv", `contacts_NNNNNN.vtp` with "vtu", and the particles' contact count);
+    /// default true.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dump_contacts: Option<bool>,
+}
+
+impl OutputSpec {
+    /// The VTK dumps' compression.
+    pub fn compression(&self) -> crate::vtk::Compression {
+        match self.vtk_compression.as_deref() {
+            Some("zlib") => crate::vtk::Compression::Zlib,
+            _ => crate::vtk::Compression::None,
+        }
+    }
+    /// Whether dumps hold contacts.
+    pub fn contacts(&self) -> bool {
+        self.dump_contacts.unwrap_or(true)
+    }
 }
 
 fn default_sample() -> f64 {
@@ -340,6 +540,8 @@ impl Default for OutputSpec {
             dump_formats: default_formats(),
             checkpoint_interval: default_checkpoint(),
             plots: true,
+            vtk_compression: None,
+            dump_contacts: None,
         }
     }
 }
@@ -431,6 +633,8 @@ pub fn locate_field(source: &str, field: &str) -> Option<usize> {
     };
     let (table, key) = field.rsplit_once('.').unwrap_or(("", &field));
     let key = key.split('[').next().unwrap_or(key);
+    // A mesh's triangle is in the file its `stl` names.
+    let key = if key == "triangles" { "stl" } else { key };
     let (name, occurrence) = match table.split_once('[') {
         Some((n, rest)) => (n, rest.trim_end_matches(']').parse().unwrap_or(0)),
         None => (table, 0),
@@ -449,7 +653,18 @@ impl Scene {
         })
     }
 
-    /// Read and parse a scene file, or a preset name.
+    /// Parse the text of a scene file that lies in the folder `dir`: as [`Scene::parse`],
+    /// with every relative path of a file field ([`FILE_FIELDS`]) resolved against `dir`
+    /// ([`Scene::resolve_files`]), whatever the current directory.
+    pub fn parse_in(text: &str, dir: &Path) -> Result<Scene, SceneError> {
+        let mut scene = Scene::parse(text)?;
+        scene.resolve_files(dir);
+        Ok(scene)
+    }
+
+    /// Read and parse a scene file, or a preset name, with its text: the loader of
+    /// `silodem run` and `plan` and of the library's users. A relative path in the file
+    /// (`particles.csv = "bed.csv"`) is relative to the scene file's folder.
     pub fn load(path_or_preset: &str) -> Result<(Scene, String), SceneError> {
         if let Some(text) = preset(path_or_preset) {
             return Ok((Scene::parse(text)?, text.to_string()));
@@ -459,13 +674,21 @@ impl Scene {
                 "cannot read scene file {path_or_preset}: {e} (presets: default, paper, tiny)"
             ))
         })?;
-        let mut scene = Scene::parse(&text)?;
-        // A CSV particle list is relative to the scene file.
-        if let Some(csv) = &scene.particles.csv {
-            let base = Path::new(path_or_preset).parent().unwrap_or(Path::new("."));
-            scene.particles.csv = Some(base.join(csv).to_string_lossy().into_owned());
+        let dir = Path::new(path_or_preset).parent().unwrap_or(Path::new(""));
+        Ok((Scene::parse_in(&text, dir)?, text))
+    }
+
+    /// Resolve every relative path of a file field ([`FILE_FIELDS`]) against `dir`, the
+    /// folder of the file that names it (an absolute path stays as it is).
+    pub fn resolve_files(&mut self, dir: &Path) {
+        let meshes = self.meshes.iter_mut().map(|m| &mut m.stl);
+        for path in [self.particles.csv.as_mut()]
+            .into_iter()
+            .flatten()
+            .chain(meshes)
+        {
+            *path = resolve_path(dir, path);
         }
-        Ok((scene, text))
     }
 
     /// Serialise back to TOML.
@@ -543,11 +766,13 @@ impl Scene {
     pub fn check_ranges(&self) -> Result<(), ConfigError> {
         self.check_silo()?;
         self.check_rotation()?;
+        self.check_vibration()?;
         self.check_particles()?;
         self.check_fill()?;
         self.check_discharge()?;
         self.check_output()?;
         self.check_time()?;
+        self.check_meshes()?;
         if let Some(cg) = &self.cg {
             cg.check_ranges(self.silo.radius)?;
         }
@@ -604,6 +829,86 @@ impl Scene {
         Ok(())
     }
 
+    /// The ranges of `[[meshes]]` (the triangles themselves are the kernel's to check).
+    fn check_meshes(&self) -> Result<(), ConfigError> {
+        for (k, m) in self.meshes.iter().enumerate() {
+            check(
+                m.scale.is_finite() && m.scale > 0.0,
+                &format!("meshes[{k}].scale"),
+                m.scale,
+                "a finite factor > 0",
+            )?;
+            check(
+                m.offset.iter().all(|x| x.is_finite()),
+                &format!("meshes[{k}].offset"),
+                format!("{:?}", m.offset),
+                "finite coordinates, m",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The ranges of `[vibration]`.
+    fn check_vibration(&self) -> Result<(), ConfigError> {
+        let v = &self.vibration;
+        check(
+            v.amplitude.is_finite() && v.amplitude >= 0.0,
+            "vibration.amplitude",
+            v.amplitude,
+            "a finite length >= 0 m (0: none)",
+        )?;
+        if v.is_off() {
+            return Ok(());
+        }
+        check(
+            v.frequency.is_finite() && v.frequency > 0.0 && v.frequency <= 1000.0,
+            "vibration.frequency",
+            v.frequency,
+            "0 < f <= 1000 Hz",
+        )?;
+        let d = glam::DVec3::from_array(v.direction);
+        check(
+            d.is_finite() && d.length() > 0.0,
+            "vibration.direction",
+            format!("{:?}", v.direction),
+            "a finite vector other than 0 (it is normalised)",
+        )?;
+        let speed = 2.0 * std::f64::consts::PI * v.frequency * v.amplitude;
+        check(
+            speed <= silodem_core::walls::motion::MAX_WALL_SPEED,
+            "vibration.amplitude",
+            v.amplitude,
+            &format!(
+                "A <= {:.3e} m at f = {} Hz (a peak speed 2 pi f A of at most {} m/s)",
+                silodem_core::walls::motion::MAX_WALL_SPEED
+                    / (2.0 * std::f64::consts::PI * v.frequency),
+                v.frequency,
+                silodem_core::walls::motion::MAX_WALL_SPEED
+            ),
+        )?;
+        // The plate must stay above the removal depth: a sphere resting on it at the
+        // lowest point of the stroke would otherwise be taken for an exit.
+        let down = v.amplitude * (d.z / d.length()).abs();
+        check(
+            down < self.discharge.removal_depth,
+            "vibration.amplitude",
+            v.amplitude,
+            &format!(
+                "a vertical stroke A |d_z| below discharge.removal_depth = {} m",
+                self.discharge.removal_depth
+            ),
+        )?;
+        if let Some(t) = v.duration {
+            check(
+                t.is_finite() && t > 0.0,
+                "vibration.duration",
+                t,
+                "a finite time > 0 s",
+            )?;
+        }
+        Ok(())
+    }
+
     /// The ranges of `[particles]`.
     fn check_particles(&self) -> Result<(), ConfigError> {
         let p = &self.particles;
@@ -638,6 +943,12 @@ impl Scene {
             "fill.check_interval",
             f.check_interval,
             "a finite time > 0 s",
+        )?;
+        check(
+            f.insert_from.is_finite() && f.insert_from >= 0.0 && f.insert_from < self.silo.height,
+            "fill.insert_from",
+            f.insert_from,
+            &format!("a height in [0, silo.height = {} m)", self.silo.height),
         )?;
         Ok(())
     }
@@ -733,6 +1044,14 @@ impl Scene {
                 "\"csv\" or \"vtu\"",
             )?;
         }
+        if let Some(c) = &o.vtk_compression {
+            check(
+                c == "none" || c == "zlib",
+                "output.vtk_compression",
+                format!("\"{c}\""),
+                "\"none\" or \"zlib\"",
+            )?;
+        }
         Ok(())
     }
 
@@ -800,10 +1119,15 @@ impl Scene {
             }
         };
         let s = &self.silo;
+        // What turns with the bottom turns from t = 0 when the rotation runs during the
+        // fill (else from the opening: `run::fill`).
+        let fill_rotation = (self.rotation.during_fill && self.rotation.frequency != 0.0)
+            .then(|| self.schedule_from(0.0));
         let mut walls = vec![
             Wall {
                 shape: WallShape::Cylinder(Cylinder { radius: s.radius }),
                 rotation: None,
+                translation: None,
                 material: s.wall_material,
             },
             Wall {
@@ -813,8 +1137,9 @@ impl Scene {
                     orifice_offset: s.orifice_offset,
                     plugged: true,
                 }),
-                rotation: if self.rotation.during_fill && self.rotation.frequency != 0.0 {
-                    Some(self.schedule_from(0.0))
+                rotation: fill_rotation,
+                translation: if self.vibration.during_fill {
+                    self.vibration.translation_from(0.0)
                 } else {
                     None
                 },
@@ -828,7 +1153,24 @@ impl Scene {
                     normal: p.normal,
                 }),
                 rotation: None,
+                translation: None,
                 material: p.material,
+            });
+        }
+        for c in &self.cones {
+            walls.push(Wall {
+                shape: WallShape::Cone(c.shape()),
+                rotation: fill_rotation.filter(|_| c.turning),
+                translation: None,
+                material: c.material,
+            });
+        }
+        for (k, m) in self.meshes.iter().enumerate() {
+            walls.push(Wall {
+                shape: WallShape::Mesh(silodem_core::Mesh::new(&m.triangles(k)?)),
+                rotation: fill_rotation.filter(|_| m.turning),
+                translation: None,
+                material: m.material,
             });
         }
         let fill_height = self.fill_height()?;
@@ -851,8 +1193,8 @@ impl Scene {
 
     /// The scene as the fill sees it: this scene less what acts only from the opening
     /// on, set to fixed values — the orifice (the plug closes it: `BottomPlate::touch`
-    /// and `near` do not read it while plugged), the rotation unless it runs during the
-    /// fill, `[discharge]`, `[cg]`, the M(t) interval, the plots and the name. Everything
+    /// and `near` do not read it while plugged), the rotation and the vibration unless
+    /// they run during the fill, `[discharge]`, `[cg]`, the M(t) interval, the plots and the name. Everything
     /// else (seed, particles, silo, materials, contact, time, fill, planes, checkpoint
     /// and dump intervals, and any field added later) is kept, so two scenes with the
     /// same fill scene settle the same bed (`run::fill::fill_key`).
@@ -863,6 +1205,9 @@ impl Scene {
         s.silo.orifice_offset = [0.0, 0.0];
         if !s.rotation.during_fill {
             s.rotation = RotationSpec::default();
+        }
+        if !s.vibration.during_fill {
+            s.vibration = VibrationSpec::default();
         }
         s.discharge = DischargeSpec {
             duration: 0.0,
@@ -909,10 +1254,14 @@ impl Scene {
         let mean_r3 = (lo + hi) * (lo * lo + hi * hi) / 4.0; // ⟨r³⟩ for r uniform in [lo, hi]
         let volume = p.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * mean_r3;
         let area = std::f64::consts::PI * (self.silo.radius - hi) * (self.silo.radius - hi);
-        Ok(crate::maths::max(
-            volume / (0.3 * area) + 2.0 * hi,
-            self.silo.height,
-        ))
+        let column = volume / (0.3 * area) + 2.0 * hi;
+        // The insertion column starts at `fill.insert_from` (from the plate: as before).
+        let top = if self.fill.insert_from == 0.0 {
+            column
+        } else {
+            self.fill.insert_from + column
+        };
+        Ok(crate::maths::max(top, self.silo.height))
     }
 
     /// The coarse-graining sampler of `spec` for this scene (its defaults resolved
@@ -943,11 +1292,63 @@ impl Scene {
         )
     }
 
+    /// Where each kind of wall starts in the kernel's wall list (`Scene::config`'s order:
+    /// the silo's two walls, then the planes, the cones and the meshes), and its end.
+    fn wall_layout(&self) -> [usize; 4] {
+        let planes = 2;
+        let cones = planes + self.planes.len();
+        let meshes = cones + self.cones.len();
+        [planes, cones, meshes, meshes + self.meshes.len()]
+    }
+
+    /// The indices in the kernel's wall list (`Scene::config`'s order: the silo's two
+    /// walls, the planes, the cones, the meshes) of the cones and meshes that turn with
+    /// the bottom.
+    pub fn turning_walls(&self) -> Vec<usize> {
+        let [_, cones, meshes, _] = self.wall_layout();
+        let c = self.cones.iter().enumerate().filter(|(_, c)| c.turning);
+        let m = self.meshes.iter().enumerate().filter(|(_, m)| m.turning);
+        c.map(|(k, _)| cones + k)
+            .chain(m.map(|(k, _)| meshes + k))
+            .collect()
+    }
+
+    /// The scene's name for a field of the kernel's wall list, `walls[w].key`: the silo's
+    /// two walls are `silo.key`, then come the planes, the cones and the meshes in their order
+    /// (`Scene::config`); any other field is itself.
+    pub fn scene_field(&self, field: &str) -> String {
+        let Some((w, key)) = field
+            .strip_prefix("walls[")
+            .and_then(|rest| rest.split_once("]."))
+            .and_then(|(w, key)| Some((w.parse::<usize>().ok()?, key)))
+        else {
+            return field.to_string();
+        };
+        let [planes, cones, meshes, end] = self.wall_layout();
+        match w {
+            // The bottom's translation is the scene's `[vibration]`.
+            1 if key.starts_with("translation.") => {
+                format!("vibration.{}", &key["translation.".len()..])
+            }
+            0 | 1 => format!("silo.{key}"),
+            w if w < cones => format!("planes[{}].{key}", w - planes),
+            w if w < meshes => format!("cones[{}].{key}", w - cones),
+            w if w < end => format!("meshes[{}].{key}", w - meshes),
+            _ => field.to_string(),
+        }
+    }
+
     /// Full validation with the line of the offending field.
     pub fn compile_checked(&self, source: &str) -> Result<Config, SceneError> {
-        let located = |e: ConfigError| SceneError {
-            line: locate_field(source, &e.field),
-            message: e.to_string(),
+        let located = |e: ConfigError| {
+            let e = ConfigError {
+                field: self.scene_field(&e.field),
+                ..e
+            };
+            SceneError {
+                line: locate_field(source, &e.field),
+                message: e.to_string(),
+            }
         };
         self.check_ranges().map_err(located)?;
         self.radius_range().map_err(located)?;

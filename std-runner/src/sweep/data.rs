@@ -52,7 +52,7 @@ pub fn read_runs(dir: &Path) -> Result<Vec<RunPoint>, SweepError> {
         if !summary.finished {
             continue;
         }
-        let scene = Scene::parse(&t)?;
+        let scene = Scene::parse_in(&t, &path)?;
         let (_, r_hi) = scene.radius_range().map_err(SweepError::Config)?;
         out.push(RunPoint {
             name: path

@@ -59,6 +59,8 @@ pub enum SweepError {
     Io(IoError),
     /// A run's `summary.json`.
     Json(JsonError),
+    /// A CSV table that cannot be read (a row of another width than its header).
+    Csv(crate::io::AtPath<csv::Error>),
     /// A figure.
     Plot(PlotError),
 }
@@ -96,6 +98,7 @@ impl std::fmt::Display for SweepError {
             SweepError::Run(e) => write!(f, "{e}"),
             SweepError::Io(e) => write!(f, "{e}"),
             SweepError::Json(e) => write!(f, "{e}"),
+            SweepError::Csv(e) => write!(f, "{e}"),
             SweepError::Plot(e) => write!(f, "{e}"),
         }
     }
@@ -112,6 +115,7 @@ impl std::error::Error for SweepError {
             SweepError::Run(e) => Some(e),
             SweepError::Io(e) => Some(e),
             SweepError::Json(e) => Some(e),
+            SweepError::Csv(e) => Some(e),
             SweepError::Plot(e) => Some(e),
             _ => None,
         }

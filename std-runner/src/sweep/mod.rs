@@ -21,9 +21,11 @@ pub mod figures;
 pub mod fits;
 pub mod report;
 pub mod shard;
+pub mod table;
 
 pub use error::SweepError;
 pub use shard::Shard;
+pub use table::Table;
 
 use crate::io::write_atomically;
 use crate::run::fill::fill_key;
@@ -92,6 +94,116 @@ fn set_path(value: &mut toml::Value, path: &str, v: toml::Value) -> Result<(), S
     Ok(())
 }
 
+/// Each value at the dotted `path` of a TOML document: one, or one per element where a
+/// part of the path names an array of tables (`meshes.stl`), or none.
+fn each_at_path_mut(value: &mut toml::Value, path: &str, f: &mut dyn FnMut(&mut toml::Value)) {
+    match path.split_once('.') {
+        _ if value.is_array() => {
+            for v in value.as_array_mut().into_iter().flatten() {
+                each_at_path_mut(v, path, f);
+            }
+        }
+        None => {
+            if let Some(v) = value.as_table_mut().and_then(|t| t.get_mut(path)) {
+                f(v);
+            }
+        }
+        Some((head, rest)) => {
+            if let Some(v) = value.as_table_mut().and_then(|t| t.get_mut(head)) {
+                each_at_path_mut(v, rest, f);
+            }
+        }
+    }
+}
+
+/// A file field's relative path (a string) resolved against `dir` ([`scene::resolve_path`](crate::scene::resolve_path)).
+fn resolve_file(value: &mut toml::Value, dir: &Path) {
+    if let toml::Value::String(path) = value {
+        *path = crate::scene::resolve_path(dir, path);
+    }
+}
+
+/// A grid value as `results.csv` holds it (one cell): a string's text, any other
+/// value's TOML (`0.0116`, `true`, `[0.005, 0.0]`).
+pub fn cell(value: &toml::Value) -> String {
+    match value {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// A grid value in a run folder's name: a string's text, a number or boolean as the
+/// sweep file's TOML writes it (`0.0116`, `1e-5`), an array's elements joined by `x`
+/// (`[0.005, 0.0]` → `0.005x0.0`). Any character outside `[A-Za-z0-9._=-]` becomes
+/// `-`, and such a lossy label ends in `-` and eight hex digits of a hash of the value,
+/// so values that differ only there keep apart.
+fn label(value: &toml::Value) -> String {
+    let raw = match value {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Array(items) => items.iter().map(label).collect::<Vec<_>>().join("x"),
+        other => other.to_string(),
+    };
+    let clean: String = raw
+        .chars()
+        .map(|c| if name_char(c) { c } else { '-' })
+        .collect();
+    if clean == raw {
+        clean
+    } else {
+        format!("{clean}-{:08x}", text_hash(&value.to_string()) >> 32)
+    }
+}
+
+/// Whether `c` may appear in a run folder's name.
+fn name_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '=' | '-')
+}
+
+/// A hash of a text (the kernel's state hasher over its bytes): the same on every
+/// platform, so folder names are too.
+fn text_hash(text: &str) -> u64 {
+    let mut h = silodem_core::hash::StateHasher::new();
+    crate::run::hash_bytes(&mut h, text.as_bytes());
+    h.finish()
+}
+
+/// The longest run folder name, bytes (file systems allow 255).
+const MAX_NAME: usize = 160;
+
+/// The run folder name of a grid point: `FIELD=LABEL` per grid field joined by `_`
+/// (`f=1.0_seed=2_D=0.0116`; [`label`]), `base` for an empty grid. A name longer than
+/// [`MAX_NAME`] keeps its start and ends in `-` and sixteen hex digits of a hash of the
+/// grid point.
+fn folder_name(values: &[(String, toml::Value)]) -> String {
+    let name = values
+        .iter()
+        .map(|(f, v)| format!("{}={}", short(f), label(v)))
+        .collect::<Vec<_>>()
+        .join("_");
+    if name.is_empty() {
+        return "base".into();
+    }
+    if name.len() <= MAX_NAME {
+        return name;
+    }
+    let point: String = values.iter().map(|(f, v)| format!("{f}={v};")).collect();
+    format!("{}-{:016x}", &name[..MAX_NAME - 17], text_hash(&point))
+}
+
+/// `name`, or, when `taken` says a job has it already (two grid points whose labels are
+/// one text: the string `"1"` and the integer 1, a value given twice), `name` with the
+/// first suffix `-2`, `-3`, … that no job has. The jobs are made in grid order, so a grid
+/// gives the same names on every start (and a resumed sweep finds its folders).
+fn unique_name(name: String, taken: impl Fn(&str) -> bool) -> String {
+    if !taken(&name) {
+        return name;
+    }
+    (2u64..)
+        .map(|k| format!("{name}-{k}"))
+        .find(|n| !taken(n))
+        .expect("some suffix is free")
+}
+
 fn short(path: &str) -> String {
     match path {
         "silo.orifice_diameter" => "D".into(),
@@ -101,18 +213,27 @@ fn short(path: &str) -> String {
 }
 
 /// The jobs of a sweep: the product of the grid's values applied to the base scene,
-/// each validated like a scene file.
+/// each validated like a scene file. Relative paths of file fields
+/// ([`FILE_FIELDS`](crate::scene::FILE_FIELDS)) resolve against the folder of the file
+/// that names them: the base scene's for its own, `sweep_dir` (the sweep file's) for a
+/// grid value; so a sweep runs the same from any current directory. Two grid points
+/// never share a run folder ([`unique_name`]).
 pub fn jobs(spec: &SweepSpec, sweep_dir: &Path) -> Result<Vec<Job>, SweepError> {
-    let base_text = match crate::scene::preset(&spec.base) {
-        Some(t) => t.to_string(),
-        None => std::fs::read_to_string(sweep_dir.join(&spec.base)).map_err(|source| {
-            SweepError::BaseScene {
+    let (base_text, base_dir) = match crate::scene::preset(&spec.base) {
+        Some(t) => (t.to_string(), sweep_dir.to_path_buf()),
+        None => {
+            let path = sweep_dir.join(&spec.base);
+            let text = std::fs::read_to_string(&path).map_err(|source| SweepError::BaseScene {
                 name: spec.base.clone(),
                 source,
-            }
-        })?,
+            })?;
+            (text, path.parent().unwrap_or(Path::new("")).to_path_buf())
+        }
     };
-    let base: toml::Value = toml::from_str(&base_text).map_err(SweepError::BaseToml)?;
+    let mut base: toml::Value = toml::from_str(&base_text).map_err(SweepError::BaseToml)?;
+    for field in crate::scene::FILE_FIELDS {
+        each_at_path_mut(&mut base, field, &mut |v| resolve_file(v, &base_dir));
+    }
     let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
     for (field, values) in &spec.grid {
         if values.is_empty() {
@@ -135,18 +256,20 @@ pub fn jobs(spec: &SweepSpec, sweep_dir: &Path) -> Result<Vec<Job>, SweepError> 
     for values in combos {
         let mut scene = base.clone();
         for (f, v) in &values {
-            set_path(&mut scene, f, v.clone())?;
+            let mut v = v.clone();
+            if crate::scene::FILE_FIELDS.contains(&f.as_str()) {
+                resolve_file(&mut v, sweep_dir);
+            }
+            set_path(&mut scene, f, v)?;
         }
         let text = toml::to_string(&scene).map_err(SweepError::JobToml)?;
         let parsed = Scene::parse(&text)?;
         crate::run::plan_scene(&parsed, &text)?;
-        let name = values
-            .iter()
-            .map(|(f, v)| format!("{}={}", short(f), v.to_string().trim_matches('"')))
-            .collect::<Vec<_>>()
-            .join("_");
+        let name = unique_name(folder_name(&values), |n| {
+            out.iter().any(|j: &Job| j.name == n)
+        });
         out.push(Job {
-            name: if name.is_empty() { "base".into() } else { name },
+            name,
             values,
             scene_toml: text,
         });
@@ -304,19 +427,20 @@ pub fn run_jobs(
 ) -> Result<SweepOutcome, SweepError> {
     std::fs::create_dir_all(out.join("runs")).map_err(crate::io::at(out))?;
     let report = Mutex::new(SweepOutcome::default());
-    // A folder from another grid (same name, other scene) is never taken for this job.
-    for j in jobs {
-        let path = out.join("runs").join(&j.name).join("scene.toml");
-        if let Ok(text) = std::fs::read_to_string(&path) {
-            if text.trim() != j.scene_toml.trim() {
-                return Err(SweepError::ForeignFolder(path));
-            }
-        }
-    }
     let scenes: Vec<Scene> = jobs
         .iter()
         .map(|j| Scene::parse(&j.scene_toml))
         .collect::<Result<_, _>>()?;
+    // A folder from another grid (same name, other scene) is never taken for this job;
+    // it holds the scene as a run saves it (a CSV bed: pointing at its copy).
+    for (j, scene) in jobs.iter().zip(&scenes) {
+        let path = out.join("runs").join(&j.name).join("scene.toml");
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if text.trim() != crate::run::saved_scene(scene, &j.scene_toml).trim() {
+                return Err(SweepError::ForeignFolder(path));
+            }
+        }
+    }
     let mut groups: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
     for (k, scene) in scenes.iter().enumerate() {
         groups.entry(fill_key(scene)?).or_default().push(k);
@@ -471,56 +595,70 @@ pub fn run_jobs(
     Ok(report)
 }
 
-/// `results.csv`: one row per finished run — its grid values, Q with its interval,
-/// clogging, the coarse-grained Q_cg and ⟨p^k⟩ with their intervals, the orifice-centre
-/// values of φ, P_z and V_z, the run's hash, and the permanent-clog criterion of runs to
-/// the end (cg columns are empty for runs without a `[cg]` table, the last one for runs
-/// in a window). `profiles.csv`: the orifice profiles of every run in one long table
-/// (grid values, run, then the columns of each run's `fields/orifice_profile.csv`).
+/// The columns of `results.csv` after the grid fields (in this order).
+pub const RESULT_COLUMNS: [&str; 19] = [
+    "run",
+    "flow_rate_kg_per_s",
+    "flow_rate_ci95_kg_per_s",
+    "flow_rate_particles_per_s",
+    "clogged",
+    "clog_time_s",
+    "clogs",
+    "discharged_count",
+    "particles",
+    "flow_rate_cg_kg_per_s",
+    "flow_rate_cg_ci95_kg_per_s",
+    "kinetic_pressure_orifice_pa",
+    "kinetic_pressure_orifice_ci95_pa",
+    "cg_samples",
+    "volume_fraction_orifice_centre",
+    "momentum_z_orifice_centre_kg_m2s",
+    "velocity_z_orifice_centre_m_s",
+    "state_hash",
+    "permanent_clog_time_s",
+];
+
+/// `results.csv`: one row per finished run — its grid values (one cell each, [`cell`]),
+/// then [`RESULT_COLUMNS`]: the run's folder, Q with its interval, clogging, the
+/// coarse-grained Q_cg and ⟨p^k⟩ with their intervals, the orifice-centre values of φ,
+/// P_z and V_z, the run's hash, and the permanent-clog criterion of runs to the end (cg
+/// columns are empty for runs without a `[cg]` table, the last one for runs in a
+/// window). `profiles.csv`: the orifice profiles of every run in one long table (grid
+/// values, run, then the columns of each run's `fields/orifice_profile.csv`). Both are
+/// written with quoting ([`Table`]) and read back with [`Table::read`].
 pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
     let fields: Vec<String> = jobs
         .first()
         .map(|j| j.values.iter().map(|(f, _)| f.clone()).collect())
         .unwrap_or_default();
-    let mut head = fields.join(",");
-    if !head.is_empty() {
-        head.push(',');
-    }
-    let mut csv = head.clone();
-    csv.push_str(
-        "run,flow_rate_kg_per_s,flow_rate_ci95_kg_per_s,flow_rate_particles_per_s,clogged,\
-         clog_time_s,clogs,discharged_count,particles,flow_rate_cg_kg_per_s,\
-         flow_rate_cg_ci95_kg_per_s,kinetic_pressure_orifice_pa,\
-         kinetic_pressure_orifice_ci95_pa,cg_samples,volume_fraction_orifice_centre,\
-         momentum_z_orifice_centre_kg_m2s,velocity_z_orifice_centre_m_s,state_hash,\
-         permanent_clog_time_s\n",
+    let mut results = Table::new(
+        fields
+            .iter()
+            .cloned()
+            .chain(RESULT_COLUMNS.iter().map(|c| c.to_string()))
+            .collect(),
     );
-    let mut profiles = String::new();
+    let mut profiles: Option<Table> = None;
     let num = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
     for j in jobs {
         let dir = out.join("runs").join(&j.name);
         let Some(s) = finished(&dir) else {
             continue;
         };
-        let mut values = String::new();
-        for (_, v) in &j.values {
-            values.push_str(v.to_string().trim_matches('"'));
-            values.push(',');
-        }
+        let values: Vec<String> = j.values.iter().map(|(_, v)| cell(v)).collect();
         let profile = CsvTable::read(&dir.join("fields").join("orifice_profile.csv"));
         let centre = |col: &str| profile.as_ref().and_then(|p| p.first(col));
-        csv.push_str(&values);
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            j.name,
+        let mut row = values.clone();
+        row.extend([
+            j.name.clone(),
             num(s.flow_rate_kg_per_s),
             num(s.flow_rate_ci95_kg_per_s),
             num(s.flow_rate_particles_per_s),
-            s.clogged,
+            s.clogged.to_string(),
             num(s.clog_time_s),
-            s.clogs.len(),
-            s.discharged_count,
-            s.particles,
+            s.clogs.len().to_string(),
+            s.discharged_count.to_string(),
+            s.particles.to_string(),
             num(s.flow_rate_cg_kg_per_s),
             num(s.flow_rate_cg_ci95_kg_per_s),
             num(s.kinetic_pressure_orifice_pa),
@@ -529,29 +667,32 @@ pub fn write_results(jobs: &[Job], out: &Path) -> Result<(), SweepError> {
             num(centre("volume_fraction")),
             num(centre("momentum_z_kg_m2s")),
             num(centre("velocity_z_m_s")),
-            s.state_hash,
-            num(s.permanent_clog_time_s)
-        ));
+            s.state_hash.clone(),
+            num(s.permanent_clog_time_s),
+        ]);
+        results.rows.push(row);
         if let Some(p) = profile {
-            if profiles.is_empty() {
-                profiles = format!("{head}run,{}\n", p.columns.join(","));
-            }
-            for row in &p.rows {
-                profiles.push_str(&values);
-                profiles.push_str(&j.name);
-                for v in row {
-                    profiles.push_str(&format!(",{v}"));
-                }
-                profiles.push('\n');
+            let table = profiles.get_or_insert_with(|| {
+                Table::new(
+                    fields
+                        .iter()
+                        .cloned()
+                        .chain(std::iter::once("run".to_string()))
+                        .chain(p.columns.iter().cloned())
+                        .collect(),
+                )
+            });
+            for r in &p.rows {
+                let mut row = values.clone();
+                row.push(j.name.clone());
+                row.extend(r.iter().map(|v| format!("{v}")));
+                table.rows.push(row);
             }
         }
     }
-    for (name, text) in [("results.csv", &csv), ("profiles.csv", &profiles)] {
-        if text.is_empty() {
-            continue;
-        }
-        let path = out.join(name);
-        write_atomically(&path, text.as_bytes())?;
+    write_atomically(&out.join("results.csv"), results.to_csv().as_bytes())?;
+    if let Some(p) = profiles {
+        write_atomically(&out.join("profiles.csv"), p.to_csv().as_bytes())?;
     }
     Ok(())
 }
@@ -577,19 +718,19 @@ pub struct CsvTable {
 }
 
 impl CsvTable {
-    /// Read a table; `None` when it is missing or malformed.
+    /// Read a table ([`Table::read`]); `None` when it is missing or malformed (a row of
+    /// another width, a cell that is not a number).
     pub fn read(path: &Path) -> Option<Self> {
-        let text = std::fs::read_to_string(path).ok()?;
-        let mut lines = text.lines();
-        let columns: Vec<String> = lines.next()?.split(',').map(str::to_string).collect();
-        let rows = lines
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| {
-                let row: Option<Vec<f64>> = l.split(',').map(parse_cell).collect();
-                row.filter(|r| r.len() == columns.len())
-            })
+        let t = Table::read(path).ok()?;
+        let rows = t
+            .rows
+            .iter()
+            .map(|r| r.iter().map(|c| parse_cell(c)).collect())
             .collect::<Option<Vec<_>>>()?;
-        Some(Self { columns, rows })
+        Some(Self {
+            columns: t.columns,
+            rows,
+        })
     }
 
     /// The values of one column, in row order.
@@ -616,6 +757,92 @@ pub fn load(path: &Path) -> Result<SweepSpec, SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn grid_of(grid: &str) -> SweepSpec {
+        toml::from_str(&format!("name = \"t\"\nbase = \"tiny\"\n[grid]\n{grid}")).unwrap()
+    }
+
+    fn names(grid: &str) -> Result<Vec<String>, SweepError> {
+        let dir = std::env::temp_dir();
+        Ok(jobs(&grid_of(grid), &dir)?
+            .into_iter()
+            .map(|j| j.name)
+            .collect())
+    }
+
+    #[test]
+    fn run_folders_are_named_in_a_portable_alphabet() {
+        // Numbers keep the names they always had (committed sweeps resume into them).
+        assert_eq!(
+            names("\"rotation.frequency\" = [0.0, 0.3]\nseed = [1]\n\"silo.orifice_diameter\" = [0.012, 1e-2]")
+                .unwrap(),
+            [
+                "f=0.0_seed=1_D=0.012",
+                "f=0.0_seed=1_D=0.01",
+                "f=0.3_seed=1_D=0.012",
+                "f=0.3_seed=1_D=0.01"
+            ]
+        );
+        // An array: its elements joined by x.
+        assert_eq!(
+            names("\"silo.orifice_offset\" = [[0.0, 0.0], [0.005, -0.001]]").unwrap(),
+            ["orifice_offset=0.0x0.0", "orifice_offset=0.005x-0.001"]
+        );
+        // A string: as written where it can be, else - and a hash of the value.
+        let n = names("name = [\"plain-name_1\", \"with space\", \"with/slash\", \"with space!\"]")
+            .unwrap();
+        assert_eq!(n[0], "name=plain-name_1");
+        for (k, stem) in [
+            (1, "name=with-space-"),
+            (2, "name=with-slash-"),
+            (3, "name=with-space--"),
+        ] {
+            assert!(
+                n[k].starts_with(stem) && n[k].len() == stem.len() + 8,
+                "{n:?}"
+            );
+        }
+        for name in &n {
+            assert!(name.chars().all(name_char), "{name}");
+        }
+        // Distinct values that clean to one text stay apart by their hashes.
+        assert_ne!(n[1][n[1].len() - 8..], n[3][n[3].len() - 8..]);
+        assert_ne!(label(&"a b".into()), label(&"a:b".into()));
+        // A long name keeps its start and ends in a hash of the whole grid point.
+        let long: Vec<String> = (0..40).map(|k| format!("{}.5", k)).collect();
+        let n = names(&format!(
+            "\"silo.orifice_offset\" = [[0.0, 0.0]]\nname = [\"{}\"]",
+            long.join("")
+        ))
+        .unwrap();
+        assert_eq!(n[0].len(), MAX_NAME, "{}", n[0]);
+        assert!(n[0].starts_with("name=0.51.52.5"), "{}", n[0]);
+    }
+
+    #[test]
+    fn two_grid_points_never_share_a_run_folder() {
+        // A value given twice: the second point gets a suffix.
+        assert_eq!(
+            names("\"rotation.frequency\" = [0.0]\nseed = [1, 2, 1, 1]").unwrap(),
+            [
+                "f=0.0_seed=1",
+                "f=0.0_seed=2",
+                "f=0.0_seed=1-2",
+                "f=0.0_seed=1-3"
+            ]
+        );
+        // Two values whose labels are one text (a string and an integer; a string
+        // that reads like an earlier suffixed name).
+        assert_eq!(
+            names("name = [\"x\", \"x\", \"x-2\"]").unwrap(),
+            ["name=x", "name=x-2", "name=x-2-2"]
+        );
+        // Values whose cleaned names are one text are not a collision: hashed apart.
+        let n = names("name = [\"a b\", \"a/b\", \"a-b\"]").unwrap();
+        assert_eq!(n.len(), 3);
+        assert_eq!(n[2], "name=a-b");
+        assert!(n[0] != n[1] && n[0] != n[2] && n[1] != n[2], "{n:?}");
+    }
 
     #[test]
     fn csv_table_reads_undefined_cells_as_nan() {

@@ -23,3 +23,41 @@ pub fn tiny_scene(dir: &Path, edits: &[(&str, &str)]) -> PathBuf {
     std::fs::write(&path, text).unwrap();
     path
 }
+
+/// `silodem run --quiet --max-steps STEPS --out OUT SCENE`, which must succeed; its
+/// `summary.json`, which must say it took STEPS steps.
+#[allow(dead_code)] // not every test file runs a scene this way
+pub fn run_steps(scene: &Path, out: &Path, steps: u64) -> serde_json::Value {
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_silodem"))
+        .args(["run", "--quiet", "--max-steps", &steps.to_string(), "--out"])
+        .arg(out)
+        .arg(scene)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"].as_u64(), Some(steps), "{summary}");
+    summary
+}
+
+/// `silodem run --quiet --out DIR/out SCENE` for a scene that must be refused: its exit
+/// status and stderr; nothing may be written as a result (no `summary.json`).
+#[allow(dead_code)] // not every test file has a scene to refuse
+pub fn run_refused(scene: &Path, dir: &Path) -> (Option<i32>, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_silodem"))
+        .args(["run", "--quiet", "--out"])
+        .arg(dir.join("out"))
+        .arg(scene)
+        .output()
+        .unwrap();
+    assert!(!dir.join("out").join("summary.json").exists());
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}

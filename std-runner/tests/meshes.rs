@@ -1,0 +1,289 @@
+//! `[[meshes]]` in a scene: an STL file (ASCII or binary, relative to the scene file)
+//! compiles to the kernel's `Mesh` after the silo's walls, the planes and the cones; the
+//! fill inserts no particle on it; ASCII and binary files of the same triangles give the
+//! same run; the run folder keeps a copy, so a run started from another directory
+//! resumes to the uninterrupted bits, and 2 and 3 domains give the serial bits; a file
+//! that is missing, broken or holds a degenerate triangle is refused naming the field,
+//! the value, the range and the line, with exit status 2.
+
+use silodem::run::{Run, RunOptions, Summary};
+use silodem::scene::{stl, Scene};
+use silodem_core::WallShape;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_silodem");
+
+mod common;
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The triangles of the committed roof, m.
+fn roof() -> Vec<stl::Triangle> {
+    let path = workspace().join("examples/meshes/roof.stl");
+    stl::read(path.to_str().unwrap(), 0.001, [0.0; 3], "roof").unwrap()
+}
+
+/// The tiny preset (a 6 d orifice, 360 spheres) with the roof over its orifice as the
+/// mesh `stl` (a path relative to DIR), the bottom turning at 1 Hz, a 0.3 s discharge.
+fn tiny_with_mesh(dir: &Path, stl: &str) -> PathBuf {
+    tiny_with_mesh_and(dir, stl, "")
+}
+
+/// [`tiny_with_mesh`] with `more` lines in the mesh's table.
+fn tiny_with_mesh_and(dir: &Path, stl: &str, more: &str) -> PathBuf {
+    common::tiny_scene(
+        dir,
+        &[
+            ("frequency = 0.0", "frequency = 1.0"),
+            ("duration = 2.0", "duration = 0.3"),
+            (
+                "[particles]",
+                &format!("[[meshes]]\nstl = \"{stl}\"\n{more}\n[particles]"),
+            ),
+        ],
+    )
+}
+
+fn advance(mut run: Run, max_steps: Option<u64>) -> Summary {
+    run.advance(&RunOptions {
+        quiet: true,
+        stop: None,
+        max_steps,
+    })
+    .unwrap()
+}
+
+fn start(scene_file: &Path, out: &Path) -> Run {
+    let (scene, text) = Scene::load(scene_file.to_str().unwrap()).unwrap();
+    let _ = std::fs::remove_dir_all(out);
+    Run::start(scene, &text, out).unwrap()
+}
+
+#[test]
+fn the_example_compiles_to_a_mesh_after_the_silo_and_no_particle_starts_on_it() {
+    let path = workspace().join("examples/obstacle-mesh.toml");
+    let (scene, text) = Scene::load(path.to_str().unwrap()).unwrap();
+    let config = scene.compile_checked(&text).unwrap();
+    assert_eq!(config.walls.len(), 3);
+    let WallShape::Mesh(m) = &config.walls[2].shape else {
+        panic!("{:?}", config.walls[2].shape.name())
+    };
+    assert_eq!(m.len(), 144);
+    // Welded: the apex, two rings of 48.
+    assert_eq!(m.vertices().len(), 97);
+    let (lo, hi) = m.bounds();
+    assert!(
+        (hi.z - 0.020).abs() < 1e-9 && (lo.z - 0.012).abs() < 1e-9,
+        "{lo} {hi}"
+    );
+    // `silodem plan` names it.
+    let plan = silodem::run::plan_scene(&scene, &text).unwrap();
+    let described = silodem::run::describe_plan(&scene, &plan);
+    assert!(
+        described.contains("  meshes[0]: mesh, 144 triangles, 97 vertices\n")
+            && described.contains("several contacts per sphere and wall (slots, meshes): yes"),
+        "{described}"
+    );
+    let parts = silodem::run::fill::insert_particles(&scene).unwrap();
+    assert_eq!(parts.len(), 2000);
+    let w = &config.walls[2];
+    for p in &parts {
+        let mut n = 0;
+        w.contacts(
+            p.position,
+            p.radius,
+            &silodem_core::walls::Kinematics::REST,
+            |_, _| n += 1,
+        );
+        assert_eq!(n, 0, "particle {} inserted on the roof", p.id);
+    }
+}
+
+#[test]
+fn a_turning_mesh_runs_alike_on_domains_resumed_and_branched_from_a_sweep_bed() {
+    let dir = common::scratch("meshes", "turning");
+    std::fs::write(dir.join("roof.stl"), stl::write_binary(&roof())).unwrap();
+    // The roof turns with the bottom from the opening.
+    let scene = tiny_with_mesh_and(&dir, "roof.stl", "turning = true\n");
+    let whole = advance(start(&scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    let still = advance(
+        start(&tiny_with_mesh(&dir, "roof.stl"), &dir.join("still")),
+        None,
+    );
+    assert_ne!(
+        still.state_hash, whole.state_hash,
+        "the roof's turn changes the run"
+    );
+    // tiny_with_mesh rewrote scene.toml: the turning one again.
+    let scene = tiny_with_mesh_and(&dir, "roof.stl", "turning = true\n");
+    for domains in [2, 3] {
+        let mut run = start(&scene, &dir.join(format!("d{domains}")));
+        run.set_domains(domains);
+        let d = advance(run, None);
+        assert_eq!(
+            (&d.state_hash, &d.run_hash),
+            (&whole.state_hash, &whole.run_hash),
+            "{domains} domains"
+        );
+    }
+    let part = dir.join("part");
+    let p = advance(start(&scene, &part), Some(whole.steps - 2_000));
+    assert!(!p.finished);
+    let done = advance(Run::resume(&part).unwrap(), None);
+    assert_eq!(
+        (&done.state_hash, &done.run_hash),
+        (&whole.state_hash, &whole.run_hash)
+    );
+    // A sweep over the bottom's frequency fills once and branches: its 1 Hz run is this
+    // one, started from another directory.
+    std::fs::write(
+        dir.join("sweep.toml"),
+        "name = \"roof\"\nbase = \"scene.toml\"\nparallel = 2\n\n[grid]\n\"rotation.frequency\" = [0.5, 1.0]\n",
+    )
+    .unwrap();
+    let out = Command::new(BIN)
+        .current_dir(std::env::temp_dir())
+        .args(["sweep", "--out"])
+        .arg(dir.join("sweep"))
+        .arg(dir.join("sweep.toml"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("2 runs start from 1 settled beds"), "{text}");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("sweep/runs/f=1.0/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        summary["state_hash"].as_str(),
+        Some(whole.state_hash.as_str())
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn ascii_and_binary_stl_run_alike_and_resume_and_domains_keep_the_bits() {
+    let dir = common::scratch("meshes", "runs");
+    std::fs::create_dir_all(dir.join("geometry")).unwrap();
+    std::fs::write(
+        dir.join("geometry/roof.stl"),
+        stl::write_ascii("roof", &roof()),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("geometry/roof-bin.stl"),
+        stl::write_binary(&roof()),
+    )
+    .unwrap();
+    let ascii = tiny_with_mesh(&dir, "geometry/roof.stl");
+    let whole = advance(start(&ascii, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    // The run folder holds its own copy of the mesh.
+    assert!(dir.join("whole/mesh_0.stl").exists());
+    let binary_dir = dir.join("b");
+    std::fs::create_dir_all(&binary_dir).unwrap();
+    let binary = tiny_with_mesh(&binary_dir, "../geometry/roof-bin.stl");
+    let b = advance(start(&binary, &dir.join("binary")), None);
+    assert_eq!(
+        (&b.state_hash, b.discharged_count),
+        (&whole.state_hash, whole.discharged_count)
+    );
+    for domains in [2, 3] {
+        let mut run = start(&ascii, &dir.join(format!("d{domains}")));
+        run.set_domains(domains);
+        let d = advance(run, None);
+        assert_eq!(
+            (&d.state_hash, &d.run_hash),
+            (&whole.state_hash, &whole.run_hash),
+            "{domains} domains"
+        );
+    }
+    // Started from another directory by the binary, stopped in the discharge, resumed.
+    let part = dir.join("part");
+    let out = Command::new(BIN)
+        .current_dir(std::env::temp_dir())
+        .args([
+            "run",
+            "--quiet",
+            "--max-steps",
+            &(whole.steps - 3_000).to_string(),
+            "--out",
+        ])
+        .arg(&part)
+        .arg(&ascii)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let done = advance(Run::resume(&part).unwrap(), None);
+    assert_eq!(
+        (&done.state_hash, &done.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "resumed"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Run a tiny scene whose mesh is the file `stl` (written with `contents` when given);
+/// the status, stderr and the line of the mesh's `stl` key.
+fn refused(name: &str, contents: Option<&[u8]>) -> (Option<i32>, String, usize) {
+    let dir = common::scratch("meshes", name);
+    if let Some(c) = contents {
+        std::fs::write(dir.join("bad.stl"), c).unwrap();
+    }
+    let scene = tiny_with_mesh(&dir, "bad.stl");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let line = text.lines().position(|l| l.starts_with("stl =")).unwrap() + 1;
+    let (code, err) = common::run_refused(&scene, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    (code, err, line)
+}
+
+#[test]
+fn a_missing_broken_or_degenerate_mesh_is_refused_with_its_field_value_range_and_line() {
+    let (code, err, line) = refused("missing", None);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(&format!("line {line}: "))
+            && err.contains("meshes[0].stl")
+            && err.contains("bad.stl")
+            && err.contains("a readable STL file"),
+        "{err}"
+    );
+    let broken = b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\n";
+    let (code, err, line) = refused("broken", Some(broken));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(&format!("line {line}: "))
+            && err.contains("meshes[0].stl")
+            && err.contains("line 5: a vertex that is not three finite numbers"),
+        "{err}"
+    );
+    let flat = stl::write_ascii(
+        "flat",
+        &[
+            [[0.0, 0.0, 0.01], [0.01, 0.0, 0.01], [0.0, 0.01, 0.01]],
+            [[0.0, 0.0, 0.02], [0.01, 0.0, 0.02], [0.02, 0.0, 0.02]],
+        ],
+    );
+    let (code, err, line) = refused("degenerate", Some(flat.as_bytes()));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(&format!("line {line}: "))
+            && err.contains("meshes[0].triangles[1]")
+            && err.contains("zero area"),
+        "{err}"
+    );
+}

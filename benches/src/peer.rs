@@ -83,6 +83,7 @@ impl Setup {
                         orifice_diameter: ORIFICE,
                         orifice_offset: [0.0, 0.0],
                         plugged: !self.open,
+                        plug_only: false,
                     }),
                     rotation: (self.frequency != 0.0)
                         .then_some(FrequencySchedule::Constant(self.frequency)),

@@ -21,7 +21,8 @@
 //!     materials: vec![Material { density: 2655.0, youngs_modulus: 3e9, poisson_ratio: 0.25 }],
 //!     contact: ContactModel::Effective { youngs_modulus: 3e9, shear_modulus: 1e8, restitution: 0.9, friction: 0.5 },
 //!     walls: vec![Wall::fixed(WallShape::Bottom(BottomPlate {
-//!         height: 0.0, orifice_diameter: 0.0, orifice_offset: [0.0, 0.0], plugged: true }))],
+//!         height: 0.0, orifice_diameter: 0.0, orifice_offset: [0.0, 0.0], plugged: true,
+//!         plug_only: false }))],
 //!     origin: DVec3::ZERO,
 //!     impact_velocity: 1.0,
 //!     skin: 0.0,

@@ -76,6 +76,7 @@ pub fn config() -> Config {
                 orifice_diameter: 0.015,
                 orifice_offset: [0.006, 0.0],
                 plugged: false,
+                plug_only: false,
             }),
             rotation: Some(FrequencySchedule::Ramp {
                 start: 0.0,
@@ -157,9 +158,9 @@ pub fn world() -> Result<World, ConfigError> {
     World::new(plan, &particles)
 }
 
-/// The world of the second scene at step 0: [`config`] with the [`pyramid`] as a third
-/// wall, [`particles`] less the four that would start on it.
-pub fn mesh_world() -> Result<World, ConfigError> {
+/// The parts of the second scene: [`config`] with the [`pyramid`] as a third wall, and
+/// [`particles`] less the four that would start on it.
+pub fn mesh_parts() -> (Config, Vec<ParticleInit>) {
     let pyramid = pyramid();
     let particles: Vec<ParticleInit> = particles()
         .into_iter()
@@ -171,6 +172,12 @@ pub fn mesh_world() -> Result<World, ConfigError> {
         .collect();
     let mut config = config();
     config.walls.push(pyramid);
+    (config, particles)
+}
+
+/// The world of the second scene ([`mesh_parts`]) at step 0.
+pub fn mesh_world() -> Result<World, ConfigError> {
+    let (config, particles) = mesh_parts();
     let plan = Plan::for_particles(config, &particles)?;
     World::new(plan, &particles)
 }

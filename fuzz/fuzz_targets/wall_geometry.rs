@@ -28,23 +28,37 @@ fuzz_target!(|data: &[u8]| {
         sin: libm::sin(angle),
         ..Kinematics::REST
     };
+    // Plugged one time in four; a plate that is only its plug one time in four too.
+    let mode = b.u8();
     let plate = BottomPlate {
         height: 0.0,
         orifice_diameter: d,
         orifice_offset: offset,
-        plugged: b.u8() % 4 == 0,
+        plugged: mode % 4 == 0,
+        plug_only: mode % 16 >= 12,
     };
     if let Some(c) = plate.touch(centre, r, 0, &frame) {
         assert!((c.normal.length() - 1.0).abs() < 1e-9, "{c:?}");
         assert!(c.overlap > 0.0 && c.overlap <= r * (1.0 + 1e-12), "{c:?}");
         let p = centre - c.normal * (r - c.overlap);
         assert!(p.z.abs() <= 1e-9, "contact point off the plate: {p:?}");
-        if !plate.plugged && d > 0.0 {
-            let (ox, oy) = (
-                frame.cos * offset[0] - frame.sin * offset[1],
-                frame.sin * offset[0] + frame.cos * offset[1],
+        let (ox, oy) = (
+            frame.cos * offset[0] - frame.sin * offset[1],
+            frame.sin * offset[0] + frame.cos * offset[1],
+        );
+        let s = ((p.x - ox).powi(2) + (p.y - oy).powi(2)).sqrt();
+        // A plug alone touches only while in, and only on its disc.
+        assert!(
+            !plate.plug_only || plate.plugged,
+            "an unplugged plug alone touched"
+        );
+        if plate.plug_only {
+            assert!(
+                s <= 0.5 * d + 1e-9,
+                "contact point off the plug: s = {s}, D/2 = {}",
+                0.5 * d
             );
-            let s = ((p.x - ox).powi(2) + (p.y - oy).powi(2)).sqrt();
+        } else if !plate.plugged && d > 0.0 {
             assert!(
                 s >= 0.5 * d - 1e-9,
                 "contact point inside the hole: s = {s}, D/2 = {}",

@@ -108,6 +108,7 @@ pub fn floor(f: Option<f64>) -> Wall {
             orifice_diameter: 0.0,
             orifice_offset: [0.0, 0.0],
             plugged: true,
+            plug_only: false,
         }),
         rotation: f.map(FrequencySchedule::Constant),
         translation: None,
@@ -133,6 +134,7 @@ pub fn silo_walls(
                 orifice_diameter: orifice,
                 orifice_offset: offset,
                 plugged,
+                plug_only: false,
             }),
             rotation,
             translation: None,
@@ -562,17 +564,26 @@ pub fn momentum_conservation(steps: u64) -> (u64, u64) {
 /// predicted outgoing velocities (reflection about the rim normal at first contact:
 /// v' = v_t − e v_n) and the vertical velocity after the bounce.
 pub fn rim_bounce() -> (DVec3, DVec3) {
+    rim_bounce_on(false)
+}
+
+/// [`rim_bounce`] on the orifice's rim (`plug_only` false: the centre over the hole,
+/// 0.4 r inside the rim) or on the rim of a plug alone (true: a plate that is only its
+/// plug, plugged; the centre 0.4 r outside the plug's disc, where no floor is).
+pub fn rim_bounce_on(plug_only: bool) -> (DVec3, DVec3) {
     let r = PAPER_RADIUS;
     let e = 0.9;
     let hole = 6.0 * r; // D = 3 d
-    let s0 = 0.5 * hole - 0.4 * r; // centre over the hole, 0.4 r inside the rim
+                        // Centre 0.4 r inside the rim (over the hole) or outside it (beside the plug).
+    let s0 = 0.5 * hole + if plug_only { 0.4 * r } else { -0.4 * r };
     let v0 = 1.0;
     let dt = 2e-7;
     let wall = Wall::fixed(WallShape::Bottom(BottomPlate {
         height: 0.0,
         orifice_diameter: hole,
         orifice_offset: [0.0, 0.0],
-        plugged: false,
+        plugged: plug_only,
+        plug_only,
     }));
     let z_touch = (r * r - (0.5 * hole - s0) * (0.5 * hole - s0)).sqrt();
     let p = ParticleInit {
@@ -619,6 +630,97 @@ pub fn rim_checks() -> Vec<Check> {
     ]
 }
 
+/// A plate that is only its plug (the floor of a mesh silo is the mesh; the plate closes
+/// the orifice, D = 3 d, during the fill): a sphere dropped on the plug's disc rebounds as
+/// from the whole plugged plate (restitution e = 0.9, frictionless); one dropped beside
+/// the disc onto its rim is reflected about the rim normal (v' = v_t − e v_n); once
+/// unplugged, a sphere falls through the orifice and beside it untouched.
+pub fn plug_checks() -> Vec<Check> {
+    let r = PAPER_RADIUS;
+    let (e, v0) = (0.9, 1.0);
+    let hole = 6.0 * r;
+    let th = hertz_contact_time(paper_mass(), r, PAPER_YOUNGS, v0);
+    let dt = th / 500.0;
+    let plate = |plugged: bool, plug_only: bool| {
+        Wall::fixed(WallShape::Bottom(BottomPlate {
+            height: 0.0,
+            orifice_diameter: hole,
+            orifice_offset: [0.0, 0.0],
+            plugged,
+            plug_only,
+        }))
+    };
+    // Dropped at (x, 0) from 1.01 r: the velocity after the first contact and the
+    // contact-steps.
+    let drop = |wall: Wall, x: f64| {
+        let p = ParticleInit {
+            velocity: DVec3::new(0.0, 0.0, -v0),
+            ..ParticleInit::at_rest(0, r, DVec3::new(x, 0.0, 1.01 * r))
+        };
+        let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, v0), &[p]);
+        let (mut contact_steps, mut touched) = (0u64, false);
+        while w.position(0).z > -3.0 * r && w.position(0).z < 3.0 * r {
+            w.step().expect("the plug drop is stable");
+            if w.contact_count() > 0 {
+                touched = true;
+                contact_steps += 1;
+            } else if touched {
+                break;
+            }
+        }
+        (w.velocity(0), contact_steps)
+    };
+    let (on_plug, _) = drop(plate(true, true), 0.25 * hole);
+    let (on_plate, _) = drop(plate(true, false), 0.25 * hole);
+    let (beside, beside_contacts) = drop(plate(false, true), 0.5 * hole + 2.0 * r);
+    let (through, through_contacts) = drop(plate(false, true), 0.0);
+    let (got, want) = rim_bounce_on(true);
+    vec![
+        Check {
+            name: "plug alone (D = 3 d): face drop, rebound v_z against the whole plate's".into(),
+            expected: on_plate.z,
+            measured: on_plug.z,
+            tolerance: 0.002,
+            unit: "m/s",
+        },
+        Check {
+            name: "plug alone: face drop, restitution".into(),
+            expected: e,
+            measured: on_plug.z / v0,
+            tolerance: 0.002,
+            unit: "",
+        },
+        Check {
+            name: "plug alone: rim bounce from beside the disc, outgoing v_x".into(),
+            expected: want.x,
+            measured: got.x,
+            tolerance: 0.02,
+            unit: "m/s",
+        },
+        Check {
+            name: "plug alone: rim bounce from beside the disc, outgoing v_z".into(),
+            expected: want.z,
+            measured: got.z,
+            tolerance: 0.02,
+            unit: "m/s",
+        },
+        Check {
+            name: "plug alone, unplugged: contacts beside the orifice and through it".into(),
+            expected: 0.0,
+            measured: (beside_contacts + through_contacts) as f64,
+            tolerance: 0.0,
+            unit: "",
+        },
+        Check {
+            name: "plug alone, unplugged: change of v_z beside the orifice and through it".into(),
+            expected: 0.0,
+            measured: (beside.z + v0).abs() + (through.z + v0).abs(),
+            tolerance: 1e-9,
+            unit: "m/s",
+        },
+    ]
+}
+
 /// A sphere falling through the middle of an orifice wider than it: never touches.
 pub fn falls_through_hole() -> (u64, f64) {
     let r = PAPER_RADIUS;
@@ -627,6 +729,7 @@ pub fn falls_through_hole() -> (u64, f64) {
         orifice_diameter: 2.2 * 2.0 * r,
         orifice_offset: [0.0, 0.0],
         plugged: false,
+        plug_only: false,
     }));
     let p = ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, 2.0 * r));
     let mut w = world(paper_config(2e-6, 0.9, 0.5, vec![wall], G, 1.0), &[p]);
@@ -1174,6 +1277,7 @@ pub fn all(energy_steps: u64) -> Vec<Check> {
         unit: "steps",
     });
     out.extend(rim_checks());
+    out.extend(plug_checks());
     let (contacts, _) = falls_through_hole();
     out.push(Check {
         name: "sphere through the middle of a D = 2.2 d orifice: contacts".into(),

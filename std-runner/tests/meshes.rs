@@ -5,6 +5,12 @@
 //! resumes to the uninterrupted bits, and 2 and 3 domains give the serial bits; a file
 //! that is missing, broken or holds a degenerate triangle is refused naming the field,
 //! the value, the range and the line, with exit status 2.
+//!
+//! A silo given as meshes (`silo.walls = "meshes"`: the cylinder and the floor round the
+//! orifice as STL, the bottom plate only the plug of the orifice): the fill settles on the
+//! plug and inside the meshes, the opening removes the plug and the bed discharges through
+//! the floor's hole; 2 domains and a resumed run give the serial bits; `"meshes"` without
+//! a mesh is refused.
 
 use silodem::run::{Run, RunOptions, Summary};
 use silodem::scene::{stl, Scene};
@@ -286,4 +292,137 @@ fn a_missing_broken_or_degenerate_mesh_is_refused_with_its_field_value_range_and
             && err.contains("zero area"),
         "{err}"
     );
+}
+
+/// The tiny preset's silo as triangles: a prism of `SEGMENTS` faces whose middles touch
+/// the cylinder of R_c = 30 mm (0.2 m tall, in four bands), and the floor at z = 0 from
+/// a polygon round the orifice (D = 34.8 mm; the plug's disc fits inside it) out to
+/// R_c + 5 mm.
+fn tiny_silo_triangles() -> (Vec<stl::Triangle>, Vec<stl::Triangle>) {
+    const SEGMENTS: usize = 48;
+    let ring = |radius: f64, z: f64| -> Vec<[f64; 3]> {
+        let corner = radius / libm::cos(std::f64::consts::PI / SEGMENTS as f64);
+        (0..SEGMENTS)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / SEGMENTS as f64;
+                [corner * libm::cos(a), corner * libm::sin(a), z]
+            })
+            .collect()
+    };
+    let band = |lower: &[[f64; 3]], upper: &[[f64; 3]]| -> Vec<stl::Triangle> {
+        (0..SEGMENTS)
+            .flat_map(|k| {
+                let m = (k + 1) % SEGMENTS;
+                [
+                    [lower[k], lower[m], upper[m]],
+                    [lower[k], upper[m], upper[k]],
+                ]
+            })
+            .collect()
+    };
+    let rings: Vec<_> = (0..=4).map(|b| ring(0.03, 0.05 * b as f64)).collect();
+    let cylinder = (0..4)
+        .flat_map(|b| band(&rings[b], &rings[b + 1]))
+        .collect();
+    let floor = band(&ring(0.0174, 0.0), &ring(0.035, 0.0));
+    (cylinder, floor)
+}
+
+/// The tiny preset with its silo as meshes (`cylinder.stl`, `floor.stl` in DIR, the floor
+/// turning with the bottom), the bottom turning at 1 Hz from the opening, 0.3 s of
+/// discharge, a dump at the opening; `walls` is the value of `silo.walls`.
+fn tiny_silo_as_meshes(dir: &Path, walls: &str, meshes: bool) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let (cylinder, floor) = tiny_silo_triangles();
+    std::fs::write(dir.join("cylinder.stl"), stl::write_binary(&cylinder)).unwrap();
+    std::fs::write(dir.join("floor.stl"), stl::write_binary(&floor)).unwrap();
+    let tables = if meshes {
+        "[[meshes]]\nstl = \"cylinder.stl\"\n\n[[meshes]]\nstl = \"floor.stl\"\nturning = true\n\n"
+    } else {
+        ""
+    };
+    common::tiny_scene(
+        dir,
+        &[
+            (
+                "orifice_diameter = 0.0348      # 6 d",
+                &format!("orifice_diameter = 0.0348\nwalls = \"{walls}\""),
+            ),
+            ("frequency = 0.0", "frequency = 1.0"),
+            ("duration = 2.0", "duration = 0.3"),
+            ("[particles]", &format!("{tables}[particles]")),
+            ("[output]", "[output]\ndump_interval = 10.0"),
+        ],
+    )
+}
+
+#[test]
+fn a_silo_given_as_meshes_fills_on_its_plug_and_discharges_through_its_floor() {
+    let dir = common::scratch("meshes", "silo");
+    let scene = tiny_silo_as_meshes(&dir, "meshes", true);
+    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
+    let config = parsed.compile_checked(&text).unwrap();
+    assert_eq!(config.walls.len(), 3);
+    assert!(matches!(config.walls[0].shape, WallShape::Bottom(b) if b.plug_only && b.plugged));
+    let whole = advance(start(&scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    // At the opening every sphere is inside the prism and above the floor: none went
+    // through the meshes or the plug during the fill.
+    let bed = std::fs::read_to_string(dir.join("whole/particles_opening.csv")).unwrap();
+    let mut rows = bed.lines();
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (cx, cy, cz, cr) = (col("x"), col("y"), col("z"), col("radius"));
+    let mut n = 0;
+    for row in rows {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let rho = libm::hypot(v[cx], v[cy]);
+        assert!(rho + v[cr] < 0.03 * 1.003, "outside the cylinder: {row}");
+        assert!(v[cz] > 0.9 * v[cr], "through the floor or the plug: {row}");
+        n += 1;
+    }
+    assert_eq!(n, 360);
+    // Without the plug's removal nothing would leave; with the analytic silo the same
+    // scene is another run (the walls differ).
+    let analytic = tiny_silo_as_meshes(&dir.join("analytic"), "analytic", false);
+    let a = advance(start(&analytic, &dir.join("analytic/out")), None);
+    assert!(a.discharged_count > 20);
+    assert_ne!(a.state_hash, whole.state_hash);
+    // Domains and a resume keep the bits.
+    let mut run = start(&scene, &dir.join("d2"));
+    run.set_domains(2);
+    let d = advance(run, None);
+    assert_eq!(
+        (&d.state_hash, &d.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "2 domains"
+    );
+    let part = dir.join("part");
+    let p = advance(start(&scene, &part), Some(whole.steps - 2_000));
+    assert!(!p.finished);
+    let done = advance(Run::resume(&part).unwrap(), None);
+    assert_eq!(
+        (&done.state_hash, &done.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "resumed"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_silo_of_meshes_without_a_mesh_is_refused_with_its_field_value_range_and_line() {
+    let dir = common::scratch("meshes", "silo-none");
+    let scene = tiny_silo_as_meshes(&dir, "meshes", false);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let line = text.lines().position(|l| l.starts_with("walls =")).unwrap() + 1;
+    let (code, err) = common::run_refused(&scene, &dir);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(&format!("line {line}: "))
+            && err.contains("silo.walls")
+            && err.contains("no [[meshes]]")
+            && err.contains("\"analytic\", or \"meshes\""),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -47,6 +47,7 @@ height = 0.12
 orifice_diameter = 0.0174
 orifice_offset = [0.005, 0.0]
 wall_material = 0
+walls = "meshes"
 
 [rotation]
 frequency = 1.0

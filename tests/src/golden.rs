@@ -86,6 +86,7 @@ pub fn discharge_parts() -> (Config, Vec<ParticleInit>) {
             orifice_diameter: 0.025,
             orifice_offset: [0.0, 0.0],
             plugged: false,
+            plug_only: false,
         })),
     ];
     let config = paper_config(DT, 0.5, 0.5, walls, 9.81, 3.0);

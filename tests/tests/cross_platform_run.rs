@@ -1,6 +1,7 @@
-//! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end) and
-//! on the default scene (past the opening, into the discharge with the bottom turning)
-//! must give, on an aarch64 Linux emulated by `qemu-aarch64`, the same `state_hash` and
+//! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end), on
+//! the default scene (past the opening, into the discharge with the bottom turning) and
+//! on a mesh hopper (the tiny preset in a 45° cone given as an STL mesh, hopper and
+//! bottom turning at 1 Hz from the opening, to its end) must give, on an aarch64 Linux emulated by `qemu-aarch64`, the same `state_hash` and
 //! `run_hash`, the same `summary.json` (every field but the wall-clock ones), and
 //! byte-identical `discharge.csv` and checkpoint (the kernel's bytes and the runner
 //! state, wall time masked) as on the host.
@@ -21,7 +22,7 @@
 //! installs them (Debian `qemu-user`, `gcc-aarch64-linux-gnu`, `libc6-dev-arm64-cross`;
 //! `rustup target add aarch64-unknown-linux-gnu`) so that in CI it really runs.
 //!
-//! It builds `silodem` for aarch64 and emulates two runs (about 9 min in all on 2 cores),
+//! It builds `silodem` for aarch64 and emulates three runs (about 9 min in all on 2 cores),
 //! so it is `#[ignore]`d in the README's quick `cargo test --workspace`; `.ci/run` runs it
 //! with `-- --ignored` (by hand: `cargo test -p silodem-tests --test cross_platform_run --
 //! --ignored`).
@@ -154,7 +155,7 @@ fn results_of(dir: &Path) -> serde_json::Value {
 /// time masked): the wall time is the one field that measures the machine.
 fn checkpoint_parts(dir: &Path) -> (Vec<u8>, String) {
     let text = std::fs::read_to_string(dir.join("scene.toml")).unwrap();
-    let scene = Scene::parse(&text).unwrap();
+    let scene = Scene::parse_in(&text, dir).unwrap();
     let plan = plan_scene(&scene, &text).unwrap();
     let bytes = std::fs::read(dir.join("checkpoint.bin")).unwrap();
     let (world, extra) = World::restore(plan, &bytes).unwrap();
@@ -204,24 +205,77 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
         return;
     }
     let bin = build_aarch64();
-    for (scene, steps) in [("tiny", None), ("default", Some(DEFAULT_STEPS))] {
+    let hopper_dir = out_dir("mesh-hopper-scene");
+    let hopper = mesh_hopper_scene(&hopper_dir);
+    let hopper = hopper.to_str().expect("a UTF-8 temporary path");
+    for (label, scene, steps) in [
+        ("tiny", "tiny", None),
+        ("default", "default", Some(DEFAULT_STEPS)),
+        ("mesh-hopper", hopper, None),
+    ] {
         let (host, arm) = (
-            out_dir(&format!("{scene}-x86_64")),
-            out_dir(&format!("{scene}-aarch64")),
+            out_dir(&format!("{label}-x86_64")),
+            out_dir(&format!("{label}-aarch64")),
         );
         run_host(scene, steps, &host);
         let secs = run_aarch64(&bin, scene, steps, &arm);
-        let (state, run) = assert_same(scene, &host, &arm);
+        let (state, run) = assert_same(label, &host, &arm);
         let csv = std::fs::read_to_string(host.join("discharge.csv")).unwrap();
         assert!(
             csv.lines().count() > 10,
-            "{scene}: discharge.csv has no curve"
+            "{label}: discharge.csv has no curve"
         );
         println!(
-            "{scene}: state_hash {state}, run_hash {run} on x86_64 and aarch64 \
+            "{label}: state_hash {state}, run_hash {run} on x86_64 and aarch64 \
              ({secs:.0} s under qemu-aarch64)"
         );
         let _ = std::fs::remove_dir_all(&host);
         let _ = std::fs::remove_dir_all(&arm);
     }
+    let _ = std::fs::remove_dir_all(&hopper_dir);
+}
+
+/// A 45° hopper as triangles: a band of 2 × 48 triangles between the tiny preset's
+/// orifice rim (r = 17.4 mm at the plate) and its cylinder (r = 30 mm, 12.6 mm up).
+fn hopper_triangles() -> Vec<silodem::scene::stl::Triangle> {
+    const SEGMENTS: usize = 48;
+    let ring = |r: f64, z: f64, k: usize| {
+        let a = std::f64::consts::TAU * (k % SEGMENTS) as f64 / SEGMENTS as f64;
+        [r * a.cos(), r * a.sin(), z]
+    };
+    let (low, high) = ((0.0174, 0.0), (0.03, 0.0126));
+    (0..SEGMENTS)
+        .flat_map(|k| {
+            let (a, b) = (ring(low.0, low.1, k), ring(low.0, low.1, k + 1));
+            let (c, d) = (ring(high.0, high.1, k), ring(high.0, high.1, k + 1));
+            [[a, b, d], [a, d, c]]
+        })
+        .collect()
+}
+
+/// The tiny preset in [`hopper_triangles`] (binary STL `hopper.stl` beside the scene),
+/// the hopper turning with the bottom at 1 Hz from the opening, 0.3 s of discharge: the
+/// scene file in `dir`.
+fn mesh_hopper_scene(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(
+        dir.join("hopper.stl"),
+        silodem::scene::stl::write_binary(&hopper_triangles()),
+    )
+    .unwrap();
+    let mut text = silodem::scene::TINY_SCENE.to_string();
+    for (from, to) in [
+        ("frequency = 0.0", "frequency = 1.0"),
+        ("duration = 2.0", "duration = 0.3"),
+        (
+            "[particles]",
+            "[[meshes]]\nstl = \"hopper.stl\"\nturning = true\n\n[particles]",
+        ),
+    ] {
+        assert!(text.contains(from), "the tiny scene has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
 }

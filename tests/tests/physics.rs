@@ -66,6 +66,11 @@ fn sphere_bounces_off_the_orifice_rim() {
 }
 
 #[test]
+fn a_plug_alone_is_the_orifices_disc_while_plugged_and_nothing_once_open() {
+    assert_checks(&validate::plug_checks());
+}
+
+#[test]
 fn sphere_falls_through_a_wide_orifice_untouched() {
     let (contacts, vz) = validate::falls_through_hole();
     assert_eq!(contacts, 0);

@@ -24,6 +24,7 @@ fn silo(d: f64) -> Vec<Wall> {
             orifice_diameter: d,
             orifice_offset: [0.0, 0.0],
             plugged: false,
+            plug_only: false,
         })),
     ]
 }

@@ -85,13 +85,23 @@ fn shifted_silo(shift: [i64; 3]) -> World {
 
 /// [`shifted_silo`] with its config changed by `edit` (before the shift).
 fn shifted_silo_with(shift: [i64; 3], edit: impl Fn(Config) -> Config) -> World {
+    shifted(
+        edit(golden::silo_config()),
+        golden::silo_particles(5),
+        shift,
+    )
+}
+
+/// The scene of `config` and `particles`, positions snapped to the 2^-40 m grid, shifted
+/// by `shift` units of 2^-20 m together with its origin.
+fn shifted(mut config: Config, particles: Vec<ParticleInit>, shift: [i64; 3]) -> World {
     let s = DVec3::new(
         shift[0] as f64 * SHIFT_UNIT,
         shift[1] as f64 * SHIFT_UNIT,
         shift[2] as f64 * SHIFT_UNIT,
     );
     let snap = |x: f64| (x / SNAP).round() * SNAP;
-    let particles: Vec<ParticleInit> = golden::silo_particles(5)
+    let particles: Vec<ParticleInit> = particles
         .into_iter()
         .map(|p| {
             let base = DVec3::new(snap(p.position.x), snap(p.position.y), snap(p.position.z));
@@ -104,7 +114,6 @@ fn shifted_silo_with(shift: [i64; 3], edit: impl Fn(Config) -> Config) -> World 
             }
         })
         .collect();
-    let mut config = edit(golden::silo_config());
     config.origin += s;
     let world = golden::build(config, &particles);
     let lattice_per_unit = (SHIFT_UNIT / POS_UNIT) as i64;
@@ -277,4 +286,71 @@ fn a_vibrating_turning_bottom_keeps_storage_order_and_lattice_shift_invariance()
     run(&mut b);
     assert_eq!(a.state_hash(), b.state_hash());
     assert!(a.contact_count() > 0);
+}
+
+/// The Cortex-M4F mesh scene (`embedded/src/scene.rs`: a pyramid of four triangles over
+/// the orifice, so face, edge and apex contacts), its pyramid at rest or turning with the
+/// bottom (about the axis, 4.4 mm off the pyramid's apex: the posed mesh and the rebuild
+/// on its swept chord).
+fn mesh_parts(turning: bool) -> (Config, Vec<ParticleInit>) {
+    let (mut config, particles) = silodem_tests::embedded_scene::mesh_parts();
+    if turning {
+        config.walls[2].rotation = config.walls[1].rotation;
+    }
+    (config, particles)
+}
+
+/// On a mesh, at rest and turning, the storage order and a shift of the whole scene (with
+/// its origin, to which the mesh's vertices are relative) change no bit.
+#[test]
+fn a_mesh_at_rest_and_turning_keeps_storage_order_and_lattice_shift_invariance() {
+    // Steps with their contact counts summed.
+    let run = |w: &mut World| {
+        let mut contact_steps = 0;
+        for _ in 0..SHIFT_STEPS {
+            w.step().unwrap();
+            contact_steps += w.contact_count();
+        }
+        contact_steps
+    };
+    let mut ends = Vec::new();
+    for turning in [false, true] {
+        let (config, particles) = mesh_parts(turning);
+        let mut plain = shifted(config.clone(), particles.clone(), [0, 0, 0]);
+        run(&mut plain);
+        let want = relative_state(&plain);
+        // Not vacuous: the mesh's contacts change the run.
+        let mut no_mesh = config.clone();
+        no_mesh.walls.pop();
+        let mut without = shifted(no_mesh, particles.clone(), [0, 0, 0]);
+        run(&mut without);
+        assert_ne!(relative_state(&without), want, "the mesh changes nothing");
+        for shift in [[MAX_SHIFT, -MAX_SHIFT, 12_345], [-777, 0, MAX_SHIFT]] {
+            let mut w = shifted(config.clone(), particles.clone(), shift);
+            run(&mut w);
+            assert_eq!(w.neighbour_builds(), plain.neighbour_builds(), "{shift:?}");
+            assert!(
+                relative_state(&w) == want,
+                "turning {turning}: shift {shift:?} changed the state"
+            );
+        }
+        let mut order = particles.clone();
+        order.reverse();
+        let n = order.len();
+        for k in 0..n {
+            order.swap(k, (k * 7919 + 13) % n);
+        }
+        let mut a = golden::build(config.clone(), &particles);
+        let mut b = golden::build(config, &order);
+        let contact_steps = run(&mut a);
+        assert_eq!(run(&mut b), contact_steps);
+        assert_eq!(
+            a.state_hash(),
+            b.state_hash(),
+            "turning {turning}: storage order"
+        );
+        assert!(contact_steps > 1000, "{contact_steps} contact-steps");
+        ends.push(want);
+    }
+    assert_ne!(ends[0], ends[1], "turning the mesh changes nothing");
 }

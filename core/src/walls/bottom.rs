@@ -6,6 +6,10 @@
 //! The plate has zero thickness and two faces (a sphere under the plate is pushed down).
 //! With the plug in, the bottom is one closed plane (no rim and plug features side by
 //! side, so no phantom double contact at their junction).
+//!
+//! A plate that is only its plug (`plug_only`: the floor is another wall, a mesh) is the
+//! disc of the orifice while plugged — its face over the disc, its rim circle round it —
+//! and nothing once unplugged: the plug that closes a mesh silo's orifice during the fill.
 
 use super::{Shape, WallContact, WallContext, WallFrame};
 use crate::error::ConfigError;
@@ -25,6 +29,9 @@ pub struct BottomPlate {
     pub orifice_offset: [f64; 2],
     /// Whether the plug closes the orifice.
     pub plugged: bool,
+    /// Whether the plate is only its plug: the orifice's disc while plugged, no wall
+    /// once unplugged (the floor round the orifice is another wall).
+    pub plug_only: bool,
 }
 
 impl Shape for BottomPlate {
@@ -43,6 +50,13 @@ impl Shape for BottomPlate {
             ));
         }
         let d = self.orifice_diameter;
+        if self.plug_only && !(d > 0.0) {
+            return Err(ConfigError::new(
+                format!("walls[{w}].orifice_diameter"),
+                d,
+                "D > 0 for a plate that is only its plug",
+            ));
+        }
         if !(d.is_finite() && d >= 0.0 && d < 2.0 * cylinder_radius) {
             return Err(ConfigError::new(
                 format!("walls[{w}].orifice_diameter"),
@@ -71,13 +85,17 @@ impl Shape for BottomPlate {
         Ok(())
     }
 
-    /// Add the geometry to a checkpoint fingerprint (the plug is runtime state).
+    /// Add the geometry to a checkpoint fingerprint (the plug is runtime state; a plate
+    /// that is only its plug adds one word, so the whole plate's fingerprint is as before).
     fn fingerprint(&self, h: &mut StateHasher) {
         h.word(Self::TAG);
         h.f64(self.height);
         h.f64(self.orifice_diameter);
         h.f64(self.orifice_offset[0]);
         h.f64(self.orifice_offset[1]);
+        if self.plug_only {
+            h.word(PLUG_ONLY);
+        }
     }
 
     /// Feature 0 (face and rim) when the sphere (centre `rel`, radius r) is within
@@ -85,6 +103,9 @@ impl Shape for BottomPlate {
     /// decides for both).
     #[inline]
     fn near(&self, rel: DVec3, r: f64, margin: f64, _: &WallFrame, mut feature: impl FnMut(u32)) {
+        if self.plug_only && !self.plugged {
+            return;
+        }
         if (rel.z - self.height).abs() < r + margin {
             feature(0);
         }
@@ -99,6 +120,9 @@ impl Shape for BottomPlate {
             return None;
         }
         let radius = 0.5 * self.orifice_diameter;
+        if self.plug_only {
+            return self.plug_touch(rel, r, dz, radius, frame);
+        }
         if self.plugged || radius <= 0.0 {
             return Some(face(dz, r));
         }
@@ -114,7 +138,35 @@ impl Shape for BottomPlate {
     }
 }
 
+/// The fingerprint word of a plate that is only its plug ("plugonly").
+const PLUG_ONLY: u64 = 0x706c_7567_6f6e_6c79;
+
 impl BottomPlate {
+    /// Contact of a sphere with the plug of a plate that is only its plug: none once
+    /// unplugged; the face when the centre lies over the orifice's disc, else the disc's
+    /// rim circle (the nearest point of the disc).
+    #[inline]
+    fn plug_touch(
+        &self,
+        rel: DVec3,
+        r: f64,
+        dz: f64,
+        radius: f64,
+        frame: &WallFrame,
+    ) -> Option<WallContact> {
+        if !self.plugged || radius <= 0.0 {
+            return None;
+        }
+        let [ox, oy] = self.orifice_centre(frame);
+        let sx = rel.x - ox;
+        let sy = rel.y - oy;
+        let s2 = sx * sx + sy * sy;
+        if s2 <= radius * radius {
+            return Some(face(dz, r));
+        }
+        rim(sx, sy, s2, radius, dz, r)
+    }
+
     /// The orifice centre (x, y) relative to the axis in the frame's rotation: the
     /// orifice turns with the plate.
     #[inline]
@@ -134,7 +186,8 @@ pub(crate) fn turn([x0, y0]: [f64; 2], frame: &WallFrame) -> [f64; 2] {
 
 /// Contact with the rim circle of radius `radius` of a sphere (radius r) whose centre
 /// lies over the hole at (sx, sy) from the hole's centre (s2 = sx² + sy²) and dz above
-/// the plate: the nearest point of the plate is on the rim.
+/// the plate: the nearest point of the plate is on the rim. The same for a centre
+/// outside a disc of that radius (a plug alone): the nearest point of the disc.
 #[inline]
 pub(crate) fn rim(sx: f64, sy: f64, s2: f64, radius: f64, dz: f64, r: f64) -> Option<WallContact> {
     let s = sqrt(s2);

@@ -91,7 +91,8 @@ pub fn cylinder(c: &Cylinder, frame: &Kinematics, bottom: f64, extent: &Extent) 
 /// The bottom plate out to `extent.reach`: an annulus around the orifice where it is at
 /// the frame's angle (its centre turns with the plate), rays from the orifice centre
 /// joining the hole's edge to the outer edge; and with the plug in, the plug as a disc
-/// in the hole. Without an orifice, one disc.
+/// in the hole. Without an orifice, one disc. A plate that is only its plug draws the plug
+/// while it is in, and nothing once it is out.
 pub fn bottom(b: &BottomPlate, frame: &Kinematics, extent: &Extent) -> Surface {
     let mut s = Surface::default();
     let [cx, cy] = b.orifice_centre(frame);
@@ -110,7 +111,12 @@ pub fn bottom(b: &BottomPlate, frame: &Kinematics, extent: &Extent) -> Surface {
         rim.push(s.point(z + c + u * hole));
         edge.push(s.point(z + c + u * t));
     }
-    if hole > 0.0 {
+    if b.plug_only {
+        // Only the plug, while it is in (the floor round it is a mesh, drawn as one).
+        if b.plugged {
+            s.polygons.push((rim, Part::Plug));
+        }
+    } else if hole > 0.0 {
         for k in 0..SEGMENTS {
             let m = (k + 1) % SEGMENTS;
             s.polygons
@@ -323,6 +329,7 @@ mod tests {
             orifice_diameter: 0.02,
             orifice_offset: [0.02, 0.0],
             plugged: false,
+            plug_only: false,
         };
         // A quarter turn puts the orifice centre on +y.
         let s = bottom(&b, &frame(0.5 * PI), &EXTENT);
@@ -338,6 +345,22 @@ mod tests {
         let s = bottom(&BottomPlate { plugged: true, ..b }, &frame(0.0), &EXTENT);
         assert_eq!(s.polygons.last().unwrap().1, Part::Plug);
         assert_eq!(s.polygons.len(), SEGMENTS + 1);
+        // The plug alone: its disc while in, nothing once out.
+        let alone = BottomPlate {
+            plug_only: true,
+            ..b
+        };
+        let s = bottom(
+            &BottomPlate {
+                plugged: true,
+                ..alone
+            },
+            &frame(0.0),
+            &EXTENT,
+        );
+        assert_eq!(s.polygons.len(), 1);
+        assert_eq!(s.polygons[0].1, Part::Plug);
+        assert!(bottom(&alone, &frame(0.0), &EXTENT).polygons.is_empty());
     }
 
     #[test]

@@ -4,7 +4,7 @@
 
 use super::{FillOutcome, MassSample, PendingOpening, Phase, Run, RunError};
 use crate::rng::{counter_uniform, cylinder_point};
-use crate::scene::{Scene, SceneError, BOTTOM_WALL};
+use crate::scene::{Scene, SceneError};
 use glam::DVec3;
 use silodem_core::walls::Kinematics;
 use silodem_core::{ParticleInit, Wall, WallShape};
@@ -184,16 +184,17 @@ impl Run {
         let t = self.engine.time();
         self.engine.set_plugged(false);
         let r = &self.scene.rotation;
+        let bottom = self.scene.bottom_wall();
         if r.frequency != 0.0 && !r.during_fill {
             let schedule = self.scene.schedule_from(t);
-            self.engine.set_wall_rotation(BOTTOM_WALL, Some(schedule))?;
+            self.engine.set_wall_rotation(bottom, Some(schedule))?;
             for w in self.scene.turning_walls() {
                 self.engine.set_wall_rotation(w, Some(schedule))?;
             }
         }
         if !self.scene.vibration.during_fill {
             if let Some(m) = self.scene.vibration.translation_from(t) {
-                self.engine.set_wall_translation(BOTTOM_WALL, Some(m))?;
+                self.engine.set_wall_translation(bottom, Some(m))?;
             }
         }
         let world = self.engine.snapshot();

@@ -538,9 +538,7 @@ impl Run {
         }
         let mut bytes = read(&path)?;
         let mut as_bed = plan.config.clone();
-        if let silodem_core::WallShape::Bottom(b) =
-            &mut as_bed.walls[crate::scene::BOTTOM_WALL].shape
-        {
+        if let silodem_core::WallShape::Bottom(b) = &mut as_bed.walls[fill.bottom_wall()].shape {
             b.orifice_diameter = fill.silo.orifice_diameter;
             b.orifice_offset = fill.silo.orifice_offset;
         }

@@ -5,7 +5,6 @@
 use super::{MassSample, Phase, Run, RunError};
 use crate::flow::{measure, Exit, FlowRate};
 use crate::rng::cylinder_point;
-use crate::scene::BOTTOM_WALL;
 use silodem_core::world::Removed;
 use silodem_core::ParticleInit;
 
@@ -173,9 +172,10 @@ impl Run {
     /// and less than three diameters above the bottom.
     pub fn particles_over_orifice(&self) -> bool {
         let world = self.engine.snapshot();
-        let frame = world.wall_frames()[BOTTOM_WALL];
-        let silodem_core::WallShape::Bottom(bottom) = world.walls()[BOTTOM_WALL].shape else {
-            unreachable!("scene::BOTTOM_WALL is the bottom plate (tested in scene)");
+        let w = self.scene.bottom_wall();
+        let frame = world.wall_frames()[w];
+        let silodem_core::WallShape::Bottom(bottom) = world.walls()[w].shape else {
+            unreachable!("Scene::bottom_wall is the bottom plate (tested in scene)");
         };
         let [cx, cy] = bottom.orifice_centre(&frame);
         let centre = (cx, cy);

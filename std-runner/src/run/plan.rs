@@ -145,6 +145,10 @@ fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
     for (w, wall) in plan.config.walls.iter().enumerate() {
         let what = match &wall.shape {
             WallShape::Cylinder(c) => format!("cylinder, R = {} m", c.radius),
+            WallShape::Bottom(b) if b.plug_only => format!(
+                "plug of the orifice alone, D = {} m (removed at the opening)",
+                b.orifice_diameter
+            ),
             WallShape::Bottom(b) => format!("bottom plate, orifice D = {} m", b.orifice_diameter),
             WallShape::Plane(p) => format!("plane through {:?}, normal {:?}", p.point, p.normal),
             WallShape::Cone(c) => format!(
@@ -162,10 +166,13 @@ fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
                 m.vertices().len()
             ),
         };
-        let bottom = w == crate::scene::BOTTOM_WALL;
-        let name = match w {
-            0 => "silo (lateral wall)".to_string(),
-            1 => "silo (bottom)".to_string(),
+        let bottom = w == scene.bottom_wall();
+        let name = match &wall.shape {
+            WallShape::Cylinder(_) if w < scene.bottom_wall() => "silo (lateral wall)".to_string(),
+            WallShape::Bottom(b) if bottom && b.plug_only => {
+                "silo (the orifice's plug: the floor is a mesh)".to_string()
+            }
+            _ if bottom => "silo (bottom)".to_string(),
             _ => scene
                 .scene_field(&format!("walls[{w}].x"))
                 .trim_end_matches(".x")

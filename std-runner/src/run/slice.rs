@@ -8,7 +8,7 @@
 use super::{Observer, RunError, RunState};
 use crate::engine::Engine;
 use crate::plot::{slice_gif, slice_png, Disc, SlicePicture};
-use crate::scene::{Scene, BOTTOM_WALL};
+use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -25,8 +25,9 @@ pub struct Frame {
     pub plugged: bool,
 }
 
-/// The slice of the engine's state now.
-pub fn capture(engine: &Engine, orifice_diameter: f64) -> Frame {
+/// The slice of the engine's state now; `bottom` is the bottom plate's index in the
+/// wall list (`Scene::bottom_wall`).
+pub fn capture(engine: &Engine, orifice_diameter: f64, bottom: usize) -> Frame {
     let world = engine.snapshot();
     let mut discs = Vec::new();
     for k in 0..world.len() {
@@ -44,8 +45,8 @@ pub fn capture(engine: &Engine, orifice_diameter: f64) -> Frame {
             });
         }
     }
-    let frame = world.wall_frames()[BOTTOM_WALL];
-    let (orifice, plugged) = match world.walls()[BOTTOM_WALL].shape {
+    let frame = world.wall_frames()[bottom];
+    let (orifice, plugged) = match world.walls()[bottom].shape {
         silodem_core::WallShape::Bottom(b) => {
             let [cx, cy] = b.orifice_centre(&frame);
             let half = 0.5 * orifice_diameter;
@@ -71,6 +72,8 @@ struct View {
     caption: String,
     silo_radius: f64,
     orifice_diameter: f64,
+    /// The bottom plate's index in the wall list.
+    bottom_wall: usize,
     removal_depth: f64,
     speed_max: f64,
     z_top: f64,
@@ -106,6 +109,7 @@ impl View {
             ),
             silo_radius: scene.silo.radius,
             orifice_diameter: d,
+            bottom_wall: scene.bottom_wall(),
             removal_depth: depth,
             // The speed of a fall from one orifice diameter above the bottom to the
             // removal depth: the colour scale of every picture of the run.
@@ -223,7 +227,7 @@ impl Observer for Snapshots {
         ] {
             if !taken[k] && due {
                 taken[k] = true;
-                let frame = capture(engine, self.view.orifice_diameter);
+                let frame = capture(engine, self.view.orifice_diameter, self.view.bottom_wall);
                 self.pending
                     .lock()
                     .expect("snapshots")
@@ -234,7 +238,7 @@ impl Observer for Snapshots {
 
     fn session_end(&self, state: &RunState, engine: &Engine) {
         if state.phase == super::Phase::Done && state.fill.is_some() {
-            let frame = capture(engine, self.view.orifice_diameter);
+            let frame = capture(engine, self.view.orifice_diameter, self.view.bottom_wall);
             self.pending
                 .lock()
                 .expect("snapshots")
@@ -286,7 +290,11 @@ impl Observer for Animation {
         let mut frames = self.frames.lock().expect("frames");
         let since = engine.time() - fill.opening_time_s;
         if since >= frames.1 as f64 * self.frame_interval {
-            frames.0.push(capture(engine, self.view.orifice_diameter));
+            frames.0.push(capture(
+                engine,
+                self.view.orifice_diameter,
+                self.view.bottom_wall,
+            ));
             frames.1 = (since / self.frame_interval).floor() as u64 + 1;
         }
     }

@@ -175,6 +175,29 @@ pub struct SiloSpec {
     /// Material index of the walls.
     #[serde(default)]
     pub wall_material: u16,
+    /// What the silo's cylinder and floor are: the analytic cylinder and bottom plate, or
+    /// the scene's `[[meshes]]` (the plate is then only the plug of the orifice).
+    #[serde(default, skip_serializing_if = "SiloWalls::is_analytic")]
+    pub walls: SiloWalls,
+}
+
+/// `silo.walls`: what makes the silo's cylinder and floor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SiloWalls {
+    /// The cylinder of radius R_c and the bottom plate with its orifice (analytic).
+    #[default]
+    Analytic,
+    /// The scene's `[[meshes]]` (an STL of the cylinder and the floor round the orifice);
+    /// the silo's plate is only the plug that closes the orifice during the fill, and
+    /// `[silo]` still gives the fill region and the outlet.
+    Meshes,
+}
+
+impl SiloWalls {
+    fn is_analytic(&self) -> bool {
+        *self == SiloWalls::Analytic
+    }
 }
 
 /// `[rotation]` of the bottom.
@@ -588,11 +611,6 @@ impl From<CgError> for SceneError {
     }
 }
 
-/// Index of the bottom plate in the walls a scene compiles to ([`Scene::config`] puts
-/// the cylinder first and the bottom second; `tests::bottom_wall_is_the_bottom_plate`
-/// holds the two together).
-pub const BOTTOM_WALL: usize = 1;
-
 /// Line (1-based) of `key` inside the `occurrence`-th table named `table` ("" for the
 /// top level; array tables `[[name]]` count their occurrences) of a TOML text.
 pub fn locate(source: &str, table: &str, occurrence: usize, key: &str) -> Option<usize> {
@@ -801,6 +819,12 @@ impl Scene {
             "silo.orifice_diameter",
             s.orifice_diameter,
             &format!("0 < D < 2 R_c = {} m", 2.0 * s.radius),
+        )?;
+        check(
+            s.walls == SiloWalls::Analytic || !self.meshes.is_empty(),
+            "silo.walls",
+            "\"meshes\" with no [[meshes]]",
+            "\"analytic\", or \"meshes\" with the silo's [[meshes]] in the scene",
         )?;
         Ok(())
     }
@@ -1123,29 +1147,32 @@ impl Scene {
         // fill (else from the opening: `run::fill`).
         let fill_rotation = (self.rotation.during_fill && self.rotation.frequency != 0.0)
             .then(|| self.schedule_from(0.0));
-        let mut walls = vec![
-            Wall {
+        let analytic = s.walls == SiloWalls::Analytic;
+        let mut walls = Vec::new();
+        if analytic {
+            walls.push(Wall {
                 shape: WallShape::Cylinder(Cylinder { radius: s.radius }),
                 rotation: None,
                 translation: None,
                 material: s.wall_material,
+            });
+        }
+        walls.extend([Wall {
+            shape: WallShape::Bottom(BottomPlate {
+                height: 0.0,
+                orifice_diameter: s.orifice_diameter,
+                orifice_offset: s.orifice_offset,
+                plugged: true,
+                plug_only: !analytic,
+            }),
+            rotation: fill_rotation,
+            translation: if self.vibration.during_fill {
+                self.vibration.translation_from(0.0)
+            } else {
+                None
             },
-            Wall {
-                shape: WallShape::Bottom(BottomPlate {
-                    height: 0.0,
-                    orifice_diameter: s.orifice_diameter,
-                    orifice_offset: s.orifice_offset,
-                    plugged: true,
-                }),
-                rotation: fill_rotation,
-                translation: if self.vibration.during_fill {
-                    self.vibration.translation_from(0.0)
-                } else {
-                    None
-                },
-                material: s.wall_material,
-            },
-        ];
+            material: s.wall_material,
+        }]);
         for p in &self.planes {
             walls.push(Wall {
                 shape: WallShape::Plane(Plane {
@@ -1193,7 +1220,8 @@ impl Scene {
 
     /// The scene as the fill sees it: this scene less what acts only from the opening
     /// on, set to fixed values — the orifice (the plug closes it: `BottomPlate::touch`
-    /// and `near` do not read it while plugged), the rotation and the vibration unless
+    /// and `near` do not read it while plugged; kept when `silo.walls = "meshes"`, where
+    /// the plug is the orifice's disc), the rotation and the vibration unless
     /// they run during the fill, `[discharge]`, `[cg]`, the M(t) interval, the plots and the name. Everything
     /// else (seed, particles, silo, materials, contact, time, fill, planes, checkpoint
     /// and dump intervals, and any field added later) is kept, so two scenes with the
@@ -1201,8 +1229,12 @@ impl Scene {
     pub fn fill_scene(&self) -> Scene {
         let mut s = self.clone();
         s.name = "fill".into();
-        s.silo.orifice_diameter = s.silo.radius;
-        s.silo.orifice_offset = [0.0, 0.0];
+        // A plate that is only its plug is the orifice's disc during the fill, so there the
+        // orifice is the fill's geometry, kept.
+        if s.silo.walls == SiloWalls::Analytic {
+            s.silo.orifice_diameter = s.silo.radius;
+            s.silo.orifice_offset = [0.0, 0.0];
+        }
         if !s.rotation.during_fill {
             s.rotation = RotationSpec::default();
         }
@@ -1292,10 +1324,26 @@ impl Scene {
         )
     }
 
+    /// The silo's walls at the head of the kernel's wall list: the cylinder and the
+    /// bottom plate, or the plate alone (only its plug) when `silo.walls = "meshes"`.
+    fn silo_walls(&self) -> usize {
+        match self.silo.walls {
+            SiloWalls::Analytic => 2,
+            SiloWalls::Meshes => 1,
+        }
+    }
+
+    /// Index of the bottom plate (the outlet: its orifice, its plug, its rotation and
+    /// vibration) in the kernel's wall list: the last of the silo's walls
+    /// (`tests::bottom_wall_is_the_bottom_plate` holds this and [`Scene::config`] together).
+    pub fn bottom_wall(&self) -> usize {
+        self.silo_walls() - 1
+    }
+
     /// Where each kind of wall starts in the kernel's wall list (`Scene::config`'s order:
-    /// the silo's two walls, then the planes, the cones and the meshes), and its end.
+    /// the silo's walls, then the planes, the cones and the meshes), and its end.
     fn wall_layout(&self) -> [usize; 4] {
-        let planes = 2;
+        let planes = self.silo_walls();
         let cones = planes + self.planes.len();
         let meshes = cones + self.cones.len();
         [planes, cones, meshes, meshes + self.meshes.len()]
@@ -1325,12 +1373,13 @@ impl Scene {
             return field.to_string();
         };
         let [planes, cones, meshes, end] = self.wall_layout();
+        let bottom = self.bottom_wall();
         match w {
             // The bottom's translation is the scene's `[vibration]`.
-            1 if key.starts_with("translation.") => {
+            w if w == bottom && key.starts_with("translation.") => {
                 format!("vibration.{}", &key["translation.".len()..])
             }
-            0 | 1 => format!("silo.{key}"),
+            w if w < planes => format!("silo.{key}"),
             w if w < cones => format!("planes[{}].{key}", w - planes),
             w if w < meshes => format!("cones[{}].{key}", w - cones),
             w if w < end => format!("meshes[{}].{key}", w - meshes),
@@ -1420,10 +1469,21 @@ mod tests {
 
     #[test]
     fn bottom_wall_is_the_bottom_plate() {
-        let config = Scene::parse(TINY_SCENE).unwrap().config().unwrap();
+        let mut scene = Scene::parse(TINY_SCENE).unwrap();
+        let config = scene.config().unwrap();
         assert!(matches!(
-            config.walls[BOTTOM_WALL].shape,
-            WallShape::Bottom(_)
+            config.walls[scene.bottom_wall()].shape,
+            WallShape::Bottom(b) if !b.plug_only
+        ));
+        assert!(matches!(config.walls[0].shape, WallShape::Cylinder(_)));
+        // The silo as meshes: the plate alone, first, only its plug.
+        scene.silo.walls = SiloWalls::Meshes;
+        let config = scene.config().unwrap();
+        assert_eq!(scene.bottom_wall(), 0);
+        assert_eq!(config.walls.len(), 1);
+        assert!(matches!(
+            config.walls[0].shape,
+            WallShape::Bottom(b) if b.plug_only
         ));
     }
 }

@@ -1,6 +1,6 @@
 //! The committed examples reproduce: `results/default`, `results/default-static`,
-//! `results/cg-demo`, `results/obstacle`, `results/obstacle-mesh`, `results/hopper` and
-//! `results/vibrated` are rerun here with the current build, by the command their
+//! `results/cg-demo`, `results/obstacle`, `results/obstacle-mesh`, `results/hopper`,
+//! `results/default-mesh` and `results/vibrated` are rerun here with the current build, by the command their
 //! `README.md` names, and must give the committed `state_hash` and `run_hash`, every other
 //! committed `summary.json` value (the wall-clock ones aside), and byte-identical committed
 //! CSV files. A change of bits therefore cannot leave a stale example: regenerate the
@@ -12,7 +12,10 @@
 //!
 //! Every folder of `results/` names the command and the commit that made it: its
 //! `README.md` has a `**Made by**` paragraph, a ```` ```sh ```` block and a commit
-//! (`every_results_folder_names_its_command_and_commit`, quick).
+//! (`every_results_folder_names_its_command_and_commit`, quick), and every commit a
+//! `**Made by**` paragraph of a `README.md` under `results/` names is in this checkout's
+//! history (`every_commit_made_by_names_is_in_the_history`, quick), so a results folder
+//! cannot point at a commit that never landed.
 
 use serde_json::Value;
 use silodem::commands::run::{run, RunArgs};
@@ -57,6 +60,12 @@ const OBSTACLE_MESH: Example = Example {
 const HOPPER: Example = Example {
     dir: "results/hopper",
     scene: "examples/hopper.toml",
+    files: &["discharge.csv"],
+};
+
+const DEFAULT_MESH: Example = Example {
+    dir: "results/default-mesh",
+    scene: "examples/default-mesh.toml",
     files: &["discharge.csv"],
 };
 
@@ -217,6 +226,12 @@ fn results_hopper_reproduces() {
 
 #[test]
 #[ignore = "slow: run by .ci/run"]
+fn results_default_mesh_reproduces() {
+    reproduce(&DEFAULT_MESH);
+}
+
+#[test]
+#[ignore = "slow: run by .ci/run"]
 fn results_vibrated_reproduces() {
     reproduce(&VIBRATED);
 }
@@ -229,6 +244,40 @@ fn names_a_commit(text: &str) -> bool {
             && w.chars().any(|c| c.is_ascii_digit())
             && w.chars().any(|c| c.is_ascii_alphabetic())
     })
+}
+
+/// The commits a README's `**Made by**` paragraphs name: words of 7 to 12 hex digits with
+/// a digit and a letter (a state or run hash has 16).
+fn made_by_commits(readme: &str) -> Vec<&str> {
+    readme
+        .split("\n\n")
+        .filter(|p| p.trim_start().starts_with("**Made by**"))
+        .flat_map(|p| p.split(|c: char| !c.is_ascii_alphanumeric()))
+        .filter(|w| (7..=12).contains(&w.len()) && names_a_commit(w))
+        .collect()
+}
+
+/// Every `README.md` under `dir`, at any depth.
+fn readmes(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).expect("a readable folder") {
+        let path = entry.expect("an entry").path();
+        if path.is_dir() {
+            readmes(&path, out);
+        } else if path.file_name().is_some_and(|n| n == "README.md") {
+            out.push(path);
+        }
+    }
+}
+
+/// Whether `git` knows `commit` as a commit of the checkout at `root`.
+fn git_has_commit(root: &Path, commit: &str) -> bool {
+    std::process::Command::new("git")
+        .arg("-C")
+        .arg(root)
+        .args(["cat-file", "-e", &format!("{commit}^{{commit}}")])
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
 }
 
 /// What a results folder's README lacks of "the command and the commit that made it".
@@ -272,6 +321,57 @@ fn every_results_folder_names_its_command_and_commit() {
     }
     assert!(folders >= 3, "results/ has {folders} folders");
     assert!(errors.is_empty(), "{}", errors.join("\n"));
+}
+
+/// Whether the workspace is a git checkout with its whole history (not shallow).
+fn full_checkout(root: &Path) -> bool {
+    std::process::Command::new("git")
+        .arg("-C")
+        .arg(root)
+        .args(["rev-parse", "--is-shallow-repository"])
+        .output()
+        .is_ok_and(|o| o.status.success() && String::from_utf8_lossy(&o.stdout).trim() == "false")
+}
+
+#[test]
+fn every_commit_made_by_names_is_in_the_history() {
+    let root = workspace();
+    if !full_checkout(&root) {
+        println!("SKIPPED: not a full git checkout; the commits results/ names are not checked");
+        return;
+    }
+    let mut files = Vec::new();
+    readmes(&root.join("results"), &mut files);
+    files.sort();
+    let mut named = 0;
+    let mut missing = Vec::new();
+    for file in &files {
+        let text = std::fs::read_to_string(file).expect("a readable README");
+        for commit in made_by_commits(&text) {
+            named += 1;
+            if !git_has_commit(&root, commit) {
+                missing.push(format!("{}: {commit}", file.display()));
+            }
+        }
+    }
+    assert!(named >= 10, "only {named} commits named under results/");
+    assert!(
+        missing.is_empty(),
+        "named in **Made by** but not in the history:\n{}",
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn a_made_by_commit_outside_the_history_is_caught() {
+    let readme = "# x\n\n**Made by** commit 9e219dc and 0123abc, state `cd4c8a6329de443d`.\n";
+    assert_eq!(made_by_commits(readme), ["9e219dc", "0123abc"]);
+    if !full_checkout(&workspace()) {
+        println!("SKIPPED: not a full git checkout");
+        return;
+    }
+    assert!(git_has_commit(&workspace(), "9e219dc"));
+    assert!(!git_has_commit(&workspace(), "0123abc"));
 }
 
 #[test]

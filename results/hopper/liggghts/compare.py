@@ -5,7 +5,7 @@ distribution, 5 degrees of freedom). Prints a Markdown table and whether the two
 within two combined standard deviations. Reads DIR/silodemCASE/discharge.csv and
 DIR/liggghtsCASE/out.txt (DIR: argv[1], default work, the committed copies are in
 outputs; CASE: argv[2], empty at rest, -turning for the hopper turning at 1 Hz, 60 for
-the 60° hopper at rest)."""
+the 60° hopper at rest, 60-turning for it turning at 1 Hz)."""
 
 import csv
 import math
@@ -30,7 +30,7 @@ def rate(series):
 
 
 DIR = sys.argv[1] if len(sys.argv) > 1 else "work"
-CASE = sys.argv[2] if len(sys.argv) > 2 else ""  # "", "-turning" or "60"
+CASE = sys.argv[2] if len(sys.argv) > 2 else ""  # "", "-turning", "60" or "60-turning"
 ours = [(float(r["time_since_opening_s"]), float(r["discharged_mass_kg"]))
         for r in csv.DictReader(open(f"{DIR}/silodem{CASE}/discharge.csv"))]
 theirs = []

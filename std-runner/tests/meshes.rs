@@ -62,6 +62,30 @@ fn advance(mut run: Run, max_steps: Option<u64>) -> Summary {
     .unwrap()
 }
 
+/// The run of `scene` on each of `domains`, and one stopped 2000 steps before its end
+/// and resumed (folders in `dir`), end with the hashes of `whole`, its serial run.
+fn domains_and_resume_keep_the_bits(scene: &Path, dir: &Path, whole: &Summary, domains: &[usize]) {
+    for &n in domains {
+        let mut run = start(scene, &dir.join(format!("d{n}")));
+        run.set_domains(n);
+        let d = advance(run, None);
+        assert_eq!(
+            (&d.state_hash, &d.run_hash),
+            (&whole.state_hash, &whole.run_hash),
+            "{n} domains"
+        );
+    }
+    let part = dir.join("part");
+    let p = advance(start(scene, &part), Some(whole.steps - 2_000));
+    assert!(!p.finished);
+    let done = advance(Run::resume(&part).unwrap(), None);
+    assert_eq!(
+        (&done.state_hash, &done.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "resumed"
+    );
+}
+
 fn start(scene_file: &Path, out: &Path) -> Run {
     let (scene, text) = Scene::load(scene_file.to_str().unwrap()).unwrap();
     let _ = std::fs::remove_dir_all(out);
@@ -126,24 +150,7 @@ fn a_turning_mesh_runs_alike_on_domains_resumed_and_branched_from_a_sweep_bed() 
     );
     // tiny_with_mesh rewrote scene.toml: the turning one again.
     let scene = tiny_with_mesh_and(&dir, "roof.stl", "turning = true\n");
-    for domains in [2, 3] {
-        let mut run = start(&scene, &dir.join(format!("d{domains}")));
-        run.set_domains(domains);
-        let d = advance(run, None);
-        assert_eq!(
-            (&d.state_hash, &d.run_hash),
-            (&whole.state_hash, &whole.run_hash),
-            "{domains} domains"
-        );
-    }
-    let part = dir.join("part");
-    let p = advance(start(&scene, &part), Some(whole.steps - 2_000));
-    assert!(!p.finished);
-    let done = advance(Run::resume(&part).unwrap(), None);
-    assert_eq!(
-        (&done.state_hash, &done.run_hash),
-        (&whole.state_hash, &whole.run_hash)
-    );
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2, 3]);
     // A sweep over the bottom's frequency fills once and branches: its 1 Hz run is this
     // one, started from another directory.
     std::fs::write(
@@ -388,24 +395,7 @@ fn a_silo_given_as_meshes_fills_on_its_plug_and_discharges_through_its_floor() {
     let a = advance(start(&analytic, &dir.join("analytic/out")), None);
     assert!(a.discharged_count > 20);
     assert_ne!(a.state_hash, whole.state_hash);
-    // Domains and a resume keep the bits.
-    let mut run = start(&scene, &dir.join("d2"));
-    run.set_domains(2);
-    let d = advance(run, None);
-    assert_eq!(
-        (&d.state_hash, &d.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "2 domains"
-    );
-    let part = dir.join("part");
-    let p = advance(start(&scene, &part), Some(whole.steps - 2_000));
-    assert!(!p.finished);
-    let done = advance(Run::resume(&part).unwrap(), None);
-    assert_eq!(
-        (&done.state_hash, &done.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "resumed"
-    );
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -522,6 +522,15 @@ impl MeshData {
     /// The contact of triangle k's face or of a feature it owns with a sphere.
     fn touch(&self, k: usize, x: DVec3, r: f64) -> Option<WallContact> {
         let t = &self.triangles[k];
+        // Every point of the triangle (face, edges, corners) is at least |h| from the
+        // centre, so nothing of it touches at |h| >= r. The reject waits until r (1 + 1e-9),
+        // far above the rounding of the edge and corner distances below (ulps of the
+        // coordinates, < 1e-12 m within the lattice's ±2048 m), so it returns None only
+        // where the full test would: the same bits, without the cone tests.
+        let h = (x - self.vertices[t.v[0] as usize]).dot(t.normal);
+        if !(h.abs() < r * (1.0 + 1e-9)) {
+            return None;
+        }
         let s = [0, 1, 2].map(|e| {
             let a = self.vertices[self.edges[t.edges[e] as usize].a as usize];
             (x - a).dot(t.m[e])
@@ -550,7 +559,6 @@ impl MeshData {
                     };
                 }
             }
-            let h = (x - self.vertices[t.v[0] as usize]).dot(t.normal);
             let d = h.abs();
             if !(d < r && d > 0.0) {
                 return None;

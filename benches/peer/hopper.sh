@@ -7,9 +7,11 @@
 # hopper.liggghts for LIGGGHTS), so both do the work whose Q that folder compares.
 #
 # Usage (from the repository root):
-#   benches/peer/hopper.sh [--steps N] [--rounds N] [--core C] [--cases LIST]
+#   benches/peer/hopper.sh [--steps N] [--rounds N] [--core C] [--cases LIST] [--cores 2]
 # Defaults: 20000 steps (0.1 s after the opening), 3 rounds, core 0, cases "rest,turning"
 # (45°, the hopper at rest and turning at 1 Hz); also 60 and 60-turning (the 60° hopper).
+# --cores 2: silodem on 2 domains (threads) against LIGGGHTS on 2 MPI ranks (mpirun,
+# the box split in two along x), pinned to cores 0 and 1 together.
 #
 # Each process is timed whole (/usr/bin/time: elapsed and user + system CPU), start-up
 # included for both (reading the bed and the meshes: well under a second of either); the
@@ -19,12 +21,14 @@ steps=20000
 rounds=3
 core=0
 cases=rest,turning
+cores=1
 while [ $# -gt 0 ]; do
     case "$1" in
         --steps) steps=$2; shift 2 ;;
         --rounds) rounds=$2; shift 2 ;;
         --core) core=$2; shift 2 ;;
         --cases) cases=$2; shift 2 ;;
+        --cores) cores=$2; shift 2 ;;
         *) sed -n '2,/^set -e/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 2 ;;
     esac
 done
@@ -36,7 +40,14 @@ target=${CARGO_TARGET_DIR:-target}
 cargo build --release -q -p silodem
 silodem=$root/$target/release/silodem
 pin=()
-command -v taskset >/dev/null && pin=(taskset -c "$core")
+mpi=()
+case $cores in
+    1) command -v taskset >/dev/null && pin=(taskset -c "$core") ;;
+    2) command -v taskset >/dev/null && pin=(taskset -c 0,1)
+       command -v mpirun >/dev/null || { echo "--cores 2 needs mpirun (apt-get install -y openmpi-bin)"; exit 1; }
+       mpi=(mpirun --allow-run-as-root --oversubscribe -np 2) ;;
+    *) echo "--cores is 1 or 2"; exit 2 ;;
+esac
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp "$inputs"/*.toml "$inputs"/*.stl "$inputs"/*.csv "$inputs"/hopper.liggghts "$inputs"/bed.py "$work/"
@@ -54,7 +65,7 @@ timed() {
     awk '{ printf "%s %.3f\n", $1, $2 + $3 }' "$label.time"
 }
 
-echo "hopper: $steps steps from the settled bed, $rounds rounds, ${pin[*]:-unpinned}; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "hopper: $steps steps from the settled bed, $rounds rounds, $cores core(s), ${pin[*]:-unpinned}; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 printf '%-12s %-9s %10s %10s\n' case code "wall s" "CPU s"
 results=()
 for case in ${cases//,/ }; do
@@ -67,12 +78,12 @@ for case in ${cases//,/ }; do
     esac
     best_l=; best_lc=; best_s=; best_sc=
     for r in $(seq "$rounds"); do
-        read -r lw lc < <(timed "liggghts-$case-$r" liggghts -var BED "bed$g.data" \
-            -var HOPPER "hopper$g.stl" -var STEPS "$steps" -var TURN "$turn" \
+        read -r lw lc < <(timed "liggghts-$case-$r" "${mpi[@]}" liggghts -var BED "bed$g.data" \
+            -var HOPPER "hopper$g.stl" -var STEPS "$steps" -var TURN "$turn" -var PX "$cores" \
             -log none -in hopper.liggghts)
         rm -rf "out-$case"
         read -r sw sc < <(timed "silodem-$case-$r" "$silodem" run "$scene" --quiet \
-            --max-steps "$steps" --out "out-$case")
+            --max-steps "$steps" --domains "$cores" --out "out-$case")
         printf '%-12s %-9s %10s %10s   (round %s)\n' "$case" LIGGGHTS "$lw" "$lc" "$r"
         printf '%-12s %-9s %10s %10s   (round %s)\n' "$case" silodem "$sw" "$sc" "$r"
         best_l=$(python3 -c "print(min(x for x in [$lw, ${best_l:-$lw}]))")

@@ -353,6 +353,39 @@ impl WallPass<'_> {
     /// the world's axis point, not moved into a translated wall's place) through the law
     /// into the sums, recorded when asked. `Err` names
     /// the partner key of a contribution that cannot be represented.
+    /// One wall candidate of particle k and wall w, with its spring slot (`on`, ξ) when
+    /// the scene has tangential history: with no `touch`, the spring is cleared and the
+    /// answer is None; else the contact is applied ([`WallPass::contact`]) and its result
+    /// returned. The grouped (multi-feature) and the single-feature wall loops share it.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn candidate<A: Accumulate>(
+        &self,
+        acc: &mut A,
+        sums: &mut Sums,
+        records: Option<&mut Vec<ContactRecord>>,
+        k: usize,
+        w: usize,
+        rel: DVec3,
+        touch: Option<WallContact>,
+        slot: Option<(&mut bool, &mut DVec3)>,
+    ) -> Option<Result<(), u32>> {
+        let Some(wc) = touch else {
+            if let Some((on, xi)) = slot {
+                if *on {
+                    *on = false;
+                    *xi = DVec3::ZERO;
+                }
+            }
+            return None;
+        };
+        let spring = slot.map(|(on, xi)| {
+            *on = true;
+            xi
+        });
+        Some(self.contact(acc, sums, records, k, w, rel, wc, spring))
+    }
+
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn contact<A: Accumulate>(
@@ -701,27 +734,17 @@ impl World {
                     );
                 }
                 for (g, c) in group.zip(touches.iter().copied()) {
-                    let Some(wc) = c else {
-                        if tangential && h.wall_on[g] {
-                            h.wall_on[g] = false;
-                            h.wall_xi[g] = DVec3::ZERO;
-                        }
-                        continue;
-                    };
-                    contacts += 1;
-                    let spring = if tangential {
-                        h.wall_on[g] = true;
-                        Some(&mut h.wall_xi[g])
-                    } else {
-                        None
-                    };
-                    if let Err(key) =
-                        walls.contact(acc, &mut sums, records.as_mut(), k, w, rel, wc, spring)
+                    let slot = tangential.then(|| (&mut h.wall_on[g], &mut h.wall_xi[g]));
+                    if let Some(done) =
+                        walls.candidate(acc, &mut sums, records.as_mut(), k, w, rel, c, slot)
                     {
-                        error.get_or_insert(StepError::ForceOutOfRange {
-                            id: p.id[k],
-                            partner: key,
-                        });
+                        contacts += 1;
+                        if let Err(key) = done {
+                            error.get_or_insert(StepError::ForceOutOfRange {
+                                id: p.id[k],
+                                partner: key,
+                            });
+                        }
                     }
                 }
             }
@@ -735,27 +758,17 @@ impl World {
                     let frame = &self.frames[w];
                     self.walls[w].touch(placed(rel, frame), p.radius[k], 0, frame)
                 };
-                let Some(wc) = touch else {
-                    if tangential && h.wall_on[q] {
-                        h.wall_on[q] = false;
-                        h.wall_xi[q] = DVec3::ZERO;
-                    }
-                    continue;
-                };
-                contacts += 1;
-                let spring = if tangential {
-                    h.wall_on[q] = true;
-                    Some(&mut h.wall_xi[q])
-                } else {
-                    None
-                };
-                if let Err(key) =
-                    walls.contact(acc, &mut sums, records.as_mut(), k, w, rel, wc, spring)
+                let slot = tangential.then(|| (&mut h.wall_on[q], &mut h.wall_xi[q]));
+                if let Some(done) =
+                    walls.candidate(acc, &mut sums, records.as_mut(), k, w, rel, touch, slot)
                 {
-                    error.get_or_insert(StepError::ForceOutOfRange {
-                        id: p.id[k],
-                        partner: key,
-                    });
+                    contacts += 1;
+                    if let Err(key) = done {
+                        error.get_or_insert(StepError::ForceOutOfRange {
+                            id: p.id[k],
+                            partner: key,
+                        });
+                    }
                 }
             }
         }

@@ -265,12 +265,8 @@ impl World {
         (0..p.id.len()).any(|k| p.id[k] == id && p.flags[k] & RETIRED == 0)
     }
 
-    /// Set (or clear) the rotation schedule of wall `index` from now on.
-    pub fn set_wall_rotation(
-        &mut self,
-        index: usize,
-        rotation: Option<crate::walls::FrequencySchedule>,
-    ) -> Result<(), ConfigError> {
+    /// A wall index that this world has, or the error naming the range.
+    fn check_wall_index(&self, index: usize) -> Result<(), ConfigError> {
         if index >= self.walls.len() {
             return Err(ConfigError::new(
                 "wall index",
@@ -278,6 +274,16 @@ impl World {
                 format!("below {}", self.walls.len()),
             ));
         }
+        Ok(())
+    }
+
+    /// Set (or clear) the rotation schedule of wall `index` from now on.
+    pub fn set_wall_rotation(
+        &mut self,
+        index: usize,
+        rotation: Option<crate::walls::FrequencySchedule>,
+    ) -> Result<(), ConfigError> {
+        self.check_wall_index(index)?;
         if let Some(s) = &rotation {
             self.walls[index].validate_rotation(index, s)?;
         }
@@ -293,13 +299,7 @@ impl World {
         index: usize,
         translation: Option<crate::walls::Translation>,
     ) -> Result<(), ConfigError> {
-        if index >= self.walls.len() {
-            return Err(ConfigError::new(
-                "wall index",
-                index,
-                format!("below {}", self.walls.len()),
-            ));
-        }
+        self.check_wall_index(index)?;
         if let Some(m) = &translation {
             m.validate(&format!("walls[{index}].translation"))?;
         }

@@ -89,6 +89,27 @@ fn on_ranks(n: usize, args: &[&str]) -> Output {
 }
 
 /// (state hash, run hash, particles out, finished) of a run folder.
+/// The serial run of `scene` (finished, more than 20 out) and its run on each of `ranks`
+/// ranks end alike (folders in `dir`); the serial summary.
+fn ranks_give_the_serial_bits(
+    scene: &str,
+    dir: &Path,
+    ranks: &[usize],
+    what: &str,
+) -> (String, String, u64, bool) {
+    let (_, want) = reference(scene, dir);
+    assert!(want.3 && want.2 > 20, "{want:?}");
+    for &n in ranks {
+        let out_dir = dir.join(format!("ranks{n}"));
+        on_ranks(
+            n,
+            &["run", scene, "--quiet", "--out", out_dir.to_str().unwrap()],
+        );
+        assert_eq!(summary(&out_dir), want, "{n} ranks vs serial, {what}");
+    }
+    want
+}
+
 fn summary(dir: &Path) -> (String, String, u64, bool) {
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -194,16 +215,7 @@ fn a_vibrated_bottom_on_ranks_gives_the_serial_bits_and_resumes_across() {
         )],
     );
     let scene = scene.to_str().unwrap();
-    let (_, want) = reference(scene, &dir);
-    assert!(want.3 && want.2 > 20, "{want:?}");
-    for n in [2, 4] {
-        let out_dir = dir.join(format!("ranks{n}"));
-        on_ranks(
-            n,
-            &["run", scene, "--quiet", "--out", out_dir.to_str().unwrap()],
-        );
-        assert_eq!(summary(&out_dir), want, "{n} ranks vs serial, vibrated");
-    }
+    let want = ranks_give_the_serial_bits(scene, &dir, &[2, 4], "vibrated");
     // Interrupted on 3 ranks mid-discharge, resumed serially.
     let b = dir.join("mpi-then-serial");
     let b = b.to_str().unwrap();
@@ -234,16 +246,7 @@ fn a_turning_mesh_on_ranks_gives_the_serial_bits() {
         )],
     );
     let scene = scene.to_str().unwrap();
-    let (_, want) = reference(scene, &dir);
-    assert!(want.3 && want.2 > 20, "{want:?}");
-    for n in [2, 3] {
-        let out_dir = dir.join(format!("ranks{n}"));
-        on_ranks(
-            n,
-            &["run", scene, "--quiet", "--out", out_dir.to_str().unwrap()],
-        );
-        assert_eq!(summary(&out_dir), want, "{n} ranks vs serial, turning mesh");
-    }
+    ranks_give_the_serial_bits(scene, &dir, &[2, 3], "turning mesh");
 }
 
 #[test]

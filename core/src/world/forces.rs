@@ -349,10 +349,6 @@ struct WallPass<'a> {
 }
 
 impl WallPass<'_> {
-    /// The force of one wall contact (particle slot k, wall w, centre `rel` relative to
-    /// the world's axis point, not moved into a translated wall's place) through the law
-    /// into the sums, recorded when asked. `Err` names
-    /// the partner key of a contribution that cannot be represented.
     /// One wall candidate of particle k and wall w, with its spring slot (`on`, ξ) when
     /// the scene has tangential history: with no `touch`, the spring is cleared and the
     /// answer is None; else the contact is applied ([`WallPass::contact`]) and its result
@@ -386,6 +382,10 @@ impl WallPass<'_> {
         Some(self.contact(acc, sums, records, k, w, rel, wc, spring))
     }
 
+    /// The force of one wall contact (particle slot k, wall w, centre `rel` relative to
+    /// the world's axis point, not moved into a translated wall's place) through the law
+    /// into the sums, recorded when asked. `Err` names
+    /// the partner key of a contribution that cannot be represented.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn contact<A: Accumulate>(

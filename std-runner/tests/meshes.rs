@@ -12,7 +12,8 @@
 //! the floor's hole; 2 domains and a resumed run give the serial bits; `"meshes"` without
 //! a mesh is refused.
 
-use silodem::run::{Run, RunOptions, Summary};
+use common::advance;
+use silodem::run::{Run, Summary};
 use silodem::scene::{stl, Scene};
 use silodem_core::WallShape;
 use std::path::{Path, PathBuf};
@@ -51,15 +52,6 @@ fn tiny_with_mesh_and(dir: &Path, stl: &str, more: &str) -> PathBuf {
             ),
         ],
     )
-}
-
-fn advance(mut run: Run, max_steps: Option<u64>) -> Summary {
-    run.advance(&RunOptions {
-        quiet: true,
-        stop: None,
-        max_steps,
-    })
-    .unwrap()
 }
 
 /// The run of `scene` on each of `domains`, and one stopped 2000 steps before its end

@@ -4,7 +4,8 @@
 //! domains and when stopped and resumed mid-discharge; a bad vibration is refused naming
 //! its field, value, range and line with exit status 2; the committed example runs.
 
-use silodem::run::{Run, RunOptions, Summary};
+use common::advance;
+use silodem::run::Run;
 use silodem::scene::{Scene, TINY_SCENE};
 use silodem_core::Translation;
 use std::path::Path;
@@ -21,15 +22,6 @@ fn vibrated() -> Scene {
     s.discharge.duration = 0.3;
     s.output.plots = false;
     s
-}
-
-fn advance(mut run: Run, max_steps: Option<u64>) -> Summary {
-    run.advance(&RunOptions {
-        quiet: true,
-        stop: None,
-        max_steps,
-    })
-    .unwrap()
 }
 
 fn start(scene: &Scene, dir: &Path) -> Run {

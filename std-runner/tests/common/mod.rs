@@ -1,7 +1,19 @@
 //! What the tests that launch the `silodem` binary share: a scratch folder and the tiny
 //! preset with a few edits.
 
+use silodem::run::{Run, RunOptions, Summary};
 use std::path::{Path, PathBuf};
+
+/// Advance `run` quietly to its end or `max_steps`, in this process.
+#[allow(dead_code)] // not every test file drives a Run
+pub fn advance(mut run: Run, max_steps: Option<u64>) -> Summary {
+    run.advance(&RunOptions {
+        quiet: true,
+        stop: None,
+        max_steps,
+    })
+    .unwrap()
+}
 
 /// A fresh, empty folder for one test: `silodem-PREFIX-PID-NAME` in the temp folder.
 pub fn scratch(prefix: &str, name: &str) -> PathBuf {

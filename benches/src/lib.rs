@@ -144,6 +144,7 @@ fn lattice_world(particles: &[ParticleInit], walls: Vec<Wall>, mode: Accumulatio
         impact_velocity: 2.8,
         skin: 0.0,
         track_orientation: false,
+        periodic: silodem_core::Periodic::NONE,
     };
     let plan = Plan::for_particles(config, particles)
         .expect("benchmark scene is valid")

@@ -95,6 +95,7 @@ impl Setup {
             impact_velocity,
             skin: 0.0,
             track_orientation: false,
+            periodic: silodem_core::Periodic::NONE,
         }
     }
 

@@ -201,6 +201,15 @@ pub fn config_fingerprint(c: &Config) -> u64 {
     for w in &c.walls {
         w.fingerprint(&mut h);
     }
+    // A periodic box (absent from the words of a scene without one, so that their
+    // fingerprints are what they were before boxes existed).
+    for (a, p) in c.periodic.axes().iter().enumerate() {
+        if let Some(p) = p {
+            h.word(0x7065_7269_6f64_0000 | a as u64);
+            h.f64(p.low);
+            h.f64(p.length);
+        }
+    }
     h.finish()
 }
 

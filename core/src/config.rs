@@ -1,6 +1,7 @@
 //! What a caller hands the kernel: the physical setup and the particles.
 
 use crate::material::{ContactModel, Material};
+use crate::periodic::Periodic;
 use crate::walls::Wall;
 use alloc::vec::Vec;
 use glam::DVec3;
@@ -27,6 +28,8 @@ pub struct Config {
     pub skin: f64,
     /// Integrate orientation quaternions (only needed when orientation is observed).
     pub track_orientation: bool,
+    /// Periodic boundaries along x and/or y ([`Periodic::NONE`]: none).
+    pub periodic: Periodic,
 }
 
 /// One particle to create.

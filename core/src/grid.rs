@@ -7,6 +7,7 @@
 //! late never changes a bit of the trajectory.
 
 use crate::fixed::POS_UNIT;
+use crate::periodic::Images;
 use crate::world::pair_computed;
 use alloc::vec::Vec;
 
@@ -45,37 +46,57 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     pub(crate) order: Vec<u32>,
     dims: [i64; 3],
+    /// Which axes' cells wrap round (the box repeats along them).
+    periodic: [bool; 3],
 }
 
 impl NeighbourList {
     /// Sort particles into cells of at least `cell` lattice steps. Returns the storage
     /// order (`order[k]` = current index of the particle that should be k-th), which the
     /// caller applies to its arrays before calling [`NeighbourList::build_pairs`].
-    pub fn sort(&mut self, pos: &[[i64; 3]], cell: i64) -> &[u32] {
+    ///
+    /// On an axis that `images` repeats the cells tile the box exactly (at least three,
+    /// each at least `cell` long: the plan checked the box holds three) and the
+    /// neighbours of the last cell are the first ([`NeighbourList::build_pairs`]).
+    pub fn sort(&mut self, pos: &[[i64; 3]], cell: i64, images: &Images) -> &[u32] {
         let n = pos.len();
-        let (lo, hi) = bounds(pos);
+        let (mut lo, hi) = bounds(pos);
         let mut cell = cell.max(1);
         let budget = 4 * n as i128 + 64;
+        // Per axis: the cell's length; on a periodic axis the box's length split evenly.
+        let mut width = [cell; 3];
         let dims = loop {
-            let d = [
-                (hi[0] - lo[0]) / cell + 1,
-                (hi[1] - lo[1]) / cell + 1,
-                (hi[2] - lo[2]) / cell + 1,
-            ];
+            let mut d = [0i64; 3];
+            for a in 0..3 {
+                let len = images.length(a);
+                if len == 0 {
+                    width[a] = cell;
+                    d[a] = (hi[a] - lo[a]) / cell + 1;
+                } else {
+                    d[a] = (len / cell).max(3);
+                    width[a] = len / d[a];
+                    lo[a] = images.low(a);
+                }
+            }
             if (d[0] as i128) * (d[1] as i128) * (d[2] as i128) <= budget {
                 break d;
             }
             cell = cell.saturating_mul(2);
         };
         self.dims = dims;
+        self.periodic = [images.length(0) != 0, images.length(1) != 0, false];
         let ncells = (dims[0] * dims[1] * dims[2]) as usize;
         self.cell_of.clear();
         self.cell_of.extend(pos.iter().map(|p| {
-            let c = [
-                (p[0] - lo[0]) / cell,
-                (p[1] - lo[1]) / cell,
-                (p[2] - lo[2]) / cell,
-            ];
+            let mut c = [0i64; 3];
+            for a in 0..3 {
+                c[a] = if images.length(a) == 0 {
+                    (p[a] - lo[a]) / width[a]
+                } else {
+                    // The last cell takes the remainder of the box's length.
+                    ((p[a] - lo[a]).rem_euclid(images.length(a)) / width[a]).min(dims[a] - 1)
+                };
+            }
             ((c[2] * dims[1] + c[1]) * dims[0] + c[0]) as u32
         }));
         self.cell_start.clear();
@@ -121,12 +142,13 @@ impl NeighbourList {
         ids: &[u32],
         flags: Option<&[u8]>,
         skin: f64,
+        images: &Images,
     ) {
         match flags {
-            None => self.build_pairs_where(pos, radius, ids, skin, |_, _| true),
-            Some(f) => {
-                self.build_pairs_where(pos, radius, ids, skin, |a, b| pair_computed(f[a], f[b]))
-            }
+            None => self.build_pairs_where(pos, radius, ids, skin, images, |_, _| true),
+            Some(f) => self.build_pairs_where(pos, radius, ids, skin, images, |a, b| {
+                pair_computed(f[a], f[b])
+            }),
         }
     }
 
@@ -138,6 +160,7 @@ impl NeighbourList {
         radius: &[f64],
         ids: &[u32],
         skin: f64,
+        images: &Images,
         keep: impl Fn(usize, usize) -> bool,
     ) {
         self.pairs.clear();
@@ -150,12 +173,25 @@ impl NeighbourList {
         };
         let dims = self.dims;
         let start = &self.cell_start;
+        let periodic = self.periodic;
         let reach = |a: usize, b: usize| {
             let r = radius[a] + radius[b] + skin;
-            let dx = pos[a][0].wrapping_sub(pos[b][0]) as f64 * POS_UNIT;
-            let dy = pos[a][1].wrapping_sub(pos[b][1]) as f64 * POS_UNIT;
-            let dz = pos[a][2].wrapping_sub(pos[b][2]) as f64 * POS_UNIT;
+            let d = images.delta(&pos[a], &pos[b]);
+            let dx = d[0] as f64 * POS_UNIT;
+            let dy = d[1] as f64 * POS_UNIT;
+            let dz = d[2] as f64 * POS_UNIT;
             dx * dx + dy * dy + dz * dz < r * r && keep(a, b)
+        };
+        // A neighbour cell's index along an axis, wrapped round where the box repeats;
+        // None outside the grid.
+        let along = |a: usize, c: i64| {
+            if periodic[a] {
+                Some(c.rem_euclid(dims[a]))
+            } else if c < 0 || c >= dims[a] {
+                None
+            } else {
+                Some(c)
+            }
         };
         for cz in 0..dims[2] {
             for cy in 0..dims[1] {
@@ -173,10 +209,13 @@ impl NeighbourList {
                         }
                     }
                     for off in HALF_SHELL {
-                        let (nx, ny, nz) = (cx + off[0], cy + off[1], cz + off[2]);
-                        if nx < 0 || ny < 0 || nx >= dims[0] || ny >= dims[1] || nz >= dims[2] {
+                        let (Some(nx), Some(ny), Some(nz)) = (
+                            along(0, cx + off[0]),
+                            along(1, cy + off[1]),
+                            along(2, cz + off[2]),
+                        ) else {
                             continue;
-                        }
+                        };
                         let d = ((nz * dims[1] + ny) * dims[0] + nx) as usize;
                         let (ds, de) = (start[d] as usize, start[d + 1] as usize);
                         for a in s..e {

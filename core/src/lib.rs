@@ -27,6 +27,7 @@
 //!     impact_velocity: 1.0,
 //!     skin: 0.0,
 //!     track_orientation: false,
+//!     periodic: Periodic::NONE,
 //! };
 //! let particles = [ParticleInit::at_rest(0, 0.0029, DVec3::new(0.0, 0.0, 0.0029))];
 //! let plan = Plan::for_particles(config, &particles).unwrap();
@@ -55,6 +56,7 @@ pub mod hash;
 pub mod history;
 pub mod lanes;
 pub mod material;
+pub mod periodic;
 pub mod plan;
 pub mod sum;
 pub mod walls;
@@ -64,6 +66,7 @@ pub use config::{Config, ParticleInit};
 pub use diagnostics::Energies;
 pub use error::{ConfigError, StepError};
 pub use material::{ContactModel, Material, PairLaw};
+pub use periodic::{Period, Periodic};
 pub use plan::{Accumulation, Models, Plan, TimeScales};
 pub use walls::{
     BottomPlate, Cone, Cylinder, FrequencySchedule, Hole, HolePlate, Mesh, Plane, Translation,

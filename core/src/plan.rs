@@ -340,6 +340,12 @@ impl Plan {
         for (w, wall) in c.walls.iter().enumerate() {
             wall.validate(w, &ctx)?;
         }
+        let skin = if c.skin > 0.0 { c.skin } else { 0.4 * r_min };
+        c.periodic.validate(
+            crate::periodic::cell_steps(2.0 * r_max + skin),
+            r_max + skin,
+            &c.walls,
+        )?;
 
         let mut laws = Vec::with_capacity(n * n);
         for a in 0..n {
@@ -431,7 +437,6 @@ impl Plan {
                 ),
             ));
         }
-        let skin = if c.skin > 0.0 { c.skin } else { 0.4 * r_min };
         let units = fixed_units(c, &present, radius_range)?;
         Ok(Plan {
             config,

@@ -106,6 +106,7 @@ pub fn config() -> Config {
         impact_velocity: 3.0,
         skin: 0.0,
         track_orientation: true,
+        periodic: silodem_core::Periodic::NONE,
     }
 }
 

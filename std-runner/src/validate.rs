@@ -97,6 +97,7 @@ pub fn glass_config(
         impact_velocity: impact,
         skin: 0.0,
         track_orientation: false,
+        periodic: silodem_core::Periodic::NONE,
     }
 }
 

@@ -104,6 +104,58 @@ pub fn discharge_parts() -> (Config, Vec<ParticleInit>) {
     (config, particles)
 }
 
+/// A periodic bed: about 100 spheres (radii 0.8–1 × 2.9 mm) falling at up to 2 m/s in a
+/// box [0, 3.5 cm)² that repeats along x and y, between a floor at z = 0 and a lid at
+/// z = 3.5 cm; e_n = 0.6, μ = 0.4. With `slot`, the box repeats along y only, between
+/// two side walls across x, and the floor is a plate with a 1.2 cm slot along y running
+/// past both faces of the box, through which the spheres fall. Many
+/// pairs and springs cross the faces within a few hundred steps.
+pub fn periodic_parts(slot: bool) -> (Config, Vec<ParticleInit>) {
+    use silodem_core::{Hole, HolePlate, Period, Periodic, Plane};
+    let side = 0.035;
+    let particles = random_gas(100, 0.8 * PAPER_RADIUS, PAPER_RADIUS, side, 2.0, 33);
+    let floor = if slot {
+        WallShape::HolePlate(HolePlate {
+            height: 0.0,
+            holes: vec![Hole::Slot {
+                centre: [0.5 * side, 0.5 * side],
+                length: 3.0 * side,
+                width: 0.012,
+                angle: 0.5 * std::f64::consts::PI,
+            }],
+        })
+    } else {
+        WallShape::Plane(Plane {
+            point: [0.0, 0.0, 0.0],
+            normal: [0.0, 0.0, 1.0],
+        })
+    };
+    let lid = WallShape::Plane(Plane {
+        point: [0.0, 0.0, side],
+        normal: [0.0, 0.0, -1.0],
+    });
+    let mut walls = vec![Wall::fixed(floor), Wall::fixed(lid)];
+    if slot {
+        // Side walls across x: the slot's long edges make the plate differ along x.
+        for (at, dir) in [(0.0, 1.0), (side, -1.0)] {
+            walls.push(Wall::fixed(WallShape::Plane(Plane {
+                point: [at, 0.0, 0.0],
+                normal: [dir, 0.0, 0.0],
+            })));
+        }
+    }
+    let mut config = paper_config(DT, 0.6, 0.4, walls, 9.81, 3.0);
+    let period = Some(Period {
+        low: 0.0,
+        length: side,
+    });
+    config.periodic = Periodic {
+        x: if slot { None } else { period },
+        y: period,
+    };
+    (config, particles)
+}
+
 /// The reference scenes by name, at step 0.
 pub fn scenes() -> Vec<(&'static str, World)> {
     let build_parts = |(c, p): (Config, Vec<ParticleInit>)| build(c, &p);

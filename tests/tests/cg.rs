@@ -75,6 +75,7 @@ fn box_config(wall_friction: f64) -> Config {
         impact_velocity: 2.5,
         skin: 0.0,
         track_orientation: false,
+        periodic: silodem_core::Periodic::NONE,
     }
 }
 

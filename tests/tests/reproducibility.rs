@@ -354,3 +354,104 @@ fn a_mesh_at_rest_and_turning_keeps_storage_order_and_lattice_shift_invariance()
     }
     assert_ne!(ends[0], ends[1], "turning the mesh changes nothing");
 }
+
+/// In a box that repeats along x and y (`golden::periodic_parts`: a floor, or a plate
+/// with a slot along y past both faces), the storage order, a shift of the whole scene
+/// (with its origin, to which the box is relative), the Verlet skin and a restart from a
+/// checkpoint change no bit; pairs and springs across the faces are part of the run.
+#[test]
+fn a_periodic_box_keeps_storage_order_lattice_shift_skin_and_restart_invariance() {
+    use silodem_core::Plan;
+    // Steps with the pair contacts across a face counted at each.
+    let run = |w: &mut World, steps: u64| {
+        let mut across = 0usize;
+        for _ in 0..steps {
+            w.step().unwrap();
+            let p = w.particles();
+            let im = *w.images();
+            across += w
+                .candidate_pairs()
+                .iter()
+                .filter(|&&[a, b]| {
+                    let (a, b) = (a as usize, b as usize);
+                    let plain = DVec3::new(
+                        (p.pos[a][0].wrapping_sub(p.pos[b][0])) as f64 * POS_UNIT,
+                        (p.pos[a][1].wrapping_sub(p.pos[b][1])) as f64 * POS_UNIT,
+                        0.0,
+                    );
+                    let d = w.separation(a, b);
+                    plain.truncate() != d.truncate()
+                        && d.length() < p.radius[a] + p.radius[b]
+                        && im.any()
+                })
+                .count();
+        }
+        across
+    };
+    for slot in [false, true] {
+        let (config, particles) = golden::periodic_parts(slot);
+        let mut plain = shifted(config.clone(), particles.clone(), [0, 0, 0]);
+        let across = run(&mut plain, SHIFT_STEPS);
+        assert!(
+            across > 100,
+            "slot {slot}: {across} contact-steps across a face"
+        );
+        let want = relative_state(&plain);
+        assert!(
+            want.iter().any(|r| !r.5.is_empty()),
+            "slot {slot}: no springs"
+        );
+        // Every particle inside the box.
+        let o = plain.origin_lattice();
+        let im = *plain.images();
+        for r in plain.states() {
+            for a in (0..2).filter(|&a| im.length(a) > 0) {
+                assert!(r.pos[a] >= im.low(a) && r.pos[a] < im.low(a) + im.length(a));
+                assert_eq!(im.low(a), o[a]);
+            }
+        }
+        for shift in [[MAX_SHIFT, -MAX_SHIFT, 12_345], [-777, 3, MAX_SHIFT]] {
+            let mut w = shifted(config.clone(), particles.clone(), shift);
+            run(&mut w, SHIFT_STEPS);
+            assert_eq!(w.neighbour_builds(), plain.neighbour_builds(), "{shift:?}");
+            assert!(
+                relative_state(&w) == want,
+                "slot {slot}: shift {shift:?} changed the state"
+            );
+        }
+        let mut order = particles.clone();
+        order.reverse();
+        let n = order.len();
+        for k in 0..n {
+            order.swap(k, (k * 7919 + 13) % n);
+        }
+        let mut a = golden::build(config.clone(), &particles);
+        let mut b = golden::build(config.clone(), &order);
+        let mut c = golden::build(
+            Config {
+                skin: 0.004,
+                ..config.clone()
+            },
+            &particles,
+        );
+        run(&mut a, SHIFT_STEPS);
+        run(&mut b, SHIFT_STEPS);
+        run(&mut c, SHIFT_STEPS);
+        assert_eq!(a.state_hash(), b.state_hash(), "slot {slot}: storage order");
+        assert_eq!(a.state_hash(), c.state_hash(), "slot {slot}: skin");
+        assert_ne!(a.neighbour_builds(), c.neighbour_builds());
+        // A restart from a checkpoint half way is the uninterrupted run.
+        let mut half = golden::build(config.clone(), &particles);
+        run(&mut half, SHIFT_STEPS / 2);
+        let bytes = half.checkpoint(&[]);
+        let plan = Plan::for_particles(config.clone(), &particles).unwrap();
+        let (mut resumed, _) = World::restore(plan, &bytes).unwrap();
+        run(&mut resumed, SHIFT_STEPS - SHIFT_STEPS / 2);
+        assert_eq!(resumed.state_hash(), a.state_hash(), "slot {slot}: restart");
+        // The checkpoint is refused by a scene whose box differs.
+        let mut other = config.clone();
+        other.periodic.y.as_mut().unwrap().length = 0.034;
+        let plan = Plan::for_particles(other, &particles).unwrap();
+        assert!(World::restore(plan, &bytes).is_err());
+    }
+}

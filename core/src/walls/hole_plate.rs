@@ -286,6 +286,23 @@ impl Shape for HolePlate {
         Ok(())
     }
 
+    /// The plate is the same all along `axis` when every hole is a slot whose length
+    /// runs along it (to 1e-12 in direction) and past both ends of `span`: a sphere in
+    /// the box then meets only the face and the slots' long edges.
+    fn repeats_along(&self, axis: usize, (lo, hi): (f64, f64)) -> bool {
+        self.holes.iter().all(|h| match h.slot() {
+            Some((hu, _, c, s)) => {
+                let (along, across) = if axis == 0 { (c, s) } else { (s, c) };
+                let centre = h.centre()[axis];
+                (along.abs() - 1.0).abs() <= 1e-12
+                    && across.abs() <= 1e-12
+                    && centre - hu <= lo
+                    && centre + hu >= hi
+            }
+            None => false,
+        })
+    }
+
     fn fingerprint(&self, h: &mut StateHasher) {
         h.word(Self::TAG);
         h.f64(self.height);

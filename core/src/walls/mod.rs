@@ -96,6 +96,14 @@ pub trait Shape {
     }
     /// The contact of a sphere (centre `rel`, radius r) with one feature at `frame`.
     fn touch(&self, rel: DVec3, r: f64, feature: u32, frame: &WallFrame) -> Option<WallContact>;
+    /// Whether the wall is the same all along horizontal axis `axis` (0: x, 1: y) for
+    /// every sphere whose centre's coordinate on it lies in `span` (m, relative to the
+    /// axis point): it names the same features and gives the same contacts at x and at
+    /// x ± L. Only such walls may stand in a periodic box ([`crate::periodic`]): a sphere
+    /// that re-enters at the other face keeps its wall candidates.
+    fn repeats_along(&self, _axis: usize, _span: (f64, f64)) -> bool {
+        false
+    }
     /// Whether a spring may pass from feature `a` to feature `b` when a sphere moves
     /// from one to the other in a step (they join without a corner between them).
     fn adjacent(&self, _a: u32, _b: u32) -> bool {
@@ -174,6 +182,10 @@ macro_rules! walls {
                 frame: &WallFrame,
             ) -> Option<WallContact> {
                 match self { $(WallShape::$variant(s) => s.touch(rel, r, feature, frame),)* }
+            }
+            /// [`Shape::repeats_along`].
+            pub fn repeats_along(&self, axis: usize, span: (f64, f64)) -> bool {
+                match self { $(WallShape::$variant(s) => s.repeats_along(axis, span),)* }
             }
             /// [`Shape::adjacent`].
             pub fn adjacent(&self, a: u32, b: u32) -> bool {

@@ -57,6 +57,11 @@ impl Shape for Plane {
         }
     }
 
+    /// A plane is the same all along any axis its normal has no component on.
+    fn repeats_along(&self, axis: usize, _span: (f64, f64)) -> bool {
+        self.normal[axis] == 0.0
+    }
+
     fn fingerprint(&self, h: &mut StateHasher) {
         h.word(Self::TAG);
         for x in self.point.iter().chain(self.normal.iter()) {

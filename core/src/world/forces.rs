@@ -9,6 +9,7 @@ use crate::error::StepError;
 use crate::history::WALL_KEY;
 use crate::lanes::{choose, per_lane, Real, V3};
 use crate::material::PairLaw;
+use crate::periodic::Images;
 use crate::plan::Accumulation;
 use crate::walls::{Wall, WallContact};
 use alloc::vec::Vec;
@@ -92,13 +93,15 @@ struct PairPass<'a> {
     laws: &'a [PairLaw],
     nm: usize,
     dt: f64,
+    /// The periodic box (read only by the passes compiled with `PERIODIC`).
+    images: Images,
 }
 
 impl PairPass<'_> {
     /// The law for a chunk of touching candidates, T::LANES contacts at a time (a short
     /// last group repeats its last contact in the spare lanes and keeps one result).
     #[inline(always)]
-    fn chunk<T: Real>(
+    fn chunk<T: Real, const PERIODIC: bool>(
         &self,
         chunk: &[u32],
         outs: &mut [PairOut],
@@ -143,7 +146,7 @@ impl PairPass<'_> {
             };
             let d = V3::<T>::from_array(per_lane!(T, l => {
                 let (i, j) = ij[l];
-                rel_metres(&self.pos[i], &self.pos[j])
+                separation::<PERIODIC>(&self.images, &self.pos[i], &self.pos[j])
             }));
             let laws = match self.single_law {
                 Some(law) => LawLanes::<T>::from_array([law; 4]),
@@ -208,7 +211,7 @@ impl PairPass<'_> {
     /// The processor must have AVX ([`crate::lanes::avx_available`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    unsafe fn chunk_avx(
+    unsafe fn chunk_avx<const PERIODIC: bool>(
         &self,
         chunk: &[u32],
         outs: &mut [PairOut],
@@ -216,7 +219,29 @@ impl PairPass<'_> {
         xis: &mut [DVec3],
         tangential: bool,
     ) {
-        self.chunk::<crate::lanes::F64x4>(chunk, outs, on, xis, tangential)
+        self.chunk::<crate::lanes::F64x4, PERIODIC>(chunk, outs, on, xis, tangential)
+    }
+
+    /// [`PairPass::chunk`] at the width `lanes` (1, 2 or 4, as [`World::pair_law_lanes`]
+    /// chose), for a scene with or without a periodic box.
+    #[inline(always)]
+    fn chunk_at<const PERIODIC: bool>(
+        &self,
+        lanes: usize,
+        chunk: &[u32],
+        outs: &mut [PairOut],
+        on: &mut [bool],
+        xis: &mut [DVec3],
+        tangential: bool,
+    ) {
+        match lanes {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: width 4 is chosen only where `avx_available` said yes.
+            4 => unsafe { self.chunk_avx::<PERIODIC>(chunk, outs, on, xis, tangential) },
+            #[cfg(target_arch = "x86_64")]
+            2 => self.chunk::<crate::lanes::F64x2, PERIODIC>(chunk, outs, on, xis, tangential),
+            _ => self.chunk::<f64, PERIODIC>(chunk, outs, on, xis, tangential),
+        }
     }
 }
 
@@ -253,6 +278,19 @@ struct Candidates<'a> {
     /// r + r when every sphere has radius r (the plan's radius range is one value, which
     /// every particle is checked against): 2r exactly, without the loads.
     uniform: Option<f64>,
+    /// The periodic box (read only by the scans compiled with `PERIODIC`).
+    images: Images,
+}
+
+/// The separation x_a − x_b in metres: the plain difference, or with `PERIODIC` its
+/// nearest image in the box (a scene without one compiles no image code).
+#[inline(always)]
+fn separation<const PERIODIC: bool>(images: &Images, a: &[i64; 3], b: &[i64; 3]) -> DVec3 {
+    if PERIODIC {
+        images.rel_metres(a, b)
+    } else {
+        rel_metres(a, b)
+    }
 }
 
 /// Pass 1, over every candidate: which pairs touch, their indices appended to `list`
@@ -262,27 +300,29 @@ struct Candidates<'a> {
 /// so that its loop keeps its few values in registers: inside the force loop the count
 /// of touching pairs lived on the stack and every candidate waited on its reload.
 #[inline(never)]
-fn touching_pairs(
+fn touching_pairs<const PERIODIC: bool>(
     c: Candidates,
     history: Option<(&mut [bool], &mut [DVec3])>,
     list: &mut [u32],
 ) -> usize {
+    let none = || (&mut [][..], &mut [][..]);
     match (c.special, c.uniform.is_some(), history) {
-        (false, true, Some(h)) => scan::<false, true, true>(&c, h, list),
-        (false, false, Some(h)) => scan::<false, false, true>(&c, h, list),
-        (true, true, Some(h)) => scan::<true, true, true>(&c, h, list),
-        (true, false, Some(h)) => scan::<true, false, true>(&c, h, list),
-        (false, true, None) => scan::<false, true, false>(&c, (&mut [], &mut []), list),
-        (false, false, None) => scan::<false, false, false>(&c, (&mut [], &mut []), list),
-        (true, true, None) => scan::<true, true, false>(&c, (&mut [], &mut []), list),
-        (true, false, None) => scan::<true, false, false>(&c, (&mut [], &mut []), list),
+        (false, true, Some(h)) => scan::<false, true, true, PERIODIC>(&c, h, list),
+        (false, false, Some(h)) => scan::<false, false, true, PERIODIC>(&c, h, list),
+        (true, true, Some(h)) => scan::<true, true, true, PERIODIC>(&c, h, list),
+        (true, false, Some(h)) => scan::<true, false, true, PERIODIC>(&c, h, list),
+        (false, true, None) => scan::<false, true, false, PERIODIC>(&c, none(), list),
+        (false, false, None) => scan::<false, false, false, PERIODIC>(&c, none(), list),
+        (true, true, None) => scan::<true, true, false, PERIODIC>(&c, none(), list),
+        (true, false, None) => scan::<true, false, false, PERIODIC>(&c, none(), list),
     }
 }
 
 /// [`touching_pairs`] for one case: `SPECIAL` reads the flags, `UNIFORM` takes the one
-/// radius, `TANGENTIAL` ends the history of pairs that do not touch.
+/// radius, `TANGENTIAL` ends the history of pairs that do not touch, `PERIODIC` takes
+/// the nearest image of each separation.
 #[inline(always)]
-fn scan<const SPECIAL: bool, const UNIFORM: bool, const TANGENTIAL: bool>(
+fn scan<const SPECIAL: bool, const UNIFORM: bool, const TANGENTIAL: bool, const PERIODIC: bool>(
     c: &Candidates,
     (on, xi): (&mut [bool], &mut [DVec3]),
     list: &mut [u32],
@@ -311,7 +351,7 @@ fn scan<const SPECIAL: bool, const UNIFORM: bool, const TANGENTIAL: bool>(
         } else {
             radius[a] + radius[b]
         };
-        let d = rel_metres(&pos[a], &pos[b]);
+        let d = separation::<PERIODIC>(&c.images, &pos[a], &pos[b]);
         let touch = computed & (d.dot(d) < rsum * rsum);
         // Branch-free append: about one candidate in five touches, at random.
         list[count] = q as u32;
@@ -572,18 +612,23 @@ impl World {
         // particle is checked against it): then neither pass loads radii.
         let (r_min, r_max) = self.plan.radius_range;
         let uniform = (r_min == r_max).then_some(r_max);
-        let count = touching_pairs(
-            Candidates {
-                pairs: &self.grid.pairs,
-                pos: &p.pos,
-                radius: &p.radius,
-                flags: &p.flags,
-                special: self.special,
-                uniform: uniform.map(|r| r + r),
-            },
-            tangential.then_some((&mut h.pair_on[..], &mut h.pair_xi[..])),
-            touching,
-        );
+        let images = self.images;
+        let periodic = images.any();
+        let candidates = Candidates {
+            pairs: &self.grid.pairs,
+            pos: &p.pos,
+            radius: &p.radius,
+            flags: &p.flags,
+            special: self.special,
+            uniform: uniform.map(|r| r + r),
+            images,
+        };
+        let history = tangential.then_some((&mut h.pair_on[..], &mut h.pair_xi[..]));
+        let count = if periodic {
+            touching_pairs::<true>(candidates, history, touching)
+        } else {
+            touching_pairs::<false>(candidates, history, touching)
+        };
         let touching = &touching[..count];
         contacts += touching.len();
         // Pass 2, over the touching pairs only, in chunks: first the contact law for a
@@ -620,17 +665,15 @@ impl World {
             laws,
             nm,
             dt,
+            images,
         };
         let lanes = self.lanes;
         for chunk in touching.chunks(CHUNK) {
             let outs = &mut out[..chunk.len()];
-            match lanes {
-                #[cfg(target_arch = "x86_64")]
-                // SAFETY: width 4 is chosen only where `avx_available` said yes.
-                4 => unsafe { pass.chunk_avx(chunk, outs, on, xis, tangential) },
-                #[cfg(target_arch = "x86_64")]
-                2 => pass.chunk::<crate::lanes::F64x2>(chunk, outs, on, xis, tangential),
-                _ => pass.chunk::<f64>(chunk, outs, on, xis, tangential),
+            if periodic {
+                pass.chunk_at::<true>(lanes, chunk, outs, on, xis, tangential);
+            } else {
+                pass.chunk_at::<false>(lanes, chunk, outs, on, xis, tangential);
             }
             let outs = &out[..chunk.len()];
             if let Some(r) = records.as_mut() {
@@ -643,7 +686,8 @@ impl World {
                             j: p.id[j],
                             force: o.force,
                             centre_i: rel_metres(&p.pos[i], &origin),
-                            other: rel_metres(&p.pos[j], &origin),
+                            // In a periodic box, the image of j the contact is with.
+                            other: rel_metres(&images.image_near(&p.pos[j], &p.pos[i]), &origin),
                         });
                     }
                 }

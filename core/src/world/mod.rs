@@ -37,6 +37,7 @@ use crate::error::ConfigError;
 use crate::fixed::{lattice_to_metres, metres_to_lattice, POS_UNIT};
 use crate::grid::NeighbourList;
 use crate::history::{History, WALL_KEY};
+use crate::periodic::Images;
 use crate::plan::Plan;
 use crate::walls::{Kinematics, Wall};
 use accumulate::{FixedSums, FloatSums};
@@ -69,6 +70,8 @@ pub struct World {
     /// Each wall's frame (offset, angle) when the wall candidates were last found.
     frames_at_build: Vec<Kinematics>,
     origin: [i64; 3],
+    /// The periodic box on the lattice (repeating nothing without one).
+    images: Images,
     grid: NeighbourList,
     /// Contact history beside the candidate lists.
     history: History,
@@ -168,7 +171,9 @@ impl World {
             metres_to_lattice(origin_m.z).expect("validated by the plan"),
         ];
         let walls = plan.config.walls.clone();
+        let images = Images::new(&plan.config.periodic, origin);
         World {
+            images,
             frames: alloc::vec![Kinematics::REST; walls.len()],
             frames_at_build: alloc::vec![Kinematics::REST; walls.len()],
             walls,
@@ -427,6 +432,8 @@ impl World {
                 ));
             }
         }
+        // In a periodic box, the image inside it.
+        self.images.wrap(&mut pos);
         let d = Derived::of(&self.plan, init.radius, init.material);
         let inertia = 0.4 * d.mass * init.radius * init.radius;
         let mom = init.velocity * d.mass / d.mom_unit;
@@ -474,6 +481,18 @@ impl World {
         });
         self.needs_build = true;
         Ok(())
+    }
+
+    /// The periodic box on the lattice (repeating nothing in a scene without one):
+    /// [`Images::delta`] is the separation of two particles the contact law uses.
+    pub fn images(&self) -> &Images {
+        &self.images
+    }
+
+    /// The separation x_a − x_b of the particles at storage indices a and b, m: the
+    /// nearest image in a periodic box.
+    pub fn separation(&self, a: usize, b: usize) -> DVec3 {
+        self.images.rel_metres(&self.p.pos[a], &self.p.pos[b])
     }
 
     /// The plan this world runs.

@@ -62,8 +62,8 @@ impl World {
     pub(crate) fn rebuild(&mut self) {
         let (_, r_max) = self.plan.radius_range;
         let skin = self.plan.skin;
-        let cell = libm::ceil((2.0 * r_max + skin) * POS_SCALE) as i64;
-        self.grid.sort(&self.p.pos, cell);
+        let cell = crate::periodic::cell_steps(2.0 * r_max + skin);
+        self.grid.sort(&self.p.pos, cell, &self.images);
         let order = core::mem::take(&mut self.grid.order);
         if self.plan.models.tangential {
             self.gather_springs(&order);
@@ -83,6 +83,7 @@ impl World {
             &p.id,
             flagged.then_some(&p.flags[..]),
             skin,
+            &self.images,
         );
         self.special = false;
         // Wall candidates: a particle farther than a skin from a wall cannot reach it
@@ -161,7 +162,11 @@ impl World {
         let n = p.id.len();
         let (ids, flags, sps) = (&p.id[..n], &p.flags[..n], &p.species[..n]);
         let (moms, forces, vels) = (&mut p.mom[..n], &p.force[..n], &mut p.vel[..n]);
-        let (pos, at_build) = (&mut p.pos[..n], &p.pos_at_build[..n]);
+        let (pos, at_build) = (&mut p.pos[..n], &mut p.pos_at_build[..n]);
+        // A particle that leaves a periodic box re-enters at the other face; its place at
+        // the last build moves with it, so that the distance it has moved stays true.
+        let images = self.images;
+        let periodic = images.any();
         for k in 0..n {
             if flags[k] != 0 {
                 continue;
@@ -182,7 +187,12 @@ impl World {
             x[0] = x[0].wrapping_add(round_small(d.x));
             x[1] = x[1].wrapping_add(round_small(d.y));
             x[2] = x[2].wrapping_add(round_small(d.z));
-            let b = &at_build[k];
+            let b = &mut at_build[k];
+            if periodic {
+                let s = images.wrap_step(x);
+                b[0] = b[0].wrapping_add(s[0]);
+                b[1] = b[1].wrapping_add(s[1]);
+            }
             let m = DVec3::new(
                 x[0].wrapping_sub(b[0]) as f64,
                 x[1].wrapping_sub(b[1]) as f64,

@@ -1215,6 +1215,7 @@ impl Scene {
             impact_velocity: impact,
             skin: self.time.skin.unwrap_or(0.0),
             track_orientation: false,
+            periodic: silodem_core::Periodic::NONE,
         })
     }
 

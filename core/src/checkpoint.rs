@@ -5,7 +5,7 @@
 //! Layout (all little-endian):
 //! `magic "SILODEMK" | version u32 | config fingerprint u64 | force bits i32 | torque
 //! bits i32 | steps u64 | walls u32 |
-//! per wall: plugged u8, rotation tag u8 (bit 7: a translation follows), 3 × f64,
+//! per wall: plugged u8 (a bottom's or a plate with holes'), rotation tag u8 (bit 7: a translation follows), 3 × f64,
 //! [translation: kind u8, 7 × f64] | flags u8 (bit0 orientation, bit1
 //! springs, bit2 float sums, bit3 wall features) | particles u64 | per particle: id u32,
 //! material u16, radius f64, pos 3×i64, mom 3×i64, ang 3×i64, force 3×i64, torque 3×i64,
@@ -291,7 +291,11 @@ impl World {
         w.u64(self.steps());
         w.u32(self.walls().len() as u32);
         for wall in self.walls() {
-            let plugged = matches!(wall.shape, WallShape::Bottom(b) if b.plugged);
+            let plugged = match &wall.shape {
+                WallShape::Bottom(b) => b.plugged,
+                WallShape::HolePlate(p) => p.plugged,
+                _ => false,
+            };
             w.u8(plugged as u8);
             let (tag, a, b, c) = match wall.rotation {
                 None => (0, 0.0, 0.0, 0.0),
@@ -429,12 +433,15 @@ impl World {
                 }),
                 t => return Err(invalid(alloc::format!("wall {wi} rotation tag {t}"))),
             };
-            if let WallShape::Bottom(bp) = &mut world.walls_mut()[wi].shape {
-                bp.plugged = plugged != 0;
-            } else if plugged != 0 {
-                return Err(invalid(alloc::format!(
-                    "wall {wi} is not a bottom but is plugged"
-                )));
+            match &mut world.walls_mut()[wi].shape {
+                WallShape::Bottom(bp) => bp.plugged = plugged != 0,
+                WallShape::HolePlate(hp) => hp.plugged = plugged != 0,
+                _ if plugged != 0 => {
+                    return Err(invalid(alloc::format!(
+                        "wall {wi} is neither a bottom nor a plate with holes but is plugged"
+                    )))
+                }
+                _ => {}
             }
             world
                 .set_wall_rotation(wi, rotation)

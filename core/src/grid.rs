@@ -144,17 +144,30 @@ impl NeighbourList {
         skin: f64,
         images: &Images,
     ) {
-        match flags {
-            None => self.build_pairs_where(pos, radius, ids, skin, images, |_, _| true),
-            Some(f) => self.build_pairs_where(pos, radius, ids, skin, images, |a, b| {
-                pair_computed(f[a], f[b])
-            }),
+        // A scene without a periodic box compiles no image into the loops.
+        match (flags, images.any()) {
+            (None, false) => {
+                self.build_pairs_where::<false>(pos, radius, ids, skin, images, |_, _| true)
+            }
+            (None, true) => {
+                self.build_pairs_where::<true>(pos, radius, ids, skin, images, |_, _| true)
+            }
+            (Some(f), false) => {
+                self.build_pairs_where::<false>(pos, radius, ids, skin, images, |a, b| {
+                    pair_computed(f[a], f[b])
+                })
+            }
+            (Some(f), true) => {
+                self.build_pairs_where::<true>(pos, radius, ids, skin, images, |a, b| {
+                    pair_computed(f[a], f[b])
+                })
+            }
         }
     }
 
     /// [`NeighbourList::build_pairs`] keeping the pairs within reach that `keep` accepts.
     #[inline(always)]
-    fn build_pairs_where(
+    fn build_pairs_where<const PERIODIC: bool>(
         &mut self,
         pos: &[[i64; 3]],
         radius: &[f64],
@@ -176,7 +189,15 @@ impl NeighbourList {
         let periodic = self.periodic;
         let reach = |a: usize, b: usize| {
             let r = radius[a] + radius[b] + skin;
-            let d = images.delta(&pos[a], &pos[b]);
+            let d = if PERIODIC {
+                images.delta(&pos[a], &pos[b])
+            } else {
+                [
+                    pos[a][0].wrapping_sub(pos[b][0]),
+                    pos[a][1].wrapping_sub(pos[b][1]),
+                    pos[a][2].wrapping_sub(pos[b][2]),
+                ]
+            };
             let dx = d[0] as f64 * POS_UNIT;
             let dy = d[1] as f64 * POS_UNIT;
             let dz = d[2] as f64 * POS_UNIT;
@@ -185,7 +206,7 @@ impl NeighbourList {
         // A neighbour cell's index along an axis, wrapped round where the box repeats;
         // None outside the grid.
         let along = |a: usize, c: i64| {
-            if periodic[a] {
+            if PERIODIC && periodic[a] {
                 Some(c.rem_euclid(dims[a]))
             } else if c < 0 || c >= dims[a] {
                 None

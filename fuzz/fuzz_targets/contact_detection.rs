@@ -1,6 +1,7 @@
 //! Contact detection: the cell grid + Verlet list finds exactly the contacts an O(N²)
 //! search finds, for arbitrary configurations (mixed radii, shared centres, cell
-//! boundaries, far from the origin), also after a few steps of fast motion.
+//! boundaries, far from the origin, a box periodic along x, y, both or neither: the
+//! nearest image of every pair), also after a few steps of fast motion.
 #![no_main]
 
 mod common;
@@ -10,14 +11,15 @@ use glam::DVec3;
 use libfuzzer_sys::fuzz_target;
 use silodem::validate::paper_config;
 use silodem_core::world::pair_overlap;
-use silodem_core::{ParticleInit, Plan, World};
+use silodem_core::{ParticleInit, Period, Periodic, Plan, World};
 use std::collections::BTreeSet;
 
 fn contacts(w: &World, brute: bool) -> BTreeSet<(u32, u32)> {
     let p = w.particles();
     let mut out = BTreeSet::new();
     let mut add = |a: usize, b: usize| {
-        if pair_overlap(&p.pos[a], &p.pos[b], p.radius[a], p.radius[b]).is_some() {
+        let image = w.images().image_near(&p.pos[b], &p.pos[a]);
+        if pair_overlap(&p.pos[a], &image, p.radius[a], p.radius[b]).is_some() {
             out.insert((p.id[a].min(p.id[b]), p.id[a].max(p.id[b])));
         }
     };
@@ -38,6 +40,8 @@ fn contacts(w: &World, brute: bool) -> BTreeSet<(u32, u32)> {
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes(data);
     let offset = [0.0, 1000.0, -1500.0][b.u8() as usize % 3];
+    // Which axes repeat, the box being [0, 3 cm) there.
+    let axes = b.u8() % 4;
     let n = 2 + b.u8() as usize % 62;
     let mut parts = Vec::new();
     for k in 0..n {
@@ -57,6 +61,14 @@ fuzz_target!(|data: &[u8]| {
     }
     let mut c = paper_config(1e-7, 0.9, 0.5, vec![], 0.0, 6.0);
     c.origin = DVec3::splat(offset);
+    let period = Some(Period {
+        low: 0.0,
+        length: 0.03,
+    });
+    c.periodic = Periodic {
+        x: period.filter(|_| axes & 1 != 0),
+        y: period.filter(|_| axes & 2 != 0),
+    };
     let Ok(plan) = Plan::for_particles(c, &parts) else {
         return;
     };

@@ -123,6 +123,7 @@ fuzz_target!(|data: &[u8]| {
         },
     ];
     let slotted = HolePlate {
+        plugged: false,
         height: 0.0,
         holes: holes.clone(),
     };

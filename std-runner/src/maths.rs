@@ -42,6 +42,12 @@ pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// A length in metres as millimetres for a caption, rounded to 1 µm (0.0203 m is "20.3",
+/// not the "20.299999999999997" of 1e3 × 0.0203).
+pub fn millimetres(x: f64) -> String {
+    format!("{}", (x * 1e6).round() / 1e3)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -70,5 +76,12 @@ mod tests {
         assert_eq!(clamp(2.0, 0.0, 1.0), 1.0);
         assert_eq!(clamp(0.25, 0.0, 1.0), 0.25);
         assert!(clamp(f64::NAN, 0.0, 1.0).is_nan());
+    }
+
+    #[test]
+    fn millimetres_are_rounded_to_a_micrometre() {
+        assert_eq!(super::millimetres(0.0203), "20.3");
+        assert_eq!(super::millimetres(0.0174), "17.4");
+        assert_eq!(super::millimetres(0.06), "60");
     }
 }

@@ -49,6 +49,18 @@ impl Rng {
     }
 }
 
+/// The centre of a sphere drawn uniformly over the rectangle |x| < half[0], |y| < half[1]
+/// (the half-extents its centre may reach) from the counters k, k + 1, k + 2 of (seed,
+/// id), at height `z(w)`.
+pub fn box_point(seed: u64, id: u64, k: u64, half: [f64; 2], z: impl Fn(f64) -> f64) -> DVec3 {
+    let (u, v, w) = (
+        counter_uniform(seed, id, k),
+        counter_uniform(seed, id, k + 1),
+        counter_uniform(seed, id, k + 2),
+    );
+    DVec3::new(half[0] * (2.0 * u - 1.0), half[1] * (2.0 * v - 1.0), z(w))
+}
+
 /// The centre of a sphere of radius `r` drawn uniformly over the cross-section of a
 /// cylinder of radius `rc` about the z axis (clear of its wall by 0.1 % of r), from the
 /// counters k, k + 1, k + 2 of (seed, id): (u, v, w) give the radius √u, the angle 2πv,

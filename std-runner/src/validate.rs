@@ -1075,6 +1075,7 @@ pub fn slot_checks() -> Vec<Check> {
     let (r, m) = (PAPER_RADIUS, paper_mass());
     let half = 0.6 * r;
     let plate = Wall::fixed(WallShape::HolePlate(HolePlate {
+        plugged: false,
         height: 0.0,
         holes: vec![Hole::Slot {
             centre: [0.0, 0.0],

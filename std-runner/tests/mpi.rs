@@ -2,7 +2,8 @@
 //! hash and `discharge.csv` for 1, 2, 3 and 4 ranks, through a fill, the opening, a
 //! discharge through the orifice (particles removed) with a rotating bottom and
 //! particles migrating between the ranks' slabs; checkpoints cross between serial and
-//! MPI both ways; a vibrating bottom and a turning mesh keep the serial bits; SIGTERM to
+//! MPI both ways; a vibrating bottom, a turning mesh and a periodic slot bin keep the
+//! serial bits; SIGTERM to
 //! `mpirun` stops every rank cleanly; ranks that read different scenes are refused.
 //!
 //! MPI initialises once per process, so each case launches the binary under `mpirun`.
@@ -247,6 +248,15 @@ fn a_turning_mesh_on_ranks_gives_the_serial_bits() {
     );
     let scene = scene.to_str().unwrap();
     ranks_give_the_serial_bits(scene, &dir, &[2, 3], "turning mesh");
+}
+
+#[test]
+fn a_periodic_slot_bin_on_ranks_gives_the_serial_bits() {
+    // Slabs along z, the box along y: pairs across the periodic faces on every rank.
+    let dir = scratch("bin");
+    let scene = common::short_slot_bin(&dir);
+    let scene = scene.to_str().unwrap();
+    ranks_give_the_serial_bits(scene, &dir, &[2, 4], "periodic slot bin");
 }
 
 #[test]

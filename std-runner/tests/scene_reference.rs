@@ -48,6 +48,10 @@ orifice_diameter = 0.0174
 orifice_offset = [0.005, 0.0]
 wall_material = 0
 walls = "meshes"
+shape = "bin"
+width = 0.06
+depth = 0.024
+periodic_depth = true
 
 [rotation]
 frequency = 1.0

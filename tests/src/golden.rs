@@ -116,6 +116,7 @@ pub fn periodic_parts(slot: bool) -> (Config, Vec<ParticleInit>) {
     let particles = random_gas(100, 0.8 * PAPER_RADIUS, PAPER_RADIUS, side, 2.0, 33);
     let floor = if slot {
         WallShape::HolePlate(HolePlate {
+            plugged: false,
             height: 0.0,
             holes: vec![Hole::Slot {
                 centre: [0.5 * side, 0.5 * side],

@@ -1,7 +1,9 @@
 //! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end), on
 //! the default scene (past the opening, into the discharge with the bottom turning) and
 //! on a mesh hopper (the tiny preset in a 45° cone given as an STL mesh, hopper and
-//! bottom turning at 1 Hz from the opening, to its end) must give, on an aarch64 Linux emulated by `qemu-aarch64`, the same `state_hash` and
+//! bottom turning at 1 Hz from the opening, to its end) and on the periodic slot bin
+//! (`examples/slot-bin.toml`, past the opening into the discharge) must give, on an
+//! aarch64 Linux emulated by `qemu-aarch64`, the same `state_hash` and
 //! `run_hash`, the same `summary.json` (every field but the wall-clock ones), and
 //! byte-identical `discharge.csv` and checkpoint (the kernel's bytes and the runner
 //! state, wall time masked) as on the host.
@@ -22,7 +24,7 @@
 //! installs them (Debian `qemu-user`, `gcc-aarch64-linux-gnu`, `libc6-dev-arm64-cross`;
 //! `rustup target add aarch64-unknown-linux-gnu`) so that in CI it really runs.
 //!
-//! It builds `silodem` for aarch64 and emulates three runs (about 9 min in all on 2 cores),
+//! It builds `silodem` for aarch64 and emulates four runs (about 10 min in all on 2 cores),
 //! so it is `#[ignore]`d in the README's quick `cargo test --workspace`; `.ci/run` runs it
 //! with `-- --ignored` (by hand: `cargo test -p silodem-tests --test cross_platform_run --
 //! --ignored`).
@@ -42,6 +44,9 @@ const SYSROOT: &str = "/usr/aarch64-linux-gnu";
 /// The default scene's steps: its bed opens at 0.34 s (17 000 steps of 2e-5 s); 5 000
 /// steps of discharge follow.
 const DEFAULT_STEPS: u64 = 27_000;
+/// The slot bin's steps: its bed opens at 0.31 s (15 500 steps of 2e-5 s); 9 500 steps
+/// of discharge follow.
+const BIN_STEPS: u64 = 25_000;
 
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -208,10 +213,13 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     let hopper_dir = out_dir("mesh-hopper-scene");
     let hopper = mesh_hopper_scene(&hopper_dir);
     let hopper = hopper.to_str().expect("a UTF-8 temporary path");
+    let slot_bin = workspace().join("examples/slot-bin.toml");
+    let slot_bin = slot_bin.to_str().expect("a UTF-8 path");
     for (label, scene, steps) in [
         ("tiny", "tiny", None),
         ("default", "default", Some(DEFAULT_STEPS)),
         ("mesh-hopper", hopper, None),
+        ("slot-bin", slot_bin, Some(BIN_STEPS)),
     ] {
         let (host, arm) = (
             out_dir(&format!("{label}-x86_64")),

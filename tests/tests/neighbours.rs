@@ -1,20 +1,30 @@
 //! The neighbour search never misses a contact: the grid + Verlet list finds exactly
 //! the contacting pairs an O(N²) search finds, for mixed radii, particles on cell
-//! boundaries and scenes far from the origin — also after fast motion.
+//! boundaries and scenes far from the origin, in a box periodic along x, y or both or
+//! in none (the nearest image of every pair) — also after fast motion.
 
 use glam::DVec3;
 use proptest::prelude::*;
 use silodem::validate::{paper_config, PAPER_RADIUS};
 use silodem_core::world::pair_overlap;
-use silodem_core::{ParticleInit, Plan, World};
+use silodem_core::{ParticleInit, Period, Periodic, Plan, World};
 use std::collections::BTreeSet;
+
+/// Whether the particles at storage indices a and b overlap: the kernel's own test
+/// (`pair_overlap`) on the nearest image of their separation (the plain one where
+/// nothing repeats).
+fn touch(w: &World, a: usize, b: usize) -> bool {
+    let p = w.particles();
+    let image = w.images().image_near(&p.pos[b], &p.pos[a]);
+    pair_overlap(&p.pos[a], &image, p.radius[a], p.radius[b]).is_some()
+}
 
 fn contacts_grid(w: &World) -> BTreeSet<(u32, u32)> {
     let p = w.particles();
     let mut out = BTreeSet::new();
     for &[a, b] in w.candidate_pairs() {
         let (a, b) = (a as usize, b as usize);
-        if pair_overlap(&p.pos[a], &p.pos[b], p.radius[a], p.radius[b]).is_some() {
+        if touch(w, a, b) {
             out.insert((p.id[a].min(p.id[b]), p.id[a].max(p.id[b])));
         }
     }
@@ -26,7 +36,7 @@ fn contacts_brute(w: &World) -> BTreeSet<(u32, u32)> {
     let mut out = BTreeSet::new();
     for a in 0..w.len() {
         for b in a + 1..w.len() {
-            if pair_overlap(&p.pos[a], &p.pos[b], p.radius[a], p.radius[b]).is_some() {
+            if touch(w, a, b) {
                 out.insert((p.id[a].min(p.id[b]), p.id[a].max(p.id[b])));
             }
         }
@@ -34,8 +44,9 @@ fn contacts_brute(w: &World) -> BTreeSet<(u32, u32)> {
     out
 }
 
-/// (radius, position, velocity) per particle; a shift of the whole scene; snap to cells.
-type Scene = (Vec<(f64, [f64; 3], [f64; 3])>, f64, bool);
+/// (radius, position, velocity) per particle; a shift of the whole scene; snap to cells;
+/// which axes repeat (0: none, 1: x, 2: y, 3: both), the box being [0, 3 cm) there.
+type Scene = (Vec<(f64, [f64; 3], [f64; 3])>, f64, bool, u8);
 
 fn scene() -> impl Strategy<Value = Scene> {
     let r = PAPER_RADIUS;
@@ -48,13 +59,14 @@ fn scene() -> impl Strategy<Value = Scene> {
         prop::collection::vec(particle, 2..120),
         prop_oneof![Just(0.0), Just(1000.0), Just(-1500.0)],
         any::<bool>(),
+        0u8..4,
     )
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     #[test]
-    fn grid_finds_exactly_the_brute_force_contacts((parts, offset, snap) in scene()) {
+    fn grid_finds_exactly_the_brute_force_contacts((parts, offset, snap, axes) in scene()) {
         let r_max = PAPER_RADIUS;
         let cell = 2.0 * r_max + 0.4 * 0.3 * PAPER_RADIUS;
         let particles: Vec<ParticleInit> = parts
@@ -74,6 +86,11 @@ proptest! {
             .collect();
         let mut c = paper_config(1e-7, 0.9, 0.5, vec![], 0.0, 6.0);
         c.origin = DVec3::splat(offset);
+        let period = Some(Period { low: 0.0, length: 0.03 });
+        c.periodic = Periodic {
+            x: period.filter(|_| axes & 1 != 0),
+            y: period.filter(|_| axes & 2 != 0),
+        };
         let plan = Plan::for_particles(c, &particles).unwrap();
         let mut w = match World::new(plan, &particles) {
             Ok(w) => w,

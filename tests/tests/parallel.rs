@@ -330,6 +330,7 @@ fn a_hopper_over_a_slotted_plate_decomposes_with_the_serial_bits() {
             top_radius: top,
         })),
         Wall::fixed(WallShape::HolePlate(HolePlate {
+            plugged: false,
             height: -0.01,
             holes: vec![
                 Hole::Slot {

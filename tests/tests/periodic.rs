@@ -224,6 +224,7 @@ fn the_plan_refuses_a_short_box_and_walls_that_do_not_repeat() {
     // both faces does.
     let slot = |length: f64| {
         Wall::fixed(WallShape::HolePlate(HolePlate {
+            plugged: false,
             height: 0.0,
             holes: vec![Hole::Slot {
                 centre: [0.5 * L, 0.0],

@@ -128,6 +128,9 @@ pub struct HolePlate {
     pub height: f64,
     /// The holes; they may not overlap.
     pub holes: Vec<Hole>,
+    /// Every hole closed (runtime state, as the bottom plate's plug: a plugged plate
+    /// touches with its whole face, feature 0 only, and reads no hole).
+    pub plugged: bool,
 }
 
 impl HolePlate {
@@ -290,6 +293,7 @@ impl Shape for HolePlate {
     /// runs along it (to 1e-12 in direction) and past both ends of `span`: a sphere in
     /// the box then meets only the face and the slots' long edges.
     fn repeats_along(&self, axis: usize, (lo, hi): (f64, f64)) -> bool {
+        // Whether plugged or not (the plug is taken out during a run).
         self.holes.iter().all(|h| match h.slot() {
             Some((hu, _, c, s)) => {
                 let (along, across) = if axis == 0 { (c, s) } else { (s, c) };
@@ -341,6 +345,8 @@ impl Shape for HolePlate {
         if !((rel.z - self.height).abs() < reach) {
             return;
         }
+        // The slots' edges whether plugged or not (they touch nothing while plugged), so
+        // that taking the plug out leaves the candidates valid.
         feature(0);
         let rho = sqrt(rel.x * rel.x + rel.y * rel.y);
         for (h, hole) in self.holes.iter().enumerate() {
@@ -362,6 +368,9 @@ impl Shape for HolePlate {
         let dz = rel.z - self.height;
         if !(dz.abs() < r) {
             return None;
+        }
+        if self.plugged {
+            return (feature == 0).then(|| face(dz, r));
         }
         let (x, y) = Self::unturn(rel.x, rel.y, frame);
         if feature == 0 {
@@ -434,6 +443,7 @@ mod tests {
 
     fn slot_plate() -> HolePlate {
         HolePlate {
+            plugged: false,
             height: 0.0,
             holes: vec![
                 Hole::Slot {
@@ -477,6 +487,26 @@ mod tests {
         // The two normals mirror each other about y; together they push straight up.
         let up = c[0].1.normal + c[1].1.normal;
         assert!(up.x.abs() < 1e-15 && up.y.abs() < 1e-15 && up.z > 0.0);
+    }
+
+    #[test]
+    fn a_plugged_plate_is_its_whole_face() {
+        let mut p = slot_plate();
+        p.plugged = true;
+        let r = 0.005;
+        // Over the slot and over the circle: the face alone, with the plane's overlap.
+        for x in [DVec3::new(0.0, 0.0, 0.002), DVec3::new(0.05, 0.0, 0.002)] {
+            let c = contacts(&p, x, r, &Kinematics::REST);
+            assert_eq!(c.len(), 1, "{x}");
+            assert_eq!(c[0].0, 0);
+            assert_eq!(c[0].1.normal, DVec3::Z);
+            assert_eq!(c[0].1.overlap, r - 0.002);
+        }
+        p.plugged = false;
+        assert_eq!(
+            contacts(&p, DVec3::new(0.0, 0.0, 0.002), r, &Kinematics::REST).len(),
+            2
+        );
     }
 
     #[test]
@@ -573,6 +603,7 @@ mod tests {
         );
         // Slots far apart along a diagonal do not overlap, though their boxes would.
         let p = HolePlate {
+            plugged: false,
             height: 0.0,
             holes: vec![
                 Hole::Slot {
@@ -595,6 +626,7 @@ mod tests {
     #[test]
     fn a_plate_with_only_circular_holes_has_one_feature() {
         let p = HolePlate {
+            plugged: false,
             height: 0.0,
             holes: vec![Hole::Circle {
                 centre: [0.0, 0.0],

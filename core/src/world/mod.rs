@@ -535,11 +535,15 @@ impl World {
     pub fn walls(&self) -> &[Wall] {
         &self.walls
     }
-    /// Close or open the plug of every bottom wall.
+    /// Close or open the plug of every bottom wall and plate with holes.
     pub fn set_plugged(&mut self, plugged: bool) {
         for w in &mut self.walls {
-            if let crate::walls::WallShape::Bottom(b) = &mut w.shape {
-                b.plugged = plugged;
+            match &mut w.shape {
+                crate::walls::WallShape::Bottom(b) => b.plugged = plugged,
+                // Its candidates do not depend on the plug (`HolePlate::near`), so the
+                // lists stay valid: a domain rebuilds only when all do.
+                crate::walls::WallShape::HolePlate(p) => p.plugged = plugged,
+                _ => {}
             }
         }
     }

@@ -7,6 +7,7 @@ use super::{add3, rel_metres, to_f64_3, World};
 use crate::error::StepError;
 use crate::fixed::{round_small, sqrt, POS_SCALE, STEP_LIMIT};
 use crate::grid::{apply_swaps, permutation_swaps};
+use crate::periodic::Images;
 use crate::walls::Kinematics;
 use glam::{DQuat, DVec3};
 
@@ -152,54 +153,32 @@ impl World {
         let drift_scale = dt * POS_SCALE; // lattice steps per (m/s)
         let half_skin = 0.5 * self.plan.skin * (1.0 - 1e-9) * POS_SCALE;
         let half_skin2 = half_skin * half_skin;
-        let mut moved = self.walls_moved();
-        // The lowest id of the particles that fail, so that the error does not depend on
-        // storage order or on the domain a particle is in.
-        let mut runaway: Option<u32> = None;
+        let walls_moved = self.walls_moved();
         let species = &self.species[..];
         let p = &mut self.p;
         // Every slice cut to one length, so that one check of k covers all of them.
         let n = p.id.len();
-        let (ids, flags, sps) = (&p.id[..n], &p.flags[..n], &p.species[..n]);
-        let (moms, forces, vels) = (&mut p.mom[..n], &p.force[..n], &mut p.vel[..n]);
-        let (pos, at_build) = (&mut p.pos[..n], &mut p.pos_at_build[..n]);
-        // A particle that leaves a periodic box re-enters at the other face; its place at
-        // the last build moves with it, so that the distance it has moved stays true.
+        let drift = Drift {
+            ids: &p.id[..n],
+            flags: &p.flags[..n],
+            sps: &p.species[..n],
+            species,
+            moms: &mut p.mom[..n],
+            forces: &p.force[..n],
+            vels: &mut p.vel[..n],
+            pos: &mut p.pos[..n],
+            at_build: &mut p.pos_at_build[..n],
+            drift_scale,
+            half_skin2,
+        };
+        // A scene without a periodic box compiles no wrap into the loop.
         let images = self.images;
-        let periodic = images.any();
-        for k in 0..n {
-            if flags[k] != 0 {
-                continue;
-            }
-            let sp = &species[sps[k] as usize];
-            let mom = &mut moms[k];
-            let kicked = half_kick(mom, &forces[k], sp);
-            let v = to_f64_3(mom, sp.vel_per_mom);
-            vels[k] = v;
-            let d = v * drift_scale;
-            let in_step =
-                d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT;
-            if !(kicked && in_step) {
-                runaway = Some(lowest(runaway, ids[k]));
-                continue;
-            }
-            let x = &mut pos[k];
-            x[0] = x[0].wrapping_add(round_small(d.x));
-            x[1] = x[1].wrapping_add(round_small(d.y));
-            x[2] = x[2].wrapping_add(round_small(d.z));
-            let b = &mut at_build[k];
-            if periodic {
-                let s = images.wrap_step(x);
-                b[0] = b[0].wrapping_add(s[0]);
-                b[1] = b[1].wrapping_add(s[1]);
-            }
-            let m = DVec3::new(
-                x[0].wrapping_sub(b[0]) as f64,
-                x[1].wrapping_sub(b[1]) as f64,
-                x[2].wrapping_sub(b[2]) as f64,
-            );
-            moved |= m.dot(m) >= half_skin2;
-        }
+        let (moved, runaway) = if images.any() {
+            drift.run::<true>(&images)
+        } else {
+            drift.run::<false>(&images)
+        };
+        let moved = moved | walls_moved;
         if let Some(id) = runaway {
             return Err(StepError::RunawayParticle { id });
         }
@@ -273,6 +252,77 @@ impl World {
             self.step()?;
         }
         Ok(())
+    }
+}
+
+/// What phase 1's loop over the particles reads and writes, every slice cut to one
+/// length.
+struct Drift<'a> {
+    ids: &'a [u32],
+    flags: &'a [u8],
+    sps: &'a [u32],
+    species: &'a [Species],
+    moms: &'a mut [[i64; 3]],
+    forces: &'a [[i64; 3]],
+    vels: &'a mut [DVec3],
+    pos: &'a mut [[i64; 3]],
+    at_build: &'a mut [[i64; 3]],
+    /// Lattice steps per (m/s) of one step.
+    drift_scale: f64,
+    /// (Half the skin)², lattice steps².
+    half_skin2: f64,
+}
+
+impl Drift<'_> {
+    /// Half kick and drift for every owned particle: whether one has moved half a skin
+    /// since the last build, and the lowest id that failed (the error then does not
+    /// depend on storage order or on the domain a particle is in). With `PERIODIC`, a
+    /// particle that leaves the box re-enters at the other face and its place at the last
+    /// build moves with it, so that the distance it has moved stays true.
+    #[inline(always)]
+    fn run<const PERIODIC: bool>(self, images: &Images) -> (bool, Option<u32>) {
+        let (ids, flags, sps, species) = (self.ids, self.flags, self.sps, self.species);
+        let n = ids.len();
+        let (moms, forces, vels) = (self.moms, &self.forces[..n], &mut self.vels[..n]);
+        let (pos, at_build) = (&mut self.pos[..n], &mut self.at_build[..n]);
+        let (flags, sps, moms) = (&flags[..n], &sps[..n], &mut moms[..n]);
+        let mut moved = false;
+        let mut runaway: Option<u32> = None;
+        for k in 0..n {
+            if flags[k] != 0 {
+                continue;
+            }
+            let sp = &species[sps[k] as usize];
+            let mom = &mut moms[k];
+            let kicked = half_kick(mom, &forces[k], sp);
+            let v = to_f64_3(mom, sp.vel_per_mom);
+            vels[k] = v;
+            let d = v * self.drift_scale;
+            let in_step =
+                d.x.abs() < STEP_LIMIT && d.y.abs() < STEP_LIMIT && d.z.abs() < STEP_LIMIT;
+            if !(kicked && in_step) {
+                runaway = Some(lowest(runaway, ids[k]));
+                continue;
+            }
+            let x = &mut pos[k];
+            x[0] = x[0].wrapping_add(round_small(d.x));
+            x[1] = x[1].wrapping_add(round_small(d.y));
+            x[2] = x[2].wrapping_add(round_small(d.z));
+            if PERIODIC {
+                let s = images.wrap_step(x);
+                let b = &mut at_build[k];
+                b[0] = b[0].wrapping_add(s[0]);
+                b[1] = b[1].wrapping_add(s[1]);
+            }
+            let b = &at_build[k];
+            let m = DVec3::new(
+                x[0].wrapping_sub(b[0]) as f64,
+                x[1].wrapping_sub(b[1]) as f64,
+                x[2].wrapping_sub(b[2]) as f64,
+            );
+            moved |= m.dot(m) >= self.half_skin2;
+        }
+        (moved, runaway)
     }
 }
 

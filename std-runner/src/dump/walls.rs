@@ -394,6 +394,7 @@ mod tests {
             );
         }
         let plate = HolePlate {
+            plugged: false,
             height: 0.0,
             holes: vec![silodem_core::Hole::Slot {
                 centre: [0.02, 0.0],

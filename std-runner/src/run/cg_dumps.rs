@@ -121,7 +121,7 @@ pub fn from_dumps(
     let mut spec = overrides.apply(scene.cg.clone().unwrap_or_default());
     let asked = spec.contact_stress;
     spec.contact_stress = false;
-    spec.check_ranges(scene.silo.radius)
+    spec.check_ranges(scene.silo.half_width())
         .map_err(CgError::from)?;
     let mut sampler = scene.cg_sampler(&spec)?;
     let summary_path = dir.join("summary.json");

@@ -3,7 +3,7 @@
 //! does (plug out, rotation on, the bed top kept for recycling).
 
 use super::{FillOutcome, MassSample, PendingOpening, Phase, Run, RunError};
-use crate::rng::{counter_uniform, cylinder_point};
+use crate::rng::counter_uniform;
 use crate::scene::{Scene, SceneError};
 use glam::DVec3;
 use silodem_core::walls::Kinematics;
@@ -17,7 +17,9 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
     let p = &scene.particles;
     let (r_lo, r_hi) = scene.radius_range()?;
     let height = scene.fill_height()?;
-    let rc = scene.silo.radius;
+    let rc = scene.silo.half_width();
+    // In a periodic bin, the images across its depth too.
+    let images = scene.silo.images_y();
     let cell = 2.0 * r_hi;
     let key = |x: DVec3| {
         (
@@ -49,27 +51,32 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
         let r = r_lo + (r_hi - r_lo) * counter_uniform(scene.seed, id, 0);
         let mut placed = None;
         for attempt in 0..10_000u64 {
-            let x = cylinder_point(scene.seed, id, 1 + 3 * attempt, rc, r, |w| {
-                if base == 0.0 {
-                    r * 1.001 + (height - 2.0 * r) * w
-                } else {
-                    base + r * 1.001 + (height - base - 2.0 * r) * w
-                }
-            });
+            let x = scene
+                .silo
+                .insertion_point(scene.seed, id, 1 + 3 * attempt, r, |w| {
+                    if base == 0.0 {
+                        r * 1.001 + (height - 2.0 * r) * w
+                    } else {
+                        base + r * 1.001 + (height - base - 2.0 * r) * w
+                    }
+                });
             if on_obstacle(x, r * 1.001) {
                 continue;
             }
-            let (cx, cy, cz) = key(x);
             let mut free = true;
-            'near: for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        if let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
-                            for &j in list {
-                                let q = &out[j];
-                                if (q.position - x).length() < q.radius + r {
-                                    free = false;
-                                    break 'near;
+            'near: for &shift in &images {
+                let x = x + DVec3::new(0.0, shift, 0.0);
+                let (cx, cy, cz) = key(x);
+                for dx in -1..=1 {
+                    for dy in -1..=1 {
+                        for dz in -1..=1 {
+                            if let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
+                                for &j in list {
+                                    let q = &out[j];
+                                    if (q.position - x).length() < q.radius + r {
+                                        free = false;
+                                        break 'near;
+                                    }
                                 }
                             }
                         }
@@ -83,7 +90,7 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
         }
         let Some(x) = placed else {
             return Err(SceneError::unlocated(format!(
-                "could not insert particle {id} of {} without overlap in a silo of radius {rc} m up to {height:.4} m: \
+                "could not insert particle {id} of {} without overlap in a silo of half width {rc} m up to {height:.4} m: \
                  raise silo.height or lower particles.count",
                 p.count
             )));

@@ -538,9 +538,13 @@ impl Run {
         }
         let mut bytes = read(&path)?;
         let mut as_bed = plan.config.clone();
-        if let silodem_core::WallShape::Bottom(b) = &mut as_bed.walls[fill.bottom_wall()].shape {
-            b.orifice_diameter = fill.silo.orifice_diameter;
-            b.orifice_offset = fill.silo.orifice_offset;
+        match &mut as_bed.walls[fill.bottom_wall()].shape {
+            silodem_core::WallShape::Bottom(b) => {
+                b.orifice_diameter = fill.silo.orifice_diameter;
+                b.orifice_offset = fill.silo.orifice_offset;
+            }
+            silodem_core::WallShape::HolePlate(p) => *p = fill.silo.bin_bottom(p.plugged),
+            _ => {}
         }
         // Image layout: magic (8 bytes), version (4), config fingerprint (8), ..., checksum (8).
         use silodem_core::checkpoint::{checksum, config_fingerprint};

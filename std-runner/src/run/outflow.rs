@@ -4,7 +4,6 @@
 
 use super::{MassSample, Phase, Run, RunError};
 use crate::flow::{measure, Exit, FlowRate};
-use crate::rng::cylinder_point;
 use silodem_core::world::Removed;
 use silodem_core::ParticleInit;
 
@@ -126,20 +125,27 @@ impl Run {
             near.sort_unstable_by_key(|e| e.0);
             (top, near, cell)
         };
-        let rc = self.scene.silo.radius;
         let n = self.state.recycled;
+        // In a periodic bin, the images across its depth too.
+        let images = self.scene.silo.images_y();
         for attempt in 0..1000u64 {
             let k = 1_000_000 + 3 * (attempt + 1000 * n);
-            let x = cylinder_point(self.scene.seed, id as u64, k, rc, radius, |w| {
-                top + radius * (1.0 + 4.0 * w)
-            });
-            let (cx, cy) = cell_of(x, cell);
-            let free = (cx - 1..=cx + 1).all(|i| {
-                let from = near.partition_point(|e| e.0 < (i, cy - 1));
-                let to = near.partition_point(|e| e.0 <= (i, cy + 1));
-                near[from..to]
-                    .iter()
-                    .all(|&(_, p, rj)| (p - x).length() >= rj + radius)
+            let x = self
+                .scene
+                .silo
+                .insertion_point(self.scene.seed, id as u64, k, radius, |w| {
+                    top + radius * (1.0 + 4.0 * w)
+                });
+            let free = images.iter().all(|&shift| {
+                let x = x + glam::DVec3::new(0.0, shift, 0.0);
+                let (cx, cy) = cell_of(x, cell);
+                (cx - 1..=cx + 1).all(|i| {
+                    let from = near.partition_point(|e| e.0 < (i, cy - 1));
+                    let to = near.partition_point(|e| e.0 <= (i, cy + 1));
+                    near[from..to]
+                        .iter()
+                        .all(|&(_, p, rj)| (p - x).length() >= rj + radius)
+                })
             });
             if free {
                 let init = ParticleInit {
@@ -169,22 +175,32 @@ impl Run {
 
     /// Whether particles sit over the orifice (an arch), as opposed to a silo that has
     /// drained down to its dead zones: some centre within D/2 + r of the orifice axis
-    /// and less than three diameters above the bottom.
+    /// (of a bin's slot: its mid-plane across x) and less than three diameters above the
+    /// bottom.
     pub fn particles_over_orifice(&self) -> bool {
         let world = self.engine.snapshot();
         let w = self.scene.bottom_wall();
         let frame = world.wall_frames()[w];
-        let silodem_core::WallShape::Bottom(bottom) = world.walls()[w].shape else {
-            unreachable!("Scene::bottom_wall is the bottom plate (tested in scene)");
+        // How far across the opening's axis a centre is (horizontally).
+        let across: Box<dyn Fn(glam::DVec3) -> f64> = match &world.walls()[w].shape {
+            silodem_core::WallShape::Bottom(bottom) => {
+                let [cx, cy] = bottom.orifice_centre(&frame);
+                Box::new(move |x| {
+                    let (dx, dy) = (x.x - cx, x.y - cy);
+                    (dx * dx + dy * dy).sqrt()
+                })
+            }
+            silodem_core::WallShape::HolePlate(plate) => {
+                let [cx, _] = plate.hole_centre(0, &frame);
+                Box::new(move |x| (x.x - cx).abs())
+            }
+            _ => unreachable!("Scene::bottom_wall is the bottom plate (tested in scene)"),
         };
-        let [cx, cy] = bottom.orifice_centre(&frame);
-        let centre = (cx, cy);
         let half = 0.5 * self.scene.silo.orifice_diameter;
         (0..world.len()).any(|k| {
             let x = world.relative_position(k);
             let r = world.particles().radius[k];
-            let (dx, dy) = (x.x - centre.0, x.y - centre.1);
-            (dx * dx + dy * dy).sqrt() < half + r && x.z > -r && x.z < 6.0 * r
+            across(x) < half + r && x.z > -r && x.z < 6.0 * r
         })
     }
 

@@ -76,9 +76,21 @@ fn describe_scene(s: &mut String, scene: &Scene, n: usize, plan: &Plan) {
         "particles: {n}, radius {:.4e}..{:.4e} m, material {}\n",
         r_lo, r_hi, scene.particles.material
     ));
+    let size = match scene.silo.shape {
+        crate::scene::SiloShape::Cylinder => format!("R_c = {} m", scene.silo.radius),
+        crate::scene::SiloShape::Bin => format!(
+            "bin W = {} m × depth {} m{}, slot",
+            scene.silo.width,
+            scene.silo.depth,
+            if scene.silo.periodic_depth {
+                " (periodic along y)"
+            } else {
+                ""
+            }
+        ),
+    };
     s.push_str(&format!(
-        "silo: R_c = {} m, h = {} m, D = {} m ({:.2} d), rotation f = {} Hz{}\n",
-        scene.silo.radius,
+        "silo: {size}, h = {} m, D = {} m ({:.2} d), rotation f = {} Hz{}\n",
         scene.silo.height,
         scene.silo.orifice_diameter,
         scene.silo.orifice_diameter / (2.0 * r_hi),
@@ -159,7 +171,15 @@ fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
                 c.top_height,
                 c.half_angle_degrees()
             ),
-            WallShape::HolePlate(p) => format!("plate with {} holes", p.holes.len()),
+            WallShape::HolePlate(p) => format!(
+                "plate with {} holes{}",
+                p.holes.len(),
+                if p.plugged {
+                    " (plugged until the opening)"
+                } else {
+                    ""
+                }
+            ),
             WallShape::Mesh(m) => format!(
                 "mesh, {} triangles, {} vertices",
                 m.len(),

@@ -77,7 +77,7 @@ pub fn discharge_plot(dir: &Path, data: &DischargePlot) -> Result<(), RunError> 
     let title = format!(
         "{}: D = {} mm, f = {} Hz, N = {}",
         data.scene.name,
-        data.scene.silo.orifice_diameter * 1e3,
+        crate::maths::millimetres(data.scene.silo.orifice_diameter),
         data.scene.rotation.frequency,
         summary.particles
     );

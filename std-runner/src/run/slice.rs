@@ -56,6 +56,12 @@ pub fn capture(engine: &Engine, orifice_diameter: f64, bottom: usize) -> Frame {
                 b.plugged,
             )
         }
+        // A bin's slot, which the plane y = 0 crosses along its width.
+        silodem_core::WallShape::HolePlate(ref p) => {
+            let [cx, _] = p.hole_centre(0, &frame);
+            let half = 0.5 * orifice_diameter;
+            (Some((cx - half, cx + half)), p.plugged)
+        }
         _ => (None, false),
     };
     Frame {
@@ -104,10 +110,10 @@ impl View {
             caption: format!(
                 "{}: D = {} mm, f = {} Hz",
                 scene.name,
-                1e3 * d,
+                crate::maths::millimetres(d),
                 scene.rotation.frequency
             ),
-            silo_radius: scene.silo.radius,
+            silo_radius: scene.silo.half_width(),
             orifice_diameter: d,
             bottom_wall: scene.bottom_wall(),
             removal_depth: depth,

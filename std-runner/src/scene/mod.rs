@@ -163,7 +163,8 @@ pub enum ContactSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SiloSpec {
-    /// Inner radius R_c, m.
+    /// Inner radius R_c, m (a cylinder's; absent for a bin).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub radius: f64,
     /// Height h, m (insertion goes up to here, higher if the particles need it).
     pub height: f64,
@@ -179,6 +180,128 @@ pub struct SiloSpec {
     /// the scene's `[[meshes]]` (the plate is then only the plug of the orifice).
     #[serde(default, skip_serializing_if = "SiloWalls::is_analytic")]
     pub walls: SiloWalls,
+    /// The silo's shape: a cylinder (the default) or a rectangular bin.
+    #[serde(default, skip_serializing_if = "SiloShape::is_cylinder")]
+    pub shape: SiloShape,
+    /// A bin's width along x, m (its orifice is a slot `orifice_diameter` wide across x
+    /// that runs the whole depth).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub width: f64,
+    /// A bin's depth along y, m.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub depth: f64,
+    /// A bin that repeats along y (periodic boundaries across its depth, no walls there):
+    /// a slice of a bin that is long in y.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub periodic_depth: bool,
+}
+
+/// `silo.shape`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SiloShape {
+    /// A cylinder of radius R_c about z with a circular orifice in its bottom.
+    #[default]
+    Cylinder,
+    /// A rectangular bin, width × depth, centred on z, with walls across x (and across y
+    /// unless `periodic_depth`) and a slot along y in its bottom.
+    Bin,
+}
+
+impl SiloShape {
+    fn is_cylinder(&self) -> bool {
+        *self == SiloShape::Cylinder
+    }
+}
+
+impl SiloSpec {
+    /// Half the silo's width across x, m: a cylinder's radius, half a bin's width (the
+    /// lateral size that pictures, grids and plots span).
+    pub fn half_width(&self) -> f64 {
+        match self.shape {
+            SiloShape::Cylinder => self.radius,
+            SiloShape::Bin => 0.5 * self.width,
+        }
+    }
+
+    /// A bin's bottom: the plate at z = 0 with its slot (centred at `orifice_offset[0]`
+    /// across x, along y three depths long, so past both faces of a periodic box),
+    /// plugged or not.
+    pub fn bin_bottom(&self, plugged: bool) -> silodem_core::HolePlate {
+        silodem_core::HolePlate {
+            height: 0.0,
+            holes: vec![silodem_core::Hole::Slot {
+                centre: [self.orifice_offset[0], 0.0],
+                length: 3.0 * self.depth,
+                width: self.orifice_diameter,
+                angle: 0.5 * std::f64::consts::PI,
+            }],
+            plugged,
+        }
+    }
+
+    /// The area of the silo's cross-section that centres of spheres of radius `r` can
+    /// reach, m².
+    pub fn free_section(&self, r: f64) -> f64 {
+        match self.shape {
+            SiloShape::Cylinder => std::f64::consts::PI * (self.radius - r) * (self.radius - r),
+            SiloShape::Bin => {
+                let depth = if self.periodic_depth {
+                    self.depth
+                } else {
+                    self.depth - 2.0 * r
+                };
+                (self.width - 2.0 * r) * depth
+            }
+        }
+    }
+
+    /// The periodic box of a bin with `periodic_depth` (none otherwise).
+    pub fn periodic(&self) -> silodem_core::Periodic {
+        silodem_core::Periodic {
+            x: None,
+            y: (self.shape == SiloShape::Bin && self.periodic_depth).then_some(
+                silodem_core::Period {
+                    low: -0.5 * self.depth,
+                    length: self.depth,
+                },
+            ),
+        }
+    }
+
+    /// The shifts along y of the images of a sphere that insertion must keep clear of: 0,
+    /// and ±depth in a periodic bin.
+    pub fn images_y(&self) -> Vec<f64> {
+        if self.periodic().y.is_some() {
+            vec![0.0, self.depth, -self.depth]
+        } else {
+            vec![0.0]
+        }
+    }
+
+    /// A point for the centre of a sphere of radius `r`, drawn uniformly over the
+    /// silo's cross-section from the counters k, k + 1, k + 2 of (seed, id) (clear of
+    /// the walls by 0.1 % of r), at height `z(w)`.
+    pub fn insertion_point(
+        &self,
+        seed: u64,
+        id: u64,
+        k: u64,
+        r: f64,
+        z: impl Fn(f64) -> f64,
+    ) -> DVec3 {
+        match self.shape {
+            SiloShape::Cylinder => crate::rng::cylinder_point(seed, id, k, self.radius, r, z),
+            SiloShape::Bin => {
+                let half_y = if self.periodic_depth {
+                    0.5 * self.depth
+                } else {
+                    0.5 * self.depth - r * 1.001
+                };
+                crate::rng::box_point(seed, id, k, [0.5 * self.width - r * 1.001, half_y], z)
+            }
+        }
+    }
 }
 
 /// `silo.walls`: what makes the silo's cylinder and floor.
@@ -792,7 +915,14 @@ impl Scene {
         self.check_time()?;
         self.check_meshes()?;
         if let Some(cg) = &self.cg {
-            cg.check_ranges(self.silo.radius)?;
+            cg.check_ranges(self.silo.half_width())?;
+            check(
+                self.silo.shape == SiloShape::Cylinder
+                    || cg.geometry == crate::cg::Geometry::Cartesian,
+                "cg.geometry",
+                "\"axisymmetric\"",
+                "\"cartesian\" in a bin (no axis to average about)",
+            )?;
         }
         Ok(())
     }
@@ -801,16 +931,31 @@ impl Scene {
     fn check_silo(&self) -> Result<(), ConfigError> {
         let s = &self.silo;
         check(
-            s.radius.is_finite() && s.radius > 0.0,
-            "silo.radius",
-            s.radius,
-            "a finite radius > 0 m",
-        )?;
-        check(
             s.height.is_finite() && s.height > 0.0,
             "silo.height",
             s.height,
             "a finite height > 0 m",
+        )?;
+        if s.shape == SiloShape::Bin {
+            return self.check_bin();
+        }
+        for (field, given) in [
+            ("silo.width", s.width != 0.0),
+            ("silo.depth", s.depth != 0.0),
+            ("silo.periodic_depth", s.periodic_depth),
+        ] {
+            check(
+                !given,
+                field,
+                "given for a cylinder",
+                "only with silo.shape = \"bin\"",
+            )?;
+        }
+        check(
+            s.radius.is_finite() && s.radius > 0.0,
+            "silo.radius",
+            s.radius,
+            "a finite radius > 0 m",
         )?;
         check(
             s.orifice_diameter.is_finite()
@@ -825,6 +970,52 @@ impl Scene {
             "silo.walls",
             "\"meshes\" with no [[meshes]]",
             "\"analytic\", or \"meshes\" with the silo's [[meshes]] in the scene",
+        )?;
+        Ok(())
+    }
+
+    /// The ranges of a bin's `[silo]`: width, depth, the slot inside the width, and what
+    /// a bin does not have (a radius, walls of meshes, a turning bottom).
+    fn check_bin(&self) -> Result<(), ConfigError> {
+        let s = &self.silo;
+        check(
+            s.radius == 0.0,
+            "silo.radius",
+            s.radius,
+            "absent for a bin (its size is silo.width × silo.depth)",
+        )?;
+        check(
+            s.walls == SiloWalls::Analytic,
+            "silo.walls",
+            "\"meshes\"",
+            "\"analytic\" for a bin",
+        )?;
+        for (field, x) in [("silo.width", s.width), ("silo.depth", s.depth)] {
+            check(x.is_finite() && x > 0.0, field, x, "a finite length > 0 m")?;
+        }
+        check(
+            s.orifice_diameter.is_finite()
+                && s.orifice_diameter > 0.0
+                && s.orifice_diameter < s.width,
+            "silo.orifice_diameter",
+            s.orifice_diameter,
+            &format!("0 < D < silo.width = {} m (the slot's width)", s.width),
+        )?;
+        let [ox, oy] = s.orifice_offset;
+        check(
+            ox.is_finite() && ox.abs() + 0.5 * s.orifice_diameter <= 0.5 * s.width && oy == 0.0,
+            "silo.orifice_offset",
+            format!("[{ox}, {oy}]"),
+            &format!(
+                "[x, 0] with |x| + D/2 <= W/2 = {} m (the slot runs the whole depth)",
+                0.5 * s.width
+            ),
+        )?;
+        check(
+            self.rotation.frequency == 0.0,
+            "rotation.frequency",
+            self.rotation.frequency,
+            "0 for a bin (only a cylinder's bottom turns)",
         )?;
         Ok(())
     }
@@ -1148,8 +1339,24 @@ impl Scene {
         let fill_rotation = (self.rotation.during_fill && self.rotation.frequency != 0.0)
             .then(|| self.schedule_from(0.0));
         let analytic = s.walls == SiloWalls::Analytic;
+        let bin = s.shape == SiloShape::Bin;
         let mut walls = Vec::new();
-        if analytic {
+        let side = |point: [f64; 3], normal: [f64; 3]| Wall {
+            shape: WallShape::Plane(Plane { point, normal }),
+            rotation: None,
+            translation: None,
+            material: s.wall_material,
+        };
+        if bin {
+            // The bin's sides: across x, and across y where the depth does not repeat.
+            let (hx, hy) = (0.5 * s.width, 0.5 * s.depth);
+            walls.push(side([-hx, 0.0, 0.0], [1.0, 0.0, 0.0]));
+            walls.push(side([hx, 0.0, 0.0], [-1.0, 0.0, 0.0]));
+            if !s.periodic_depth {
+                walls.push(side([0.0, -hy, 0.0], [0.0, 1.0, 0.0]));
+                walls.push(side([0.0, hy, 0.0], [0.0, -1.0, 0.0]));
+            }
+        } else if analytic {
             walls.push(Wall {
                 shape: WallShape::Cylinder(Cylinder { radius: s.radius }),
                 rotation: None,
@@ -1158,13 +1365,17 @@ impl Scene {
             });
         }
         walls.extend([Wall {
-            shape: WallShape::Bottom(BottomPlate {
-                height: 0.0,
-                orifice_diameter: s.orifice_diameter,
-                orifice_offset: s.orifice_offset,
-                plugged: true,
-                plug_only: !analytic,
-            }),
+            shape: if bin {
+                WallShape::HolePlate(s.bin_bottom(true))
+            } else {
+                WallShape::Bottom(BottomPlate {
+                    height: 0.0,
+                    orifice_diameter: s.orifice_diameter,
+                    orifice_offset: s.orifice_offset,
+                    plugged: true,
+                    plug_only: !analytic,
+                })
+            },
             rotation: fill_rotation,
             translation: if self.vibration.during_fill {
                 self.vibration.translation_from(0.0)
@@ -1215,7 +1426,7 @@ impl Scene {
             impact_velocity: impact,
             skin: self.time.skin.unwrap_or(0.0),
             track_orientation: false,
-            periodic: silodem_core::Periodic::NONE,
+            periodic: s.periodic(),
         })
     }
 
@@ -1232,7 +1443,11 @@ impl Scene {
         s.name = "fill".into();
         // A plate that is only its plug is the orifice's disc during the fill, so there the
         // orifice is the fill's geometry, kept.
-        if s.silo.walls == SiloWalls::Analytic {
+        if s.silo.shape == SiloShape::Bin {
+            // The plugged plate reads no hole.
+            s.silo.orifice_diameter = 0.5 * s.silo.width;
+            s.silo.orifice_offset = [0.0, 0.0];
+        } else if s.silo.walls == SiloWalls::Analytic {
             s.silo.orifice_diameter = s.silo.radius;
             s.silo.orifice_offset = [0.0, 0.0];
         }
@@ -1286,7 +1501,7 @@ impl Scene {
         let (lo, hi) = self.radius_range()?;
         let mean_r3 = (lo + hi) * (lo * lo + hi * hi) / 4.0; // ⟨r³⟩ for r uniform in [lo, hi]
         let volume = p.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * mean_r3;
-        let area = std::f64::consts::PI * (self.silo.radius - hi) * (self.silo.radius - hi);
+        let area = self.silo.free_section(hi);
         let column = volume / (0.3 * area) + 2.0 * hi;
         // The insertion column starts at `fill.insert_from` (from the plate: as before).
         let top = if self.fill.insert_from == 0.0 {
@@ -1302,7 +1517,7 @@ impl Scene {
     pub fn cg_sampler(&self, spec: &CgSpec) -> Result<Sampler, CgError> {
         let site = Site {
             radius_range: self.radius_range()?,
-            silo_radius: self.silo.radius,
+            silo_radius: self.silo.half_width(),
             orifice_diameter: self.silo.orifice_diameter,
             silo_height: self.silo.height,
             particle_density: self
@@ -1328,9 +1543,11 @@ impl Scene {
     /// The silo's walls at the head of the kernel's wall list: the cylinder and the
     /// bottom plate, or the plate alone (only its plug) when `silo.walls = "meshes"`.
     fn silo_walls(&self) -> usize {
-        match self.silo.walls {
-            SiloWalls::Analytic => 2,
-            SiloWalls::Meshes => 1,
+        match (self.silo.shape, self.silo.walls) {
+            (SiloShape::Bin, _) if self.silo.periodic_depth => 3,
+            (SiloShape::Bin, _) => 5,
+            (SiloShape::Cylinder, SiloWalls::Analytic) => 2,
+            (SiloShape::Cylinder, SiloWalls::Meshes) => 1,
         }
     }
 
@@ -1366,6 +1583,10 @@ impl Scene {
     /// two walls are `silo.key`, then come the planes, the cones and the meshes in their order
     /// (`Scene::config`); any other field is itself.
     pub fn scene_field(&self, field: &str) -> String {
+        // The kernel's periodic box is a bin's depth.
+        if field == "periodic.y" || field.starts_with("periodic.y.") {
+            return "silo.depth".to_string();
+        }
         let Some((w, key)) = field
             .strip_prefix("walls[")
             .and_then(|rest| rest.split_once("]."))

@@ -63,7 +63,7 @@ pub fn read_runs(dir: &Path) -> Result<Vec<RunPoint>, SweepError> {
             f: scene.rotation.frequency,
             particle_d: 2.0 * r_hi,
             density: scene.materials[scene.particles.material as usize].density,
-            silo_radius: scene.silo.radius,
+            silo_radius: scene.silo.half_width(),
             seed: scene.seed,
             dir: path.clone(),
             summary,

@@ -25,6 +25,7 @@ pub fn scratch(prefix: &str, name: &str) -> PathBuf {
 
 /// The tiny preset with each `(from, to)` replaced once, in order, written as
 /// `DIR/scene.toml`. A `from` the text lacks fails the test (the preset changed).
+#[allow(dead_code)] // not every test file edits the tiny preset
 pub fn tiny_scene(dir: &Path, edits: &[(&str, &str)]) -> PathBuf {
     let mut text = silodem::scene::TINY_SCENE.to_string();
     for (from, to) in edits {
@@ -72,4 +73,23 @@ pub fn run_refused(scene: &Path, dir: &Path) -> (Option<i32>, String) {
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// `examples/slot-bin.toml` (the periodic slot bin) made short: 400 spheres, 0.3 s of
+/// discharge, a checkpoint every 0.1 s; written as `DIR/scene.toml`.
+#[allow(dead_code)] // not every test file runs the bin
+pub fn short_slot_bin(dir: &Path) -> PathBuf {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/slot-bin.toml");
+    let mut text = std::fs::read_to_string(example).unwrap();
+    for (from, to) in [
+        ("count = 800", "count = 400"),
+        ("duration = 2.0", "duration = 0.3"),
+        ("checkpoint_interval = 0.5", "checkpoint_interval = 0.1"),
+    ] {
+        assert!(text.contains(from), "the slot bin has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
 }

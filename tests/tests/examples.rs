@@ -1,6 +1,6 @@
 //! The committed examples reproduce: `results/default`, `results/default-static`,
 //! `results/cg-demo`, `results/obstacle`, `results/obstacle-mesh`, `results/hopper`,
-//! `results/default-mesh` and `results/vibrated` are rerun here with the current build, by the command their
+//! `results/default-mesh`, `results/vibrated` and `results/slot-bin` are rerun here with the current build, by the command their
 //! `README.md` names, and must give the committed `state_hash` and `run_hash`, every other
 //! committed `summary.json` value (the wall-clock ones aside), and byte-identical committed
 //! CSV files. A change of bits therefore cannot leave a stale example: regenerate the
@@ -72,6 +72,12 @@ const DEFAULT_MESH: Example = Example {
 const VIBRATED: Example = Example {
     dir: "results/vibrated",
     scene: "examples/vibrated.toml",
+    files: &["discharge.csv"],
+};
+
+const SLOT_BIN: Example = Example {
+    dir: "results/slot-bin",
+    scene: "examples/slot-bin.toml",
     files: &["discharge.csv"],
 };
 
@@ -237,6 +243,12 @@ fn results_vibrated_reproduces() {
 }
 
 /// Whether `text` names a commit: a word of 7 to 40 hex digits with a digit and a letter.
+#[test]
+#[ignore = "slow: run by .ci/run"]
+fn results_slot_bin_reproduces() {
+    reproduce(&SLOT_BIN);
+}
+
 fn names_a_commit(text: &str) -> bool {
     text.split(|c: char| !c.is_ascii_alphanumeric()).any(|w| {
         (7..=40).contains(&w.len())

@@ -5,14 +5,15 @@
 //! Layout (all little-endian):
 //! `magic "SILODEMK" | version u32 | config fingerprint u64 | force bits i32 | torque
 //! bits i32 | steps u64 | walls u32 |
-//! per wall: plugged u8 (a bottom's or a plate with holes'), rotation tag u8 (bit 7: a translation follows), 3 × f64,
-//! [translation: kind u8, 7 × f64] | flags u8 (bit0 orientation, bit1
+//! per wall: plugged u8 (bit 0: a bottom's or a plate with holes' plug; bit 1: a removal
+//! time follows), rotation tag u8 (bit 7: a translation follows), 3 × f64,
+//! [translation: kind u8, 7 × f64], [removal f64] | flags u8 (bit0 orientation, bit1
 //! springs, bit2 float sums, bit3 wall features) | particles u64 | per particle: id u32,
 //! material u16, radius f64, pos 3×i64, mom 3×i64, ang 3×i64, force 3×i64, torque 3×i64,
 //! [quat 4×f64], [springs: n u32, n × (key u32, [feature u32], ξ 3×f64), sorted by
 //! (key, feature)] | extra length u64 | extra bytes | checksum u64`. A scene without
-//! multi-feature walls writes no feature, and one without a translating wall no
-//! translation, so its images are those of earlier builds.
+//! multi-feature walls writes no feature, one without a translating wall no translation
+//! and one without a removal no removal, so its images are those of earlier builds.
 //!
 //! Version 3 (this one) came with the `i64` momenta and sums in units the plan chooses per
 //! scene ([`crate::fixed::Units`], stored so that a plan with other units is refused).
@@ -35,6 +36,9 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
 use glam::{DQuat, DVec3};
+
+/// The plugged byte's bit that says a removal time follows the wall's motion words.
+const REMOVED: u8 = 2;
 
 /// The flags byte: bit 0 orientation, bit 1 springs, bit 2 float sums, bit 3 wall
 /// features on springs (each spring then carries its feature after its key).
@@ -296,7 +300,7 @@ impl World {
                 WallShape::HolePlate(p) => p.plugged,
                 _ => false,
             };
-            w.u8(plugged as u8);
+            w.u8(plugged as u8 | if wall.removal.is_some() { REMOVED } else { 0 });
             let (tag, a, b, c) = match wall.rotation {
                 None => (0, 0.0, 0.0, 0.0),
                 Some(FrequencySchedule::Constant(f)) => (1, f, 0.0, 0.0),
@@ -317,6 +321,9 @@ impl World {
                 for x in words {
                     w.f64(x);
                 }
+            }
+            if let Some(at) = wall.removal {
+                w.f64(at);
             }
         }
         let models = self.plan().models;
@@ -418,6 +425,12 @@ impl World {
                 } else {
                     None
                 };
+            let removal = if plugged & REMOVED != 0 {
+                Some(r.f64()?)
+            } else {
+                None
+            };
+            let plugged = plugged & !REMOVED;
             let tag = tagged & !TRANSLATES;
             let rotation = match tag {
                 0 => None,
@@ -448,6 +461,9 @@ impl World {
                 .map_err(|e| invalid(alloc::format!("{e}")))?;
             world
                 .set_wall_translation(wi, translation)
+                .map_err(|e| invalid(alloc::format!("{e}")))?;
+            world
+                .set_wall_removal(wi, removal)
                 .map_err(|e| invalid(alloc::format!("{e}")))?;
         }
         let flags = r.u8()?;

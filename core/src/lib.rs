@@ -70,6 +70,6 @@ pub use periodic::{Period, Periodic};
 pub use plan::{Accumulation, Models, Plan, TimeScales};
 pub use walls::{
     BottomPlate, Cone, Cylinder, FrequencySchedule, Hole, HolePlate, Mesh, Plane, Translation,
-    Wall, WallShape,
+    Wall, WallChange, WallShape,
 };
 pub use world::World;

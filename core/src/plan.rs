@@ -42,6 +42,9 @@ pub struct Models {
     /// Feature numbers on wall candidates and springs (some wall can touch a sphere at
     /// several features at once: `walls::Shape::multi_feature`).
     pub wall_features: bool,
+    /// Some wall has a removal time (`Wall::removal`): the force loop then asks whether
+    /// a candidate's wall is gone.
+    pub wall_removal: bool,
 }
 
 /// Time scales of the contact law, s.
@@ -374,6 +377,7 @@ impl Plan {
                 .any(|w| w.rotation.is_some() && w.shape.posed().is_some()),
             orientation: c.track_orientation,
             wall_features: c.walls.iter().any(|w| w.shape.multi_feature()),
+            wall_removal: c.walls.iter().any(|w| w.removal.is_some()),
         };
 
         // Time scales for the worst case among the materials present.

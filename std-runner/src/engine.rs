@@ -3,7 +3,7 @@
 
 use crate::parallel::{Decomposed, Distributed};
 use silodem_core::world::{ContactRecord, Removed};
-use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, Translation, World};
+use silodem_core::{ConfigError, ParticleInit, StepError, WallChange, World};
 use std::borrow::Cow;
 
 /// Serial or decomposed. (One engine per run, so the size difference between the
@@ -103,28 +103,12 @@ impl Engine {
             Engine::Distributed(d) => d.set_plugged(plugged),
         }
     }
-    /// Set a wall's rotation.
-    pub fn set_wall_rotation(
-        &mut self,
-        index: usize,
-        r: Option<FrequencySchedule>,
-    ) -> Result<(), ConfigError> {
+    /// Change a wall's motion or removal on every world of the engine.
+    pub fn change_wall(&mut self, index: usize, change: WallChange) -> Result<(), ConfigError> {
         match self {
-            Engine::Serial(w) => w.set_wall_rotation(index, r),
-            Engine::Parallel(d) => d.set_wall_rotation(index, r),
-            Engine::Distributed(d) => d.set_wall_rotation(index, r),
-        }
-    }
-    /// Set a wall's translation.
-    pub fn set_wall_translation(
-        &mut self,
-        index: usize,
-        m: Option<Translation>,
-    ) -> Result<(), ConfigError> {
-        match self {
-            Engine::Serial(w) => w.set_wall_translation(index, m),
-            Engine::Parallel(d) => d.set_wall_translation(index, m),
-            Engine::Distributed(d) => d.set_wall_translation(index, m),
+            Engine::Serial(w) => w.change_wall(index, change),
+            Engine::Parallel(d) => d.change_wall(index, change),
+            Engine::Distributed(d) => d.change_wall(index, change),
         }
     }
     /// The state hash (the same for both).

@@ -113,6 +113,7 @@ pub fn floor(f: Option<f64>) -> Wall {
         }),
         rotation: f.map(FrequencySchedule::Constant),
         translation: None,
+        removal: None,
         material: 0,
     }
 }
@@ -139,6 +140,7 @@ pub fn silo_walls(
             }),
             rotation,
             translation: None,
+            removal: None,
             material: 0,
         },
     ]
@@ -1119,6 +1121,7 @@ pub fn slot_checks() -> Vec<Check> {
 pub fn moving_floor(m: Translation) -> Wall {
     Wall {
         translation: Some(m),
+        removal: None,
         ..floor(None)
     }
 }

@@ -2,8 +2,8 @@
 //! hash and `discharge.csv` for 1, 2, 3 and 4 ranks, through a fill, the opening, a
 //! discharge through the orifice (particles removed) with a rotating bottom and
 //! particles migrating between the ranks' slabs; checkpoints cross between serial and
-//! MPI both ways; a vibrating bottom, a turning mesh and a periodic slot bin keep the
-//! serial bits; SIGTERM to
+//! MPI both ways; a vibrating bottom, a turning mesh, a gate removed after the opening
+//! and a periodic slot bin keep the serial bits; SIGTERM to
 //! `mpirun` stops every rank cleanly; ranks that read different scenes are refused.
 //!
 //! MPI initialises once per process, so each case launches the binary under `mpirun`.
@@ -248,6 +248,21 @@ fn a_turning_mesh_on_ranks_gives_the_serial_bits() {
     );
     let scene = scene.to_str().unwrap();
     ranks_give_the_serial_bits(scene, &dir, &[2, 3], "turning mesh");
+}
+
+#[test]
+fn a_gate_removed_after_the_opening_on_ranks_gives_the_serial_bits() {
+    // A plane 3 mm under the plate holds the outflow for 30 ms after the opening.
+    let dir = scratch("gate");
+    let scene = scene_with(
+        &dir,
+        &[(
+            "[particles]",
+            "[[planes]]\npoint = [0.0, 0.0, -0.003]\nnormal = [0.0, 0.0, 1.0]\nremove_after = 0.03\n\n[particles]",
+        )],
+    );
+    let scene = scene.to_str().unwrap();
+    ranks_give_the_serial_bits(scene, &dir, &[2, 3], "gate");
 }
 
 #[test]

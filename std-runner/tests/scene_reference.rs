@@ -69,6 +69,7 @@ duration = 1.0
 point = [0.0, 0.0, 0.2]
 normal = [0.0, 0.0, -1.0]
 material = 0
+remove_after = 0.5
 
 [[cones]]
 bottom_height = 0.02
@@ -77,6 +78,7 @@ top_height = 0.03
 top_radius = 0.0
 material = 0
 turning = true
+remove_after = 0.5
 
 [[meshes]]
 stl = "roof.stl"
@@ -84,6 +86,7 @@ scale = 0.001
 offset = [0.0, 0.0, 0.001]
 material = 0
 turning = true
+remove_after = 0.5
 
 [particles]
 count = 10

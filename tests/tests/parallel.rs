@@ -423,7 +423,8 @@ fn a_vibrating_bottom_decomposes_with_the_serial_bits() {
             serial.set_wall_translation(1, m).unwrap();
             for p in &mut par {
                 p.set_plugged(false);
-                p.set_wall_translation(1, m).unwrap();
+                p.change_wall(1, silodem_core::WallChange::Translation(m))
+                    .unwrap();
             }
         }
         total_removed += step_alike(&mut serial, &mut par, &counts, remove_below, step);

@@ -210,6 +210,19 @@ walls! {
     Mesh(Mesh),
 }
 
+/// A change of one wall's runtime state ([`crate::World::change_wall`]): its motion or its
+/// removal, set from now on. Engines that hold several worlds (a decomposition's domains,
+/// MPI ranks) pass one change to each.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WallChange {
+    /// Turn with this schedule (or stop turning).
+    Rotation(Option<FrequencySchedule>),
+    /// Move with this translation (or stay in place).
+    Translation(Option<Translation>),
+    /// Be gone from this time on (or stay).
+    Removal(Option<f64>),
+}
+
 /// A wall: shape, optional rotation about the silo axis and translation, material index.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
@@ -219,6 +232,10 @@ pub struct Wall {
     pub rotation: Option<FrequencySchedule>,
     /// Translation (after the rotation); `None` for a wall that stays in place.
     pub translation: Option<Translation>,
+    /// The time from which the wall is gone, s (runtime state, as its motion: a gate
+    /// taken out at the opening, a wall removed at a time; `World::set_wall_removal`);
+    /// `None` for a wall that stays.
+    pub removal: Option<f64>,
     /// Index into the scene's materials (used by [`crate::ContactModel::Mixed`]).
     pub material: u16,
 }
@@ -230,6 +247,7 @@ impl Wall {
             shape,
             rotation: None,
             translation: None,
+            removal: None,
             material: 0,
         }
     }
@@ -248,6 +266,12 @@ impl Wall {
         self.rotation.is_some() || self.translation.is_some()
     }
 
+    /// Whether the wall is gone at time t (its removal time has come).
+    #[inline]
+    pub fn gone(&self, t: f64) -> bool {
+        self.removal.is_some_and(|at| t >= at)
+    }
+
     /// Check wall `w` (a confining shape was checked already, by the plan's first pass).
     pub fn validate(&self, w: usize, ctx: &WallContext) -> Result<(), ConfigError> {
         if self.shape.confining_radius().is_none() {
@@ -261,6 +285,9 @@ impl Wall {
         }
         if let Some(m) = &self.translation {
             m.validate(&alloc::format!("walls[{w}].translation"))?;
+        }
+        if let Some(at) = self.removal {
+            validate_removal(w, at)?;
         }
         Ok(())
     }
@@ -330,5 +357,18 @@ impl Wall {
     /// Short name for reports.
     pub fn kind_name(&self) -> &'static str {
         self.shape.name()
+    }
+}
+
+/// Check the removal time `at` of wall `w`: finite and ≥ 0 s.
+pub fn validate_removal(w: usize, at: f64) -> Result<(), ConfigError> {
+    if at.is_finite() && at >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(
+            alloc::format!("walls[{w}].removal"),
+            at,
+            "a finite time >= 0 s",
+        ))
     }
 }

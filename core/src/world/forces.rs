@@ -728,6 +728,11 @@ impl World {
         };
         let features = &self.grid.wall_features;
         let candidates = &self.grid.walls;
+        // A wall whose removal time has come touches nothing (asked only in a scene with
+        // a removal: the seed's path is unchanged).
+        let now = self.steps as f64 * dt;
+        let removal = self.plan.models.wall_removal;
+        let gone = |w: usize| removal && self.walls[w].gone(now);
         if self.plan.models.wall_features {
             let mut q = 0;
             while q < candidates.len() {
@@ -761,8 +766,13 @@ impl World {
                 let mut touches: heapless::Vec<Option<WallContact>, MANIFOLD> =
                     heapless::Vec::new();
                 let at = placed(rel, frame);
+                let wall_gone = gone(w);
                 for g in group.clone() {
-                    let c = wall.touch(at, r, features[g], frame);
+                    let c = if wall_gone {
+                        None
+                    } else {
+                        wall.touch(at, r, features[g], frame)
+                    };
                     if touches.push(c).is_err() {
                         unreachable!("a wall names at most {MANIFOLD} features for one sphere");
                     }
@@ -796,7 +806,7 @@ impl World {
             for (q, &[k, w]) in candidates.iter().enumerate() {
                 let (k, w) = (k as usize, w as usize);
                 let rel = rel_metres(&p.pos[k], &origin);
-                let touch = if p.flags[k] != 0 {
+                let touch = if p.flags[k] != 0 || gone(w) {
                     None
                 } else {
                     let frame = &self.frames[w];

@@ -315,10 +315,39 @@ impl World {
         Ok(())
     }
 
+    /// Apply `change` to wall `index` (one of the three setters below).
+    pub fn change_wall(
+        &mut self,
+        index: usize,
+        change: crate::walls::WallChange,
+    ) -> Result<(), ConfigError> {
+        use crate::walls::WallChange;
+        match change {
+            WallChange::Rotation(r) => self.set_wall_rotation(index, r),
+            WallChange::Translation(m) => self.set_wall_translation(index, m),
+            WallChange::Removal(at) => self.set_wall_removal(index, at),
+        }
+    }
+
+    /// Set (or clear) the time from which wall `index` is gone (a removal at an event is
+    /// one at the time now). A gone wall touches nothing; its springs end as any that stop
+    /// touching, and the lists stay valid (no rebuild: a decomposition's domains rebuild
+    /// only together).
+    pub fn set_wall_removal(&mut self, index: usize, at: Option<f64>) -> Result<(), ConfigError> {
+        self.check_wall_index(index)?;
+        if let Some(t) = at {
+            crate::walls::validate_removal(index, t)?;
+        }
+        self.walls[index].removal = at;
+        self.walls_changed();
+        Ok(())
+    }
+
     /// What follows from the walls' motions: which surface velocities and translations
     /// the force loop computes, and the frames now.
     pub(crate) fn walls_changed(&mut self) {
         let m = &mut self.plan.models;
+        m.wall_removal = self.walls.iter().any(|w| w.removal.is_some());
         m.wall_velocity = self.walls.iter().any(Wall::moves);
         m.wall_translation = self.walls.iter().any(|w| w.translation.is_some());
         m.wall_pose = self

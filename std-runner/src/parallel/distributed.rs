@@ -10,7 +10,7 @@ use super::wire;
 use super::{rank_step, slab_of, Comm, Domain, RankTimes};
 use glam::DVec3;
 use silodem_core::world::{hash_states, ContactRecord, RawParticle, Removed};
-use silodem_core::{ConfigError, FrequencySchedule, ParticleInit, StepError, Translation, World};
+use silodem_core::{ConfigError, ParticleInit, StepError, WallChange, World};
 
 /// One rank's communication and timing ([`Distributed::stats`]).
 #[derive(Clone, Copy, Debug, Default)]
@@ -317,22 +317,9 @@ impl Distributed {
         self.dom.world.set_plugged(plugged);
     }
 
-    /// Set a wall's rotation.
-    pub fn set_wall_rotation(
-        &mut self,
-        index: usize,
-        rotation: Option<FrequencySchedule>,
-    ) -> Result<(), ConfigError> {
-        self.dom.world.set_wall_rotation(index, rotation)
-    }
-
-    /// Set a wall's translation.
-    pub fn set_wall_translation(
-        &mut self,
-        index: usize,
-        m: Option<Translation>,
-    ) -> Result<(), ConfigError> {
-        self.dom.world.set_wall_translation(index, m)
+    /// Change a wall's motion or removal.
+    pub fn change_wall(&mut self, index: usize, change: WallChange) -> Result<(), ConfigError> {
+        self.dom.world.change_wall(index, change)
     }
 
     /// Record contact forces on this rank's domain from the next step on.

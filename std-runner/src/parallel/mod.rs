@@ -30,9 +30,7 @@
 
 use silodem_core::fixed::{metres_to_lattice, POS_SCALE};
 use silodem_core::world::{hash_states, particle_cost, GhostUpdate, RawParticle, Removed};
-use silodem_core::{
-    ConfigError, FrequencySchedule, ParticleInit, Plan, StepError, Translation, Wall, World,
-};
+use silodem_core::{ConfigError, ParticleInit, Plan, StepError, Wall, WallChange, World};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -960,26 +958,10 @@ impl Decomposed {
         }
     }
 
-    /// Set a wall's rotation on every domain.
-    pub fn set_wall_rotation(
-        &mut self,
-        index: usize,
-        rotation: Option<FrequencySchedule>,
-    ) -> Result<(), ConfigError> {
+    /// Change a wall's motion or removal on every domain.
+    pub fn change_wall(&mut self, index: usize, change: WallChange) -> Result<(), ConfigError> {
         for d in &mut self.domains {
-            d.world.set_wall_rotation(index, rotation)?;
-        }
-        Ok(())
-    }
-
-    /// Set a wall's translation on every domain.
-    pub fn set_wall_translation(
-        &mut self,
-        index: usize,
-        m: Option<Translation>,
-    ) -> Result<(), ConfigError> {
-        for d in &mut self.domains {
-            d.world.set_wall_translation(index, m)?;
+            d.world.change_wall(index, change)?;
         }
         Ok(())
     }

@@ -7,7 +7,7 @@ use crate::rng::counter_uniform;
 use crate::scene::{Scene, SceneError};
 use glam::DVec3;
 use silodem_core::walls::Kinematics;
-use silodem_core::{ParticleInit, Wall, WallShape};
+use silodem_core::{ParticleInit, Wall, WallChange, WallShape};
 use std::collections::HashMap;
 
 /// Deterministic insertion: particle `id` tries positions drawn from counters
@@ -186,7 +186,8 @@ impl Run {
         }
     }
 
-    /// Open the orifice now: remove the plug and start the rotation and the vibration.
+    /// Open the orifice now: remove the plug, start the rotation and the vibration, and
+    /// set the removal times of the walls taken out after the opening.
     pub(super) fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
         let t = self.engine.time();
         self.engine.set_plugged(false);
@@ -194,14 +195,21 @@ impl Run {
         let bottom = self.scene.bottom_wall();
         if r.frequency != 0.0 && !r.during_fill {
             let schedule = self.scene.schedule_from(t);
-            self.engine.set_wall_rotation(bottom, Some(schedule))?;
+            self.engine
+                .change_wall(bottom, WallChange::Rotation(Some(schedule)))?;
             for w in self.scene.turning_walls() {
-                self.engine.set_wall_rotation(w, Some(schedule))?;
+                self.engine
+                    .change_wall(w, WallChange::Rotation(Some(schedule)))?;
             }
+        }
+        for (w, after) in self.scene.removals() {
+            self.engine
+                .change_wall(w, WallChange::Removal(Some(t + after)))?;
         }
         if !self.scene.vibration.during_fill {
             if let Some(m) = self.scene.vibration.translation_from(t) {
-                self.engine.set_wall_translation(bottom, Some(m))?;
+                self.engine
+                    .change_wall(bottom, WallChange::Translation(Some(m)))?;
             }
         }
         let world = self.engine.snapshot();

@@ -361,7 +361,11 @@ impl Run {
         h.word(self.engine.state_hash());
         // Every domain holds the same walls: read them from the first (no gather).
         for wall in self.engine.worlds()[0].walls() {
-            let plugged = matches!(wall.shape, silodem_core::WallShape::Bottom(b) if b.plugged);
+            let plugged = match &wall.shape {
+                silodem_core::WallShape::Bottom(b) => b.plugged,
+                silodem_core::WallShape::HolePlate(p) => p.plugged,
+                _ => false,
+            };
             h.word(plugged as u64);
             match wall.rotation {
                 None => h.word(0),
@@ -415,6 +419,11 @@ impl Run {
                         h.f64(x);
                     }
                 }
+            }
+            // A removal time, where a wall has one (as the translation).
+            if let Some(at) = wall.removal {
+                h.word(6);
+                h.f64(at);
             }
         }
         // The runner's state as the checkpoint stores it (JSON: shortest round-trip

@@ -421,6 +421,10 @@ pub struct PlaneSpec {
     /// Material index.
     #[serde(default)]
     pub material: u16,
+    /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
+    /// a gate that holds the bed a while, a wall removed during the discharge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub remove_after: Option<f64>,
 }
 
 /// `[[cones]]`: a static cone or frustum about the silo axis, a shell with two faces
@@ -446,6 +450,10 @@ pub struct ConeSpec {
     /// the silo axis.
     #[serde(default, skip_serializing_if = "is_false")]
     pub turning: bool,
+    /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
+    /// a gate that holds the bed a while, a wall removed during the discharge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub remove_after: Option<f64>,
 }
 
 impl ConeSpec {
@@ -481,6 +489,10 @@ pub struct MeshSpec {
     /// the silo axis.
     #[serde(default, skip_serializing_if = "is_false")]
     pub turning: bool,
+    /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
+    /// a gate that holds the bed a while, a wall removed during the discharge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub remove_after: Option<f64>,
 }
 
 fn is_false(b: &bool) -> bool {
@@ -914,6 +926,14 @@ impl Scene {
         self.check_output()?;
         self.check_time()?;
         self.check_meshes()?;
+        for (field, after) in self.removals_by_field() {
+            check(
+                after.is_finite() && after >= 0.0,
+                &field,
+                after,
+                "a finite time >= 0 s after the opening",
+            )?;
+        }
         if let Some(cg) = &self.cg {
             cg.check_ranges(self.silo.half_width())?;
             check(
@@ -1345,6 +1365,7 @@ impl Scene {
             shape: WallShape::Plane(Plane { point, normal }),
             rotation: None,
             translation: None,
+            removal: None,
             material: s.wall_material,
         };
         if bin {
@@ -1361,6 +1382,7 @@ impl Scene {
                 shape: WallShape::Cylinder(Cylinder { radius: s.radius }),
                 rotation: None,
                 translation: None,
+                removal: None,
                 material: s.wall_material,
             });
         }
@@ -1382,6 +1404,7 @@ impl Scene {
             } else {
                 None
             },
+            removal: None,
             material: s.wall_material,
         }]);
         for p in &self.planes {
@@ -1392,6 +1415,7 @@ impl Scene {
                 }),
                 rotation: None,
                 translation: None,
+                removal: None,
                 material: p.material,
             });
         }
@@ -1400,6 +1424,7 @@ impl Scene {
                 shape: WallShape::Cone(c.shape()),
                 rotation: fill_rotation.filter(|_| c.turning),
                 translation: None,
+                removal: None,
                 material: c.material,
             });
         }
@@ -1408,6 +1433,7 @@ impl Scene {
                 shape: WallShape::Mesh(silodem_core::Mesh::new(&m.triangles(k)?)),
                 rotation: fill_rotation.filter(|_| m.turning),
                 translation: None,
+                removal: None,
                 material: m.material,
             });
         }
@@ -1456,6 +1482,16 @@ impl Scene {
         }
         if !s.vibration.during_fill {
             s.vibration = VibrationSpec::default();
+        }
+        // Removals act from the opening on.
+        for p in &mut s.planes {
+            p.remove_after = None;
+        }
+        for c in &mut s.cones {
+            c.remove_after = None;
+        }
+        for m in &mut s.meshes {
+            m.remove_after = None;
         }
         s.discharge = DischargeSpec {
             duration: 0.0,
@@ -1576,6 +1612,28 @@ impl Scene {
         let m = self.meshes.iter().enumerate().filter(|(_, m)| m.turning);
         c.map(|(k, _)| cones + k)
             .chain(m.map(|(k, _)| meshes + k))
+            .collect()
+    }
+
+    /// The walls taken out after the opening: (index in the kernel's wall list, seconds
+    /// after the opening), in wall order.
+    pub fn removals(&self) -> Vec<(usize, f64)> {
+        let [planes, cones, meshes, _] = self.wall_layout();
+        let p = self.planes.iter().map(|p| p.remove_after).enumerate();
+        let c = self.cones.iter().map(|c| c.remove_after).enumerate();
+        let m = self.meshes.iter().map(|m| m.remove_after).enumerate();
+        p.map(|(k, a)| (planes + k, a))
+            .chain(c.map(|(k, a)| (cones + k, a)))
+            .chain(m.map(|(k, a)| (meshes + k, a)))
+            .filter_map(|(w, a)| Some((w, a?)))
+            .collect()
+    }
+
+    /// Every `remove_after` the scene gives, with its field's name.
+    fn removals_by_field(&self) -> Vec<(String, f64)> {
+        self.removals()
+            .into_iter()
+            .map(|(w, a)| (self.scene_field(&format!("walls[{w}].remove_after")), a))
             .collect()
     }
 

@@ -191,20 +191,17 @@ impl Images {
     /// The nearest image of the separation a − b, lattice steps: on a periodic axis the
     /// difference moved by one box length into [−L/2, L/2] (pairs within reach are far
     /// closer than L/2, so the image is never ambiguous for them).
+    ///
+    /// Branch-free (the pair scan's loop stays free of unpredictable branches), and z, which
+    /// never repeats, is the plain difference.
     #[inline(always)]
     pub fn delta(&self, a: &[i64; 3], b: &[i64; 3]) -> [i64; 3] {
-        let mut d = [0i64; 3];
-        for k in 0..3 {
+        let image = |k: usize| {
             let x = a[k].wrapping_sub(b[k]);
-            d[k] = if x > self.half[k] {
-                x - self.len[k]
-            } else if x < -self.half[k] {
-                x + self.len[k]
-            } else {
-                x
-            };
-        }
-        d
+            let (len, half) = (self.len[k], self.half[k]);
+            x - len * (x > half) as i64 + len * (x < -half) as i64
+        };
+        [image(0), image(1), a[2].wrapping_sub(b[2])]
     }
 
     /// [`Images::delta`] in metres (each component one exact conversion and product, as

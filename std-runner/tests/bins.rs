@@ -5,17 +5,10 @@
 
 mod common;
 
-use common::{advance, run_refused, short_slot_bin};
-use silodem::run::{Run, Summary};
+use common::{advance, domains_and_resume_keep_the_bits, run_refused, short_slot_bin, start};
+use silodem::run::Summary;
 use silodem::scene::Scene;
 use silodem_core::WallShape;
-use std::path::Path;
-
-fn start(scene_file: &Path, out: &Path) -> Run {
-    let (scene, text) = Scene::load(scene_file.to_str().unwrap()).unwrap();
-    let _ = std::fs::remove_dir_all(out);
-    Run::start(scene, &text, out).unwrap()
-}
 
 #[test]
 fn a_bin_compiles_to_side_planes_a_plugged_slot_plate_and_a_periodic_depth() {
@@ -78,25 +71,7 @@ fn a_periodic_bin_discharges_through_its_slot_alike_on_domains_and_resumed() {
         whole.discharged_count
     );
     assert!(!whole.clogged);
-    for n in [2, 3, 4] {
-        let mut run = start(&scene, &dir.join(format!("d{n}")));
-        run.set_domains(n);
-        let d = advance(run, None);
-        assert_eq!(
-            (&d.state_hash, &d.run_hash),
-            (&whole.state_hash, &whole.run_hash),
-            "{n} domains"
-        );
-    }
-    let part = dir.join("part");
-    let p = advance(start(&scene, &part), Some(whole.steps - 3_000));
-    assert!(!p.finished);
-    let done = advance(Run::resume(&part).unwrap(), None);
-    assert_eq!(
-        (&done.state_hash, &done.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "resumed"
-    );
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2, 3, 4], whole.steps - 3_000);
 }
 
 #[test]

@@ -6,9 +6,7 @@
 
 mod common;
 
-use common::{advance, run_refused, tiny_scene};
-use silodem::run::Run;
-use silodem::scene::Scene;
+use common::{advance, domains_and_resume_keep_the_bits, run_refused, start, tiny_scene};
 use std::path::Path;
 
 /// The gate after the opening: `remove_after` (a TOML value).
@@ -26,12 +24,6 @@ fn gated(dir: &Path, remove_after: &str) -> std::path::PathBuf {
             ),
         ],
     )
-}
-
-fn start(scene_file: &Path, out: &Path) -> Run {
-    let (scene, text) = Scene::load(scene_file.to_str().unwrap()).unwrap();
-    let _ = std::fs::remove_dir_all(out);
-    Run::start(scene, &text, out).unwrap()
 }
 
 #[test]
@@ -75,28 +67,10 @@ fn a_gate_holds_the_outflow_until_its_removal_and_runs_alike_everywhere() {
     let closed = advance(start(&gated(&shut, "10.0"), &dir.join("closed")), None);
     assert_eq!(closed.discharged_count, 0);
     // Domains and a resume between the opening and the removal.
-    for n in [2, 3] {
-        let mut run = start(&scene, &dir.join(format!("d{n}")));
-        run.set_domains(n);
-        let d = advance(run, None);
-        assert_eq!(
-            (&d.state_hash, &d.run_hash),
-            (&whole.state_hash, &whole.run_hash),
-            "{n} domains"
-        );
-    }
     let opened = whole.fill.unwrap().opening_time_s;
-    let dt = whole.dt;
-    let stop = ((opened + 0.1) / dt) as u64;
-    let part = dir.join("part");
-    let p = advance(start(&scene, &part), Some(stop));
-    assert!(!p.finished && p.fill.is_some(), "stopped after the opening");
-    let done = advance(Run::resume(&part).unwrap(), None);
-    assert_eq!(
-        (&done.state_hash, &done.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "resumed"
-    );
+    let stop = ((opened + 0.1) / whole.dt) as u64;
+    let p = domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2, 3], stop);
+    assert!(p.fill.is_some(), "stopped after the opening");
 }
 
 #[test]

@@ -12,8 +12,8 @@
 //! the floor's hole; 2 domains and a resumed run give the serial bits; `"meshes"` without
 //! a mesh is refused.
 
-use common::advance;
-use silodem::run::{Run, Summary};
+use common::{advance, domains_and_resume_keep_the_bits, start};
+use silodem::run::Run;
 use silodem::scene::{stl, Scene};
 use silodem_core::WallShape;
 use std::path::{Path, PathBuf};
@@ -52,36 +52,6 @@ fn tiny_with_mesh_and(dir: &Path, stl: &str, more: &str) -> PathBuf {
             ),
         ],
     )
-}
-
-/// The run of `scene` on each of `domains`, and one stopped 2000 steps before its end
-/// and resumed (folders in `dir`), end with the hashes of `whole`, its serial run.
-fn domains_and_resume_keep_the_bits(scene: &Path, dir: &Path, whole: &Summary, domains: &[usize]) {
-    for &n in domains {
-        let mut run = start(scene, &dir.join(format!("d{n}")));
-        run.set_domains(n);
-        let d = advance(run, None);
-        assert_eq!(
-            (&d.state_hash, &d.run_hash),
-            (&whole.state_hash, &whole.run_hash),
-            "{n} domains"
-        );
-    }
-    let part = dir.join("part");
-    let p = advance(start(scene, &part), Some(whole.steps - 2_000));
-    assert!(!p.finished);
-    let done = advance(Run::resume(&part).unwrap(), None);
-    assert_eq!(
-        (&done.state_hash, &done.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "resumed"
-    );
-}
-
-fn start(scene_file: &Path, out: &Path) -> Run {
-    let (scene, text) = Scene::load(scene_file.to_str().unwrap()).unwrap();
-    let _ = std::fs::remove_dir_all(out);
-    Run::start(scene, &text, out).unwrap()
 }
 
 #[test]
@@ -142,7 +112,7 @@ fn a_turning_mesh_runs_alike_on_domains_resumed_and_branched_from_a_sweep_bed() 
     );
     // tiny_with_mesh rewrote scene.toml: the turning one again.
     let scene = tiny_with_mesh_and(&dir, "roof.stl", "turning = true\n");
-    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2, 3]);
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2, 3], whole.steps - 2_000);
     // A sweep over the bottom's frequency fills once and branches: its 1 Hz run is this
     // one, started from another directory.
     std::fs::write(
@@ -387,7 +357,7 @@ fn a_silo_given_as_meshes_fills_on_its_plug_and_discharges_through_its_floor() {
     let a = advance(start(&analytic, &dir.join("analytic/out")), None);
     assert!(a.discharged_count > 20);
     assert_ne!(a.state_hash, whole.state_hash);
-    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2]);
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2], whole.steps - 2_000);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

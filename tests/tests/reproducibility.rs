@@ -233,6 +233,18 @@ proptest! {
     }
 }
 
+/// `particles` in another storage order: reversed, then each swapped with a scattered
+/// partner (a fixed permutation, so that a failure is reproducible).
+fn scrambled(particles: &[ParticleInit]) -> Vec<ParticleInit> {
+    let mut order = particles.to_vec();
+    order.reverse();
+    let n = order.len();
+    for k in 0..n {
+        order.swap(k, (k * 7919 + 13) % n);
+    }
+    order
+}
+
 /// The golden silo's turning bottom also vibrating, obliquely (0.2 mm at 200 Hz along
 /// (0.6, 0, 0.8), from 0.5 ms): the plate's offset enters the wall candidates, the
 /// contact points and the surface velocity.
@@ -274,12 +286,7 @@ fn a_vibrating_turning_bottom_keeps_storage_order_and_lattice_shift_invariance()
         );
     }
     let particles = golden::silo_particles(5);
-    let mut order: Vec<ParticleInit> = particles.clone();
-    order.reverse();
-    let n = order.len();
-    for k in 0..n {
-        order.swap(k, (k * 7919 + 13) % n);
-    }
+    let order = scrambled(&particles);
     let mut a = golden::build(vibrating(golden::silo_config()), &particles);
     let mut b = golden::build(vibrating(golden::silo_config()), &order);
     run(&mut a);
@@ -334,12 +341,7 @@ fn a_mesh_at_rest_and_turning_keeps_storage_order_and_lattice_shift_invariance()
                 "turning {turning}: shift {shift:?} changed the state"
             );
         }
-        let mut order = particles.clone();
-        order.reverse();
-        let n = order.len();
-        for k in 0..n {
-            order.swap(k, (k * 7919 + 13) % n);
-        }
+        let order = scrambled(&particles);
         let mut a = golden::build(config.clone(), &particles);
         let mut b = golden::build(config, &order);
         let contact_steps = run(&mut a);
@@ -419,12 +421,7 @@ fn a_periodic_box_keeps_storage_order_lattice_shift_skin_and_restart_invariance(
                 "slot {slot}: shift {shift:?} changed the state"
             );
         }
-        let mut order = particles.clone();
-        order.reverse();
-        let n = order.len();
-        for k in 0..n {
-            order.swap(k, (k * 7919 + 13) % n);
-        }
+        let order = scrambled(&particles);
         let mut a = golden::build(config.clone(), &particles);
         let mut b = golden::build(config.clone(), &order);
         let mut c = golden::build(

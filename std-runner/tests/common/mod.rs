@@ -2,6 +2,7 @@
 //! preset with a few edits.
 
 use silodem::run::{Run, RunOptions, Summary};
+use silodem::scene::Scene;
 use std::path::{Path, PathBuf};
 
 /// Advance `run` quietly to its end or `max_steps`, in this process.
@@ -92,4 +93,45 @@ pub fn short_slot_bin(dir: &Path) -> PathBuf {
     let path = dir.join("scene.toml");
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// A fresh run of the scene file `scene_file` into `out` (emptied first).
+#[allow(dead_code)] // not every test file starts runs from a file
+pub fn start(scene_file: &Path, out: &Path) -> Run {
+    let (scene, text) = Scene::load(scene_file.to_str().unwrap()).unwrap();
+    let _ = std::fs::remove_dir_all(out);
+    Run::start(scene, &text, out).unwrap()
+}
+
+/// The run of `scene` on each of `domains` (folders `DIR/dN`), and one stopped after
+/// `stop` steps and resumed (`DIR/part`), end with the state and run hash of `whole`, its
+/// serial run; the stopped run's summary (not finished).
+#[allow(dead_code)] // not every test file compares engines
+pub fn domains_and_resume_keep_the_bits(
+    scene: &Path,
+    dir: &Path,
+    whole: &Summary,
+    domains: &[usize],
+    stop: u64,
+) -> Summary {
+    for &n in domains {
+        let mut run = start(scene, &dir.join(format!("d{n}")));
+        run.set_domains(n);
+        let d = advance(run, None);
+        assert_eq!(
+            (&d.state_hash, &d.run_hash),
+            (&whole.state_hash, &whole.run_hash),
+            "{n} domains"
+        );
+    }
+    let part = dir.join("part");
+    let p = advance(start(scene, &part), Some(stop));
+    assert!(!p.finished);
+    let done = advance(Run::resume(&part).unwrap(), None);
+    assert_eq!(
+        (&done.state_hash, &done.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "resumed"
+    );
+    p
 }

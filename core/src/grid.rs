@@ -6,9 +6,8 @@
 //! whatever the particle speed. The list is not part of the state: rebuilding early or
 //! late never changes a bit of the trajectory.
 
-use crate::fixed::POS_UNIT;
 use crate::periodic::Images;
-use crate::world::pair_computed;
+use crate::world::{pair_computed, separation};
 use alloc::vec::Vec;
 
 /// Half-shell of neighbour cells (each unordered cell pair visited once).
@@ -46,8 +45,6 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     pub(crate) order: Vec<u32>,
     dims: [i64; 3],
-    /// Which axes' cells wrap round (the box repeats along them).
-    periodic: [bool; 3],
 }
 
 impl NeighbourList {
@@ -84,7 +81,6 @@ impl NeighbourList {
             cell = cell.saturating_mul(2);
         };
         self.dims = dims;
-        self.periodic = [images.length(0) != 0, images.length(1) != 0, false];
         let ncells = (dims[0] * dims[1] * dims[2]) as usize;
         self.cell_of.clear();
         self.cell_of.extend(pos.iter().map(|p| {
@@ -186,27 +182,15 @@ impl NeighbourList {
         };
         let dims = self.dims;
         let start = &self.cell_start;
-        let periodic = self.periodic;
         let reach = |a: usize, b: usize| {
             let r = radius[a] + radius[b] + skin;
-            let d = if PERIODIC {
-                images.delta(&pos[a], &pos[b])
-            } else {
-                [
-                    pos[a][0].wrapping_sub(pos[b][0]),
-                    pos[a][1].wrapping_sub(pos[b][1]),
-                    pos[a][2].wrapping_sub(pos[b][2]),
-                ]
-            };
-            let dx = d[0] as f64 * POS_UNIT;
-            let dy = d[1] as f64 * POS_UNIT;
-            let dz = d[2] as f64 * POS_UNIT;
-            dx * dx + dy * dy + dz * dz < r * r && keep(a, b)
+            let d = separation::<PERIODIC>(images, &pos[a], &pos[b]);
+            d.dot(d) < r * r && keep(a, b)
         };
         // A neighbour cell's index along an axis, wrapped round where the box repeats;
         // None outside the grid.
         let along = |a: usize, c: i64| {
-            if PERIODIC && periodic[a] {
+            if PERIODIC && images.length(a) != 0 {
                 Some(c.rem_euclid(dims[a]))
             } else if c < 0 || c >= dims[a] {
                 None

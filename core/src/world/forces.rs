@@ -3,7 +3,7 @@
 
 use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
-use super::{pair_computed, rel_metres, World};
+use super::{pair_computed, rel_metres, separation, World};
 use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
 use crate::error::StepError;
 use crate::history::WALL_KEY;
@@ -280,17 +280,6 @@ struct Candidates<'a> {
     uniform: Option<f64>,
     /// The periodic box (read only by the scans compiled with `PERIODIC`).
     images: Images,
-}
-
-/// The separation x_a − x_b in metres: the plain difference, or with `PERIODIC` its
-/// nearest image in the box (a scene without one compiles no image code).
-#[inline(always)]
-fn separation<const PERIODIC: bool>(images: &Images, a: &[i64; 3], b: &[i64; 3]) -> DVec3 {
-    if PERIODIC {
-        images.rel_metres(a, b)
-    } else {
-        rel_metres(a, b)
-    }
 }
 
 /// Pass 1, over every candidate: which pairs touch, their indices appended to `list`

@@ -118,6 +118,22 @@ pub(crate) fn rel_metres(a: &[i64; 3], b: &[i64; 3]) -> DVec3 {
     )
 }
 
+/// The separation x_a − x_b in metres: the plain difference, or with `PERIODIC` its
+/// nearest image in the periodic box (a scene without one compiles no image code). The
+/// force loop's passes and the pair-list build take it.
+#[inline(always)]
+pub(crate) fn separation<const PERIODIC: bool>(
+    images: &Images,
+    a: &[i64; 3],
+    b: &[i64; 3],
+) -> DVec3 {
+    if PERIODIC {
+        images.rel_metres(a, b)
+    } else {
+        rel_metres(a, b)
+    }
+}
+
 /// acc += v componentwise; `false` if a component left the `i64` range (it wrapped).
 #[inline(always)]
 pub(crate) fn add3(acc: &mut [i64; 3], v: &[i64; 3]) -> bool {

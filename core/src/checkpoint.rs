@@ -30,7 +30,7 @@ use crate::hash::StateHasher;
 use crate::history::Spring;
 use crate::material::ContactModel;
 use crate::plan::Plan;
-use crate::walls::{FrequencySchedule, Translation, WallShape};
+use crate::walls::{FrequencySchedule, Translation, WallChange, WallShape};
 use crate::world::{RawParticle, World};
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -456,15 +456,15 @@ impl World {
                 }
                 _ => {}
             }
-            world
-                .set_wall_rotation(wi, rotation)
-                .map_err(|e| invalid(alloc::format!("{e}")))?;
-            world
-                .set_wall_translation(wi, translation)
-                .map_err(|e| invalid(alloc::format!("{e}")))?;
-            world
-                .set_wall_removal(wi, removal)
-                .map_err(|e| invalid(alloc::format!("{e}")))?;
+            for change in [
+                WallChange::Rotation(rotation),
+                WallChange::Translation(translation),
+                WallChange::Removal(removal),
+            ] {
+                world
+                    .change_wall(wi, change)
+                    .map_err(|e| invalid(alloc::format!("{e}")))?;
+            }
         }
         let flags = r.u8()?;
         let float = world.plan().accumulation == crate::plan::Accumulation::Float;

@@ -420,7 +420,9 @@ fn a_vibrating_bottom_decomposes_with_the_serial_bits() {
                 stop: f64::INFINITY,
             });
             serial.set_plugged(false);
-            serial.set_wall_translation(1, m).unwrap();
+            serial
+                .change_wall(1, silodem_core::WallChange::Translation(m))
+                .unwrap();
             for p in &mut par {
                 p.set_plugged(false);
                 p.change_wall(1, silodem_core::WallChange::Translation(m))

@@ -233,7 +233,7 @@ pub struct Wall {
     /// Translation (after the rotation); `None` for a wall that stays in place.
     pub translation: Option<Translation>,
     /// The time from which the wall is gone, s (runtime state, as its motion: a gate
-    /// taken out at the opening, a wall removed at a time; `World::set_wall_removal`);
+    /// taken out at the opening, a wall removed at a time; `World::change_wall`);
     /// `None` for a wall that stays.
     pub removal: Option<f64>,
     /// Index into the scene's materials (used by [`crate::ContactModel::Mixed`]).

@@ -298,63 +298,42 @@ impl World {
         Ok(())
     }
 
-    /// Set (or clear) the rotation schedule of wall `index` from now on.
-    pub fn set_wall_rotation(
-        &mut self,
-        index: usize,
-        rotation: Option<crate::walls::FrequencySchedule>,
-    ) -> Result<(), ConfigError> {
-        self.check_wall_index(index)?;
-        if let Some(s) = &rotation {
-            self.walls[index].validate_rotation(index, s)?;
-        }
-        self.walls[index].rotation = rotation;
-        self.walls_changed();
-        Ok(())
-    }
-
-    /// Set (or clear) the translation of wall `index` from now on (its offset T(t) is
-    /// taken from t = 0 in closed form: a motion that starts now has its `start` now).
-    pub fn set_wall_translation(
-        &mut self,
-        index: usize,
-        translation: Option<crate::walls::Translation>,
-    ) -> Result<(), ConfigError> {
-        self.check_wall_index(index)?;
-        if let Some(m) = &translation {
-            m.validate(&format!("walls[{index}].translation"))?;
-        }
-        self.walls[index].translation = translation;
-        // The candidates stay valid until the wall has moved half a skin from where the
-        // last build found them (`World::walls_moved`), as for a particle.
-        self.walls_changed();
-        Ok(())
-    }
-
-    /// Apply `change` to wall `index` (one of the three setters below).
+    /// Apply `change` to wall `index` from now on: set (or clear) its rotation schedule,
+    /// its translation (the offset T(t) is taken from t = 0 in closed form: a motion that
+    /// starts now has its `start` now) or the time from which it is gone (a removal at an
+    /// event is one at the time now). The candidates stay valid: a moved wall triggers a
+    /// rebuild once it has moved half a skin from where the last build found it
+    /// (`World::walls_moved`), as a particle does, and a gone wall touches nothing, its
+    /// springs ending as any that stop touching (no rebuild here: a decomposition's domains
+    /// rebuild only together).
     pub fn change_wall(
         &mut self,
         index: usize,
         change: crate::walls::WallChange,
     ) -> Result<(), ConfigError> {
         use crate::walls::WallChange;
-        match change {
-            WallChange::Rotation(r) => self.set_wall_rotation(index, r),
-            WallChange::Translation(m) => self.set_wall_translation(index, m),
-            WallChange::Removal(at) => self.set_wall_removal(index, at),
-        }
-    }
-
-    /// Set (or clear) the time from which wall `index` is gone (a removal at an event is
-    /// one at the time now). A gone wall touches nothing; its springs end as any that stop
-    /// touching, and the lists stay valid (no rebuild: a decomposition's domains rebuild
-    /// only together).
-    pub fn set_wall_removal(&mut self, index: usize, at: Option<f64>) -> Result<(), ConfigError> {
         self.check_wall_index(index)?;
-        if let Some(t) = at {
-            crate::walls::validate_removal(index, t)?;
+        let wall = &mut self.walls[index];
+        match change {
+            WallChange::Rotation(r) => {
+                if let Some(s) = &r {
+                    wall.validate_rotation(index, s)?;
+                }
+                wall.rotation = r;
+            }
+            WallChange::Translation(m) => {
+                if let Some(m) = &m {
+                    m.validate(&format!("walls[{index}].translation"))?;
+                }
+                wall.translation = m;
+            }
+            WallChange::Removal(at) => {
+                if let Some(t) = at {
+                    crate::walls::validate_removal(index, t)?;
+                }
+                wall.removal = at;
+            }
         }
-        self.walls[index].removal = at;
         self.walls_changed();
         Ok(())
     }

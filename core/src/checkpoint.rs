@@ -295,12 +295,7 @@ impl World {
         w.u64(self.steps());
         w.u32(self.walls().len() as u32);
         for wall in self.walls() {
-            let plugged = match &wall.shape {
-                WallShape::Bottom(b) => b.plugged,
-                WallShape::HolePlate(p) => p.plugged,
-                _ => false,
-            };
-            w.u8(plugged as u8 | if wall.removal.is_some() { REMOVED } else { 0 });
+            w.u8(wall.shape.plugged() as u8 | if wall.removal.is_some() { REMOVED } else { 0 });
             let (tag, a, b, c) = match wall.rotation {
                 None => (0, 0.0, 0.0, 0.0),
                 Some(FrequencySchedule::Constant(f)) => (1, f, 0.0, 0.0),

@@ -183,6 +183,15 @@ macro_rules! walls {
             ) -> Option<WallContact> {
                 match self { $(WallShape::$variant(s) => s.touch(rel, r, feature, frame),)* }
             }
+            /// Whether the wall is a plugged bottom or plate with holes (its runtime
+            /// plug, which the checkpoint and the run hash carry).
+            pub fn plugged(&self) -> bool {
+                match self {
+                    WallShape::Bottom(b) => b.plugged,
+                    WallShape::HolePlate(p) => p.plugged,
+                    _ => false,
+                }
+            }
             /// [`Shape::repeats_along`].
             pub fn repeats_along(&self, axis: usize, span: (f64, f64)) -> bool {
                 match self { $(WallShape::$variant(s) => s.repeats_along(axis, span),)* }

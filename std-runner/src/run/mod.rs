@@ -361,12 +361,7 @@ impl Run {
         h.word(self.engine.state_hash());
         // Every domain holds the same walls: read them from the first (no gather).
         for wall in self.engine.worlds()[0].walls() {
-            let plugged = match &wall.shape {
-                silodem_core::WallShape::Bottom(b) => b.plugged,
-                silodem_core::WallShape::HolePlate(p) => p.plugged,
-                _ => false,
-            };
-            h.word(plugged as u64);
+            h.word(wall.shape.plugged() as u64);
             match wall.rotation {
                 None => h.word(0),
                 Some(silodem_core::FrequencySchedule::Constant(f)) => {

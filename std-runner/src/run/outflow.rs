@@ -180,27 +180,14 @@ impl Run {
     pub fn particles_over_orifice(&self) -> bool {
         let world = self.engine.snapshot();
         let w = self.scene.bottom_wall();
-        let frame = world.wall_frames()[w];
-        // How far across the opening's axis a centre is (horizontally).
-        let across: Box<dyn Fn(glam::DVec3) -> f64> = match &world.walls()[w].shape {
-            silodem_core::WallShape::Bottom(bottom) => {
-                let [cx, cy] = bottom.orifice_centre(&frame);
-                Box::new(move |x| {
-                    let (dx, dy) = (x.x - cx, x.y - cy);
-                    (dx * dx + dy * dy).sqrt()
-                })
-            }
-            silodem_core::WallShape::HolePlate(plate) => {
-                let [cx, _] = plate.hole_centre(0, &frame);
-                Box::new(move |x| (x.x - cx).abs())
-            }
-            _ => unreachable!("Scene::bottom_wall is the bottom plate (tested in scene)"),
-        };
+        let outlet = Outlet::of(&world, w).unwrap_or_else(|| {
+            unreachable!("Scene::bottom_wall is the bottom plate (tested in scene)")
+        });
         let half = 0.5 * self.scene.silo.orifice_diameter;
         (0..world.len()).any(|k| {
             let x = world.relative_position(k);
             let r = world.particles().radius[k];
-            across(x) < half + r && x.z > -r && x.z < 6.0 * r
+            outlet.across(x) < half + r && x.z > -r && x.z < 6.0 * r
         })
     }
 
@@ -237,4 +224,53 @@ impl Run {
 /// The recycling grid's cell of `p`: (⌊x / side⌋, ⌊y / side⌋).
 fn cell_of(p: glam::DVec3, side: f64) -> (i64, i64) {
     ((p.x / side).floor() as i64, (p.y / side).floor() as i64)
+}
+
+/// A silo's outlet in its bottom wall at the wall's pose now: a circular orifice (its
+/// centre) or a bin's slot along y (the x of its mid-plane). The orifice tests and the
+/// slice pictures read it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Outlet {
+    /// A circular orifice centred at (x, y), m.
+    Circle([f64; 2]),
+    /// A slot along y whose mid-plane is at x, m.
+    Slot(f64),
+}
+
+impl Outlet {
+    /// The outlet of wall `w` of `world` (None for a wall without one).
+    pub(crate) fn of(world: &silodem_core::World, w: usize) -> Option<Outlet> {
+        let frame = world.wall_frames()[w];
+        match &world.walls()[w].shape {
+            silodem_core::WallShape::Bottom(b) => Some(Outlet::Circle(b.orifice_centre(&frame))),
+            silodem_core::WallShape::HolePlate(p) => {
+                Some(Outlet::Slot(p.hole_centre(0, &frame)[0]))
+            }
+            _ => None,
+        }
+    }
+
+    /// How far the point x lies across the outlet's axis, horizontally, m.
+    pub(crate) fn across(&self, x: glam::DVec3) -> f64 {
+        match *self {
+            Outlet::Circle([cx, cy]) => {
+                let (dx, dy) = (x.x - cx, x.y - cy);
+                (dx * dx + dy * dy).sqrt()
+            }
+            Outlet::Slot(cx) => (x.x - cx).abs(),
+        }
+    }
+
+    /// Where the plane y = 0 crosses an outlet `d` wide (the orifice's diameter, the
+    /// slot's width), (x_left, x_right), m; None when it misses it.
+    pub(crate) fn chord(&self, d: f64) -> Option<(f64, f64)> {
+        let half = 0.5 * d;
+        match *self {
+            Outlet::Circle([cx, cy]) => {
+                let chord = crate::maths::max(half * half - cy * cy, 0.0).sqrt();
+                (cy.abs() < half).then_some((cx - chord, cx + chord))
+            }
+            Outlet::Slot(cx) => Some((cx - half, cx + half)),
+        }
+    }
 }

@@ -45,25 +45,9 @@ pub fn capture(engine: &Engine, orifice_diameter: f64, bottom: usize) -> Frame {
             });
         }
     }
-    let frame = world.wall_frames()[bottom];
-    let (orifice, plugged) = match world.walls()[bottom].shape {
-        silodem_core::WallShape::Bottom(b) => {
-            let [cx, cy] = b.orifice_centre(&frame);
-            let half = 0.5 * orifice_diameter;
-            let chord = crate::maths::max(half * half - cy * cy, 0.0).sqrt();
-            (
-                (cy.abs() < half).then_some((cx - chord, cx + chord)),
-                b.plugged,
-            )
-        }
-        // A bin's slot, which the plane y = 0 crosses along its width.
-        silodem_core::WallShape::HolePlate(ref p) => {
-            let [cx, _] = p.hole_centre(0, &frame);
-            let half = 0.5 * orifice_diameter;
-            (Some((cx - half, cx + half)), p.plugged)
-        }
-        _ => (None, false),
-    };
+    let orifice =
+        super::outflow::Outlet::of(&world, bottom).and_then(|o| o.chord(orifice_diameter));
+    let plugged = world.walls()[bottom].shape.plugged();
     Frame {
         time: engine.time(),
         discs,

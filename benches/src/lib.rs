@@ -64,6 +64,7 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
                 }),
                 rotation: Some(FrequencySchedule::Constant(f)),
                 translation: None,
+                pose: None,
                 removal: None,
                 material: 0,
             },

@@ -88,6 +88,7 @@ impl Setup {
                     rotation: (self.frequency != 0.0)
                         .then_some(FrequencySchedule::Constant(self.frequency)),
                     translation: None,
+                    pose: None,
                     removal: None,
                     material: 0,
                 },

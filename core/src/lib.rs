@@ -69,7 +69,7 @@ pub use material::{ContactModel, Material, PairLaw};
 pub use periodic::{Period, Periodic};
 pub use plan::{Accumulation, Models, Plan, TimeScales};
 pub use walls::{
-    BottomPlate, Cone, Cylinder, FrequencySchedule, Hole, HolePlate, Mesh, Plane, Translation,
-    Wall, WallChange, WallShape,
+    BottomPlate, Cone, Cylinder, FrequencySchedule, Hole, HolePlate, Mesh, Plane, Pose,
+    Translation, Wall, WallChange, WallShape,
 };
 pub use world::World;

@@ -94,26 +94,23 @@ impl Periodic {
                 ));
             }
             for (w, wall) in walls.iter().enumerate() {
-                let same = wall.rotation.is_none()
-                    && wall
-                        .shape
-                        .repeats_along(a, (p.low - reach, p.low + p.length + reach));
+                let same = wall.repeats_along(a, (p.low - reach, p.low + p.length + reach));
                 if !same {
                     return Err(ConfigError::new(
                         format!("periodic.{name}"),
                         format!(
                             "walls[{w}] ({}{})",
-                            if wall.rotation.is_some() {
-                                "turning "
-                            } else {
-                                ""
+                            match (wall.rotation.is_some(), wall.pose.is_some()) {
+                                (true, _) => "turning ",
+                                (false, true) => "posed ",
+                                (false, false) => "",
                             },
                             wall.kind_name()
                         ),
                         format!(
                             "walls that are the same all along {name}: planes whose normal has no \
                              {name} component, plates whose holes are slots along {name} past both \
-                             faces of the box; none turning"
+                             faces of the box; none turning or posed"
                         ),
                     ));
                 }

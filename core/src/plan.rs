@@ -37,6 +37,10 @@ pub struct Models {
     /// Whether a turning wall's candidates depend on its angle (a turning mesh): the
     /// world then rebuilds them once it has turned half a skin at its farthest point.
     pub wall_pose: bool,
+    /// Some wall has a pose of its own (`Wall::pose`: it turns about a line other than
+    /// the silo axis): a sphere is taken into the wall's frame before the contact, and
+    /// the contact's normal back.
+    pub wall_frames: bool,
     /// Orientation quaternions.
     pub orientation: bool,
     /// Feature numbers on wall candidates and springs (some wall can touch a sphere at
@@ -333,7 +337,7 @@ impl Plan {
                     format!("an index below {n}"),
                 ));
             }
-            if let Some(radius) = wall.shape.confining_radius() {
+            if let Some(radius) = wall.confining_radius() {
                 wall.shape.validate(w, &ctx)?;
                 if radius < ctx.confining_radius {
                     ctx.confining_radius = radius;
@@ -375,6 +379,7 @@ impl Plan {
                 .walls
                 .iter()
                 .any(|w| w.rotation.is_some() && w.shape.posed().is_some()),
+            wall_frames: c.walls.iter().any(|w| w.pose.is_some()),
             orientation: c.track_orientation,
             wall_features: c.walls.iter().any(|w| w.shape.multi_feature()),
             wall_removal: c.walls.iter().any(|w| w.removal.is_some()),

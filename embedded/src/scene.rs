@@ -84,6 +84,7 @@ pub fn config() -> Config {
                 frequency: 5.0,
             }),
             translation: None,
+            pose: None,
             removal: None,
             material: 0,
         },

@@ -113,6 +113,7 @@ pub fn floor(f: Option<f64>) -> Wall {
         }),
         rotation: f.map(FrequencySchedule::Constant),
         translation: None,
+        pose: None,
         removal: None,
         material: 0,
     }
@@ -140,6 +141,7 @@ pub fn silo_walls(
             }),
             rotation,
             translation: None,
+            pose: None,
             removal: None,
             material: 0,
         },
@@ -1121,6 +1123,7 @@ pub fn slot_checks() -> Vec<Check> {
 pub fn moving_floor(m: Translation) -> Wall {
     Wall {
         translation: Some(m),
+        pose: None,
         removal: None,
         ..floor(None)
     }
@@ -1266,6 +1269,151 @@ pub fn moving_wall_checks() -> Vec<Check> {
     ]
 }
 
+/// Walls turning about a line of their own (`silodem_core::Pose`):
+/// - the turning floor with a sphere at rest on it (μ = 0.5), and the same floor as a
+///   mesh, both stood on an oblique axis through a point off the origin with gravity along
+///   the axis: the sphere is dragged round in the floor's frame as on the floor about z,
+///   step by step (velocities turned into the floor's frame);
+/// - a paddle (a 40 mm square of 50 triangles, from 5 mm to 45 mm off its shaft) turning
+///   at 2 Hz about a horizontal shaft strikes a sphere at rest 25 mm along it (μ = 0, no
+///   gravity): the sphere leaves at (1 + e) Ω d, d the contact point's distance from the
+///   shaft and e the restitution of the same impact on a floor at rest, along the
+///   paddle's normal at the strike.
+pub fn pose_checks() -> Vec<Check> {
+    use silodem_core::Pose;
+    let (r, m) = (PAPER_RADIUS, paper_mass());
+    let rest = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    let dt = hertz_contact_time(m, r, PAPER_YOUNGS, 0.01) / 100.0;
+    let axis = {
+        let a = DVec3::new(0.3, -0.5, 0.8);
+        (a / a.length()).to_array()
+    };
+    let point = [0.1, -0.05, 0.2];
+    let pose = Pose::new(point, axis);
+    let at = DVec3::new(0.03, 0.0, r - rest);
+    let (n, side) = (20, 0.1);
+    let disc = || WallShape::Mesh(Mesh::new(&mesh_square(n, side, glam::DMat3::IDENTITY)));
+    let turning = |shape: WallShape, posed: bool| {
+        let wall = Wall {
+            pose: posed.then_some(pose),
+            ..Wall::turning(shape, Some(FrequencySchedule::Constant(1.0)))
+        };
+        let mut c = paper_config(dt, 0.3, 0.5, vec![wall], G, 0.2);
+        let x = if posed {
+            c.gravity = pose.vector(c.gravity);
+            pose.world(at)
+        } else {
+            at
+        };
+        world(c, &[ParticleInit::at_rest(0, r, x)])
+    };
+    let mut out = Vec::new();
+    for (what, shape) in [
+        ("the turning floor", floor(None).shape),
+        ("the turning 800-triangle mesh floor", disc()),
+    ] {
+        let mut upright = turning(shape.clone(), false);
+        let mut oblique = turning(shape, true);
+        let builds = oblique.neighbour_builds();
+        let mut worst = 0.0f64;
+        for k in 0..(0.1 / dt).round() as u64 {
+            upright.step().expect("the upright floor is stable");
+            oblique.step().expect("the oblique floor is stable");
+            if k > 1000 {
+                let (a, b) = (pose.local_vector(oblique.velocity(0)), upright.velocity(0));
+                worst = crate::maths::max(worst, (a - b).length() / b.length());
+            }
+        }
+        out.push(Check {
+            name: format!(
+                "sphere at rest on {what} at 1 Hz about the axis (0.3, −0.5, 0.8)/|·| through (0.1, −0.05, 0.2) m, gravity along it, 0.1 s ({} list rebuilds): largest |v − v_upright| / |v_upright| in the floor's frame after the first 1000 steps",
+                oblique.neighbour_builds() - builds
+            ),
+            expected: 0.0,
+            measured: worst,
+            tolerance: 1e-6,
+            unit: "",
+        });
+    }
+    // The paddle: the square turned upright into the plane y = 0 of its own frame and
+    // moved out along x; the shaft is the own z axis, the world's x through z = 0.1 m.
+    let (e, f, d) = (0.9, 2.0, 0.025);
+    let omega = 2.0 * PI * f;
+    let v_w = omega * d;
+    let th = hertz_contact_time(m, r, PAPER_YOUNGS, v_w);
+    let dt = th / 500.0;
+    let upright = glam::DMat3::from_rotation_x(0.5 * PI);
+    let paddle: Vec<[[f64; 3]; 3]> = mesh_square(5, 0.04, upright)
+        .into_iter()
+        .map(|t| t.map(|c| [c[0] + d, 0.0, c[2]]))
+        .collect();
+    let shaft = Pose::new([0.0, 0.0, 0.1], [1.0, 0.0, 0.0]);
+    let wall = Wall {
+        pose: Some(shaft),
+        ..Wall::turning(
+            WallShape::Mesh(Mesh::new(&paddle)),
+            Some(FrequencySchedule::Constant(f)),
+        )
+    };
+    let p = ParticleInit::at_rest(0, r, shaft.world(DVec3::new(d, 1.2 * r, 0.0)));
+    let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, 2.0 * v_w), &[p]);
+    let mut touched = false;
+    for _ in 0..2_000_000 {
+        w.step().expect("the paddle's strike is stable");
+        if w.contact_count() > 0 {
+            touched = true;
+        } else if touched {
+            break;
+        }
+    }
+    let v = w.velocity(0);
+    // The paddle meets the sphere (1.2 r off its face, d along it) when it has turned
+    // by φ with d sin φ + r = 1.2 r cos φ: the contact point is then √(ρ² − r²) along
+    // the paddle (ρ the centre's distance from the shaft), the normal (−sin φ, cos φ).
+    let rho = (d * d + 1.44 * r * r).sqrt();
+    let phi = libm::atan2(1.2 * r, d) - libm::asin(r / rho);
+    let d_c = (rho * rho - r * r).sqrt();
+    let normal = shaft.vector(DVec3::new(-libm::sin(phi), libm::cos(phi), 0.0));
+    let floor_e = {
+        let p = ParticleInit {
+            velocity: DVec3::new(0.0, 0.0, -v_w),
+            ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, 1.01 * r))
+        };
+        let mut w = world(
+            paper_config(dt, e, 0.0, vec![floor(None)], 0.0, 2.0 * v_w),
+            &[p],
+        );
+        let mut touched = false;
+        for _ in 0..200_000 {
+            w.step().expect("impact is stable");
+            if w.contact_count() > 0 {
+                touched = true;
+            } else if touched {
+                break;
+            }
+        }
+        w.velocity(0).z / v_w
+    };
+    out.push(Check {
+        name: format!(
+            "paddle of 50 triangles turning at {f} Hz about a horizontal shaft strikes a sphere at rest {:.2} mm along it (e_n = 0.9): speed after, (1 + e) Ω d with e = {floor_e:.4} from the floor at rest",
+            d_c * 1e3
+        ),
+        expected: (1.0 + floor_e) * omega * d_c,
+        measured: v.length(),
+        tolerance: 5e-4,
+        unit: "m/s",
+    });
+    out.push(Check {
+        name: "… direction after: along the paddle's normal at the strike, cos(v, n)".into(),
+        expected: 1.0,
+        measured: v.dot(normal) / v.length(),
+        tolerance: 1e-5,
+        unit: "",
+    });
+    out
+}
+
 /// Every validation, in the README's order.
 pub fn all(energy_steps: u64) -> Vec<Check> {
     let mut out = collisions();
@@ -1295,6 +1443,7 @@ pub fn all(energy_steps: u64) -> Vec<Check> {
     out.extend(slot_checks());
     out.extend(moving_wall_checks());
     out.extend(mesh_checks());
+    out.extend(pose_checks());
     out
 }
 

@@ -54,6 +54,7 @@ fn box_config(wall_friction: f64) -> Config {
         shape: WallShape::Plane(Plane { point, normal }),
         rotation: None,
         translation: None,
+        pose: None,
         removal: None,
         material,
     };

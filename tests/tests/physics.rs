@@ -93,6 +93,11 @@ fn a_tessellated_plane_bounces_and_rolls_a_sphere_as_the_analytic_plane_does() {
 }
 
 #[test]
+fn walls_turning_about_their_own_lines_drag_and_strike_as_about_the_silo_axis() {
+    assert_checks(&validate::pose_checks());
+}
+
+#[test]
 fn sphere_across_a_slot_rests_on_both_edges_with_hertz_overlap() {
     assert_checks(&validate::slot_checks());
 }

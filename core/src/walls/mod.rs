@@ -1,9 +1,10 @@
 //! Walls: one file per shape, each implementing [`Shape`], and one line per shape in the
 //! [`walls!`] registration below, which writes the [`WallShape`] enum and every dispatch
 //! (docs/architecture.md, "The next two seams"). A wall has infinite mass and radius; it
-//! may rotate about the silo axis (z through the world's origin) and translate
-//! ([`Translation`]), so its surface velocity at a point p is v + Ω ẑ × (p − T) (T and v
-//! the translation's offset and velocity, p relative to the axis point).
+//! may rotate about its own z axis — the silo axis (z through the world's origin), or any
+//! line its [`Pose`] puts it on — and translate ([`Translation`]), so its surface
+//! velocity at a point p is v + Ω â × (p − T − c) (T and v the translation's offset and
+//! velocity, â and c the axis and its point, p relative to the world's axis point).
 //!
 //! **Features.** A shape's contacts are numbered: feature 0 is the one contact most
 //! shapes have (a face together with the rims that continue it, which share one spring
@@ -20,6 +21,7 @@ pub mod hole_plate;
 pub mod mesh;
 pub mod motion;
 pub mod plane;
+pub mod pose;
 
 pub use bottom::BottomPlate;
 pub use cone::Cone;
@@ -28,6 +30,7 @@ pub use hole_plate::{Hole, HolePlate};
 pub use mesh::Mesh;
 pub use motion::{FrequencySchedule, Kinematics, Translation};
 pub use plane::Plane;
+pub use pose::Pose;
 
 use crate::error::ConfigError;
 use crate::hash::StateHasher;
@@ -232,12 +235,16 @@ pub enum WallChange {
     Removal(Option<f64>),
 }
 
-/// A wall: shape, optional rotation about the silo axis and translation, material index.
+/// A wall: shape, its own frame, optional rotation about the frame's z axis and
+/// translation, material index.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
-    /// Geometry.
+    /// Geometry, in the wall's own frame.
     pub shape: WallShape,
-    /// Rotation schedule about the silo axis; `None` for a wall that does not turn.
+    /// Where the own frame is in the world (its z axis is the line the wall turns
+    /// about); `None`: the world's frame, the wall turns about the silo axis.
+    pub pose: Option<Pose>,
+    /// Rotation schedule about the own z axis; `None` for a wall that does not turn.
     pub rotation: Option<FrequencySchedule>,
     /// Translation (after the rotation); `None` for a wall that stays in place.
     pub translation: Option<Translation>,
@@ -254,6 +261,7 @@ impl Wall {
     pub fn fixed(shape: WallShape) -> Self {
         Self {
             shape,
+            pose: None,
             rotation: None,
             translation: None,
             removal: None,
@@ -283,7 +291,10 @@ impl Wall {
 
     /// Check wall `w` (a confining shape was checked already, by the plan's first pass).
     pub fn validate(&self, w: usize, ctx: &WallContext) -> Result<(), ConfigError> {
-        if self.shape.confining_radius().is_none() {
+        if let Some(p) = &self.pose {
+            Pose::validate(p.point().to_array(), p.axis().to_array(), w)?;
+        }
+        if self.confining_radius().is_none() {
             self.shape.validate(w, ctx)?;
         }
         if self.rotation.is_some() {
@@ -312,6 +323,69 @@ impl Wall {
     pub fn fingerprint(&self, h: &mut StateHasher) {
         h.word(self.material as u64);
         self.shape.fingerprint(h);
+        // Only a posed wall adds words: the fingerprints of earlier scenes are kept.
+        if let Some(p) = &self.pose {
+            p.fingerprint(h);
+        }
+    }
+
+    /// The radius within which the wall confines the particles about the silo axis
+    /// ([`Shape::confining_radius`]); a posed wall's axis is its own, so it confines none.
+    pub fn confining_radius(&self) -> Option<f64> {
+        match self.pose {
+            None => self.shape.confining_radius(),
+            Some(_) => None,
+        }
+    }
+
+    /// Whether the wall is the same all along horizontal axis `axis` for the spheres
+    /// in `span` ([`Shape::repeats_along`]): a wall that turns or has a pose of its own
+    /// is not (its shape's symmetry is about its own axes).
+    pub fn repeats_along(&self, axis: usize, span: (f64, f64)) -> bool {
+        self.rotation.is_none() && self.pose.is_none() && self.shape.repeats_along(axis, span)
+    }
+
+    /// The centre of a sphere (`rel`, relative to the world's axis point) in the wall's
+    /// own frame at `frame`: less the translation's offset, then into the pose.
+    #[inline]
+    pub fn own(&self, rel: DVec3, frame: &WallFrame) -> DVec3 {
+        let x = rel - frame.offset;
+        match &self.pose {
+            None => x,
+            Some(p) => p.local(x),
+        }
+    }
+
+    /// A contact found in the own frame, in the world's.
+    #[inline]
+    pub fn to_world(&self, c: WallContact) -> WallContact {
+        match &self.pose {
+            None => c,
+            Some(p) => WallContact {
+                normal: p.vector(c.normal),
+                overlap: c.overlap,
+            },
+        }
+    }
+
+    /// The velocity of the wall's surface at the point p (relative to the world's axis
+    /// point) at `frame`: v + Ω â × (p − T − c), m/s.
+    pub fn velocity_at(&self, frame: &WallFrame, p: DVec3) -> DVec3 {
+        let turning = if self.rotation.is_none() {
+            DVec3::ZERO
+        } else {
+            match &self.pose {
+                None => Self::surface_velocity(frame, p - frame.offset),
+                Some(pose) => {
+                    pose.vector(Self::surface_velocity(frame, pose.local(p - frame.offset)))
+                }
+            }
+        };
+        if self.translation.is_some() {
+            turning + frame.velocity
+        } else {
+            turning
+        }
     }
 
     /// Call `feature` for each feature a sphere is within `margin` of touching.
@@ -340,8 +414,10 @@ impl Wall {
         self.shape.touch(rel, r, feature, frame)
     }
 
-    /// Every contact of a sphere with the wall, feature by feature in increasing order
-    /// (for tools and tests; the force loop goes through the candidate lists).
+    /// Every contact of a sphere (centre `rel` relative to the world's axis point) with
+    /// the wall where `frame` puts it, feature by feature in increasing order, normals
+    /// in the world's frame (for tools and tests; the force loop goes through the
+    /// candidate lists).
     pub fn contacts(
         &self,
         rel: DVec3,
@@ -349,9 +425,10 @@ impl Wall {
         frame: &WallFrame,
         mut each: impl FnMut(u32, WallContact),
     ) {
-        self.shape.near(rel, r, 0.0, frame, |f| {
-            if let Some(c) = self.shape.touch(rel, r, f, frame) {
-                each(f, c);
+        let own = self.own(rel, frame);
+        self.shape.near(own, r, 0.0, frame, |f| {
+            if let Some(c) = self.shape.touch(own, r, f, frame) {
+                each(f, self.to_world(c));
             }
         });
     }

@@ -369,6 +369,7 @@ struct WallPass<'a> {
     tangential: bool,
     wall_velocity: bool,
     translation: bool,
+    posed: bool,
     ids: &'a [u32],
     radius: &'a [f64],
     vel: &'a [DVec3],
@@ -436,6 +437,9 @@ impl WallPass<'_> {
         let a = r - 0.5 * wc.overlap;
         let v_wall = if !self.wall_velocity {
             DVec3::ZERO
+        } else if self.posed && wall.pose.is_some() {
+            // A wall turning about its own axis: v + Ω â × (p − T − c).
+            wall.velocity_at(frame, rel - n * a)
         } else if !self.translation {
             // No wall of the scene translates (the seed's silo): the rotation alone.
             if wall.rotation.is_some() {
@@ -690,8 +694,10 @@ impl World {
         }
         let wall_velocity = self.plan.models.wall_velocity;
         let translation = self.plan.models.wall_translation;
-        // The sphere's centre in the place of a translated wall (where no wall of the
-        // scene translates, nothing is subtracted: the seed's path is unchanged).
+        let frames = self.plan.models.wall_frames;
+        // The sphere's centre in the place of a translated wall, and in the own frame of
+        // a posed one (where no wall of the scene translates or has a pose, nothing is
+        // subtracted or turned: the seed's path is unchanged).
         let placed = |rel: DVec3, f: &crate::walls::WallFrame| {
             if translation {
                 rel - f.offset
@@ -708,6 +714,7 @@ impl World {
             tangential,
             wall_velocity,
             translation,
+            posed: frames,
             ids,
             radius,
             vel,
@@ -754,11 +761,20 @@ impl World {
                 // keeps its history.
                 let mut touches: heapless::Vec<Option<WallContact>, MANIFOLD> =
                     heapless::Vec::new();
-                let at = placed(rel, frame);
+                let at = if frames {
+                    wall.own(rel, frame)
+                } else {
+                    placed(rel, frame)
+                };
                 let wall_gone = gone(w);
                 for g in group.clone() {
                     let c = if wall_gone {
                         None
+                    } else if frames {
+                        // Found in a posed wall's own frame: normal and torque arm back
+                        // in the world's.
+                        wall.touch(at, r, features[g], frame)
+                            .map(|c| wall.to_world(c))
                     } else {
                         wall.touch(at, r, features[g], frame)
                     };
@@ -797,6 +813,10 @@ impl World {
                 let rel = rel_metres(&p.pos[k], &origin);
                 let touch = if p.flags[k] != 0 || gone(w) {
                     None
+                } else if frames {
+                    let (wall, frame) = (&self.walls[w], &self.frames[w]);
+                    let c = wall.touch(wall.own(rel, frame), p.radius[k], 0, frame);
+                    c.map(|c| wall.to_world(c))
                 } else {
                     let frame = &self.frames[w];
                     self.walls[w].touch(placed(rel, frame), p.radius[k], 0, frame)

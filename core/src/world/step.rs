@@ -96,6 +96,7 @@ impl World {
         grid.wall_features.clear();
         let features = self.plan.models.wall_features;
         let translation = self.plan.models.wall_translation;
+        let frames = self.plan.models.wall_frames;
         self.frames_at_build.clone_from(&self.frames);
         for k in 0..p.id.len() {
             // No ghost (its owner computes its walls) and no retired particle.
@@ -104,8 +105,11 @@ impl World {
             }
             let rel = rel_metres(&p.pos[k], &self.origin);
             for (w, wall) in self.walls.iter().enumerate() {
-                // A translated wall is asked about the sphere in the wall's own place.
-                let rel = if translation {
+                // A translated wall is asked about the sphere in the wall's own place,
+                // a posed one in its own frame.
+                let rel = if frames {
+                    wall.own(rel, &self.frames[w])
+                } else if translation {
                     rel - self.frames[w].offset
                 } else {
                     rel

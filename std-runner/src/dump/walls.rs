@@ -265,12 +265,12 @@ pub fn walls_vtp(world: &World, top: f64, compression: Compression) -> Vec<u8> {
     for (w, (wall, frame)) in world.walls().iter().zip(world.wall_frames()).enumerate() {
         let s = surface(wall, frame, bottom_height, &extent);
         let base = points.len() as i64;
-        // A translated wall is drawn where it is (its tessellation is of its own place).
-        points.extend(
-            s.points
-                .iter()
-                .map(|p| (origin + frame.offset + *p).to_array()),
-        );
+        // A translated or posed wall is drawn where it is (its tessellation is of its
+        // own place, in its own frame).
+        points.extend(s.points.iter().map(|p| {
+            let own = wall.pose.map_or(*p, |pose| pose.world(*p));
+            (origin + frame.offset + own).to_array()
+        }));
         for (poly, p) in &s.polygons {
             connectivity.extend(poly.iter().map(|&k| base + k as i64));
             offsets.push(connectivity.len() as i64);

@@ -1365,6 +1365,7 @@ impl Scene {
             shape: WallShape::Plane(Plane { point, normal }),
             rotation: None,
             translation: None,
+            pose: None,
             removal: None,
             material: s.wall_material,
         };
@@ -1382,6 +1383,7 @@ impl Scene {
                 shape: WallShape::Cylinder(Cylinder { radius: s.radius }),
                 rotation: None,
                 translation: None,
+                pose: None,
                 removal: None,
                 material: s.wall_material,
             });
@@ -1404,6 +1406,7 @@ impl Scene {
             } else {
                 None
             },
+            pose: None,
             removal: None,
             material: s.wall_material,
         }]);
@@ -1415,6 +1418,7 @@ impl Scene {
                 }),
                 rotation: None,
                 translation: None,
+                pose: None,
                 removal: None,
                 material: p.material,
             });
@@ -1424,6 +1428,7 @@ impl Scene {
                 shape: WallShape::Cone(c.shape()),
                 rotation: fill_rotation.filter(|_| c.turning),
                 translation: None,
+                pose: None,
                 removal: None,
                 material: c.material,
             });
@@ -1433,6 +1438,7 @@ impl Scene {
                 shape: WallShape::Mesh(silodem_core::Mesh::new(&m.triangles(k)?)),
                 rotation: fill_rotation.filter(|_| m.turning),
                 translation: None,
+                pose: None,
                 removal: None,
                 material: m.material,
             });

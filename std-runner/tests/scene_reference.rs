@@ -57,6 +57,8 @@ periodic_depth = true
 frequency = 1.0
 ramp_time = 0.1
 during_fill = true
+axis = [0.0, 0.0, 1.0]
+point = [0.0, 0.0, 0.0]
 
 [vibration]
 amplitude = 0.0005
@@ -70,6 +72,7 @@ point = [0.0, 0.0, 0.2]
 normal = [0.0, 0.0, -1.0]
 material = 0
 remove_after = 0.5
+rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
 
 [[cones]]
 bottom_height = 0.02
@@ -79,6 +82,7 @@ top_radius = 0.0
 material = 0
 turning = true
 remove_after = 0.5
+rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
 
 [[meshes]]
 stl = "roof.stl"
@@ -87,6 +91,7 @@ offset = [0.0, 0.0, 0.001]
 material = 0
 turning = true
 remove_after = 0.5
+rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
 
 [particles]
 count = 10

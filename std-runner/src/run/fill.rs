@@ -191,15 +191,11 @@ impl Run {
     pub(super) fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
         let t = self.engine.time();
         self.engine.set_plugged(false);
-        let r = &self.scene.rotation;
         let bottom = self.scene.bottom_wall();
-        if r.frequency != 0.0 && !r.during_fill {
-            let schedule = self.scene.schedule_from(t);
-            self.engine
-                .change_wall(bottom, WallChange::Rotation(Some(schedule)))?;
-            for w in self.scene.turning_walls() {
+        for (w, r) in self.scene.wall_rotations() {
+            if !r.during_fill {
                 self.engine
-                    .change_wall(w, WallChange::Rotation(Some(schedule)))?;
+                    .change_wall(w, WallChange::Rotation(Some(r.schedule_from(t))))?;
             }
         }
         for (w, after) in self.scene.removals() {

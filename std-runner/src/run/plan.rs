@@ -118,16 +118,22 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
     ));
     let turns = scene.rotation.frequency != 0.0;
     let vibrates = !scene.vibration.is_off();
+    // Walls with a rotation of their own (not the bottom's).
+    let own = scene
+        .wall_rotations()
+        .iter()
+        .any(|(_, r)| !std::ptr::eq(*r, &scene.rotation));
     let moving: Vec<&str> = [
         (turns, "the bottom turns"),
         (vibrates, "the bottom vibrates"),
+        (own, "walls turn of their own"),
     ]
     .into_iter()
     .filter_map(|(on, what)| on.then_some(what))
     .collect();
     s.push_str(&format!(
         "  wall velocities: {}{}\n",
-        yes(m.wall_velocity || turns || vibrates),
+        yes(m.wall_velocity || turns || vibrates || own),
         if moving.is_empty() {
             String::new()
         } else {
@@ -146,13 +152,17 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         "  orientation quaternions: {}\n",
         yes(m.orientation)
     ));
+    s.push_str(&format!(
+        "  walls in frames of their own (turning about lines off the axis): {}\n",
+        yes(m.wall_frames)
+    ));
     describe_walls(s, scene, plan);
 }
 
 /// Each wall the scene compiles to (`walls:`), with what moves it.
 fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
     use silodem_core::WallShape;
-    let turning = scene.turning_walls();
+    let rotations = scene.wall_rotations();
     s.push_str("walls:\n");
     for (w, wall) in plan.config.walls.iter().enumerate() {
         let what = match &wall.shape {
@@ -198,14 +208,33 @@ fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
                 .trim_end_matches(".x")
                 .to_string(),
         };
-        let turns = scene.rotation.frequency != 0.0 && (bottom || turning.contains(&w));
+        let rotation = rotations.iter().find(|(v, _)| *v == w).map(|(_, r)| *r);
+        let turns = rotation.is_some();
         let vibrates = bottom && !scene.vibration.is_off();
         let motion = match (turns, vibrates, bottom) {
-            (true, true, _) => "; turns and vibrates",
-            (true, false, true) => "; turns",
-            (true, false, false) => "; turns with the bottom",
-            (false, true, _) => "; vibrates",
-            (false, false, _) => "",
+            (true, true, _) => "; turns and vibrates".to_string(),
+            (true, false, true) => "; turns".to_string(),
+            (true, false, false) => match rotation {
+                Some(r) if std::ptr::eq(r, &scene.rotation) => "; turns with the bottom".into(),
+                Some(r) => {
+                    let a = r.unit_axis();
+                    let at = wall.pose.map_or(glam::DVec3::ZERO, |p| p.point());
+                    format!(
+                        "; turns at {} Hz{} about the line through {:?} m along {:?}",
+                        r.frequency,
+                        if r.during_fill {
+                            " (also during the fill)"
+                        } else {
+                            " (from the opening)"
+                        },
+                        at.to_array(),
+                        wall.pose.map_or(a, |p| p.axis()).to_array()
+                    )
+                }
+                None => unreachable!("a turning wall has a rotation"),
+            },
+            (false, true, _) => "; vibrates".to_string(),
+            (false, false, _) => String::new(),
         };
         s.push_str(&format!("  {name}: {what}{motion}\n"));
     }

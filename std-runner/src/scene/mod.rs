@@ -7,13 +7,16 @@ use crate::ranges::check;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use silodem_core::{
-    BottomPlate, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Material,
-    ParticleInit, Plane, Wall, WallShape,
+    BottomPlate, Config, ConfigError, ContactModel, Cylinder, Material, ParticleInit, Plane, Wall,
+    WallShape,
 };
 use std::fmt;
 use std::path::Path;
 
+pub mod motion;
 pub mod stl;
+
+pub use motion::RotationSpec;
 
 /// The scene fields that name files, as dotted paths (the fields [`Scene::resolve_files`]
 /// resolves). A relative path in one is relative to the folder of the file that names it:
@@ -323,31 +326,6 @@ impl SiloWalls {
     }
 }
 
-/// `[rotation]` of the bottom.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RotationSpec {
-    /// Frequency f, Hz (0: static bottom).
-    #[serde(default)]
-    pub frequency: f64,
-    /// Reach f in this time from the opening (0: a step), s.
-    #[serde(default)]
-    pub ramp_time: f64,
-    /// Rotate during the fill too (from t = 0).
-    #[serde(default)]
-    pub during_fill: bool,
-}
-
-impl Default for RotationSpec {
-    fn default() -> Self {
-        Self {
-            frequency: 0.0,
-            ramp_time: 0.0,
-            during_fill: false,
-        }
-    }
-}
-
 /// `[vibration]` of the bottom: a sinusoidal displacement A d sin(2π f (t − t₀)) of the
 /// plate (with its orifice and plug) from the opening t₀, or from t = 0 with
 /// `during_fill` (`silodem_core::Translation::Vibration`); it combines with
@@ -421,10 +399,52 @@ pub struct PlaneSpec {
     /// Material index.
     #[serde(default)]
     pub material: u16,
+    /// Its own rotation (`rotation = { frequency, ramp_time, during_fill, axis, point }`):
+    /// from the opening, or from t = 0 with `during_fill`, about its normal (`axis`, if
+    /// given, parallel to it) through `point` (default: the plane's point), a turntable
+    /// that drags what rests on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<RotationSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub remove_after: Option<f64>,
+}
+
+impl PlaneSpec {
+    /// The kernel's plane, and its pose when it turns about a line off the silo axis:
+    /// then the plane is given in the frame of that line (its normal ±z there, through
+    /// the line's point's height along it).
+    pub fn placed(&self) -> (Plane, Option<silodem_core::Pose>) {
+        let plane = Plane {
+            point: self.point,
+            normal: self.normal,
+        };
+        let Some(r) = &self.rotation else {
+            return (plane, None);
+        };
+        let n = DVec3::from_array(self.normal);
+        let n = n / n.length();
+        let line = RotationSpec {
+            axis: Some(r.axis.unwrap_or(n.to_array())),
+            point: Some(r.point.unwrap_or(self.point)),
+            ..r.clone()
+        };
+        let Some(pose) = line.pose() else {
+            return (plane, None);
+        };
+        let up = if pose.local_vector(n).z > 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        let height = pose.local(DVec3::from_array(self.point)).z;
+        let plane = Plane {
+            point: [0.0, 0.0, height],
+            normal: [0.0, 0.0, up],
+        };
+        (plane, Some(pose))
+    }
 }
 
 /// `[[cones]]`: a static cone or frustum about the silo axis, a shell with two faces
@@ -450,6 +470,11 @@ pub struct ConeSpec {
     /// the silo axis.
     #[serde(default, skip_serializing_if = "is_false")]
     pub turning: bool,
+    /// Its own rotation (`rotation = { frequency, ramp_time, during_fill, axis, point }`):
+    /// from the opening, or from t = 0 with `during_fill`, about the line through `point`
+    /// along `axis` (only the silo axis: the cone's own); not with `turning`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<RotationSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -489,6 +514,11 @@ pub struct MeshSpec {
     /// the silo axis.
     #[serde(default, skip_serializing_if = "is_false")]
     pub turning: bool,
+    /// Its own rotation (`rotation = { frequency, ramp_time, during_fill, axis, point }`):
+    /// from the opening, or from t = 0 with `during_fill`, about the line through `point`
+    /// along `axis` (default: the silo axis); not with `turning`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<RotationSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -786,6 +816,15 @@ pub fn locate_field(source: &str, field: &str) -> Option<usize> {
     };
     let (table, key) = field.rsplit_once('.').unwrap_or(("", &field));
     let key = key.split('[').next().unwrap_or(key);
+    // A key of a table inside an element of an array of tables (`meshes[1].rotation.axis`):
+    // the inline table's line in that element (`rotation = { axis = … }`), else the line
+    // in the table `[meshes.rotation]` under it.
+    if let Some((outer, sub)) = table.split_once("].") {
+        let (name, k) = outer.split_once('[').unwrap_or((outer, "0"));
+        let k = k.parse().unwrap_or(0);
+        return locate(source, name, k, sub)
+            .or_else(|| locate(source, &format!("{name}.{sub}"), k, key));
+    }
     // A mesh's triangle is in the file its `stl` names.
     let key = if key == "triangles" { "stl" } else { key };
     let (name, occurrence) = match table.split_once('[') {
@@ -1040,21 +1079,55 @@ impl Scene {
         Ok(())
     }
 
-    /// The ranges of `[rotation]`.
+    /// The ranges of `[rotation]` (the bottom's, about the silo axis) and of each wall's
+    /// own `rotation`.
     fn check_rotation(&self) -> Result<(), ConfigError> {
         let r = &self.rotation;
-        check(
-            r.frequency.is_finite() && r.frequency.abs() <= 100.0,
-            "rotation.frequency",
-            r.frequency,
-            "|f| <= 100 Hz",
-        )?;
-        check(
-            r.ramp_time.is_finite() && r.ramp_time >= 0.0,
-            "rotation.ramp_time",
-            r.ramp_time,
-            "a finite time >= 0 s",
-        )?;
+        r.check("rotation")?;
+        for (field, given) in [("rotation.axis", r.axis), ("rotation.point", r.point)] {
+            check(
+                given.is_none(),
+                field,
+                format!("{:?}", given.unwrap_or_default()),
+                "absent: the bottom turns about the silo axis (a wall's own rotation may name a line)",
+            )?;
+        }
+        for (k, p) in self.planes.iter().enumerate() {
+            motion::check_own(&p.rotation, false, &format!("planes[{k}]"))?;
+            if let Some(a) = p.rotation.as_ref().and_then(|r| r.axis) {
+                let (a, n) = (DVec3::from_array(a), DVec3::from_array(p.normal));
+                check(
+                    a.cross(n).length() <= 1e-9 * a.length() * n.length(),
+                    &format!("planes[{k}].rotation.axis"),
+                    format!("{:?}", a.to_array()),
+                    &format!(
+                        "parallel to the plane's normal {:?} (a plane turns about its normal)",
+                        p.normal
+                    ),
+                )?;
+            }
+        }
+        for (k, c) in self.cones.iter().enumerate() {
+            motion::check_own(&c.rotation, c.turning, &format!("cones[{k}]"))?;
+            if let Some(r) = &c.rotation {
+                // Name what takes the line off the axis: the axis's direction, or the point.
+                let a = r.unit_axis();
+                let (key, value) = if a.x != 0.0 || a.y != 0.0 || a.z < 0.0 {
+                    ("axis", format!("{:?}", r.axis.unwrap_or_default()))
+                } else {
+                    ("point", format!("{:?}", r.point.unwrap_or_default()))
+                };
+                check(
+                    !r.off_axis(),
+                    &format!("cones[{k}].rotation.{key}"),
+                    value,
+                    "the silo axis, +z through x = y = 0 (a cone turns about its own axis)",
+                )?;
+            }
+        }
+        for (k, m) in self.meshes.iter().enumerate() {
+            motion::check_own(&m.rotation, m.turning, &format!("meshes[{k}]"))?;
+        }
         check(
             self.gravity.is_finite() && self.gravity >= 0.0,
             "gravity",
@@ -1354,10 +1427,6 @@ impl Scene {
             }
         };
         let s = &self.silo;
-        // What turns with the bottom turns from t = 0 when the rotation runs during the
-        // fill (else from the opening: `run::fill`).
-        let fill_rotation = (self.rotation.during_fill && self.rotation.frequency != 0.0)
-            .then(|| self.schedule_from(0.0));
         let analytic = s.walls == SiloWalls::Analytic;
         let bin = s.shape == SiloShape::Bin;
         let mut walls = Vec::new();
@@ -1400,7 +1469,7 @@ impl Scene {
                     plug_only: !analytic,
                 })
             },
-            rotation: fill_rotation,
+            rotation: None,
             translation: if self.vibration.during_fill {
                 self.vibration.translation_from(0.0)
             } else {
@@ -1411,14 +1480,12 @@ impl Scene {
             material: s.wall_material,
         }]);
         for p in &self.planes {
+            let (plane, pose) = p.placed();
             walls.push(Wall {
-                shape: WallShape::Plane(Plane {
-                    point: p.point,
-                    normal: p.normal,
-                }),
+                shape: WallShape::Plane(plane),
                 rotation: None,
                 translation: None,
-                pose: None,
+                pose,
                 removal: None,
                 material: p.material,
             });
@@ -1426,7 +1493,7 @@ impl Scene {
         for c in &self.cones {
             walls.push(Wall {
                 shape: WallShape::Cone(c.shape()),
-                rotation: fill_rotation.filter(|_| c.turning),
+                rotation: None,
                 translation: None,
                 pose: None,
                 removal: None,
@@ -1434,14 +1501,28 @@ impl Scene {
             });
         }
         for (k, m) in self.meshes.iter().enumerate() {
+            let triangles = m.triangles(k)?;
+            // A mesh turning about a line of its own is given in that line's frame.
+            let pose = m.rotation.as_ref().and_then(RotationSpec::pose);
+            let triangles = match &pose {
+                Some(pose) => motion::triangles_in(pose, &triangles),
+                None => triangles,
+            };
             walls.push(Wall {
-                shape: WallShape::Mesh(silodem_core::Mesh::new(&m.triangles(k)?)),
-                rotation: fill_rotation.filter(|_| m.turning),
+                shape: WallShape::Mesh(silodem_core::Mesh::new(&triangles)),
+                rotation: None,
                 translation: None,
-                pose: None,
+                pose,
                 removal: None,
                 material: m.material,
             });
+        }
+        // What turns during the fill turns from t = 0 (the rest from the opening:
+        // `run::fill`).
+        for (w, r) in self.wall_rotations() {
+            if r.during_fill {
+                walls[w].rotation = Some(r.schedule_from(0.0));
+            }
         }
         let fill_height = self.fill_height()?;
         let impact = self
@@ -1489,15 +1570,25 @@ impl Scene {
         if !s.vibration.during_fill {
             s.vibration = VibrationSpec::default();
         }
-        // Removals act from the opening on.
+        // Removals act from the opening on, and so do the walls' own rotations unless
+        // they run during the fill (their line stays: it is the wall's pose).
+        let still = |r: &mut Option<RotationSpec>| {
+            if let Some(r) = r.as_mut().filter(|r| !r.during_fill) {
+                r.frequency = 0.0;
+                r.ramp_time = 0.0;
+            }
+        };
         for p in &mut s.planes {
             p.remove_after = None;
+            still(&mut p.rotation);
         }
         for c in &mut s.cones {
             c.remove_after = None;
+            still(&mut c.rotation);
         }
         for m in &mut s.meshes {
             m.remove_after = None;
+            still(&mut m.rotation);
         }
         s.discharge = DischargeSpec {
             duration: 0.0,
@@ -1514,23 +1605,6 @@ impl Scene {
         s.output.sample_interval = default_sample();
         s.output.plots = false;
         s
-    }
-
-    /// The bottom's schedule when the rotation starts at `t0`.
-    pub fn schedule_from(&self, t0: f64) -> FrequencySchedule {
-        let r = &self.rotation;
-        if r.ramp_time > 0.0 {
-            FrequencySchedule::Ramp {
-                start: t0,
-                end: t0 + r.ramp_time,
-                frequency: r.frequency,
-            }
-        } else {
-            FrequencySchedule::Step {
-                start: t0,
-                frequency: r.frequency,
-            }
-        }
     }
 
     /// Height the insertion region needs: the particles at a loose volume fraction of
@@ -1609,15 +1683,38 @@ impl Scene {
         [planes, cones, meshes, meshes + self.meshes.len()]
     }
 
-    /// The indices in the kernel's wall list (`Scene::config`'s order: the silo's two
-    /// walls, the planes, the cones, the meshes) of the cones and meshes that turn with
-    /// the bottom.
-    pub fn turning_walls(&self) -> Vec<usize> {
-        let [_, cones, meshes, _] = self.wall_layout();
-        let c = self.cones.iter().enumerate().filter(|(_, c)| c.turning);
-        let m = self.meshes.iter().enumerate().filter(|(_, m)| m.turning);
-        c.map(|(k, _)| cones + k)
-            .chain(m.map(|(k, _)| meshes + k))
+    /// The walls that turn, with their rotation, in the kernel's wall list's order
+    /// (`Scene::config`'s: the silo's walls, the planes, the cones, the meshes): the bottom
+    /// and the cones and meshes `turning` with it (`[rotation]`), and each wall with a
+    /// rotation of its own; none whose frequency is 0.
+    pub fn wall_rotations(&self) -> Vec<(usize, &RotationSpec)> {
+        let [planes, cones, meshes, _] = self.wall_layout();
+        let bottom = &self.rotation;
+        fn own<'a>(
+            bottom: &'a RotationSpec,
+            r: &'a Option<RotationSpec>,
+            turning: bool,
+        ) -> Option<&'a RotationSpec> {
+            if turning {
+                Some(bottom)
+            } else {
+                r.as_ref()
+            }
+        }
+        let p = self.planes.iter().map(|p| own(bottom, &p.rotation, false));
+        let c = self
+            .cones
+            .iter()
+            .map(|c| own(bottom, &c.rotation, c.turning));
+        let m = self
+            .meshes
+            .iter()
+            .map(|m| own(bottom, &m.rotation, m.turning));
+        std::iter::once((self.bottom_wall(), Some(bottom)))
+            .chain(p.enumerate().map(|(k, r)| (planes + k, r)))
+            .chain(c.enumerate().map(|(k, r)| (cones + k, r)))
+            .chain(m.enumerate().map(|(k, r)| (meshes + k, r)))
+            .filter_map(|(w, r)| Some((w, r?)).filter(|(_, r)| r.turns()))
             .collect()
     }
 

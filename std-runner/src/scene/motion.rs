@@ -1,0 +1,187 @@
+//! How a scene's walls turn: the bottom's `[rotation]` and a wall's own `rotation`
+//! (`[[planes]]`, `[[cones]]`, `[[meshes]]`), each a frequency schedule from the opening or
+//! from t = 0, and for a wall of its own the line it turns about (an axis through a point:
+//! a paddle on a horizontal shaft, a tilted turning floor, a drum), which the kernel takes
+//! as the wall's pose (`silodem_core::Pose`: the wall's shape given in its own frame).
+
+use crate::ranges::check;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use silodem_core::{ConfigError, FrequencySchedule, Pose};
+
+/// A rotation: the bottom's `[rotation]`, or a wall's own `rotation`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotationSpec {
+    /// Frequency f, Hz (0: static), positive counter-clockwise about the axis.
+    #[serde(default)]
+    pub frequency: f64,
+    /// Reach f in this time from the opening (0: a step), s.
+    #[serde(default)]
+    pub ramp_time: f64,
+    /// Rotate during the fill too (from t = 0).
+    #[serde(default)]
+    pub during_fill: bool,
+    /// The direction of the axis it turns about (a wall's own rotation only; normalised;
+    /// absent: the silo axis, +z).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// A point of that axis, m (a wall's own rotation only; absent: the centre of the
+    /// bottom plate, the origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 3]>,
+}
+
+impl RotationSpec {
+    /// The schedule when the rotation starts at `t0`.
+    pub fn schedule_from(&self, t0: f64) -> FrequencySchedule {
+        if self.ramp_time > 0.0 {
+            FrequencySchedule::Ramp {
+                start: t0,
+                end: t0 + self.ramp_time,
+                frequency: self.frequency,
+            }
+        } else {
+            FrequencySchedule::Step {
+                start: t0,
+                frequency: self.frequency,
+            }
+        }
+    }
+
+    /// Whether it turns at all.
+    pub fn turns(&self) -> bool {
+        self.frequency != 0.0
+    }
+
+    /// The ranges of the schedule, the axis and the point; `field` names the table
+    /// (`rotation`, `meshes[2].rotation`).
+    pub fn check(&self, field: &str) -> Result<(), ConfigError> {
+        check(
+            self.frequency.is_finite() && self.frequency.abs() <= 100.0,
+            &format!("{field}.frequency"),
+            self.frequency,
+            "|f| <= 100 Hz",
+        )?;
+        check(
+            self.ramp_time.is_finite() && self.ramp_time >= 0.0,
+            &format!("{field}.ramp_time"),
+            self.ramp_time,
+            "a finite time >= 0 s",
+        )?;
+        if let Some(a) = self.axis {
+            let v = DVec3::from_array(a);
+            check(
+                v.is_finite() && v.length() > 0.0,
+                &format!("{field}.axis"),
+                format!("{a:?}"),
+                "a finite vector other than 0 (it is normalised)",
+            )?;
+        }
+        if let Some(p) = self.point {
+            check(
+                p.iter().all(|x| x.is_finite()),
+                &format!("{field}.point"),
+                format!("{p:?}"),
+                "finite coordinates, m",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The unit axis (+z when absent).
+    pub fn unit_axis(&self) -> DVec3 {
+        let a = DVec3::from_array(self.axis.unwrap_or([0.0, 0.0, 1.0]));
+        a / a.length()
+    }
+
+    /// Whether the line differs from the silo axis (then the wall needs a pose).
+    pub fn off_axis(&self) -> bool {
+        let a = self.unit_axis();
+        let p = self.point.unwrap_or([0.0; 3]);
+        !(a.x == 0.0 && a.y == 0.0 && a.z > 0.0 && p[0] == 0.0 && p[1] == 0.0)
+    }
+
+    /// The wall's pose: its own frame's z the axis, through the point (`None` on the
+    /// silo axis, where the wall's own frame is the silo's).
+    pub fn pose(&self) -> Option<Pose> {
+        self.off_axis()
+            .then(|| Pose::new(self.point.unwrap_or([0.0; 3]), self.unit_axis().to_array()))
+    }
+}
+
+/// A wall's own `rotation` and the bottom's `turning` flag, which is the older way of
+/// saying "turn with the bottom" (one or the other; `field` names the wall).
+pub fn check_own(
+    own: &Option<RotationSpec>,
+    turning: bool,
+    field: &str,
+) -> Result<(), ConfigError> {
+    if let Some(r) = own {
+        check(
+            !turning,
+            &format!("{field}.turning"),
+            "true with a rotation of its own",
+            "false (or absent) where the wall has its own rotation table",
+        )?;
+        r.check(&format!("{field}.rotation"))?;
+    }
+    Ok(())
+}
+
+/// The triangles of a mesh in the own frame of `pose`.
+pub fn triangles_in(pose: &Pose, triangles: &[[[f64; 3]; 3]]) -> Vec<[[f64; 3]; 3]> {
+    triangles
+        .iter()
+        .map(|t| t.map(|v| pose.local(DVec3::from_array(v)).to_array()))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rotation_on_the_silo_axis_needs_no_pose() {
+        let on_axis = RotationSpec {
+            frequency: 1.0,
+            point: Some([0.0, 0.0, 0.3]),
+            ..RotationSpec::default()
+        };
+        assert!(on_axis.pose().is_none());
+        let shaft = RotationSpec {
+            axis: Some([2.0, 0.0, 0.0]),
+            point: Some([0.0, 0.0, 0.1]),
+            ..on_axis.clone()
+        };
+        let pose = shaft.pose().expect("a horizontal shaft is off the axis");
+        assert_eq!(pose.axis(), DVec3::X);
+        // A point on the shaft is on the own frame's z axis.
+        let p = pose.local(DVec3::new(0.25, 0.0, 0.1));
+        assert!(p.x.abs() < 1e-15 && p.y.abs() < 1e-15 && (p.z - 0.25).abs() < 1e-15);
+        let down = RotationSpec {
+            axis: Some([0.0, 0.0, -1.0]),
+            ..RotationSpec::default()
+        };
+        assert!(down.off_axis(), "turning about −z is not the silo's sense");
+    }
+
+    #[test]
+    fn bad_rotations_name_their_field() {
+        let r = RotationSpec {
+            axis: Some([0.0; 3]),
+            ..RotationSpec::default()
+        };
+        assert_eq!(
+            r.check("meshes[1].rotation").unwrap_err().field,
+            "meshes[1].rotation.axis"
+        );
+        let e = check_own(&Some(RotationSpec::default()), true, "cones[0]").unwrap_err();
+        assert_eq!(e.field, "cones[0].turning");
+        let r = RotationSpec {
+            frequency: 200.0,
+            ..RotationSpec::default()
+        };
+        assert_eq!(r.check("rotation").unwrap_err().field, "rotation.frequency");
+    }
+}

@@ -364,6 +364,49 @@ impl World {
     /// Rebuild a world from a checkpoint image written for the same scene (`plan`).
     /// Returns the world and the caller's extra bytes. Never panics on bad input.
     pub fn restore(plan: Plan, bytes: &[u8]) -> Result<(World, Vec<u8>), CheckpointError> {
+        let fingerprint = config_fingerprint(&plan.config);
+        Self::restore_as(plan, fingerprint, bytes)
+    }
+
+    /// Rebuild a world for `plan` from the image of a bed that was settled, behind the
+    /// plugs, for `bed`: a configuration that differs from `plan`'s at most in what
+    /// plugged walls hide ([`crate::WallShape::behind_plug`]: a plugged bottom's orifice,
+    /// a plugged plate's holes), which no sphere has felt, so the bed is the one `plan`
+    /// would have settled. The world has `plan`'s walls with the image's runtime state
+    /// (plugs, motions, removals); every wall where the two differ must still be plugged
+    /// in the image. This is how a run branches from a bed settled once for several
+    /// orifices (a sweep over D). Never panics on bad input.
+    pub fn restore_behind_plugs(
+        plan: Plan,
+        bed: &Config,
+        bytes: &[u8],
+    ) -> Result<(World, Vec<u8>), CheckpointError> {
+        let blind = |c: &Config| {
+            let mut c = c.clone();
+            for w in &mut c.walls {
+                w.shape = w.shape.behind_plug();
+            }
+            config_fingerprint(&c)
+        };
+        if blind(bed) != blind(&plan.config) {
+            return Err(CheckpointError::SceneMismatch);
+        }
+        let differ: Vec<usize> = (0..bed.walls.len())
+            .filter(|&w| bed.walls[w] != plan.config.walls[w])
+            .collect();
+        let (world, extra) = Self::restore_as(plan, config_fingerprint(bed), bytes)?;
+        if differ.iter().any(|&w| !world.walls()[w].shape.plugged()) {
+            return Err(CheckpointError::SceneMismatch);
+        }
+        Ok((world, extra))
+    }
+
+    /// [`World::restore`] of an image whose configuration fingerprint is `fingerprint`.
+    fn restore_as(
+        plan: Plan,
+        fingerprint: u64,
+        bytes: &[u8],
+    ) -> Result<(World, Vec<u8>), CheckpointError> {
         if bytes.len() < 8 || &bytes[..8] != MAGIC {
             return Err(CheckpointError::BadMagic);
         }
@@ -387,7 +430,7 @@ impl World {
             bytes: body,
             at: 12,
         };
-        if r.u64()? != config_fingerprint(&plan.config) {
+        if r.u64()? != fingerprint {
             return Err(CheckpointError::SceneMismatch);
         }
         let units = (r.u32()? as i32, r.u32()? as i32);

@@ -141,3 +141,62 @@ fn an_older_format_or_other_units_are_refused_with_advice() {
     let (r, _) = World::restore(plan, &image).unwrap();
     assert_eq!(r.state_hash(), w.state_hash());
 }
+
+/// A bed settled behind the plug for one orifice is the bed of another: restored for a
+/// configuration that differs only in the plugged bottom's orifice, it opens onto the new
+/// orifice and runs as that configuration's own bed does; anything else that differs, or
+/// an orifice already open, is refused.
+#[test]
+fn a_bed_behind_the_plug_is_restored_for_another_orifice_and_nothing_else() {
+    let config = |orifice: f64, dt: f64| {
+        let walls = silo_walls(0.03, orifice, [0.003, 0.0], true, None);
+        paper_config(dt, 0.9, 0.5, walls, 9.81, 2.0)
+    };
+    let parts = gas_in_cylinder(120, 0.8 * PAPER_RADIUS, PAPER_RADIUS, 0.04, 0.5, 5, 0.03);
+    let plan = |c| Plan::for_particles(c, &parts).unwrap();
+    let (narrow, wide) = (config(0.012, 1.5e-6), config(0.018, 1.5e-6));
+    // The wide orifice's own run, and the narrow one's bed branched to it.
+    let mut own = World::new(plan(wide.clone()), &parts).unwrap();
+    own.run(400).unwrap();
+    let mut bed = World::new(plan(narrow.clone()), &parts).unwrap();
+    bed.run(400).unwrap();
+    assert_eq!(
+        bed.state_hash(),
+        own.state_hash(),
+        "the plug hides the orifice"
+    );
+    let image = bed.checkpoint(b"state");
+    assert!(matches!(
+        World::restore(plan(wide.clone()), &image),
+        Err(CheckpointError::SceneMismatch)
+    ));
+    let (mut branched, extra) =
+        World::restore_behind_plugs(plan(wide.clone()), &narrow, &image).unwrap();
+    assert_eq!(extra, b"state");
+    assert_eq!(branched.walls()[1], wide.walls[1]);
+    for w in [&mut own, &mut branched] {
+        w.set_plugged(false);
+        w.run(20_000).unwrap();
+    }
+    assert_eq!(branched.state_hash(), own.state_hash());
+    // The opened narrow run differs: the orifice is felt once the plug is out.
+    bed.set_plugged(false);
+    bed.run(20_000).unwrap();
+    assert_ne!(bed.state_hash(), own.state_hash());
+    // A bed of another step, or one already open, is not this configuration's bed.
+    let mut other = World::new(plan(config(0.012, 1.4e-6)), &parts).unwrap();
+    other.run(10).unwrap();
+    assert!(matches!(
+        World::restore_behind_plugs(
+            plan(wide.clone()),
+            &config(0.012, 1.4e-6),
+            &other.checkpoint(b"")
+        ),
+        Err(CheckpointError::SceneMismatch)
+    ));
+    let open = bed.checkpoint(b"");
+    assert!(matches!(
+        World::restore_behind_plugs(plan(wide), &narrow, &open),
+        Err(CheckpointError::SceneMismatch)
+    ));
+}

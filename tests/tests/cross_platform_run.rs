@@ -1,7 +1,9 @@
 //! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end), on
 //! the default scene (past the opening, into the discharge with the bottom turning) and
 //! on a mesh hopper (the tiny preset in a 45° cone given as an STL mesh, hopper and
-//! bottom turning at 1 Hz from the opening, to its end) and on the periodic slot bin
+//! bottom turning at 1 Hz from the opening, to its end), on a paddle turning about a
+//! horizontal shaft (the tiny preset with the stirred example's mesh, a wall in a frame
+//! of its own, to its end) and on the periodic slot bin
 //! (`examples/slot-bin.toml`, past the opening into the discharge) must give, on an
 //! aarch64 Linux emulated by `qemu-aarch64`, the same `state_hash` and
 //! `run_hash`, the same `summary.json` (every field but the wall-clock ones), and
@@ -213,12 +215,16 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     let hopper_dir = out_dir("mesh-hopper-scene");
     let hopper = mesh_hopper_scene(&hopper_dir);
     let hopper = hopper.to_str().expect("a UTF-8 temporary path");
+    let paddle_dir = out_dir("paddle-scene");
+    let paddle = paddle_scene(&paddle_dir);
+    let paddle = paddle.to_str().expect("a UTF-8 temporary path");
     let slot_bin = workspace().join("examples/slot-bin.toml");
     let slot_bin = slot_bin.to_str().expect("a UTF-8 path");
     for (label, scene, steps) in [
         ("tiny", "tiny", None),
         ("default", "default", Some(DEFAULT_STEPS)),
         ("mesh-hopper", hopper, None),
+        ("paddle", paddle, None),
         ("slot-bin", slot_bin, Some(BIN_STEPS)),
     ] {
         let (host, arm) = (
@@ -241,6 +247,33 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
         let _ = std::fs::remove_dir_all(&arm);
     }
     let _ = std::fs::remove_dir_all(&hopper_dir);
+    let _ = std::fs::remove_dir_all(&paddle_dir);
+}
+
+/// The tiny preset with the stirred example's paddle (`examples/meshes/paddle.stl`) at
+/// half size over its orifice, turning at 2 Hz from the opening about a horizontal shaft
+/// (x through z = 20 mm: a wall in a frame of its own), 0.3 s of discharge.
+fn paddle_scene(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::copy(
+        workspace().join("examples/meshes/paddle.stl"),
+        dir.join("paddle.stl"),
+    )
+    .unwrap();
+    let mut text = silodem::scene::TINY_SCENE.to_string();
+    for (from, to) in [
+        ("duration = 2.0", "duration = 0.3"),
+        (
+            "[particles]",
+            "[[meshes]]\nstl = \"paddle.stl\"\nscale = 0.0005\nrotation = { frequency = 2.0, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.02] }\n\n[particles]",
+        ),
+    ] {
+        assert!(text.contains(from), "the tiny scene has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
 }
 
 /// A 45° hopper as triangles: a band of 2 × 48 triangles between the tiny preset's

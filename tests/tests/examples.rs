@@ -75,6 +75,12 @@ const VIBRATED: Example = Example {
     files: &["discharge.csv"],
 };
 
+const STIRRED: Example = Example {
+    dir: "results/stirred",
+    scene: "examples/stirred.toml",
+    files: &["discharge.csv"],
+};
+
 const SLOT_BIN: Example = Example {
     dir: "results/slot-bin",
     scene: "examples/slot-bin.toml",
@@ -242,13 +248,19 @@ fn results_vibrated_reproduces() {
     reproduce(&VIBRATED);
 }
 
-/// Whether `text` names a commit: a word of 7 to 40 hex digits with a digit and a letter.
 #[test]
 #[ignore = "slow: run by .ci/run"]
 fn results_slot_bin_reproduces() {
     reproduce(&SLOT_BIN);
 }
 
+#[test]
+#[ignore = "slow: run by .ci/run"]
+fn results_stirred_reproduces() {
+    reproduce(&STIRRED);
+}
+
+/// Whether `text` names a commit: a word of 7 to 40 hex digits with a digit and a letter.
 fn names_a_commit(text: &str) -> bool {
     text.split(|c: char| !c.is_ascii_alphanumeric()).any(|w| {
         (7..=40).contains(&w.len())

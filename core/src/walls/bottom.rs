@@ -98,6 +98,16 @@ impl Shape for BottomPlate {
         }
     }
 
+    /// A plugged plate (not one that is only its plug, whose disc is the orifice) reads
+    /// no orifice: behind the plug, D = 0 at the axis.
+    fn behind_plug(&self) -> Option<Self> {
+        (self.plugged && !self.plug_only).then_some(BottomPlate {
+            orifice_diameter: 0.0,
+            orifice_offset: [0.0; 2],
+            ..*self
+        })
+    }
+
     /// Feature 0 (face and rim) when the sphere (centre `rel`, radius r) is within
     /// `margin` of touching (the rim lies in the plate's plane, so the plane's distance
     /// decides for both).

@@ -336,6 +336,14 @@ impl Shape for HolePlate {
         }
     }
 
+    /// A plugged plate reads no hole: behind the plug, a plate without holes.
+    fn behind_plug(&self) -> Option<Self> {
+        self.plugged.then(|| HolePlate {
+            holes: Vec::new(),
+            ..self.clone()
+        })
+    }
+
     /// Feature 0 when the plane is within reach, and the four edges of every slot
     /// whose ring of radii about the axis (the places it takes in any rotation) the
     /// sphere's centre is within reach of.

@@ -86,6 +86,16 @@ pub trait Shape {
     }
     /// Add the geometry (not runtime state such as a plug) to a checkpoint fingerprint.
     fn fingerprint(&self, h: &mut StateHasher);
+    /// The shape as far as its plug lets a sphere see it: `Some` with what the plug
+    /// hides set to fixed values (a plugged plate's orifice or holes, which its `near`
+    /// and `touch` do not read), `None` where nothing is hidden. Two shapes with the same
+    /// form behind the plug settle the same bed ([`crate::World::restore_behind_plugs`]).
+    fn behind_plug(&self) -> Option<Self>
+    where
+        Self: Sized,
+    {
+        None
+    }
     /// Call `feature` for each feature a sphere (centre `rel` relative to the axis point,
     /// radius r) is within `margin` of touching, in increasing order: a feature not named
     /// cannot be touched before the sphere has moved `margin` — in any rotation of the
@@ -158,6 +168,14 @@ macro_rules! walls {
             /// [`Shape::fingerprint`].
             pub fn fingerprint(&self, h: &mut StateHasher) {
                 match self { $(WallShape::$variant(s) => s.fingerprint(h),)* }
+            }
+            /// [`Shape::behind_plug`], the shape itself where the plug hides nothing.
+            pub fn behind_plug(&self) -> WallShape {
+                match self {
+                    $(WallShape::$variant(s) => {
+                        s.behind_plug().map_or_else(|| self.clone(), WallShape::$variant)
+                    })*
+                }
             }
             /// [`Shape::near`].
             #[inline]

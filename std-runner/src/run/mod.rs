@@ -240,11 +240,15 @@ fn restore_checkpoint(
         path: path.to_path_buf(),
         cause: CheckpointCause::Image(e),
     })?;
-    let state = serde_json::from_slice(&extra).map_err(|e| RunError::Checkpoint {
+    Ok((world, runner_state(&extra, path)?))
+}
+
+/// The runner's state from a checkpoint's extra bytes (`path`: the image, for errors).
+fn runner_state(extra: &[u8], path: &Path) -> Result<RunState, RunError> {
+    serde_json::from_slice(extra).map_err(|e| RunError::Checkpoint {
         path: path.to_path_buf(),
         cause: CheckpointCause::RunnerState(e),
-    })?;
-    Ok((world, state))
+    })
 }
 
 /// The file a CSV particle list is copied to in a run folder ([`saved_scene`]).
@@ -512,8 +516,9 @@ impl Run {
     /// for its fill scene: it opens where the bed's fill decided to and ends with the
     /// same state hash and run hash as the run done alone. The bed's scene must be the
     /// run's fill scene, and the bed's kernel image the run's configuration with only
-    /// the orifice (closed by the plug) different; the image is then re-addressed to the
-    /// run's configuration. The bed's particle dumps are copied into `dir`.
+    /// the orifice (closed by the plug) different: the kernel restores it for the run's
+    /// configuration (`World::restore_behind_plugs`). The bed's particle dumps are copied
+    /// into `dir`.
     pub fn branch(bed_dir: &Path, scene: Scene, source: &str, dir: &Path) -> Result<Run, RunError> {
         let plan = plan_scene(&scene, source)?;
         let mut fill = scene.fill_scene();
@@ -540,7 +545,9 @@ impl Run {
         if bed_scene != fill {
             return Err(mismatch());
         }
-        let mut bytes = read(&path)?;
+        let bytes = read(&path)?;
+        // The bed's configuration: the run's with the fill scene's orifice, which the
+        // plug hid while it settled (the kernel checks that nothing else differs).
         let mut as_bed = plan.config.clone();
         match &mut as_bed.walls[fill.bottom_wall()].shape {
             silodem_core::WallShape::Bottom(b) => {
@@ -550,19 +557,14 @@ impl Run {
             silodem_core::WallShape::HolePlate(p) => *p = fill.silo.bin_bottom(p.plugged),
             _ => {}
         }
-        // Image layout: magic (8 bytes), version (4), config fingerprint (8), ..., checksum (8).
-        use silodem_core::checkpoint::{checksum, config_fingerprint};
-        let n = bytes.len();
-        if n >= 28 {
-            let stored = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
-            if stored != config_fingerprint(&as_bed) {
-                return Err(mismatch());
-            }
-            bytes[12..20].copy_from_slice(&config_fingerprint(&plan.config).to_le_bytes());
-            let sum = checksum(&bytes[..n - 8]);
-            bytes[n - 8..].copy_from_slice(&sum.to_le_bytes());
-        }
-        let (world, state) = restore_checkpoint(plan, &bytes, &path)?;
+        let (world, extra) = match World::restore_behind_plugs(plan, &as_bed, &bytes) {
+            Err(silodem_core::checkpoint::CheckpointError::SceneMismatch) => return Err(mismatch()),
+            other => other.map_err(|e| RunError::Checkpoint {
+                path: path.clone(),
+                cause: CheckpointCause::Image(e),
+            })?,
+        };
+        let state = runner_state(&extra, &path)?;
         if state.phase != Phase::Fill || state.opening.is_none() {
             return Err(RunError::Bed {
                 dir: bed_dir.to_path_buf(),

@@ -73,6 +73,7 @@ normal = [0.0, 0.0, -1.0]
 material = 0
 remove_after = 0.5
 rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
+vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0], during_fill = true, duration = 1.0 }
 
 [[cones]]
 bottom_height = 0.02
@@ -83,6 +84,7 @@ material = 0
 turning = true
 remove_after = 0.5
 rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
+vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0], during_fill = true, duration = 1.0 }
 
 [[meshes]]
 stl = "roof.stl"
@@ -92,6 +94,7 @@ material = 0
 turning = true
 remove_after = 0.5
 rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
+vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0], during_fill = true, duration = 1.0 }
 
 [particles]
 count = 10

@@ -162,3 +162,102 @@ fn the_vibrated_example_runs_and_its_saved_scene_keeps_the_vibration() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The tiny preset with a 45° hopper cone (from the orifice's rim at the plate to the
+/// cylinder) vibrating horizontally by 0.5 mm at 30 Hz from the opening (`vibration` in
+/// its `[[cones]]` table), the bottom at rest, a 0.3 s discharge.
+fn shaken_hopper(vibration: &str) -> Scene {
+    let mut s = Scene::parse(&TINY_SCENE.replace(
+        "[particles]",
+        &format!(
+            "[[cones]]\nbottom_height = 0.0\nbottom_radius = 0.0174\ntop_height = 0.0126\ntop_radius = 0.03\n{vibration}\n\n[particles]"
+        ),
+    ))
+    .unwrap();
+    s.discharge.duration = 0.3;
+    s.output.plots = false;
+    s
+}
+
+const SHAKE: &str =
+    "vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0] }";
+
+#[test]
+fn a_walls_own_vibration_moves_it_from_the_opening_alike_on_domains_and_resumed() {
+    let scene = shaken_hopper(SHAKE);
+    let text = scene.to_toml();
+    let config = scene.compile_checked(&text).unwrap();
+    // During the fill the hopper stays; the plan says it vibrates, and the fill scene
+    // (whose bed the vibrated and the still hopper share) has no vibration.
+    assert!(config.walls[2].translation.is_none());
+    let plan = silodem::run::plan_scene(&scene, &text).unwrap();
+    let described = silodem::run::describe_plan(&scene, &plan);
+    assert!(
+        described.contains("(walls vibrate of their own)")
+            && described.contains("wall translation: yes")
+            && described.contains("° from the axis); vibrates\n"),
+        "{described}"
+    );
+    let still = shaken_hopper("");
+    assert_eq!(scene.fill_scene(), still.fill_scene());
+    let dir = common::scratch("vibration", "hopper");
+    let whole = advance(start(&scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    let s = advance(start(&still, &dir.join("still")), None);
+    assert_ne!(
+        s.state_hash, whole.state_hash,
+        "the hopper's shake reaches the bed"
+    );
+    let mut run = start(&scene, &dir.join("d2"));
+    run.set_domains(2);
+    let d = advance(run, None);
+    assert_eq!(
+        (&d.state_hash, &d.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "2 domains"
+    );
+    let part_dir = dir.join("part");
+    let part = advance(start(&scene, &part_dir), Some(whole.steps - 2_500));
+    assert!(!part.finished);
+    let done = advance(Run::resume(&part_dir).unwrap(), None);
+    assert_eq!(
+        (&done.state_hash, &done.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "resumed"
+    );
+    // A vibration during the fill is the wall's translation from t = 0.
+    let early = shaken_hopper(&SHAKE.replace(" }", ", during_fill = true }"));
+    let config = early.compile_checked(&early.to_toml()).unwrap();
+    assert!(matches!(
+        config.walls[2].translation,
+        Some(Translation::Vibration { start, .. }) if start == 0.0
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_walls_bad_vibration_is_refused_with_its_field_value_range_and_line() {
+    let dir = common::scratch("vibration", "hopper-bad");
+    let scene = common::tiny_scene(
+        &dir,
+        &[(
+            "[particles]",
+            "[[cones]]\nbottom_height = 0.0\nbottom_radius = 0.0174\ntop_height = 0.0126\ntop_radius = 0.03\nvibration = { amplitude = 0.001, frequency = 0.0 }\n\n[particles]",
+        )],
+    );
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("vibration ="))
+        .unwrap()
+        + 1;
+    let (code, err) = common::run_refused(&scene, &dir);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(&format!("line {line}: "))
+            && err.contains("cones[0].vibration.frequency = 0")
+            && err.contains("0 < f <= 1000 Hz"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -191,7 +191,6 @@ impl Run {
     pub(super) fn open(&mut self, settled: bool, ke: f64) -> Result<(), RunError> {
         let t = self.engine.time();
         self.engine.set_plugged(false);
-        let bottom = self.scene.bottom_wall();
         for (w, r) in self.scene.wall_rotations() {
             if !r.during_fill {
                 self.engine
@@ -202,10 +201,10 @@ impl Run {
             self.engine
                 .change_wall(w, WallChange::Removal(Some(t + after)))?;
         }
-        if !self.scene.vibration.during_fill {
-            if let Some(m) = self.scene.vibration.translation_from(t) {
+        for (w, v) in self.scene.wall_vibrations() {
+            if !v.during_fill {
                 self.engine
-                    .change_wall(bottom, WallChange::Translation(Some(m)))?;
+                    .change_wall(w, WallChange::Translation(v.translation_from(t)))?;
             }
         }
         let world = self.engine.snapshot();

@@ -118,6 +118,10 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
     ));
     let turns = scene.rotation.frequency != 0.0;
     let vibrates = !scene.vibration.is_off();
+    let shaken = scene
+        .wall_vibrations()
+        .iter()
+        .any(|(_, v)| !std::ptr::eq(*v, &scene.vibration));
     // Walls with a rotation of their own (not the bottom's).
     let own = scene
         .wall_rotations()
@@ -127,13 +131,14 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         (turns, "the bottom turns"),
         (vibrates, "the bottom vibrates"),
         (own, "walls turn of their own"),
+        (shaken, "walls vibrate of their own"),
     ]
     .into_iter()
     .filter_map(|(on, what)| on.then_some(what))
     .collect();
     s.push_str(&format!(
         "  wall velocities: {}{}\n",
-        yes(m.wall_velocity || turns || vibrates || own),
+        yes(m.wall_velocity || turns || vibrates || own || shaken),
         if moving.is_empty() {
             String::new()
         } else {
@@ -142,7 +147,7 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
     ));
     s.push_str(&format!(
         "  wall translation: {}\n",
-        yes(m.wall_translation || vibrates)
+        yes(m.wall_translation || vibrates || shaken)
     ));
     s.push_str(&format!(
         "  several contacts per sphere and wall (slots, meshes): {}\n",
@@ -210,7 +215,7 @@ fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
         };
         let rotation = rotations.iter().find(|(v, _)| *v == w).map(|(_, r)| *r);
         let turns = rotation.is_some();
-        let vibrates = bottom && !scene.vibration.is_off();
+        let vibrates = scene.wall_vibrations().iter().any(|(v, _)| *v == w);
         let motion = match (turns, vibrates, bottom) {
             (true, true, _) => "; turns and vibrates".to_string(),
             (true, false, true) => "; turns".to_string(),

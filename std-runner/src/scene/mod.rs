@@ -16,7 +16,7 @@ use std::path::Path;
 pub mod motion;
 pub mod stl;
 
-pub use motion::RotationSpec;
+pub use motion::{RotationSpec, VibrationSpec};
 
 /// The scene fields that name files, as dotted paths (the fields [`Scene::resolve_files`]
 /// resolves). A relative path in one is relative to the folder of the file that names it:
@@ -326,68 +326,6 @@ impl SiloWalls {
     }
 }
 
-/// `[vibration]` of the bottom: a sinusoidal displacement A d sin(2π f (t − t₀)) of the
-/// plate (with its orifice and plug) from the opening t₀, or from t = 0 with
-/// `during_fill` (`silodem_core::Translation::Vibration`); it combines with
-/// `[rotation]` (the plate turns about the axis and moves with the vibration).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VibrationSpec {
-    /// Amplitude A, m (0: no vibration).
-    #[serde(default)]
-    pub amplitude: f64,
-    /// Frequency f, Hz.
-    #[serde(default)]
-    pub frequency: f64,
-    /// Direction d (normalised; vertical by default).
-    #[serde(default = "vertical")]
-    pub direction: [f64; 3],
-    /// Vibrate during the fill too (from t = 0).
-    #[serde(default)]
-    pub during_fill: bool,
-    /// Stop after this long from its start, s (none: until the end).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub duration: Option<f64>,
-}
-
-fn vertical() -> [f64; 3] {
-    [0.0, 0.0, 1.0]
-}
-
-impl Default for VibrationSpec {
-    fn default() -> Self {
-        Self {
-            amplitude: 0.0,
-            frequency: 0.0,
-            direction: vertical(),
-            during_fill: false,
-            duration: None,
-        }
-    }
-}
-
-impl VibrationSpec {
-    /// Whether the bottom does not vibrate (amplitude 0).
-    pub fn is_off(&self) -> bool {
-        self.amplitude == 0.0
-    }
-
-    /// The bottom's translation when the vibration starts at `t0` (`None` when off).
-    pub fn translation_from(&self, t0: f64) -> Option<silodem_core::Translation> {
-        if self.is_off() {
-            return None;
-        }
-        let d = glam::DVec3::from_array(self.direction);
-        Some(silodem_core::Translation::Vibration {
-            amplitude: self.amplitude,
-            frequency: self.frequency,
-            direction: (d / d.length()).to_array(),
-            start: t0,
-            stop: self.duration.map_or(f64::INFINITY, |d| t0 + d),
-        })
-    }
-}
-
 /// `[[planes]]`: a static one-sided plane.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -405,6 +343,11 @@ pub struct PlaneSpec {
     /// that drags what rests on it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation: Option<RotationSpec>,
+    /// Its own vibration (`vibration = { amplitude, frequency, direction, during_fill,
+    /// duration }`, as the bottom's `[vibration]`): from the opening, or from t = 0 with
+    /// `during_fill`; with a rotation it turns and moves at once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration: Option<VibrationSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -475,6 +418,11 @@ pub struct ConeSpec {
     /// along `axis` (only the silo axis: the cone's own); not with `turning`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation: Option<RotationSpec>,
+    /// Its own vibration (`vibration = { amplitude, frequency, direction, during_fill,
+    /// duration }`, as the bottom's `[vibration]`): from the opening, or from t = 0 with
+    /// `during_fill`; with a rotation it turns and moves at once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration: Option<VibrationSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -519,6 +467,11 @@ pub struct MeshSpec {
     /// along `axis` (default: the silo axis); not with `turning`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation: Option<RotationSpec>,
+    /// Its own vibration (`vibration = { amplitude, frequency, direction, during_fill,
+    /// duration }`, as the bottom's `[vibration]`): from the opening, or from t = 0 with
+    /// `during_fill`; with a rotation it turns and moves at once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration: Option<VibrationSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1156,46 +1109,32 @@ impl Scene {
         Ok(())
     }
 
-    /// The ranges of `[vibration]`.
+    /// The ranges of `[vibration]`: a vibration's own, and a stroke that keeps the plate
+    /// above the removal depth.
     fn check_vibration(&self) -> Result<(), ConfigError> {
+        let own = (self.planes.iter().map(|p| &p.vibration).enumerate())
+            .map(|(k, v)| (format!("planes[{k}]"), v))
+            .chain(
+                (self.cones.iter().map(|c| &c.vibration).enumerate())
+                    .map(|(k, v)| (format!("cones[{k}]"), v)),
+            )
+            .chain(
+                (self.meshes.iter().map(|m| &m.vibration).enumerate())
+                    .map(|(k, v)| (format!("meshes[{k}]"), v)),
+            );
+        for (wall, v) in own {
+            if let Some(v) = v {
+                v.check(&format!("{wall}.vibration"))?;
+            }
+        }
         let v = &self.vibration;
-        check(
-            v.amplitude.is_finite() && v.amplitude >= 0.0,
-            "vibration.amplitude",
-            v.amplitude,
-            "a finite length >= 0 m (0: none)",
-        )?;
+        v.check("vibration")?;
         if v.is_off() {
             return Ok(());
         }
-        check(
-            v.frequency.is_finite() && v.frequency > 0.0 && v.frequency <= 1000.0,
-            "vibration.frequency",
-            v.frequency,
-            "0 < f <= 1000 Hz",
-        )?;
-        let d = glam::DVec3::from_array(v.direction);
-        check(
-            d.is_finite() && d.length() > 0.0,
-            "vibration.direction",
-            format!("{:?}", v.direction),
-            "a finite vector other than 0 (it is normalised)",
-        )?;
-        let speed = 2.0 * std::f64::consts::PI * v.frequency * v.amplitude;
-        check(
-            speed <= silodem_core::walls::motion::MAX_WALL_SPEED,
-            "vibration.amplitude",
-            v.amplitude,
-            &format!(
-                "A <= {:.3e} m at f = {} Hz (a peak speed 2 pi f A of at most {} m/s)",
-                silodem_core::walls::motion::MAX_WALL_SPEED
-                    / (2.0 * std::f64::consts::PI * v.frequency),
-                v.frequency,
-                silodem_core::walls::motion::MAX_WALL_SPEED
-            ),
-        )?;
         // The plate must stay above the removal depth: a sphere resting on it at the
         // lowest point of the stroke would otherwise be taken for an exit.
+        let d = glam::DVec3::from_array(v.direction);
         let down = v.amplitude * (d.z / d.length()).abs();
         check(
             down < self.discharge.removal_depth,
@@ -1206,14 +1145,6 @@ impl Scene {
                 self.discharge.removal_depth
             ),
         )?;
-        if let Some(t) = v.duration {
-            check(
-                t.is_finite() && t > 0.0,
-                "vibration.duration",
-                t,
-                "a finite time > 0 s",
-            )?;
-        }
         Ok(())
     }
 
@@ -1470,11 +1401,7 @@ impl Scene {
                 })
             },
             rotation: None,
-            translation: if self.vibration.during_fill {
-                self.vibration.translation_from(0.0)
-            } else {
-                None
-            },
+            translation: None,
             pose: None,
             removal: None,
             material: s.wall_material,
@@ -1522,6 +1449,11 @@ impl Scene {
         for (w, r) in self.wall_rotations() {
             if r.during_fill {
                 walls[w].rotation = Some(r.schedule_from(0.0));
+            }
+        }
+        for (w, v) in self.wall_vibrations() {
+            if v.during_fill {
+                walls[w].translation = v.translation_from(0.0);
             }
         }
         let fill_height = self.fill_height()?;
@@ -1578,17 +1510,25 @@ impl Scene {
                 r.ramp_time = 0.0;
             }
         };
+        let rest = |v: &mut Option<VibrationSpec>| {
+            if v.as_ref().is_some_and(|v| !v.during_fill) {
+                *v = None;
+            }
+        };
         for p in &mut s.planes {
             p.remove_after = None;
             still(&mut p.rotation);
+            rest(&mut p.vibration);
         }
         for c in &mut s.cones {
             c.remove_after = None;
             still(&mut c.rotation);
+            rest(&mut c.vibration);
         }
         for m in &mut s.meshes {
             m.remove_after = None;
             still(&mut m.rotation);
+            rest(&mut m.vibration);
         }
         s.discharge = DischargeSpec {
             duration: 0.0,
@@ -1718,6 +1658,22 @@ impl Scene {
             .collect()
     }
 
+    /// The walls that vibrate, with their vibration, in the kernel's wall list's order:
+    /// the bottom (`[vibration]`) and each wall with a vibration of its own; none whose
+    /// amplitude is 0.
+    pub fn wall_vibrations(&self) -> Vec<(usize, &VibrationSpec)> {
+        let [planes, cones, meshes, _] = self.wall_layout();
+        let p = self.planes.iter().map(|p| p.vibration.as_ref());
+        let c = self.cones.iter().map(|c| c.vibration.as_ref());
+        let m = self.meshes.iter().map(|m| m.vibration.as_ref());
+        std::iter::once((self.bottom_wall(), Some(&self.vibration)))
+            .chain(p.enumerate().map(|(k, v)| (planes + k, v)))
+            .chain(c.enumerate().map(|(k, v)| (cones + k, v)))
+            .chain(m.enumerate().map(|(k, v)| (meshes + k, v)))
+            .filter_map(|(w, v)| Some((w, v?)).filter(|(_, v)| !v.is_off()))
+            .collect()
+    }
+
     /// The walls taken out after the opening: (index in the kernel's wall list, seconds
     /// after the opening), in wall order.
     pub fn removals(&self) -> Vec<(usize, f64)> {
@@ -1757,11 +1713,13 @@ impl Scene {
         };
         let [planes, cones, meshes, end] = self.wall_layout();
         let bottom = self.bottom_wall();
+        // A wall's translation is its vibration (the bottom's: the scene's `[vibration]`).
+        let vibration = key
+            .strip_prefix("translation.")
+            .map(|k| format!("vibration.{k}"));
+        let key = vibration.as_deref().unwrap_or(key);
         match w {
-            // The bottom's translation is the scene's `[vibration]`.
-            w if w == bottom && key.starts_with("translation.") => {
-                format!("vibration.{}", &key["translation.".len()..])
-            }
+            w if w == bottom && vibration.is_some() => key.to_string(),
             w if w < planes => format!("silo.{key}"),
             w if w < cones => format!("planes[{}].{key}", w - planes),
             w if w < meshes => format!("cones[{}].{key}", w - cones),

@@ -1,4 +1,5 @@
-//! How a scene's walls turn: the bottom's `[rotation]` and a wall's own `rotation`
+//! How a scene's walls move: the bottom's `[rotation]` and `[vibration]`, and a wall's own
+//! `rotation` and `vibration`
 //! (`[[planes]]`, `[[cones]]`, `[[meshes]]`), each a frequency schedule from the opening or
 //! from t = 0, and for a wall of its own the line it turns about (an axis through a point:
 //! a paddle on a horizontal shaft, a tilted turning floor, a drum), which the kernel takes
@@ -107,6 +108,116 @@ impl RotationSpec {
     pub fn pose(&self) -> Option<Pose> {
         self.off_axis()
             .then(|| Pose::new(self.point.unwrap_or([0.0; 3]), self.unit_axis().to_array()))
+    }
+}
+
+/// A vibration: the bottom's `[vibration]`, or a wall's own `vibration`. For the bottom: a sinusoidal displacement A d sin(2π f (t − t₀)) of the
+/// plate (with its orifice and plug) from the opening t₀, or from t = 0 with
+/// `during_fill` (`silodem_core::Translation::Vibration`); it combines with
+/// `[rotation]` (the plate turns about the axis and moves with the vibration).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VibrationSpec {
+    /// Amplitude A, m (0: no vibration).
+    #[serde(default)]
+    pub amplitude: f64,
+    /// Frequency f, Hz.
+    #[serde(default)]
+    pub frequency: f64,
+    /// Direction d (normalised; vertical by default).
+    #[serde(default = "vertical")]
+    pub direction: [f64; 3],
+    /// Vibrate during the fill too (from t = 0).
+    #[serde(default)]
+    pub during_fill: bool,
+    /// Stop after this long from its start, s (none: until the end).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+}
+
+fn vertical() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+impl Default for VibrationSpec {
+    fn default() -> Self {
+        Self {
+            amplitude: 0.0,
+            frequency: 0.0,
+            direction: vertical(),
+            during_fill: false,
+            duration: None,
+        }
+    }
+}
+
+impl VibrationSpec {
+    /// Whether it does not vibrate (amplitude 0).
+    pub fn is_off(&self) -> bool {
+        self.amplitude == 0.0
+    }
+
+    /// The wall's translation when the vibration starts at `t0` (`None` when off).
+    pub fn translation_from(&self, t0: f64) -> Option<silodem_core::Translation> {
+        if self.is_off() {
+            return None;
+        }
+        let d = DVec3::from_array(self.direction);
+        Some(silodem_core::Translation::Vibration {
+            amplitude: self.amplitude,
+            frequency: self.frequency,
+            direction: (d / d.length()).to_array(),
+            start: t0,
+            stop: self.duration.map_or(f64::INFINITY, |d| t0 + d),
+        })
+    }
+
+    /// The ranges of the vibration itself; `field` names the table (`vibration`,
+    /// `cones[0].vibration`).
+    pub fn check(&self, field: &str) -> Result<(), ConfigError> {
+        check(
+            self.amplitude.is_finite() && self.amplitude >= 0.0,
+            &format!("{field}.amplitude"),
+            self.amplitude,
+            "a finite length >= 0 m (0: none)",
+        )?;
+        if self.is_off() {
+            return Ok(());
+        }
+        check(
+            self.frequency.is_finite() && self.frequency > 0.0 && self.frequency <= 1000.0,
+            &format!("{field}.frequency"),
+            self.frequency,
+            "0 < f <= 1000 Hz",
+        )?;
+        let d = DVec3::from_array(self.direction);
+        check(
+            d.is_finite() && d.length() > 0.0,
+            &format!("{field}.direction"),
+            format!("{:?}", self.direction),
+            "a finite vector other than 0 (it is normalised)",
+        )?;
+        let speed = 2.0 * std::f64::consts::PI * self.frequency * self.amplitude;
+        let max = silodem_core::walls::motion::MAX_WALL_SPEED;
+        check(
+            speed <= max,
+            &format!("{field}.amplitude"),
+            self.amplitude,
+            &format!(
+                "A <= {:.3e} m at f = {} Hz (a peak speed 2 pi f A of at most {max} m/s)",
+                max / (2.0 * std::f64::consts::PI * self.frequency),
+                self.frequency,
+            ),
+        )?;
+        if let Some(t) = self.duration {
+            check(
+                t.is_finite() && t > 0.0,
+                &format!("{field}.duration"),
+                t,
+                "a finite time > 0 s",
+            )?;
+        }
+        Ok(())
     }
 }
 

@@ -104,6 +104,17 @@ diameter_min = 0.005
 diameter_max = 0.006
 csv = "bed.csv"
 
+[particles.distribution]
+kind = "lognormal"
+diameters = [0.004, 0.006]
+fractions = [0.5, 0.5]
+by = "mass"
+median = 0.005
+sigma = 0.25
+min = 0.003
+max = 0.008
+passing = [0.0, 1.0]
+
 [[particles.list]]
 id = 1
 radius = 0.0029

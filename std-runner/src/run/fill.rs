@@ -16,6 +16,7 @@ use std::collections::HashMap;
 pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> {
     let p = &scene.particles;
     let (r_lo, r_hi) = scene.radius_range()?;
+    let sizes = (p.distribution.as_ref()).map(|d| d.sizes()).transpose()?;
     let height = scene.fill_height()?;
     let rc = scene.silo.half_width();
     // In a periodic bin, the images across its depth too.
@@ -48,7 +49,11 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
     let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
     let mut out: Vec<ParticleInit> = Vec::with_capacity(p.count);
     for id in 0..p.count as u64 {
-        let r = r_lo + (r_hi - r_lo) * counter_uniform(scene.seed, id, 0);
+        let u = counter_uniform(scene.seed, id, 0);
+        let r = match &sizes {
+            Some(s) => 0.5 * s.diameter(u),
+            None => r_lo + (r_hi - r_lo) * u,
+        };
         let mut placed = None;
         for attempt in 0..10_000u64 {
             let x = scene

@@ -14,6 +14,7 @@ use std::fmt;
 use std::path::Path;
 
 pub mod motion;
+pub mod sizes;
 pub mod stl;
 
 pub use motion::{RotationSpec, VibrationSpec};
@@ -517,6 +518,10 @@ pub struct ParticleSpec {
     /// Largest diameter of a polydisperse fill, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub diameter_max: Option<f64>,
+    /// Sizes drawn from a distribution (discrete, log-normal or a sieve analysis;
+    /// instead of `diameter` or `diameter_min` and `diameter_max`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distribution: Option<sizes::SizeDistribution>,
     /// Explicit particles (then no insertion).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub list: Vec<ParticleEntry>,
@@ -852,6 +857,22 @@ impl Scene {
                 .fold(f64::INFINITY, crate::maths::min);
             let hi = parts.iter().map(|p| p.radius).fold(0.0, crate::maths::max);
             return Ok((lo, hi));
+        }
+        if let Some(dist) = &p.distribution {
+            for (field, given) in [
+                ("particles.diameter", p.diameter),
+                ("particles.diameter_min", p.diameter_min),
+                ("particles.diameter_max", p.diameter_max),
+            ] {
+                check(
+                    given.is_none(),
+                    field,
+                    given.unwrap_or_default(),
+                    "absent with particles.distribution (it gives the sizes)",
+                )?;
+            }
+            let (lo, hi) = dist.sizes()?.range();
+            return Ok((0.5 * lo, 0.5 * hi));
         }
         match (p.diameter, p.diameter_min, p.diameter_max) {
             (Some(d), None, None) => {
@@ -1555,7 +1576,10 @@ impl Scene {
             return Ok(self.silo.height);
         }
         let (lo, hi) = self.radius_range()?;
-        let mean_r3 = (lo + hi) * (lo * lo + hi * hi) / 4.0; // ⟨r³⟩ for r uniform in [lo, hi]
+        let mean_r3 = match &p.distribution {
+            Some(d) => d.sizes()?.mean_cube() / 8.0,
+            None => (lo + hi) * (lo * lo + hi * hi) / 4.0, // ⟨r³⟩ for r uniform in [lo, hi]
+        };
         let volume = p.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * mean_r3;
         let area = self.silo.free_section(hi);
         let column = volume / (0.3 * area) + 2.0 * hi;

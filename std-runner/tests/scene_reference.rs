@@ -74,6 +74,7 @@ material = 0
 remove_after = 0.5
 rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
 vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0], during_fill = true, duration = 1.0 }
+translation = { velocity = [0.0, 0.0, 0.01], during_fill = true, duration = 0.5 }
 
 [[cones]]
 bottom_height = 0.02
@@ -85,6 +86,7 @@ turning = true
 remove_after = 0.5
 rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
 vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0], during_fill = true, duration = 1.0 }
+translation = { velocity = [0.0, 0.0, 0.01], during_fill = true, duration = 0.5 }
 
 [[meshes]]
 stl = "roof.stl"
@@ -95,6 +97,7 @@ turning = true
 remove_after = 0.5
 rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
 vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0], during_fill = true, duration = 1.0 }
+translation = { velocity = [0.0, 0.0, 0.01], during_fill = true, duration = 0.5 }
 
 [particles]
 count = 10

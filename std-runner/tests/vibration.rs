@@ -1,4 +1,4 @@
-//! `[vibration]` in a scene: the bottom plate (with its orifice and plug) vibrates from
+//! `[vibration]` in a scene, and a wall's own `vibration` or `translation`: the bottom plate (with its orifice and plug) vibrates from
 //! the opening, or from t = 0 with `during_fill`, without changing the fill; the
 //! vibrated run differs from the static one, ends with the same bits on 1, 2 and 3
 //! domains and when stopped and resumed mid-discharge; a bad vibration is refused naming
@@ -193,7 +193,7 @@ fn a_walls_own_vibration_moves_it_from_the_opening_alike_on_domains_and_resumed(
     let plan = silodem::run::plan_scene(&scene, &text).unwrap();
     let described = silodem::run::describe_plan(&scene, &plan);
     assert!(
-        described.contains("(walls vibrate of their own)")
+        described.contains("(walls move of their own)")
             && described.contains("wall translation: yes")
             && described.contains("° from the axis); vibrates\n"),
         "{described}"
@@ -258,6 +258,74 @@ fn a_walls_bad_vibration_is_refused_with_its_field_value_range_and_line() {
             && err.contains("cones[0].vibration.frequency = 0")
             && err.contains("0 < f <= 1000 Hz"),
         "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The tiny preset with a conical roof over its orifice (12 mm radius at 15 mm, apex at
+/// 25 mm) and `motion` in its `[[cones]]` table, a 0.3 s discharge.
+fn tiny_with_roof(motion: &str) -> Scene {
+    let mut s = Scene::parse(&TINY_SCENE.replace(
+        "[particles]",
+        &format!(
+            "[[cones]]\nbottom_height = 0.015\nbottom_radius = 0.012\ntop_height = 0.025\ntop_radius = 0.0\n{motion}\n\n[particles]"
+        ),
+    ))
+    .unwrap();
+    s.discharge.duration = 0.3;
+    s.output.plots = false;
+    s
+}
+
+#[test]
+fn a_wall_drawn_at_a_constant_velocity_moves_from_the_opening_alike_on_domains_and_resumed() {
+    // The roof lifted by 8 mm in 0.1 s from the opening, then left there.
+    let lift = "translation = { velocity = [0.0, 0.0, 0.08], duration = 0.1 }";
+    let scene = tiny_with_roof(lift);
+    let text = scene.to_toml();
+    let config = scene.compile_checked(&text).unwrap();
+    assert!(
+        config.walls[2].translation.is_none(),
+        "still during the fill"
+    );
+    let plan = silodem::run::plan_scene(&scene, &text).unwrap();
+    let described = silodem::run::describe_plan(&scene, &plan);
+    assert!(
+        described.contains("; moves at [0.0, 0.0, 0.08] m/s\n")
+            && described.contains("(walls move of their own)"),
+        "{described}"
+    );
+    let still = tiny_with_roof("");
+    assert_eq!(scene.fill_scene(), still.fill_scene());
+    let dir = common::scratch("vibration", "lift");
+    let whole = advance(start(&scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    let s = advance(start(&still, &dir.join("still")), None);
+    assert_ne!(s.state_hash, whole.state_hash, "the lift reaches the bed");
+    let mut run = start(&scene, &dir.join("d2"));
+    run.set_domains(2);
+    let d = advance(run, None);
+    assert_eq!(
+        (&d.state_hash, &d.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "2 domains"
+    );
+    // Stopped 5 000 steps (0.25 s) before the end, then resumed.
+    let part_dir = dir.join("part");
+    let part = advance(start(&scene, &part_dir), Some(whole.steps - 5_000));
+    assert!(!part.finished);
+    let done = advance(Run::resume(&part_dir).unwrap(), None);
+    assert_eq!(
+        (&done.state_hash, &done.run_hash),
+        (&whole.state_hash, &whole.run_hash),
+        "resumed"
+    );
+    // One translation a wall: not a vibration and a velocity at once.
+    let both = tiny_with_roof(&format!("{lift}\n{SHAKE}"));
+    let e = both.compile_checked(&both.to_toml()).unwrap_err();
+    assert!(
+        e.message.contains("cones[0].translation") && e.message.contains("one translation"),
+        "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -206,8 +206,8 @@ impl Run {
             self.engine
                 .change_wall(w, WallChange::Removal(Some(t + after)))?;
         }
-        for (w, v) in self.scene.wall_vibrations() {
-            if !v.during_fill {
+        for (w, v) in self.scene.wall_translations() {
+            if !v.during_fill() {
                 self.engine
                     .change_wall(w, WallChange::Translation(v.translation_from(t)))?;
             }

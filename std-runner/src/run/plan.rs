@@ -1,7 +1,7 @@
 //! The plan of a scene: the kernel's compiled [`Plan`] (with the scene's line numbers in
 //! its errors) and what `silodem plan` prints about it.
 
-use crate::scene::{Scene, SceneError};
+use crate::scene::{Moving, Scene, SceneError};
 use silodem_core::Plan;
 
 /// The Plan for a scene (validated, with line numbers in errors).
@@ -119,9 +119,9 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
     let turns = scene.rotation.frequency != 0.0;
     let vibrates = !scene.vibration.is_off();
     let shaken = scene
-        .wall_vibrations()
+        .wall_translations()
         .iter()
-        .any(|(_, v)| !std::ptr::eq(*v, &scene.vibration));
+        .any(|(_, v)| !matches!(v, Moving::Vibration(v) if std::ptr::eq(*v, &scene.vibration)));
     // Walls with a rotation of their own (not the bottom's).
     let own = scene
         .wall_rotations()
@@ -131,7 +131,7 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         (turns, "the bottom turns"),
         (vibrates, "the bottom vibrates"),
         (own, "walls turn of their own"),
-        (shaken, "walls vibrate of their own"),
+        (shaken, "walls move of their own"),
     ]
     .into_iter()
     .filter_map(|(on, what)| on.then_some(what))
@@ -215,9 +215,13 @@ fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
         };
         let rotation = rotations.iter().find(|(v, _)| *v == w).map(|(_, r)| *r);
         let turns = rotation.is_some();
-        let vibrates = scene.wall_vibrations().iter().any(|(v, _)| *v == w);
+        let moving = scene.wall_translations().into_iter().find(|(v, _)| *v == w);
+        let vibrates = moving.is_some();
         let motion = match (turns, vibrates, bottom) {
-            (true, true, _) => "; turns and vibrates".to_string(),
+            (true, true, _) => format!(
+                "; turns and {}",
+                moving.map_or(String::new(), |(_, m)| m.describe())
+            ),
             (true, false, true) => "; turns".to_string(),
             (true, false, false) => match rotation {
                 Some(r) if std::ptr::eq(r, &scene.rotation) => "; turns with the bottom".into(),
@@ -238,7 +242,9 @@ fn describe_walls(s: &mut String, scene: &Scene, plan: &Plan) {
                 }
                 None => unreachable!("a turning wall has a rotation"),
             },
-            (false, true, _) => "; vibrates".to_string(),
+            (false, true, _) => {
+                format!("; {}", moving.map_or(String::new(), |(_, m)| m.describe()))
+            }
             (false, false, _) => String::new(),
         };
         s.push_str(&format!("  {name}: {what}{motion}\n"));

@@ -17,7 +17,7 @@ pub mod motion;
 pub mod sizes;
 pub mod stl;
 
-pub use motion::{RotationSpec, VibrationSpec};
+pub use motion::{LinearSpec, Moving, RotationSpec, VibrationSpec};
 
 /// The scene fields that name files, as dotted paths (the fields [`Scene::resolve_files`]
 /// resolves). A relative path in one is relative to the folder of the file that names it:
@@ -349,6 +349,10 @@ pub struct PlaneSpec {
     /// `during_fill`; with a rotation it turns and moves at once.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vibration: Option<VibrationSpec>,
+    /// Its own constant velocity (`translation = { velocity, during_fill, duration }`),
+    /// instead of a vibration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub translation: Option<LinearSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -424,6 +428,10 @@ pub struct ConeSpec {
     /// `during_fill`; with a rotation it turns and moves at once.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vibration: Option<VibrationSpec>,
+    /// Its own constant velocity (`translation = { velocity, during_fill, duration }`),
+    /// instead of a vibration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub translation: Option<LinearSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -473,6 +481,10 @@ pub struct MeshSpec {
     /// `during_fill`; with a rotation it turns and moves at once.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vibration: Option<VibrationSpec>,
+    /// Its own constant velocity (`translation = { velocity, during_fill, duration }`),
+    /// instead of a vibration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub translation: Option<LinearSpec>,
     /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1133,20 +1145,30 @@ impl Scene {
     /// The ranges of `[vibration]`: a vibration's own, and a stroke that keeps the plate
     /// above the removal depth.
     fn check_vibration(&self) -> Result<(), ConfigError> {
-        let own = (self.planes.iter().map(|p| &p.vibration).enumerate())
-            .map(|(k, v)| (format!("planes[{k}]"), v))
-            .chain(
-                (self.cones.iter().map(|c| &c.vibration).enumerate())
-                    .map(|(k, v)| (format!("cones[{k}]"), v)),
-            )
-            .chain(
-                (self.meshes.iter().map(|m| &m.vibration).enumerate())
-                    .map(|(k, v)| (format!("meshes[{k}]"), v)),
-            );
-        for (wall, v) in own {
-            if let Some(v) = v {
-                v.check(&format!("{wall}.vibration"))?;
-            }
+        let own = (self
+            .planes
+            .iter()
+            .map(|p| (&p.vibration, &p.translation))
+            .enumerate())
+        .map(|(k, v)| (format!("planes[{k}]"), v))
+        .chain(
+            (self
+                .cones
+                .iter()
+                .map(|c| (&c.vibration, &c.translation))
+                .enumerate())
+            .map(|(k, v)| (format!("cones[{k}]"), v)),
+        )
+        .chain(
+            (self
+                .meshes
+                .iter()
+                .map(|m| (&m.vibration, &m.translation))
+                .enumerate())
+            .map(|(k, v)| (format!("meshes[{k}]"), v)),
+        );
+        for (wall, (v, l)) in own {
+            motion::check_moving(v, l, &wall)?;
         }
         let v = &self.vibration;
         v.check("vibration")?;
@@ -1472,8 +1494,8 @@ impl Scene {
                 walls[w].rotation = Some(r.schedule_from(0.0));
             }
         }
-        for (w, v) in self.wall_vibrations() {
-            if v.during_fill {
+        for (w, v) in self.wall_translations() {
+            if v.during_fill() {
                 walls[w].translation = v.translation_from(0.0);
             }
         }
@@ -1536,20 +1558,28 @@ impl Scene {
                 *v = None;
             }
         };
+        let stay = |l: &mut Option<LinearSpec>| {
+            if l.as_ref().is_some_and(|l| !l.during_fill) {
+                *l = None;
+            }
+        };
         for p in &mut s.planes {
             p.remove_after = None;
             still(&mut p.rotation);
             rest(&mut p.vibration);
+            stay(&mut p.translation);
         }
         for c in &mut s.cones {
             c.remove_after = None;
             still(&mut c.rotation);
             rest(&mut c.vibration);
+            stay(&mut c.translation);
         }
         for m in &mut s.meshes {
             m.remove_after = None;
             still(&mut m.rotation);
             rest(&mut m.vibration);
+            stay(&mut m.translation);
         }
         s.discharge = DischargeSpec {
             duration: 0.0,
@@ -1682,19 +1712,33 @@ impl Scene {
             .collect()
     }
 
-    /// The walls that vibrate, with their vibration, in the kernel's wall list's order:
-    /// the bottom (`[vibration]`) and each wall with a vibration of its own; none whose
-    /// amplitude is 0.
-    pub fn wall_vibrations(&self) -> Vec<(usize, &VibrationSpec)> {
+    /// The walls that translate, with how, in the kernel's wall list's order: the
+    /// bottom (`[vibration]`) and each wall with a vibration or a velocity of its own;
+    /// none whose amplitude is 0.
+    pub fn wall_translations(&self) -> Vec<(usize, Moving<'_>)> {
         let [planes, cones, meshes, _] = self.wall_layout();
-        let p = self.planes.iter().map(|p| p.vibration.as_ref());
-        let c = self.cones.iter().map(|c| c.vibration.as_ref());
-        let m = self.meshes.iter().map(|m| m.vibration.as_ref());
-        std::iter::once((self.bottom_wall(), Some(&self.vibration)))
+        fn own<'a>(v: &'a Option<VibrationSpec>, l: &'a Option<LinearSpec>) -> Option<Moving<'a>> {
+            match (v, l) {
+                (Some(v), _) => Some(Moving::Vibration(v)),
+                (None, Some(l)) => Some(Moving::Linear(l)),
+                (None, None) => None,
+            }
+        }
+        let p = self
+            .planes
+            .iter()
+            .map(|p| own(&p.vibration, &p.translation));
+        let c = self.cones.iter().map(|c| own(&c.vibration, &c.translation));
+        let m = self
+            .meshes
+            .iter()
+            .map(|m| own(&m.vibration, &m.translation));
+        std::iter::once((self.bottom_wall(), Some(Moving::Vibration(&self.vibration))))
             .chain(p.enumerate().map(|(k, v)| (planes + k, v)))
             .chain(c.enumerate().map(|(k, v)| (cones + k, v)))
             .chain(m.enumerate().map(|(k, v)| (meshes + k, v)))
-            .filter_map(|(w, v)| Some((w, v?)).filter(|(_, v)| !v.is_off()))
+            .filter_map(|(w, v)| Some((w, v?)))
+            .filter(|(_, v)| !matches!(v, Moving::Vibration(v) if v.is_off()))
             .collect()
     }
 

@@ -221,6 +221,106 @@ impl VibrationSpec {
     }
 }
 
+/// A wall's own `translation`: a constant velocity from the opening (or from t = 0 with
+/// `during_fill`), for `duration` or to the end (`silodem_core::Translation::Linear`): a
+/// slide gate drawn aside, a piston, a moving obstacle. The wall stays where it got to.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearSpec {
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Move during the fill too (from t = 0).
+    #[serde(default)]
+    pub during_fill: bool,
+    /// Stop after this long from its start, s (none: until the end).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+}
+
+impl LinearSpec {
+    /// The ranges; `field` names the table (`meshes[0].translation`).
+    pub fn check(&self, field: &str) -> Result<(), ConfigError> {
+        let v = DVec3::from_array(self.velocity);
+        let max = silodem_core::walls::motion::MAX_WALL_SPEED;
+        check(
+            v.is_finite() && v.length() <= max,
+            &format!("{field}.velocity"),
+            format!("{:?}", self.velocity),
+            &format!("finite, at most {max} m/s"),
+        )?;
+        if let Some(t) = self.duration {
+            check(
+                t.is_finite() && t > 0.0,
+                &format!("{field}.duration"),
+                t,
+                "a finite time > 0 s",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// How a wall translates: its vibration or its constant velocity (a wall has one
+/// translation; the kernel's `Translation`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Moving<'a> {
+    /// `vibration` (the bottom's `[vibration]`).
+    Vibration(&'a VibrationSpec),
+    /// `translation`.
+    Linear(&'a LinearSpec),
+}
+
+impl Moving<'_> {
+    /// Whether it moves during the fill (from t = 0).
+    pub fn during_fill(&self) -> bool {
+        match self {
+            Moving::Vibration(v) => v.during_fill,
+            Moving::Linear(l) => l.during_fill,
+        }
+    }
+
+    /// The kernel's translation when it starts at `t0`.
+    pub fn translation_from(&self, t0: f64) -> Option<silodem_core::Translation> {
+        match self {
+            Moving::Vibration(v) => v.translation_from(t0),
+            Moving::Linear(l) => Some(silodem_core::Translation::Linear {
+                velocity: l.velocity,
+                start: t0,
+                stop: l.duration.map_or(f64::INFINITY, |d| t0 + d),
+            }),
+        }
+    }
+
+    /// What the plan says of it.
+    pub fn describe(&self) -> String {
+        match self {
+            Moving::Vibration(_) => "vibrates".into(),
+            Moving::Linear(l) => format!("moves at {:?} m/s", l.velocity),
+        }
+    }
+}
+
+/// A wall's own `vibration` and `translation` (one or the other; `field` names the wall).
+pub fn check_moving(
+    vibration: &Option<VibrationSpec>,
+    translation: &Option<LinearSpec>,
+    field: &str,
+) -> Result<(), ConfigError> {
+    if let Some(v) = vibration {
+        v.check(&format!("{field}.vibration"))?;
+    }
+    if let Some(l) = translation {
+        check(
+            vibration.is_none(),
+            &format!("{field}.translation"),
+            format!("{:?}", l.velocity),
+            "absent where the wall vibrates (a wall has one translation)",
+        )?;
+        l.check(&format!("{field}.translation"))?;
+    }
+    Ok(())
+}
+
 /// A wall's own `rotation` and the bottom's `turning` flag, which is the older way of
 /// saying "turn with the bottom" (one or the other; `field` names the wall).
 pub fn check_own(

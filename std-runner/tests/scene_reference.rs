@@ -132,6 +132,7 @@ max_time = 0.8
 check_interval = 0.01
 opening_time = 0.4
 insert_from = 0.01
+region = { shape = "box", centre = [0.0, 0.0], radius = 0.01, min = [-0.01, -0.01], max = [0.01, 0.01], bottom = 0.0, top = 0.1 }
 
 [discharge]
 duration = 3.0

@@ -56,15 +56,17 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
         };
         let mut placed = None;
         for attempt in 0..10_000u64 {
-            let x = scene
-                .silo
-                .insertion_point(scene.seed, id, 1 + 3 * attempt, r, |w| {
+            let k = 1 + 3 * attempt;
+            let x = match &scene.fill.region {
+                Some(region) => region.point(scene.seed, id, k, r),
+                None => scene.silo.insertion_point(scene.seed, id, k, r, |w| {
                     if base == 0.0 {
                         r * 1.001 + (height - 2.0 * r) * w
                     } else {
                         base + r * 1.001 + (height - base - 2.0 * r) * w
                     }
-                });
+                }),
+            };
             if on_obstacle(x, r * 1.001) {
                 continue;
             }
@@ -94,6 +96,13 @@ pub fn insert_particles(scene: &Scene) -> Result<Vec<ParticleInit>, SceneError> 
             }
         }
         let Some(x) = placed else {
+            if scene.fill.region.is_some() {
+                return Err(SceneError::unlocated(format!(
+                    "could not insert particle {id} of {} without overlap in fill.region: \
+                     widen it, raise its top or lower particles.count",
+                    p.count
+                )));
+            }
             return Err(SceneError::unlocated(format!(
                 "could not insert particle {id} of {} without overlap in a silo of half width {rc} m up to {height:.4} m: \
                  raise silo.height or lower particles.count",

@@ -14,6 +14,7 @@ use std::fmt;
 use std::path::Path;
 
 pub mod motion;
+pub mod region;
 pub mod sizes;
 pub mod stl;
 
@@ -582,6 +583,10 @@ pub struct FillSpec {
     /// bottom plate).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub insert_from: f64,
+    /// Insert in this region (a narrower cylinder or a box between two heights) instead
+    /// of over the silo's whole cross-section.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<region::FillRegion>,
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -801,7 +806,13 @@ pub fn locate_field(source: &str, field: &str) -> Option<usize> {
         Some((n, rest)) => (n, rest.trim_end_matches(']').parse().unwrap_or(0)),
         None => (table, 0),
     };
-    locate(source, name, occurrence, key).or_else(|| locate(source, "", 0, key))
+    locate(source, name, occurrence, key)
+        // A key of an inline table (`region = { radius = … }` in `[fill]`): its line.
+        .or_else(|| {
+            let (parent, sub) = table.rsplit_once('.')?;
+            locate(source, parent, 0, sub)
+        })
+        .or_else(|| locate(source, "", 0, key))
 }
 
 impl Scene {
@@ -1226,6 +1237,16 @@ impl Scene {
             f.check_interval,
             "a finite time > 0 s",
         )?;
+        if let Some(region) = &f.region {
+            check(
+                f.insert_from == 0.0,
+                "fill.insert_from",
+                f.insert_from,
+                "absent with fill.region (its bottom and top give the heights)",
+            )?;
+            let (_, r_max) = self.radius_range()?;
+            region.check(&self.silo, r_max)?;
+        }
         check(
             f.insert_from.is_finite() && f.insert_from >= 0.0 && f.insert_from < self.silo.height,
             "fill.insert_from",
@@ -1602,6 +1623,9 @@ impl Scene {
     /// 0.3 over the silo's cross-section (at least `silo.height`), m.
     pub fn fill_height(&self) -> Result<f64, ConfigError> {
         let p = &self.particles;
+        if let Some(region) = &self.fill.region {
+            return Ok(crate::maths::max(region.top, self.silo.height));
+        }
         if !p.list.is_empty() || p.csv.is_some() {
             return Ok(self.silo.height);
         }

@@ -209,15 +209,7 @@ impl VibrationSpec {
                 self.frequency,
             ),
         )?;
-        if let Some(t) = self.duration {
-            check(
-                t.is_finite() && t > 0.0,
-                &format!("{field}.duration"),
-                t,
-                "a finite time > 0 s",
-            )?;
-        }
-        Ok(())
+        check_duration(self.duration, field)
     }
 }
 
@@ -248,15 +240,7 @@ impl LinearSpec {
             format!("{:?}", self.velocity),
             &format!("finite, at most {max} m/s"),
         )?;
-        if let Some(t) = self.duration {
-            check(
-                t.is_finite() && t > 0.0,
-                &format!("{field}.duration"),
-                t,
-                "a finite time > 0 s",
-            )?;
-        }
-        Ok(())
+        check_duration(self.duration, field)
     }
 }
 
@@ -319,6 +303,19 @@ pub fn check_moving(
         l.check(&format!("{field}.translation"))?;
     }
     Ok(())
+}
+
+/// A motion's `duration` (`field` names the motion's table): absent, or a finite time > 0.
+fn check_duration(duration: Option<f64>, field: &str) -> Result<(), ConfigError> {
+    match duration {
+        Some(t) => check(
+            t.is_finite() && t > 0.0,
+            &format!("{field}.duration"),
+            t,
+            "a finite time > 0 s",
+        ),
+        None => Ok(()),
+    }
 }
 
 /// A wall's own `rotation` and the bottom's `turning` flag, which is the older way of

@@ -160,12 +160,7 @@ impl SizeDistribution {
                 for (k, &d) in self.diameters.iter().enumerate() {
                     positive(&format!("diameters[{k}]"), d)?;
                 }
-                check(
-                    self.fractions.len() == n,
-                    &format!("{FIELD}.fractions"),
-                    format!("{} values", self.fractions.len()),
-                    &format!("{n} values, one per diameter"),
-                )?;
+                one_each(&self.fractions, n, "fractions", "diameter")?;
                 for (k, &f) in self.fractions.iter().enumerate() {
                     check(
                         f.is_finite() && f >= 0.0,
@@ -270,12 +265,7 @@ impl SizeDistribution {
                         )?;
                     }
                 }
-                check(
-                    self.passing.len() == n,
-                    &format!("{FIELD}.passing"),
-                    format!("{} values", self.passing.len()),
-                    &format!("{n} values, one per sieve"),
-                )?;
+                one_each(&self.passing, n, "passing", "sieve")?;
                 for (k, &p) in self.passing.iter().enumerate() {
                     let (lo, allowed) = match k {
                         0 => (
@@ -326,6 +316,16 @@ impl SizeDistribution {
             SizeKind::Sieve => "sieve",
         }
     }
+}
+
+/// That the list `field` has `n` values, one per `what`.
+fn one_each(values: &[f64], n: usize, field: &str, what: &str) -> Result<(), ConfigError> {
+    check(
+        values.len() == n,
+        &format!("{FIELD}.{field}"),
+        format!("{} values", values.len()),
+        &format!("{n} values, one per {what}"),
+    )
 }
 
 /// Normalised running sums of `weights` (the last exactly 1).

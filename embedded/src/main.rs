@@ -10,6 +10,7 @@
 //! ```text
 //! silodem-embedded hash <steps> <16 hex digits>       (the reference scene)
 //! silodem-embedded mesh-hash <steps> <16 hex digits>  (the scene with a mesh)
+//! silodem-embedded posed-hash <steps> <16 hex digits> (its mesh turning about a tilted line)
 //! silodem-embedded done
 //! ```
 
@@ -46,8 +47,12 @@ fn main() -> ! {
         // SAFETY: called once, before any allocation; HEAP_MEM is used only by the heap.
         unsafe { HEAP.init(core::ptr::addr_of_mut!(HEAP_MEM) as usize, HEAP_SIZE) }
     }
-    // The reference scene, then the same with a mesh wall.
-    for (kind, world) in [("hash", scene::world()), ("mesh-hash", scene::mesh_world())] {
+    // The reference scene, the same with a mesh wall, and that mesh posed and turning.
+    for (kind, world) in [
+        ("hash", scene::world()),
+        ("mesh-hash", scene::mesh_world()),
+        ("posed-hash", scene::posed_mesh_world()),
+    ] {
         let mut world = match world {
             Ok(w) => w,
             Err(e) => fail("scene", &e),

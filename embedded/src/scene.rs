@@ -15,7 +15,8 @@
 //!
 //! A second scene, [`mesh_world`], is the same with a small pyramid given as a triangle
 //! mesh over the orifice (the spheres fall onto its faces, edges and apex), so the mesh
-//! path is compared across platforms too.
+//! path is compared across platforms too; a third, [`posed_mesh_world`], turns that
+//! pyramid about a tilted line of its own (the posed-wall path).
 
 use alloc::vec::Vec;
 use glam::DVec3;
@@ -181,6 +182,36 @@ pub fn mesh_parts() -> (Config, Vec<ParticleInit>) {
 /// The world of the second scene ([`mesh_parts`]) at step 0.
 pub fn mesh_world() -> Result<World, ConfigError> {
     let (config, particles) = mesh_parts();
+    let plan = Plan::for_particles(config, &particles)?;
+    World::new(plan, &particles)
+}
+
+/// The parts of the third scene: the second with the pyramid turning with the bottom
+/// about a line of its own (a posed wall, `silodem_core::Pose`) through a point 2 mm off
+/// the axis, tilted 11.4° towards x: the unit vector (20, 0, 99) / 101 (a Pythagorean
+/// triple, so two IEEE divisions give it, the same bits everywhere), and [`particles`]
+/// less those that would start on it.
+pub fn posed_mesh_parts() -> (Config, Vec<ParticleInit>) {
+    let mut pyramid = pyramid();
+    let axis = [20.0 / 101.0, 0.0, 99.0 / 101.0];
+    pyramid.pose = Some(silodem_core::Pose::new([0.002, 0.0, 0.0], axis));
+    let mut config = config();
+    pyramid.rotation = config.walls[1].rotation;
+    let particles: Vec<ParticleInit> = particles()
+        .into_iter()
+        .filter(|p| {
+            let mut free = true;
+            pyramid.contacts(p.position, p.radius, &Kinematics::REST, |_, _| free = false);
+            free
+        })
+        .collect();
+    config.walls.push(pyramid);
+    (config, particles)
+}
+
+/// The world of the third scene ([`posed_mesh_parts`]) at step 0.
+pub fn posed_mesh_world() -> Result<World, ConfigError> {
+    let (config, particles) = posed_mesh_parts();
     let plan = Plan::for_particles(config, &particles)?;
     World::new(plan, &particles)
 }

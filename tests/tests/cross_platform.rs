@@ -43,34 +43,33 @@ fn missing_tools() -> Option<String> {
     None
 }
 
-/// The `(steps, hash)` of each checkpoint of the two scenes.
+/// The `(steps, hash)` of each checkpoint of a scene.
 type Hashes = Vec<(u64, u64)>;
 
-/// Parse `silodem-embedded hash <steps> <hex>` lines (the reference scene) and
-/// `silodem-embedded mesh-hash <steps> <hex>` lines (the scene with a mesh); require the
-/// final `done` line.
-fn parse_hashes(stdout: &str) -> Result<(Hashes, Hashes), String> {
-    let (mut plain, mut mesh) = (Vec::new(), Vec::new());
+/// The scenes the program prints, by the word of their lines.
+const KINDS: [&str; 3] = ["hash", "mesh-hash", "posed-hash"];
+
+/// Parse `silodem-embedded <kind> <steps> <hex>` lines, kind one of [`KINDS`] (the
+/// reference scene, the scene with a mesh, the mesh posed and turning): the hashes of each
+/// kind in [`KINDS`]' order; require the final `done` line.
+fn parse_hashes(stdout: &str) -> Result<Vec<Hashes>, String> {
+    let mut out = vec![Vec::new(); KINDS.len()];
     let mut done = false;
     for line in stdout.lines() {
         let words: Vec<&str> = line.split_whitespace().collect();
         match words.as_slice() {
-            ["silodem-embedded", kind @ ("hash" | "mesh-hash"), steps, hex] => {
+            ["silodem-embedded", kind, steps, hex] if KINDS.contains(kind) => {
                 let steps = steps.parse().map_err(|e| format!("{line:?}: {e}"))?;
                 let hash = u64::from_str_radix(hex, 16).map_err(|e| format!("{line:?}: {e}"))?;
-                if *kind == "hash" {
-                    &mut plain
-                } else {
-                    &mut mesh
-                }
-                .push((steps, hash));
+                let k = KINDS.iter().position(|w| w == kind).expect("a kind");
+                out[k].push((steps, hash));
             }
             ["silodem-embedded", "done"] => done = true,
             _ => {}
         }
     }
     if done {
-        Ok((plain, mesh))
+        Ok(out)
     } else {
         Err("no `silodem-embedded done` line".into())
     }
@@ -78,8 +77,11 @@ fn parse_hashes(stdout: &str) -> Result<(Hashes, Hashes), String> {
 
 #[test]
 fn parse_accepts_only_complete_output() {
-    let good = "silodem-embedded hash 0 00000000000000ff\nsilodem-embedded mesh-hash 0 01\nsilodem-embedded done\n";
-    assert_eq!(parse_hashes(good), Ok((vec![(0, 255)], vec![(0, 1)])));
+    let good = "silodem-embedded hash 0 00000000000000ff\nsilodem-embedded mesh-hash 0 01\nsilodem-embedded posed-hash 5 02\nsilodem-embedded done\n";
+    assert_eq!(
+        parse_hashes(good),
+        Ok(vec![vec![(0, 255)], vec![(0, 1)], vec![(5, 2)]])
+    );
     assert!(parse_hashes("silodem-embedded hash 0 00000000000000ff\n").is_err());
     assert!(parse_hashes("silodem-embedded hash x 00\nsilodem-embedded done\n").is_err());
 }
@@ -124,6 +126,12 @@ fn x86_64_and_cortex_m4f_give_the_same_state_hashes() {
     let (host, _) = golden::checkpoint_hashes(&mut world, &embedded_scene::CHECKPOINTS);
     let mut world = embedded_scene::mesh_world().expect("mesh scene is valid");
     let (host_mesh, _) = golden::checkpoint_hashes(&mut world, &embedded_scene::CHECKPOINTS);
+    let mut world = embedded_scene::posed_mesh_world().expect("posed mesh scene is valid");
+    let (host_posed, _) = golden::checkpoint_hashes(&mut world, &embedded_scene::CHECKPOINTS);
+    assert_ne!(
+        host_posed, host_mesh,
+        "the pyramid's own line changes nothing"
+    );
 
     if let Some(why) = missing_tools() {
         loud(&format!(
@@ -179,22 +187,28 @@ fn x86_64_and_cortex_m4f_give_the_same_state_hashes() {
         "QEMU run failed (124: timed out after 120 s)\n{}",
         output_text(&run)
     );
-    let (target, target_mesh) = parse_hashes(&String::from_utf8_lossy(&run.stdout))
+    let target = parse_hashes(&String::from_utf8_lossy(&run.stdout))
         .unwrap_or_else(|e| panic!("unreadable QEMU output: {e}\n{}", output_text(&run)));
+    let [target, target_mesh, target_posed] = [&target[0], &target[1], &target[2]];
     assert_eq!(
-        target, host,
+        target, &host,
         "Cortex-M4F (QEMU) hashes differ from x86_64 (left: QEMU, right: host)"
     );
     assert_eq!(
-        target_mesh, host_mesh,
+        target_mesh, &host_mesh,
         "Cortex-M4F (QEMU) hashes of the mesh scene differ from x86_64 (left: QEMU, right: host)"
+    );
+    assert_eq!(
+        target_posed, &host_posed,
+        "Cortex-M4F (QEMU) hashes of the posed mesh scene differ from x86_64 (left: QEMU, right: host)"
     );
     loud(&format!(
         "cross-platform: x86_64 and Cortex-M4F (QEMU mps2-an386) agree at steps {:?}, \
-         last hashes {:016x} and {:016x} with a mesh (ARM build {build_s:.1} s, QEMU run \
-         {qemu_s:.1} s)",
+         last hashes {:016x}, {:016x} with a mesh and {:016x} with it posed and turning \
+         (ARM build {build_s:.1} s, QEMU run {qemu_s:.1} s)",
         embedded_scene::CHECKPOINTS,
         host.last().unwrap().1,
-        host_mesh.last().unwrap().1
+        host_mesh.last().unwrap().1,
+        host_posed.last().unwrap().1
     ));
 }

@@ -298,19 +298,24 @@ fn a_vibrating_turning_bottom_keeps_storage_order_and_lattice_shift_invariance()
 /// The Cortex-M4F mesh scene (`embedded/src/scene.rs`: a pyramid of four triangles over
 /// the orifice, so face, edge and apex contacts), its pyramid at rest or turning with the
 /// bottom (about the axis, 4.4 mm off the pyramid's apex: the posed mesh and the rebuild
-/// on its swept chord).
-fn mesh_parts(turning: bool) -> (Config, Vec<ParticleInit>) {
+/// on its swept chord), or turning about a line of its own (the third Cortex-M4F scene,
+/// `posed_mesh_parts`: a posed wall, the sphere taken into its frame and the contact
+/// turned back).
+fn mesh_parts(turning: bool, posed: bool) -> (Config, Vec<ParticleInit>) {
     let (mut config, particles) = silodem_tests::embedded_scene::mesh_parts();
     if turning {
         config.walls[2].rotation = config.walls[1].rotation;
     }
+    if posed {
+        return silodem_tests::embedded_scene::posed_mesh_parts();
+    }
     (config, particles)
 }
 
-/// On a mesh, at rest and turning, the storage order and a shift of the whole scene (with
+/// On a mesh, at rest, turning and turning about a line of its own, the storage order and a shift of the whole scene (with
 /// its origin, to which the mesh's vertices are relative) change no bit.
 #[test]
-fn a_mesh_at_rest_and_turning_keeps_storage_order_and_lattice_shift_invariance() {
+fn a_mesh_at_rest_turning_and_posed_keeps_storage_order_and_lattice_shift_invariance() {
     // Steps with their contact counts summed.
     let run = |w: &mut World| {
         let mut contact_steps = 0;
@@ -321,8 +326,8 @@ fn a_mesh_at_rest_and_turning_keeps_storage_order_and_lattice_shift_invariance()
         contact_steps
     };
     let mut ends = Vec::new();
-    for turning in [false, true] {
-        let (config, particles) = mesh_parts(turning);
+    for (turning, posed) in [(false, false), (true, false), (true, true)] {
+        let (config, particles) = mesh_parts(turning, posed);
         let mut plain = shifted(config.clone(), particles.clone(), [0, 0, 0]);
         run(&mut plain);
         let want = relative_state(&plain);
@@ -338,7 +343,7 @@ fn a_mesh_at_rest_and_turning_keeps_storage_order_and_lattice_shift_invariance()
             assert_eq!(w.neighbour_builds(), plain.neighbour_builds(), "{shift:?}");
             assert!(
                 relative_state(&w) == want,
-                "turning {turning}: shift {shift:?} changed the state"
+                "turning {turning}, posed {posed}: shift {shift:?} changed the state"
             );
         }
         let order = scrambled(&particles);
@@ -349,12 +354,13 @@ fn a_mesh_at_rest_and_turning_keeps_storage_order_and_lattice_shift_invariance()
         assert_eq!(
             a.state_hash(),
             b.state_hash(),
-            "turning {turning}: storage order"
+            "turning {turning}, posed {posed}: storage order"
         );
         assert!(contact_steps > 1000, "{contact_steps} contact-steps");
         ends.push(want);
     }
     assert_ne!(ends[0], ends[1], "turning the mesh changes nothing");
+    assert_ne!(ends[1], ends[2], "the mesh's own line changes nothing");
 }
 
 /// In a box that repeats along x and y (`golden::periodic_parts`: a floor, or a plate

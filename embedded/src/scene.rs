@@ -165,7 +165,12 @@ pub fn world() -> Result<World, ConfigError> {
 /// The parts of the second scene: [`config`] with the [`pyramid`] as a third wall, and
 /// [`particles`] less the four that would start on it.
 pub fn mesh_parts() -> (Config, Vec<ParticleInit>) {
-    let pyramid = pyramid();
+    with_pyramid(pyramid())
+}
+
+/// [`config`] with `pyramid` as a third wall, and [`particles`] less those that would
+/// start on it.
+fn with_pyramid(pyramid: Wall) -> (Config, Vec<ParticleInit>) {
     let particles: Vec<ParticleInit> = particles()
         .into_iter()
         .filter(|p| {
@@ -195,18 +200,8 @@ pub fn posed_mesh_parts() -> (Config, Vec<ParticleInit>) {
     let mut pyramid = pyramid();
     let axis = [20.0 / 101.0, 0.0, 99.0 / 101.0];
     pyramid.pose = Some(silodem_core::Pose::new([0.002, 0.0, 0.0], axis));
-    let mut config = config();
-    pyramid.rotation = config.walls[1].rotation;
-    let particles: Vec<ParticleInit> = particles()
-        .into_iter()
-        .filter(|p| {
-            let mut free = true;
-            pyramid.contacts(p.position, p.radius, &Kinematics::REST, |_, _| free = false);
-            free
-        })
-        .collect();
-    config.walls.push(pyramid);
-    (config, particles)
+    pyramid.rotation = config().walls[1].rotation;
+    with_pyramid(pyramid)
 }
 
 /// The world of the third scene ([`posed_mesh_parts`]) at step 0.

@@ -119,6 +119,22 @@ pub fn floor(f: Option<f64>) -> Wall {
     }
 }
 
+/// Step `w` (at most `max_steps`; `what`: the message if a step fails) until its one
+/// contact has begun and ended; the number of steps in contact.
+fn through_one_contact(w: &mut World, max_steps: u64, what: &str) -> u64 {
+    let (mut steps_in_contact, mut touched) = (0u64, false);
+    for _ in 0..max_steps {
+        w.step().expect(what);
+        if w.contact_count() > 0 {
+            touched = true;
+            steps_in_contact += 1;
+        } else if touched {
+            break;
+        }
+    }
+    steps_in_contact
+}
+
 /// A silo's two walls: the cylinder of radius `rc` (at rest) and the bottom at z = 0 with
 /// an orifice of diameter `orifice` whose centre is `offset` from the axis, plugged or
 /// open, turning with `rotation`.
@@ -784,16 +800,7 @@ pub fn hopper_checks() -> Vec<Check> {
             ..ParticleInit::at_rest(0, r, face + n * (1.01 * r))
         };
         let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, v0), &[p]);
-        let (mut steps_in_contact, mut touched) = (0u64, false);
-        for _ in 0..200_000 {
-            w.step().expect("impact is stable");
-            if w.contact_count() > 0 {
-                touched = true;
-                steps_in_contact += 1;
-            } else if touched {
-                break;
-            }
-        }
+        let steps_in_contact = through_one_contact(&mut w, 200_000, "impact is stable");
         (w.velocity(0), steps_in_contact as f64 * dt)
     };
     let (face, n, down) = hopper_face(0.02);
@@ -1177,15 +1184,7 @@ pub fn moving_wall_checks() -> Vec<Check> {
             ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, 1.01 * r))
         };
         let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, v0 + rise), &[p]);
-        let mut touched = false;
-        for _ in 0..200_000 {
-            w.step().expect("impact is stable");
-            if w.contact_count() > 0 {
-                touched = true;
-            } else if touched {
-                break;
-            }
-        }
+        through_one_contact(&mut w, 200_000, "impact is stable");
         w.velocity(0).z
     };
     let rising = Translation::Linear {
@@ -1357,15 +1356,7 @@ pub fn pose_checks() -> Vec<Check> {
     };
     let p = ParticleInit::at_rest(0, r, shaft.world(DVec3::new(d, 1.2 * r, 0.0)));
     let mut w = world(paper_config(dt, e, 0.0, vec![wall], 0.0, 2.0 * v_w), &[p]);
-    let mut touched = false;
-    for _ in 0..2_000_000 {
-        w.step().expect("the paddle's strike is stable");
-        if w.contact_count() > 0 {
-            touched = true;
-        } else if touched {
-            break;
-        }
-    }
+    through_one_contact(&mut w, 2_000_000, "the paddle's strike is stable");
     let v = w.velocity(0);
     // The paddle meets the sphere (1.2 r off its face, d along it) when it has turned
     // by φ with d sin φ + r = 1.2 r cos φ: the contact point is then √(ρ² − r²) along
@@ -1383,15 +1374,7 @@ pub fn pose_checks() -> Vec<Check> {
             paper_config(dt, e, 0.0, vec![floor(None)], 0.0, 2.0 * v_w),
             &[p],
         );
-        let mut touched = false;
-        for _ in 0..200_000 {
-            w.step().expect("impact is stable");
-            if w.contact_count() > 0 {
-                touched = true;
-            } else if touched {
-                break;
-            }
-        }
+        through_one_contact(&mut w, 200_000, "impact is stable");
         w.velocity(0).z / v_w
     };
     out.push(Check {

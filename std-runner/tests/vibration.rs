@@ -4,7 +4,7 @@
 //! domains and when stopped and resumed mid-discharge; a bad vibration is refused naming
 //! its field, value, range and line with exit status 2; the committed example runs.
 
-use common::advance;
+use common::{advance, domains_and_resume_keep_the_bits};
 use silodem::run::Run;
 use silodem::scene::{Scene, TINY_SCENE};
 use silodem_core::Translation;
@@ -208,23 +208,9 @@ fn a_walls_own_vibration_moves_it_from_the_opening_alike_on_domains_and_resumed(
         s.state_hash, whole.state_hash,
         "the hopper's shake reaches the bed"
     );
-    let mut run = start(&scene, &dir.join("d2"));
-    run.set_domains(2);
-    let d = advance(run, None);
-    assert_eq!(
-        (&d.state_hash, &d.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "2 domains"
-    );
-    let part_dir = dir.join("part");
-    let part = advance(start(&scene, &part_dir), Some(whole.steps - 2_500));
-    assert!(!part.finished);
-    let done = advance(Run::resume(&part_dir).unwrap(), None);
-    assert_eq!(
-        (&done.state_hash, &done.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "resumed"
-    );
+    let file = dir.join("scene.toml");
+    std::fs::write(&file, scene.to_toml()).unwrap();
+    domains_and_resume_keep_the_bits(&file, &dir, &whole, &[2], whole.steps - 2_500);
     // A vibration during the fill is the wall's translation from t = 0.
     let early = shaken_hopper(&SHAKE.replace(" }", ", during_fill = true }"));
     let config = early.compile_checked(&early.to_toml()).unwrap();
@@ -302,24 +288,10 @@ fn a_wall_drawn_at_a_constant_velocity_moves_from_the_opening_alike_on_domains_a
     assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
     let s = advance(start(&still, &dir.join("still")), None);
     assert_ne!(s.state_hash, whole.state_hash, "the lift reaches the bed");
-    let mut run = start(&scene, &dir.join("d2"));
-    run.set_domains(2);
-    let d = advance(run, None);
-    assert_eq!(
-        (&d.state_hash, &d.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "2 domains"
-    );
-    // Stopped 5 000 steps (0.25 s) before the end, then resumed.
-    let part_dir = dir.join("part");
-    let part = advance(start(&scene, &part_dir), Some(whole.steps - 5_000));
-    assert!(!part.finished);
-    let done = advance(Run::resume(&part_dir).unwrap(), None);
-    assert_eq!(
-        (&done.state_hash, &done.run_hash),
-        (&whole.state_hash, &whole.run_hash),
-        "resumed"
-    );
+    // 2 domains, and stopped 5 000 steps (0.25 s) before the end, then resumed.
+    let file = dir.join("scene.toml");
+    std::fs::write(&file, scene.to_toml()).unwrap();
+    domains_and_resume_keep_the_bits(&file, &dir, &whole, &[2], whole.steps - 5_000);
     // One translation a wall: not a vibration and a velocity at once.
     let both = tiny_with_roof(&format!("{lift}\n{SHAKE}"));
     let e = both.compile_checked(&both.to_toml()).unwrap_err();

@@ -351,6 +351,20 @@ fn cumulative(weights: &[f64], field: &str) -> Result<Vec<f64>, ConfigError> {
     Ok(out)
 }
 
+/// The cumulative fraction before entry `k` (0 before the first).
+fn before(cumulative: &[f64], k: usize) -> f64 {
+    if k == 0 {
+        0.0
+    } else {
+        cumulative[k - 1]
+    }
+}
+
+/// Whether entry `k` has a share of its own (a diameter or interval that is drawn).
+fn has_share(cumulative: &[f64], k: usize) -> bool {
+    cumulative[k] > before(cumulative, k)
+}
+
 /// The index of the first cumulative fraction above `u`, and where `u` lies inside it
 /// (0 to 1).
 fn pick(cumulative: &[f64], u: f64) -> (usize, f64) {
@@ -358,7 +372,7 @@ fn pick(cumulative: &[f64], u: f64) -> (usize, f64) {
         .iter()
         .position(|&c| u < c)
         .unwrap_or(cumulative.len() - 1);
-    let lo = if k == 0 { 0.0 } else { cumulative[k - 1] };
+    let lo = before(cumulative, k);
     let width = cumulative[k] - lo;
     let v = if width > 0.0 { (u - lo) / width } else { 0.0 };
     (k, crate::maths::min(crate::maths::max(v, 0.0), 1.0))
@@ -403,8 +417,7 @@ impl Sizes {
                 cumulative,
             } => {
                 // Only the diameters with a share of their own.
-                let drawn = (0..diameters.len())
-                    .filter(|&k| cumulative[k] > if k == 0 { 0.0 } else { cumulative[k - 1] });
+                let drawn = (0..diameters.len()).filter(|&k| has_share(cumulative, k));
                 drawn.fold((f64::INFINITY, 0.0), |(lo, hi), k| {
                     (
                         crate::maths::min(lo, diameters[k]),
@@ -414,9 +427,9 @@ impl Sizes {
             }
             Sizes::Lognormal { min, max, .. } => (*min, *max),
             Sizes::Sieve { edges, cumulative } => {
-                let share = |k: usize| cumulative[k] > if k == 0 { 0.0 } else { cumulative[k - 1] };
-                let first = (0..cumulative.len()).find(|&k| share(k)).unwrap_or(0);
-                let last = (0..cumulative.len()).rev().find(|&k| share(k)).unwrap_or(0);
+                let share = |&k: &usize| has_share(cumulative, k);
+                let first = (0..cumulative.len()).find(share).unwrap_or(0);
+                let last = (0..cumulative.len()).rev().find(share).unwrap_or(0);
                 (edges[first], edges[last + 1])
             }
         }

@@ -141,6 +141,7 @@ fn lattice_world(particles: &[ParticleInit], walls: Vec<Wall>, mode: Accumulatio
             restitution: 0.9,
             friction: 0.5,
         },
+        law: silodem_core::ContactLaw::default(),
         walls,
         origin: DVec3::ZERO,
         impact_velocity: 2.8,

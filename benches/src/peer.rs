@@ -75,6 +75,7 @@ impl Setup {
                 restitution: vec![0.9],
                 friction: vec![0.5],
             },
+            law: silodem_core::ContactLaw::default(),
             walls: vec![
                 Wall::fixed(WallShape::Cylinder(Cylinder { radius: self.rc })),
                 Wall {

@@ -201,6 +201,7 @@ pub fn config_fingerprint(c: &Config) -> u64 {
             }
         }
     }
+    c.law.fingerprint(&mut h);
     h.word(c.walls.len() as u64);
     for w in &c.walls {
         w.fingerprint(&mut h);

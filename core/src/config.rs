@@ -1,5 +1,6 @@
 //! What a caller hands the kernel: the physical setup and the particles.
 
+use crate::contact::ContactLaw;
 use crate::material::{ContactModel, Material};
 use crate::periodic::Periodic;
 use crate::walls::Wall;
@@ -17,6 +18,8 @@ pub struct Config {
     pub materials: Vec<Material>,
     /// How pair constants are obtained.
     pub contact: ContactModel,
+    /// Which equations use them (the default: the seed paper's Hertz–Mindlin law).
+    pub law: ContactLaw,
     /// Walls. Their coordinates are relative to `origin`.
     pub walls: Vec<Wall>,
     /// The silo axis point (walls rotate about z through it), m.

@@ -1,7 +1,6 @@
 //! Diagnostics computed on demand from the state (never in the step): energies and
 //! momentum, with compensated sums.
 
-use crate::contact::hertz_elastic_energy;
 use crate::fixed::sqrt;
 use crate::sum::NeumaierSum;
 use crate::world::{pair_overlap, World};
@@ -59,7 +58,7 @@ impl World {
             for (wi, wall) in self.walls().iter().enumerate() {
                 wall.contacts(rel, p.radius[k], &self.wall_frames()[wi], |_, c| {
                     let law = &plan.wall_laws[wi * nm + p.material[k] as usize];
-                    el.add(hertz_elastic_energy(law.youngs, p.radius[k], c.overlap));
+                    el.add(law.elastic_energy(p.radius[k], c.overlap));
                 });
             }
         }
@@ -68,11 +67,7 @@ impl World {
             let (ra, rb) = (p.radius[a], p.radius[b]);
             if let Some((_, overlap)) = pair_overlap(&p.pos[a], &p.pos[b], ra, rb) {
                 let law = &plan.laws[p.material[a] as usize * nm + p.material[b] as usize];
-                el.add(hertz_elastic_energy(
-                    law.youngs,
-                    ra * rb / (ra + rb),
-                    overlap,
-                ));
+                el.add(law.elastic_energy(ra * rb / (ra + rb), overlap));
             }
         }
         Energies {

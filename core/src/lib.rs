@@ -20,6 +20,7 @@
 //!     gravity: DVec3::new(0.0, 0.0, -9.81),
 //!     materials: vec![Material { density: 2655.0, youngs_modulus: 3e9, poisson_ratio: 0.25 }],
 //!     contact: ContactModel::Effective { youngs_modulus: 3e9, shear_modulus: 1e8, restitution: 0.9, friction: 0.5 },
+//!     law: ContactLaw::default(),
 //!     walls: vec![Wall::fixed(WallShape::Bottom(BottomPlate {
 //!         height: 0.0, orifice_diameter: 0.0, orifice_offset: [0.0, 0.0], plugged: true,
 //!         plug_only: false }))],
@@ -63,6 +64,7 @@ pub mod walls;
 pub mod world;
 
 pub use config::{Config, ParticleInit};
+pub use contact::{ContactLaw, NormalModel};
 pub use diagnostics::Energies;
 pub use error::{ConfigError, StepError};
 pub use material::{ContactModel, Material, PairLaw};

@@ -7,8 +7,10 @@
 //!   (1/Y* = (1−ν₁²)/E₁ + (1−ν₂²)/E₂, 1/G* = 2(2−ν₁)(1+ν₁)/E₁ + 2(2−ν₂)(1+ν₂)/E₂),
 //!   with e_n and μ given per material pair.
 
-use crate::contact::damping::damping_beta;
+use crate::contact::damping::{hertz_damping_factor, hooke_damping_factor};
 use crate::contact::mixing::{effective_shear, effective_youngs};
+use crate::contact::normal::{hertz_elastic_energy, hooke_elastic_energy};
+use crate::contact::spec::{ContactLaw, NormalModel};
 use alloc::vec::Vec;
 
 /// A particle or wall material.
@@ -53,38 +55,85 @@ pub struct PairLaw {
     pub youngs: f64,
     /// Effective shear modulus G*, Pa.
     pub shear: f64,
-    /// 2√(5/6)·(−β) ≥ 0, so that γ = damping_factor·√(S m_r).
+    /// k_n of the linear law, N/m (0 under Hertz, which does not read it).
+    pub stiffness: f64,
+    /// The damping factor ≥ 0 of the normal law, so that γ = damping_factor·√(S m_r):
+    /// 2√(5/6)·(−β) for Hertz, −2β for Hooke.
     pub damping_factor: f64,
     /// Coulomb friction coefficient μ.
     pub friction: f64,
     /// Normal restitution e_n (kept for reports).
     pub restitution: f64,
-    /// k_t/k_n = 6 G/Y (the same √(R_e δ) in both), so k_t is one multiply.
+    /// k_t/k_n: 6 G/Y under Hertz (the same √(R_e δ) in both), the scene's ratio under
+    /// Hooke; so k_t is one multiply.
     pub stiffness_ratio: f64,
-    /// γ_t/γ_n = √(S_t/S_n) = √(4 G/Y), so γ_t needs no second square root.
+    /// γ_t/γ_n: √(S_t/S_n) = √(4 G/Y) under Hertz, √(k_t/k_n) under Hooke; so γ_t needs
+    /// no second square root.
     pub damping_ratio: f64,
 }
 
 impl PairLaw {
-    /// Build from effective constants.
+    /// The Hertz–Mindlin law from effective constants.
     pub fn new(youngs: f64, shear: f64, restitution: f64, friction: f64) -> Self {
-        let factor = 2.0 * libm::sqrt(5.0 / 6.0);
         Self {
             youngs,
             shear,
-            damping_factor: -factor * damping_beta(restitution),
+            stiffness: 0.0,
+            damping_factor: hertz_damping_factor(restitution),
             friction,
             restitution,
             stiffness_ratio: 6.0 * shear / youngs,
             damping_ratio: libm::sqrt(4.0 * shear / youngs),
         }
     }
+
+    /// The linear spring–dashpot: k_n `stiffness`, k_t = `tangential_ratio` · k_n. Y* and
+    /// G* stay 0 (the linear law does not read them).
+    pub fn hooke(stiffness: f64, tangential_ratio: f64, restitution: f64, friction: f64) -> Self {
+        Self {
+            youngs: 0.0,
+            shear: 0.0,
+            stiffness,
+            damping_factor: hooke_damping_factor(restitution),
+            friction,
+            restitution,
+            stiffness_ratio: tangential_ratio,
+            damping_ratio: libm::sqrt(tangential_ratio),
+        }
+    }
+
+    /// Elastic energy stored at overlap δ with equivalent radius R_e, J: Hooke's ½ k δ²
+    /// for a linear law (the one with a stiffness), else Hertz's.
+    pub fn elastic_energy(&self, r_eff: f64, delta: f64) -> f64 {
+        if self.stiffness > 0.0 {
+            hooke_elastic_energy(self.stiffness, delta)
+        } else {
+            hertz_elastic_energy(self.youngs, r_eff, delta)
+        }
+    }
+
+    /// This pair's law under `law`'s normal slot: Hertz keeps it, Hooke replaces the
+    /// moduli by the scene's linear springs (the restitution and friction stay).
+    pub fn under(self, law: &ContactLaw) -> Self {
+        match law.normal {
+            NormalModel::Hertz => self,
+            NormalModel::Hooke {
+                stiffness,
+                tangential_ratio,
+            } => Self {
+                youngs: self.youngs,
+                shear: self.shear,
+                ..Self::hooke(stiffness, tangential_ratio, self.restitution, self.friction)
+            },
+        }
+    }
 }
 
 impl ContactModel {
-    /// The law between materials `a` and `b` (indices into `materials`, already checked).
-    pub fn law(&self, materials: &[Material], a: usize, b: usize) -> PairLaw {
-        match self {
+    /// The law between materials `a` and `b` (indices into `materials`, already checked)
+    /// under the contact description `law`.
+    pub fn law(&self, law: &ContactLaw, materials: &[Material], a: usize, b: usize) -> PairLaw {
+        let pair = match self {
             ContactModel::Effective {
                 youngs_modulus,
                 shear_modulus,
@@ -104,7 +153,8 @@ impl ContactModel {
                     friction[a * n + b],
                 )
             }
-        }
+        };
+        pair.under(law)
     }
 }
 
@@ -113,6 +163,7 @@ mod tests {
     use super::*;
     #[test]
     fn beta_limits() {
+        use crate::contact::damping_beta;
         assert_eq!(damping_beta(1.0), 0.0);
         assert!(damping_beta(0.5) < 0.0);
     }

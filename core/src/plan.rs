@@ -3,6 +3,7 @@
 //! and the time-step bounds, and refuses what cannot run correctly.
 
 use crate::config::{Config, ParticleInit};
+use crate::contact::hooke_contact_time;
 use crate::error::ConfigError;
 use crate::fixed::{Units, POS_LIMIT_M, VELOCITY_HEADROOM, WEIGHT_RESOLUTION_BITS};
 use crate::material::{ContactModel, PairLaw};
@@ -11,8 +12,8 @@ use alloc::format;
 use alloc::vec::Vec;
 use core::f64::consts::PI;
 
-/// Fraction of the Hertz contact time the step may not exceed (≥ 10 steps a collision).
-pub const HERTZ_FRACTION: f64 = 0.1;
+/// Fraction of the contact time the step may not exceed (≥ 10 steps a collision).
+pub const CONTACT_FRACTION: f64 = 0.1;
 /// Fraction of the Rayleigh time the step may not exceed (as LIGGGHTS warns at 20 %).
 pub const RAYLEIGH_FRACTION: f64 = 0.2;
 /// Candidate pairs per particle assumed by [`Plan::bytes_per_particle`]: a settled
@@ -49,17 +50,21 @@ pub struct Models {
     /// Some wall has a removal time (`Wall::removal`): the force loop then asks whether
     /// a candidate's wall is gone.
     pub wall_removal: bool,
+    /// The normal spring is linear (`NormalModel::Hooke`): the force passes are compiled
+    /// for `contact::Hooke` instead of `contact::Hertz`.
+    pub linear: bool,
 }
 
 /// Time scales of the contact law, s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimeScales {
-    /// Hertz contact duration 2.87 (m_r²/(R_e Y² v))^{1/5} at the impact velocity, for the
-    /// smallest, lightest, stiffest pair (particle–particle or particle–wall).
-    pub hertz: f64,
+    /// Contact duration of the normal law for the smallest, lightest, stiffest pair
+    /// (particle–particle or particle–wall): Hertz's 2.87 (m_r²/(R_e Y² v))^{1/5} at the
+    /// impact velocity, or the linear spring's π √(m_r/k)/√(1 − β²) at any velocity.
+    pub contact: f64,
     /// Rayleigh time π r √(ρ/G_s)/(0.1631 ν + 0.8766) of the smallest particle.
     pub rayleigh: f64,
-    /// The largest step allowed, min(0.1 t_Hertz, 0.2 t_Rayleigh).
+    /// The largest step allowed, min(0.1 t_contact, 0.2 t_Rayleigh).
     pub dt_max: f64,
 }
 
@@ -257,6 +262,7 @@ impl Plan {
                 ));
             }
         }
+        c.law.validate()?;
         match &c.contact {
             ContactModel::Effective {
                 youngs_modulus,
@@ -357,13 +363,16 @@ impl Plan {
         let mut laws = Vec::with_capacity(n * n);
         for a in 0..n {
             for b in 0..n {
-                laws.push(c.contact.law(&c.materials, a, b));
+                laws.push(c.contact.law(&c.law, &c.materials, a, b));
             }
         }
         let mut wall_laws = Vec::with_capacity(c.walls.len() * n);
         for wall in &c.walls {
             for m in 0..n {
-                wall_laws.push(c.contact.law(&c.materials, wall.material as usize, m));
+                wall_laws.push(
+                    c.contact
+                        .law(&c.law, &c.materials, wall.material as usize, m),
+                );
             }
         }
         let tangential = laws
@@ -383,6 +392,7 @@ impl Plan {
             orientation: c.track_orientation,
             wall_features: c.walls.iter().any(|w| w.shape.multi_feature()),
             wall_removal: c.walls.iter().any(|w| w.removal.is_some()),
+            linear: c.law.linear(),
         };
 
         // Time scales for the worst case among the materials present.
@@ -392,24 +402,30 @@ impl Plan {
         if present.is_empty() {
             present.push(0);
         }
-        let mut hertz = f64::INFINITY;
+        let mut contact = f64::INFINITY;
         let mut rayleigh = f64::INFINITY;
         let v = c.impact_velocity;
+        let linear = c.law.linear();
+        let contact_time = |m_r: f64, r_eff: f64, law: &PairLaw| {
+            if linear {
+                hooke_contact_time(m_r, law.stiffness, law.restitution)
+            } else {
+                hertz_contact_time(m_r, r_eff, law.youngs, v)
+            }
+        };
         for &a in &present {
             let ma = sphere_mass(r_min, c.materials[a].density);
             for &b in &present {
                 let mb = sphere_mass(r_min, c.materials[b].density);
-                let law = &laws[a * n + b];
-                let t = hertz_contact_time(ma * mb / (ma + mb), 0.5 * r_min, law.youngs, v);
-                if t < hertz {
-                    hertz = t;
+                let t = contact_time(ma * mb / (ma + mb), 0.5 * r_min, &laws[a * n + b]);
+                if t < contact {
+                    contact = t;
                 }
             }
             for w in 0..c.walls.len() {
-                let law = &wall_laws[w * n + a];
-                let t = hertz_contact_time(ma, r_min, law.youngs, v);
-                if t < hertz {
-                    hertz = t;
+                let t = contact_time(ma, r_min, &wall_laws[w * n + a]);
+                if t < contact {
+                    contact = t;
                 }
             }
             let mat = &c.materials[a];
@@ -428,19 +444,20 @@ impl Plan {
                 rayleigh = t;
             }
         }
-        let hertz_bound = HERTZ_FRACTION * hertz;
+        let contact_bound = CONTACT_FRACTION * contact;
         let rayleigh_bound = RAYLEIGH_FRACTION * rayleigh;
-        let dt_max = if hertz_bound < rayleigh_bound {
-            hertz_bound
+        let dt_max = if contact_bound < rayleigh_bound {
+            contact_bound
         } else {
             rayleigh_bound
         };
         if c.dt > dt_max {
+            let t_c = if linear { "t_Hooke" } else { "t_Hertz" };
             return Err(ConfigError::new(
                 "dt",
                 format!("{:e} s", c.dt),
                 format!(
-                    "dt <= {dt_max:.3e} s = min(0.1 t_Hertz = {hertz_bound:.3e} s, 0.2 t_Rayleigh = {rayleigh_bound:.3e} s) \
+                    "dt <= {dt_max:.3e} s = min(0.1 {t_c} = {contact_bound:.3e} s, 0.2 t_Rayleigh = {rayleigh_bound:.3e} s) \
                      at impact velocity {v} m/s; a safe choice is dt = {:.2e} s",
                     0.5 * dt_max
                 ),
@@ -453,7 +470,7 @@ impl Plan {
             wall_laws,
             models,
             times: TimeScales {
-                hertz,
+                contact,
                 rayleigh,
                 dt_max,
             },

@@ -104,6 +104,7 @@ pub fn config() -> Config {
             restitution: 0.6,
             friction: 0.5,
         },
+        law: silodem_core::ContactLaw::default(),
         walls,
         origin: DVec3::ZERO,
         impact_velocity: 3.0,

@@ -7,10 +7,12 @@
 
 use crate::rng::Rng;
 use glam::DVec3;
+use silodem_core::contact::hooke_contact_time;
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
-    BottomPlate, Cone, Config, ConfigError, ContactModel, Cylinder, FrequencySchedule, Hole,
-    HolePlate, Material, Mesh, ParticleInit, Plan, Plane, Translation, Wall, WallShape, World,
+    BottomPlate, Cone, Config, ConfigError, ContactLaw, ContactModel, Cylinder, FrequencySchedule,
+    Hole, HolePlate, Material, Mesh, NormalModel, ParticleInit, Plan, Plane, Translation, Wall,
+    WallShape, World,
 };
 use std::f64::consts::PI;
 
@@ -92,6 +94,7 @@ pub fn glass_config(
             restitution: e,
             friction: mu,
         },
+        law: silodem_core::ContactLaw::default(),
         walls,
         origin: DVec3::ZERO,
         impact_velocity: impact,
@@ -221,7 +224,13 @@ pub fn head_on(v: f64, e: f64, steps_per_contact: f64) -> Collision {
 /// relative speed `v`, restitution `e`, time step `dt` (refused like any scene when dt
 /// exceeds the planner's bound).
 pub fn head_on_at(youngs: f64, v: f64, e: f64, dt: f64) -> Result<Collision, ConfigError> {
-    let steps_per_contact = pair_hertz_time(youngs, v) / dt;
+    let config = glass_config(youngs, dt, e, 0.5, vec![], 0.0, v);
+    head_on_in(config, v, pair_hertz_time(youngs, v) / dt)
+}
+
+/// Two of the paper's spheres approaching head-on at relative speed `v` under `config`
+/// (no walls, no gravity), whose contact lasts about `steps_per_contact` steps.
+fn head_on_in(config: Config, v: f64, steps_per_contact: f64) -> Result<Collision, ConfigError> {
     let r = PAPER_RADIUS;
     let gap = 0.05 * r;
     let a = ParticleInit {
@@ -232,18 +241,33 @@ pub fn head_on_at(youngs: f64, v: f64, e: f64, dt: f64) -> Result<Collision, Con
         velocity: DVec3::new(-0.5 * v, 0.0, 0.0),
         ..ParticleInit::at_rest(1, r, DVec3::new(r + 0.5 * gap, 0.0, 0.0))
     };
-    let mut w = try_world(glass_config(youngs, dt, e, 0.5, vec![], 0.0, v), &[a, b])?;
+    let limit = (10.0 * (gap / v) / config.dt) as u64 + 10 * steps_per_contact as u64;
+    let mut w = try_world(config, &[a, b])?;
     let overlap = |w: &World| {
         let (i, j) = (w.index_of(0).unwrap(), w.index_of(1).unwrap());
         2.0 * r - (w.position(j) - w.position(i)).length()
     };
-    let mut prev = overlap(&w);
+    let (duration, max_overlap) = through_overlap(&mut w, overlap, limit);
+    let (i, j) = (w.index_of(0).unwrap(), w.index_of(1).unwrap());
+    let sep = w.velocity(j).x - w.velocity(i).x;
+    Ok(Collision {
+        restitution: sep / v,
+        duration,
+        max_overlap,
+    })
+}
+
+/// Step `w` (at most `limit` steps) through one contact whose overlap is `overlap(w)`, and
+/// one step more so that the velocities are past it: the contact's duration, from the
+/// overlap's zero crossings interpolated within their steps, and its largest overlap.
+fn through_overlap(w: &mut World, overlap: impl Fn(&World) -> f64, limit: u64) -> (f64, f64) {
+    let dt = w.plan().config.dt;
+    let mut prev = overlap(w);
     let mut max_overlap: f64 = 0.0;
     let (mut t_in, mut t_out) = (None, None);
-    let limit = (10.0 * (gap / v) / dt) as u64 + 10 * steps_per_contact as u64;
     for _ in 0..limit {
         w.step().expect("collision is stable");
-        let now = overlap(&w);
+        let now = overlap(w);
         max_overlap = crate::maths::max(max_overlap, now);
         let t = w.time();
         if prev <= 0.0 && now > 0.0 && t_in.is_none() {
@@ -255,15 +279,11 @@ pub fn head_on_at(youngs: f64, v: f64, e: f64, dt: f64) -> Result<Collision, Con
         }
         prev = now;
     }
-    // One more step so both velocities are past the contact.
     w.step().expect("collision is stable");
-    let (i, j) = (w.index_of(0).unwrap(), w.index_of(1).unwrap());
-    let sep = w.velocity(j).x - w.velocity(i).x;
-    Ok(Collision {
-        restitution: sep / v,
-        duration: t_out.expect("spheres separate") - t_in.expect("spheres touch"),
+    (
+        t_out.expect("the contact ends") - t_in.expect("the contact begins"),
         max_overlap,
-    })
+    )
 }
 
 /// Restitution checks for v ∈ {0.1, 1, 5} m/s and e ∈ {0.3, 0.6, 0.9, 0.99}, and the
@@ -319,14 +339,24 @@ pub fn static_overlap() -> Check {
 /// A sphere sliding on a static plane (μ = 0.5) from v₀ = 1 m/s with ω = 0: it rolls
 /// from t = 2 v₀/(7 μ g) on, at 5/7 v₀.
 pub fn sliding_to_rolling() -> Vec<Check> {
-    let (r, m, mu, v0) = (PAPER_RADIUS, paper_mass(), 0.5, 1.0);
+    let (r, m) = (PAPER_RADIUS, paper_mass());
     let delta = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
-    let dt = 2e-6;
+    sliding_to_rolling_under(ContactLaw::default(), delta, 2e-6, "")
+}
+
+/// [`sliding_to_rolling`] under the contact law `law`, the sphere set down at its resting
+/// overlap `delta`, with time step `dt`; `label` goes into the checks' names.
+fn sliding_to_rolling_under(law: ContactLaw, delta: f64, dt: f64, label: &str) -> Vec<Check> {
+    let (r, mu, v0) = (PAPER_RADIUS, 0.5, 1.0);
     let p = ParticleInit {
         velocity: DVec3::new(v0, 0.0, 0.0),
         ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - delta))
     };
-    let mut w = world(paper_config(dt, 0.5, mu, vec![floor(None)], G, v0), &[p]);
+    let config = Config {
+        law,
+        ..paper_config(dt, 0.5, mu, vec![floor(None)], G, v0)
+    };
+    let mut w = world(config, &[p]);
     let t_roll = 2.0 * v0 / (7.0 * mu * G);
     let slip = |w: &World| w.velocity(0).x - r * w.angular_velocity(0).y;
     let mut t_stop = None;
@@ -341,14 +371,14 @@ pub fn sliding_to_rolling() -> Vec<Check> {
     }
     vec![
         Check {
-            name: "sliding → rolling: time slip ends".into(),
+            name: format!("sliding → rolling{label}: time slip ends"),
             expected: t_roll,
             measured: t_stop.unwrap_or(f64::NAN),
             tolerance: 0.01,
             unit: "s",
         },
         Check {
-            name: "sliding → rolling: final speed".into(),
+            name: format!("sliding → rolling{label}: final speed"),
             expected: 5.0 / 7.0 * v0,
             measured: w.velocity(0).x,
             tolerance: 0.01,
@@ -1397,11 +1427,97 @@ pub fn pose_checks() -> Vec<Check> {
     out
 }
 
+/// k_n of the linear-law checks, N/m: a paper sphere's contact at 1 m/s overlaps by 3 % of
+/// its radius.
+pub const HOOKE_STIFFNESS: f64 = 2e4;
+
+/// The linear spring–dashpot of the checks: k_n [`HOOKE_STIFFNESS`], k_t = 2/7 k_n.
+pub fn hooke_law() -> ContactLaw {
+    ContactLaw {
+        normal: NormalModel::Hooke {
+            stiffness: HOOKE_STIFFNESS,
+            tangential_ratio: 2.0 / 7.0,
+        },
+    }
+}
+
+/// The linear spring–dashpot (Hooke) against its closed forms: two of the paper's spheres
+/// head-on and one dropped on the floor rebound at e_n for every impact speed (the
+/// oscillator m_r ẍ + γ ẋ + k x = 0 with γ = −2β √(k m_r) returns at e_n v), in contact for
+/// π √(m_r/k)/√(1 − β²), within 0.1 % at 4000 steps a contact; a sliding sphere rolls at
+/// 5/7 v₀ after 2 v₀/(7 μ g), as under Hertz (the tangential spring k_t = 2/7 k_n).
+pub fn hooke_checks() -> Vec<Check> {
+    let (r, m) = (PAPER_RADIUS, paper_mass());
+    let mut out = Vec::new();
+    for e in [0.3, 0.6, 0.9, 1.0] {
+        let t_pair = hooke_contact_time(0.5 * m, HOOKE_STIFFNESS, e);
+        for v in [0.1, 1.0, 5.0] {
+            let dt = t_pair / 4000.0;
+            let config = Config {
+                law: hooke_law(),
+                ..paper_config(dt, e, 0.5, vec![], 0.0, v)
+            };
+            let c = head_on_in(config, v, 4000.0).expect("validation scene is valid");
+            out.push(Check {
+                name: format!("Hooke head-on, v = {v} m/s, e_n = {e}: restitution"),
+                expected: e,
+                measured: c.restitution,
+                tolerance: 1e-3,
+                unit: "",
+            });
+            out.push(Check {
+                name: "… contact time π √(m_r/k)/√(1 − β²)".into(),
+                expected: t_pair,
+                measured: c.duration,
+                tolerance: 1e-3,
+                unit: "s",
+            });
+        }
+        // On the floor: m_r = m.
+        let (v, t_wall) = (0.5, hooke_contact_time(m, HOOKE_STIFFNESS, e));
+        let dt = t_wall / 4000.0;
+        let p = ParticleInit {
+            velocity: DVec3::new(0.0, 0.0, -v),
+            ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, 1.01 * r))
+        };
+        let config = Config {
+            law: hooke_law(),
+            ..paper_config(dt, e, 0.5, vec![floor(None)], 0.0, v)
+        };
+        let mut w = world(config, &[p]);
+        let (duration, _) = through_overlap(&mut w, |w| r - w.position(0).z, 100_000);
+        out.push(Check {
+            name: format!("Hooke drop on the floor, v = {v} m/s, e_n = {e}: restitution"),
+            expected: e,
+            measured: w.velocity(0).z / v,
+            tolerance: 1e-3,
+            unit: "",
+        });
+        out.push(Check {
+            name: "… contact time π √(m/k)/√(1 − β²)".into(),
+            expected: t_wall,
+            measured: duration,
+            tolerance: 1e-3,
+            unit: "s",
+        });
+    }
+    // Sliding to rolling: set down at the linear law's resting overlap m g / k.
+    let dt = hooke_contact_time(m, HOOKE_STIFFNESS, 0.5) / 200.0;
+    out.extend(sliding_to_rolling_under(
+        hooke_law(),
+        m * G / HOOKE_STIFFNESS,
+        dt,
+        " (Hooke)",
+    ));
+    out
+}
+
 /// Every validation, in the README's order.
 pub fn all(energy_steps: u64) -> Vec<Check> {
     let mut out = collisions();
     out.push(static_overlap());
     out.extend(sliding_to_rolling());
+    out.extend(hooke_checks());
     out.extend(spinning_plate());
     out.push(energy_conservation(energy_steps));
     let (steps, bad) = momentum_conservation(20_000);

@@ -7,7 +7,7 @@
 //! bottom's is `turning = true` bit for bit; a rotation that cannot be is refused naming
 //! the field, the value, the range and the line, exit status 2.
 
-use common::{advance, domains_and_resume_keep_the_bits, run_refused, start};
+use common::{advance, domains_and_resume_keep_the_bits, start};
 use glam::DVec3;
 use silodem::scene::{stl, Scene};
 use silodem_core::WallShape;
@@ -172,17 +172,7 @@ fn rotations_that_cannot_be_are_refused_with_field_value_range_and_line() {
     .unwrap();
     for (from, to, at, wants) in cases {
         let scene = common::tiny_scene(&dir, &[(from, to)]);
-        let text = std::fs::read_to_string(&scene).unwrap();
-        let line = text.lines().position(|l| l.starts_with(at)).unwrap() + 1;
-        let (code, err) = run_refused(&scene, &dir);
-        assert_eq!(code, Some(2), "{err}");
-        assert!(
-            err.contains(&format!("line {line}: ")),
-            "line {line}: {err}"
-        );
-        for w in wants {
-            assert!(err.contains(w), "{w}: {err}");
-        }
+        common::refused_at(&scene, &dir, at, wants);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -40,6 +40,7 @@ youngs_modulus = 3e7
 shear_modulus = 1e6
 restitution = 0.9
 friction = 0.5
+normal = { model = "hooke", stiffness = 2000.0, tangential_ratio = 0.25 }
 
 [silo]
 radius = 0.03
@@ -175,7 +176,8 @@ fn full_mixed() -> String {
     let start = FULL_EFFECTIVE.find("[contact]").unwrap();
     let end = FULL_EFFECTIVE.find("[silo]").unwrap();
     format!(
-        "{}[contact]\nmodel = \"mixed\"\nrestitution = [[0.9]]\nfriction = [[0.5]]\n\n{}",
+        "{}[contact]\nmodel = \"mixed\"\nrestitution = [[0.9]]\nfriction = [[0.5]]\n\
+         normal = {{ model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.5 }}\n\n{}",
         &FULL_EFFECTIVE[..start],
         &FULL_EFFECTIVE[end..]
     )

@@ -5,7 +5,7 @@
 //! bits on 2 domains and resumed; a distribution that cannot be is refused naming the
 //! field, the value, the range and the line, exit status 2.
 
-use common::{advance, domains_and_resume_keep_the_bits, run_refused, start};
+use common::{advance, domains_and_resume_keep_the_bits, start};
 use silodem::rng::counter_uniform;
 use silodem::scene::sizes::{SizeDistribution, Sizes};
 use silodem::scene::Scene;
@@ -176,21 +176,7 @@ fn distributions_that_cannot_be_are_refused_with_field_value_range_and_line() {
                 &format!("[particles.distribution]\n{table}"),
             )],
         );
-        let text = std::fs::read_to_string(&scene).unwrap();
-        let line = text
-            .lines()
-            .position(|l| l.starts_with(&format!("{key} =")))
-            .unwrap()
-            + 1;
-        let (code, err) = run_refused(&scene, &dir);
-        assert_eq!(code, Some(2), "{err}");
-        assert!(
-            err.contains(&format!("line {line}: ")),
-            "line {line}: {err}"
-        );
-        for w in wants {
-            assert!(err.contains(w), "{w}: {err}");
-        }
+        common::refused_at(&scene, &dir, &format!("{key} ="), wants);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -66,6 +66,7 @@ fn box_config(wall_friction: f64) -> Config {
             restitution: vec![0.3; 4],
             friction: vec![0.5, wall_friction, wall_friction, wall_friction],
         },
+        law: silodem_core::ContactLaw::default(),
         walls: vec![
             plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0),
             plane([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], 1),

@@ -1,4 +1,5 @@
 //! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end), on
+//! the tiny preset under the linear contact law (`contact.normal = hooke`), on
 //! the default scene (past the opening, into the discharge with the bottom turning) and
 //! on a mesh hopper (the tiny preset in a 45° cone given as an STL mesh, hopper and
 //! bottom turning at 1 Hz from the opening, to its end), on a paddle turning about a
@@ -220,8 +221,12 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     let paddle = paddle.to_str().expect("a UTF-8 temporary path");
     let slot_bin = workspace().join("examples/slot-bin.toml");
     let slot_bin = slot_bin.to_str().expect("a UTF-8 path");
+    let hooke_dir = out_dir("hooke-scene");
+    let hooke = hooke_scene(&hooke_dir);
+    let hooke = hooke.to_str().expect("a UTF-8 temporary path");
     for (label, scene, steps) in [
         ("tiny", "tiny", None),
+        ("hooke", hooke, None),
         ("default", "default", Some(DEFAULT_STEPS)),
         ("mesh-hopper", hopper, None),
         ("paddle", paddle, None),
@@ -248,6 +253,27 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     }
     let _ = std::fs::remove_dir_all(&hopper_dir);
     let _ = std::fs::remove_dir_all(&paddle_dir);
+    let _ = std::fs::remove_dir_all(&hooke_dir);
+}
+
+/// The tiny preset under the linear spring–dashpot (`contact.normal`, k_n = 2000 N/m),
+/// 0.4 s of discharge: the scene file in `dir`.
+fn hooke_scene(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let mut text = silodem::scene::TINY_SCENE.to_string();
+    for (from, to) in [
+        ("duration = 2.0", "duration = 0.4"),
+        (
+            "friction = 0.5\n",
+            "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n",
+        ),
+    ] {
+        assert!(text.contains(from), "the tiny scene has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
 }
 
 /// The tiny preset with the stirred example's paddle (`examples/meshes/paddle.stl`) at

@@ -35,6 +35,11 @@ fn sliding_turns_to_rolling_at_five_sevenths() {
 }
 
 #[test]
+fn the_linear_law_rebounds_at_e_n_in_its_closed_form_contact_time() {
+    assert_checks(&validate::hooke_checks());
+}
+
+#[test]
 fn sphere_on_spinning_plate_circles_at_two_sevenths() {
     assert_checks(&validate::spinning_plate());
 }

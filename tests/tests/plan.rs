@@ -66,7 +66,7 @@ fn the_papers_dt_is_accepted() {
     );
     let plan = Plan::for_particles(c, &one()).unwrap();
     assert!(plan.times.dt_max > 1e-6);
-    assert!(plan.times.hertz > 1e-5 && plan.times.hertz < 1e-4);
+    assert!(plan.times.contact > 1e-5 && plan.times.contact < 1e-4);
     assert!(plan.models.tangential && plan.models.rotation && !plan.models.wall_velocity);
 }
 

@@ -1,6 +1,8 @@
-//! The Hertz–Mindlin contact law of the seed paper (§II), one function per equation:
-//! [`normal`], [`tangential`], [`damping`] and the [`mixing`] of two materials; this file
-//! combines them into the force of one contact.
+//! The contact law, one function per equation: the [`normal`] slot (the seed paper's
+//! Hertz spring, §II, or Hooke's linear one), [`tangential`] (Mindlin's spring with
+//! history: k_t a fixed ratio of k_n), [`damping`] (the restitution form of each normal
+//! law) and the [`mixing`] of two materials; this file combines them into the force of
+//! one contact, compiled for one normal law ([`NormalLaw`]).
 //!
 //! Conventions: n̂ is the unit normal from particle j (or the wall) to particle i;
 //! δ > 0 the overlap; v_c the velocity of i relative to j at the contact point; the
@@ -11,11 +13,19 @@
 pub mod damping;
 pub mod mixing;
 pub mod normal;
+pub mod spec;
 pub mod tangential;
 
-pub use damping::{damping_beta, damping_coefficient, normal_damping_stiffness};
+pub use damping::{
+    damping_beta, damping_coefficient, hertz_damping_factor, hooke_damping_factor,
+    normal_damping_stiffness,
+};
 pub use mixing::{effective_shear, effective_youngs};
-pub use normal::{hertz_elastic_energy, hertz_normal_stiffness};
+pub use normal::{
+    hertz_elastic_energy, hertz_normal_stiffness, hooke_contact_time, hooke_elastic_energy, Hertz,
+    Hooke, NormalLaw,
+};
+pub use spec::{ContactLaw, NormalModel};
 pub use tangential::{coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane};
 
 use crate::lanes::{choose, Real, V3};
@@ -45,8 +55,8 @@ pub struct ContactForce {
     pub tangential: DVec3,
 }
 
-/// Force on i from one contact. `spring` is the tangential history ξ (updated in
-/// place), `None` when friction is not modelled. `dt` advances ξ by v_t·dt.
+/// Force on i from one Hertz–Mindlin contact (the seed paper's law):
+/// [`contact_force`] with [`Hertz`].
 #[inline(always)]
 pub fn hertz_mindlin_force(
     law: &PairLaw,
@@ -54,8 +64,21 @@ pub fn hertz_mindlin_force(
     spring: Option<&mut DVec3>,
     dt: f64,
 ) -> ContactForce {
+    contact_force::<Hertz>(law, c, spring, dt)
+}
+
+/// Force on i from one contact under the normal law `N`. `spring` is the tangential
+/// history ξ (updated in place), `None` when friction is not modelled. `dt` advances ξ
+/// by v_t·dt.
+#[inline(always)]
+pub fn contact_force<N: NormalLaw>(
+    law: &PairLaw,
+    c: &ContactPoint,
+    spring: Option<&mut DVec3>,
+    dt: f64,
+) -> ContactForce {
     let mut xi = spring.as_deref().map(|xi| V3::from(*xi));
-    let (normal, tangential) = hertz_mindlin_lanes(
+    let (normal, tangential) = contact_lanes::<N, f64>(
         &LawLanes::from_array([law; 4]),
         c.normal.into(),
         c.overlap,
@@ -79,6 +102,8 @@ pub fn hertz_mindlin_force(
 pub struct LawLanes<T> {
     /// Y*, Pa.
     pub youngs: T,
+    /// k_n of the linear law, N/m (read only by [`Hooke`]).
+    pub stiffness: T,
     /// γ = damping_factor·√(S m_r).
     pub damping_factor: T,
     /// μ.
@@ -101,6 +126,7 @@ impl<T: Real> LawLanes<T> {
         }
         Self {
             youngs: field!(youngs),
+            stiffness: field!(stiffness),
             damping_factor: field!(damping_factor),
             friction: field!(friction),
             stiffness_ratio: field!(stiffness_ratio),
@@ -110,11 +136,11 @@ impl<T: Real> LawLanes<T> {
 }
 
 /// The law over lanes: (normal force, tangential force) on i for T::LANES contacts at
-/// once, each lane with the bits [`hertz_mindlin_force`] gives it alone
-/// ([`crate::lanes`]). n̂, δ, v_c, R_e and m_r as in [`ContactPoint`].
+/// once, each lane with the bits [`contact_force`] gives it alone ([`crate::lanes`]).
+/// n̂, δ, v_c, R_e and m_r as in [`ContactPoint`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn hertz_mindlin_lanes<T: Real>(
+pub fn contact_lanes<N: NormalLaw, T: Real>(
     law: &LawLanes<T>,
     n: V3<T>,
     overlap: T,
@@ -124,14 +150,9 @@ pub fn hertz_mindlin_lanes<T: Real>(
     spring: Option<&mut V3<T>>,
     dt: T,
 ) -> (V3<T>, V3<T>) {
-    let sqrt_rd = (r_eff * overlap).sqrt();
+    let (kn, s) = N::springs(law, r_eff, overlap);
     let vn = relative_velocity.dot(n);
-    let kn = hertz_normal_stiffness(law.youngs, sqrt_rd);
-    let gn = damping_coefficient(
-        law.damping_factor,
-        normal_damping_stiffness(law.youngs, sqrt_rd),
-        reduced_mass,
-    );
+    let gn = damping_coefficient(law.damping_factor, s, reduced_mass);
     let fn_scalar = kn * overlap - gn * vn;
     let f_normal = n.scale(fn_scalar);
     let zero = T::splat(0.0);
@@ -139,9 +160,9 @@ pub fn hertz_mindlin_lanes<T: Real>(
         return (f_normal, V3::new(zero, zero, zero));
     };
     let vt = relative_velocity - n.scale(vn);
-    // k_t = 8 G √(R_e δ) = k_n · 6G/Y and γ_t = 2√(5/6)(−β)√(S_t m_r) = γ_n · √(4G/Y):
+    // Hertz: k_t = 8 G √(R_e δ) = k_n · 6G/Y and γ_t = 2√(5/6)(−β)√(S_t m_r) = γ_n · √(4G/Y):
     // the same quantities as `mindlin_tangential_stiffness` and `damping_coefficient`,
-    // without a second square root.
+    // without a second square root. Hooke: k_t = k_n · ratio, γ_t = γ_n · √ratio.
     let kt = kn * law.stiffness_ratio;
     let gt = gn * law.damping_ratio;
     let spring_now = tangential::rotate_in_plane(*xi, n) + vt.scale(dt);
@@ -178,14 +199,23 @@ mod tests {
     }
 
     /// A contact and its law from raw numbers: a spring that is zero, along n̂ or
-    /// general; friction from almost none (slides) to large (sticks).
-    fn case(v: &[f64; 16], kind: u8) -> (PairLaw, ContactPoint, DVec3) {
-        let law = PairLaw::new(
-            3e6 + v[0].abs() * 3e9,
-            1e5 + v[1].abs() * 1e9,
+    /// general; friction from almost none (slides) to large (sticks); the Hertz law or,
+    /// with `linear`, Hooke's with k_n from 1e2 to 1e7 N/m.
+    fn case(v: &[f64; 16], kind: u8, linear: bool) -> (PairLaw, ContactPoint, DVec3) {
+        let (e, mu) = (
             0.3 + 0.69 * v[2].abs(),
             [1e-3, 0.5, 5.0][(kind / 3 % 3) as usize],
         );
+        let law = if linear {
+            PairLaw::hooke(
+                libm::pow(10.0, 2.0 + 5.0 * v[0].abs()),
+                0.1 + v[1].abs(),
+                e,
+                mu,
+            )
+        } else {
+            PairLaw::new(3e6 + v[0].abs() * 3e9, 1e5 + v[1].abs() * 1e9, e, mu)
+        };
         let normal = unit([v[3], v[4], v[5]]);
         let c = ContactPoint {
             normal,
@@ -206,7 +236,7 @@ mod tests {
     /// contacts at once.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    fn through_lanes<T: Real>(
+    fn through_lanes<N: NormalLaw, T: Real>(
         cases: &[(PairLaw, ContactPoint, DVec3)],
         dt: f64,
     ) -> Vec<[DVec3; 3]> {
@@ -219,7 +249,7 @@ mod tests {
             V3::<T>::from_array(core::array::from_fn(|l| f(at(l))))
         };
         let mut xi = vec(|c| c.2);
-        let (f_n, f_t) = hertz_mindlin_lanes(
+        let (f_n, f_t) = contact_lanes::<N, T>(
             &LawLanes::<T>::from_array(core::array::from_fn(|l| &at(l).0)),
             vec(|c| c.1.normal),
             field(|c| c.overlap),
@@ -236,8 +266,48 @@ mod tests {
     /// [`through_lanes`] in four AVX lanes, compiled for AVX.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    unsafe fn through_avx(cases: &[(PairLaw, ContactPoint, DVec3)], dt: f64) -> Vec<[DVec3; 3]> {
-        through_lanes::<crate::lanes::F64x4>(cases, dt)
+    unsafe fn through_avx<N: NormalLaw>(
+        cases: &[(PairLaw, ContactPoint, DVec3)],
+        dt: f64,
+    ) -> Vec<[DVec3; 3]> {
+        through_lanes::<N, crate::lanes::F64x4>(cases, dt)
+    }
+
+    /// Each contact through the scalar law and through two and four lanes: the same bits.
+    #[cfg(target_arch = "x86_64")]
+    fn lanes_match_scalar<N: NormalLaw>(
+        cases: &[(PairLaw, ContactPoint, DVec3)],
+        dt: f64,
+    ) -> Result<(), TestCaseError> {
+        let scalar: Vec<[DVec3; 3]> = cases
+            .iter()
+            .map(|(law, c, s)| {
+                let mut xi = *s;
+                let f = contact_force::<N>(law, c, Some(&mut xi), dt);
+                [f.normal, f.tangential, xi]
+            })
+            .collect();
+        let bits = |v: &[DVec3; 3]| v.map(|v| v.to_array().map(f64::to_bits));
+        let two: Vec<_> = cases
+            .chunks(2)
+            .flat_map(|c| through_lanes::<N, crate::lanes::F64x2>(c, dt))
+            .collect();
+        for k in 0..cases.len() {
+            prop_assert_eq!(bits(&two[k]), bits(&scalar[k]), "two lanes, contact {}", k);
+        }
+        if crate::lanes::avx_available() {
+            // SAFETY: the processor has AVX (checked just above).
+            let four = unsafe { through_avx::<N>(cases, dt) };
+            for k in 0..cases.len() {
+                prop_assert_eq!(
+                    bits(&four[k]),
+                    bits(&scalar[k]),
+                    "four lanes, contact {}",
+                    k
+                );
+            }
+        }
+        Ok(())
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -248,30 +318,10 @@ mod tests {
             kinds in proptest::array::uniform4(0u8..9),
             dt in 1e-7f64..1e-4,
         ) {
-            let cases: Vec<_> = (0..4).map(|k| case(&v[k], kinds[k])).collect();
-            let scalar: Vec<[DVec3; 3]> = cases
-                .iter()
-                .map(|(law, c, s)| {
-                    let mut xi = *s;
-                    let f = hertz_mindlin_force(law, c, Some(&mut xi), dt);
-                    [f.normal, f.tangential, xi]
-                })
-                .collect();
-            let bits = |v: &[DVec3; 3]| v.map(|v| v.to_array().map(f64::to_bits));
-            let two: Vec<_> = cases
-                .chunks(2)
-                .flat_map(|c| through_lanes::<crate::lanes::F64x2>(c, dt))
-                .collect();
-            for k in 0..4 {
-                prop_assert_eq!(bits(&two[k]), bits(&scalar[k]), "two lanes, contact {}", k);
-            }
-            if crate::lanes::avx_available() {
-                // SAFETY: the processor has AVX (checked just above).
-                let four = unsafe { through_avx(&cases, dt) };
-                for k in 0..4 {
-                    prop_assert_eq!(bits(&four[k]), bits(&scalar[k]), "four lanes, contact {}", k);
-                }
-            }
+            let hertz: Vec<_> = (0..4).map(|k| case(&v[k], kinds[k], false)).collect();
+            lanes_match_scalar::<Hertz>(&hertz, dt)?;
+            let hooke: Vec<_> = (0..4).map(|k| case(&v[k], kinds[k], true)).collect();
+            lanes_match_scalar::<Hooke>(&hooke, dt)?;
         }
     }
 
@@ -281,13 +331,20 @@ mod tests {
         // the three spring kinds occur.
         let v = [0.5; 16];
         let mut slid = [false; 2];
-        for kind in 0..9u8 {
-            let (law, c, s) = case(&v, kind);
-            let mut xi = s;
-            let f = hertz_mindlin_force(&law, &c, Some(&mut xi), 1e-5);
-            let limit = law.friction * f.normal.length();
-            slid[(f.tangential.length() >= limit * (1.0 - 1e-12)) as usize] = true;
+        for linear in [false, true] {
+            for kind in 0..9u8 {
+                let (law, c, s) = case(&v, kind, linear);
+                let mut xi = s;
+                let f = if linear {
+                    contact_force::<Hooke>(&law, &c, Some(&mut xi), 1e-5)
+                } else {
+                    hertz_mindlin_force(&law, &c, Some(&mut xi), 1e-5)
+                };
+                let limit = law.friction * f.normal.length();
+                slid[(f.tangential.length() >= limit * (1.0 - 1e-12)) as usize] = true;
+            }
+            assert_eq!(slid, [true, true], "linear: {linear}");
+            slid = [false; 2];
         }
-        assert_eq!(slid, [true, true]);
     }
 }

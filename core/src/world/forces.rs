@@ -4,7 +4,9 @@
 use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
 use super::{pair_computed, rel_metres, separation, World};
-use crate::contact::{hertz_mindlin_force, hertz_mindlin_lanes, ContactPoint, LawLanes};
+use crate::contact::{
+    contact_force, contact_lanes, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
+};
 use crate::error::StepError;
 use crate::history::WALL_KEY;
 use crate::lanes::{choose, per_lane, Real, V3};
@@ -98,17 +100,18 @@ struct PairPass<'a> {
 }
 
 impl PairPass<'_> {
-    /// The law for a chunk of touching candidates, T::LANES contacts at a time (a short
-    /// last group repeats its last contact in the spare lanes and keeps one result).
+    /// The law (normal spring `N`) for a chunk of touching candidates, T::LANES contacts
+    /// at a time (a short last group repeats its last contact in the spare lanes and
+    /// keeps one result).
     #[inline(always)]
-    fn chunk<T: Real, const PERIODIC: bool>(
+    fn chunk<N: NormalLaw, T: Real, const PERIODIC: bool, const TANGENTIAL: bool>(
         &self,
         chunk: &[u32],
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
-        tangential: bool,
     ) {
+        let tangential = TANGENTIAL;
         let np = self.ids.len();
         for (outs, qs) in outs.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
             // Lane l's candidate; a short last group repeats its last one.
@@ -169,7 +172,7 @@ impl PairPass<'_> {
             } else {
                 V3::splat(DVec3::ZERO)
             };
-            let (f_n, f_t) = hertz_mindlin_lanes(
+            let (f_n, f_t) = contact_lanes::<N, T>(
                 &laws,
                 n,
                 overlap,
@@ -211,22 +214,46 @@ impl PairPass<'_> {
     /// The processor must have AVX ([`crate::lanes::avx_available`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    unsafe fn chunk_avx<const PERIODIC: bool>(
+    unsafe fn chunk_avx<N: NormalLaw, const PERIODIC: bool, const TANGENTIAL: bool>(
         &self,
         chunk: &[u32],
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
-        tangential: bool,
     ) {
-        self.chunk::<crate::lanes::F64x4, PERIODIC>(chunk, outs, on, xis, tangential)
+        self.chunk::<N, crate::lanes::F64x4, PERIODIC, TANGENTIAL>(chunk, outs, on, xis)
     }
 
     /// [`PairPass::chunk`] at the width `lanes` (1, 2 or 4, as [`World::pair_law_lanes`]
     /// chose), for a scene with or without a periodic box.
     #[inline(always)]
-    fn chunk_at<const PERIODIC: bool>(
+    fn chunk_at<N: NormalLaw, const PERIODIC: bool, const TANGENTIAL: bool>(
         &self,
+        lanes: usize,
+        chunk: &[u32],
+        outs: &mut [PairOut],
+        on: &mut [bool],
+        xis: &mut [DVec3],
+    ) {
+        match lanes {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: width 4 is chosen only where `avx_available` said yes.
+            4 => unsafe { self.chunk_avx::<N, PERIODIC, TANGENTIAL>(chunk, outs, on, xis) },
+            #[cfg(target_arch = "x86_64")]
+            2 => self.chunk::<N, crate::lanes::F64x2, PERIODIC, TANGENTIAL>(chunk, outs, on, xis),
+            _ => self.chunk::<N, f64, PERIODIC, TANGENTIAL>(chunk, outs, on, xis),
+        }
+    }
+
+    /// [`PairPass::chunk_at`] for the scene's normal law (`linear`: Hooke's), box and
+    /// tangential history (each a constant of its instance: the seed's has no branch on
+    /// whether a spring exists).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn chunk_for(
+        &self,
+        linear: bool,
+        periodic: bool,
         lanes: usize,
         chunk: &[u32],
         outs: &mut [PairOut],
@@ -234,13 +261,20 @@ impl PairPass<'_> {
         xis: &mut [DVec3],
         tangential: bool,
     ) {
-        match lanes {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: width 4 is chosen only where `avx_available` said yes.
-            4 => unsafe { self.chunk_avx::<PERIODIC>(chunk, outs, on, xis, tangential) },
-            #[cfg(target_arch = "x86_64")]
-            2 => self.chunk::<crate::lanes::F64x2, PERIODIC>(chunk, outs, on, xis, tangential),
-            _ => self.chunk::<f64, PERIODIC>(chunk, outs, on, xis, tangential),
+        macro_rules! at {
+            ($n:ty, $p:literal, $t:literal) => {
+                self.chunk_at::<$n, $p, $t>(lanes, chunk, outs, on, xis)
+            };
+        }
+        match (linear, periodic, tangential) {
+            (false, false, true) => at!(Hertz, false, true),
+            (false, false, false) => at!(Hertz, false, false),
+            (false, true, true) => at!(Hertz, true, true),
+            (false, true, false) => at!(Hertz, true, false),
+            (true, false, true) => at!(Hooke, false, true),
+            (true, false, false) => at!(Hooke, false, false),
+            (true, true, true) => at!(Hooke, true, true),
+            (true, true, false) => at!(Hooke, true, false),
         }
     }
 }
@@ -367,6 +401,8 @@ struct WallPass<'a> {
     nm: usize,
     dt: f64,
     tangential: bool,
+    /// The normal spring is Hooke's.
+    linear: bool,
     wall_velocity: bool,
     translation: bool,
     posed: bool,
@@ -467,7 +503,11 @@ impl WallPass<'_> {
         };
         let law = &self.laws[w * self.nm + p.material[k] as usize];
         let key = WALL_KEY + w as u32;
-        let f = hertz_mindlin_force(law, &c, spring, self.dt);
+        let f = if self.linear {
+            linear_wall_force(law, &c, spring, self.dt)
+        } else {
+            contact_force::<Hertz>(law, &c, spring, self.dt)
+        };
         let total = f.normal + f.tangential;
         if let Some(r) = records {
             r.push(ContactRecord {
@@ -485,6 +525,19 @@ impl WallPass<'_> {
             Err(key)
         }
     }
+}
+
+/// The linear law of one wall contact, out of line: inlined beside the Hertz law in the
+/// wall loop, the second copy cost the Hertz scenes 0.25 % of their instructions
+/// (callgrind, the seed silo) by how the loop's registers were allocated.
+#[inline(never)]
+fn linear_wall_force(
+    law: &PairLaw,
+    c: &ContactPoint,
+    spring: Option<&mut DVec3>,
+    dt: f64,
+) -> crate::contact::ContactForce {
+    contact_force::<Hooke>(law, c, spring, dt)
 }
 
 /// Within one (particle, wall) group of candidates: a spring whose feature touched at
@@ -661,13 +714,10 @@ impl World {
             images,
         };
         let lanes = self.lanes;
+        let linear = self.plan.models.linear;
         for chunk in touching.chunks(CHUNK) {
             let outs = &mut out[..chunk.len()];
-            if periodic {
-                pass.chunk_at::<true>(lanes, chunk, outs, on, xis, tangential);
-            } else {
-                pass.chunk_at::<false>(lanes, chunk, outs, on, xis, tangential);
-            }
+            pass.chunk_for(linear, periodic, lanes, chunk, outs, on, xis, tangential);
             let outs = &out[..chunk.len()];
             if let Some(r) = records.as_mut() {
                 for o in outs {
@@ -712,6 +762,7 @@ impl World {
             nm,
             dt,
             tangential,
+            linear,
             wall_velocity,
             translation,
             posed: frames,

@@ -109,6 +109,18 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
     let yes = |b: bool| if b { "yes" } else { "no" };
     s.push_str("modelled:\n");
     s.push_str(&format!(
+        "  normal spring: {}\n",
+        match plan.config.law.normal {
+            silodem_core::NormalModel::Hertz => "Hertz, k_n = 4/3 Y √(R_e δ) (Mindlin's k_t = 8 G √(R_e δ))".to_string(),
+            silodem_core::NormalModel::Hooke {
+                stiffness,
+                tangential_ratio,
+            } => format!(
+                "linear (Hooke), k_n = {stiffness:e} N/m for every pair and wall, k_t = {tangential_ratio} k_n"
+            ),
+        }
+    ));
+    s.push_str(&format!(
         "  tangential springs and friction: {}\n",
         yes(m.tangential)
     ));
@@ -260,13 +272,20 @@ fn describe_derived(s: &mut String, plan: &Plan, n: usize) {
         "  impact velocity assumed: {:.3} m/s\n",
         c.impact_velocity
     ));
-    s.push_str(&format!("  Hertz contact time t_H: {:.4e} s\n", t.hertz));
+    let linear = plan.models.linear;
+    s.push_str(&format!(
+        "  {} contact time t_{}: {:.4e} s\n",
+        if linear { "linear" } else { "Hertz" },
+        if linear { "c" } else { "H" },
+        t.contact
+    ));
     s.push_str(&format!("  Rayleigh time t_R: {:.4e} s\n", t.rayleigh));
     s.push_str(&format!(
-        "  dt = {:e} s; bound min(0.1 t_H, 0.2 t_R) = {:.4e} s; steps per contact ≈ {:.1}\n",
+        "  dt = {:e} s; bound min(0.1 t_{}, 0.2 t_R) = {:.4e} s; steps per contact ≈ {:.1}\n",
         c.dt,
+        if linear { "c" } else { "H" },
         t.dt_max,
-        t.hertz / c.dt
+        t.contact / c.dt
     ));
     let u = plan.units;
     s.push_str(&format!(

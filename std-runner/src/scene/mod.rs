@@ -13,6 +13,7 @@ use silodem_core::{
 use std::fmt;
 use std::path::Path;
 
+pub mod law;
 pub mod motion;
 pub mod region;
 pub mod sizes;
@@ -154,6 +155,9 @@ pub enum ContactSpec {
         restitution: f64,
         /// μ ≥ 0.
         friction: f64,
+        /// The normal spring (Hertz's by default).
+        #[serde(default, skip_serializing_if = "law::NormalSpec::is_hertz")]
+        normal: law::NormalSpec,
     },
     /// LIGGGHTS-style mixing of the materials' (E, ν); e_n and μ as n×n tables.
     Mixed {
@@ -161,7 +165,19 @@ pub enum ContactSpec {
         restitution: Vec<Vec<f64>>,
         /// μ per material pair.
         friction: Vec<Vec<f64>>,
+        /// The normal spring (Hertz's by default).
+        #[serde(default, skip_serializing_if = "law::NormalSpec::is_hertz")]
+        normal: law::NormalSpec,
     },
+}
+
+impl ContactSpec {
+    /// The `contact.normal` table, whichever the model.
+    pub fn normal(&self) -> &law::NormalSpec {
+        match self {
+            ContactSpec::Effective { normal, .. } | ContactSpec::Mixed { normal, .. } => normal,
+        }
+    }
 }
 
 /// `[silo]`
@@ -1397,6 +1413,7 @@ impl Scene {
                 shear_modulus,
                 restitution,
                 friction,
+                ..
             } => ContactModel::Effective {
                 youngs_modulus: *youngs_modulus,
                 shear_modulus: *shear_modulus,
@@ -1406,6 +1423,7 @@ impl Scene {
             ContactSpec::Mixed {
                 restitution,
                 friction,
+                ..
             } => {
                 for (name, t) in [("restitution", restitution), ("friction", friction)] {
                     check(
@@ -1525,11 +1543,13 @@ impl Scene {
             .time
             .impact_velocity
             .unwrap_or_else(|| (2.0 * self.gravity * fill_height).sqrt() + 1.0);
+        let law = self.contact.normal().law()?;
         Ok(Config {
             dt: self.time.dt,
             gravity: DVec3::new(0.0, 0.0, -self.gravity),
             materials,
             contact,
+            law,
             walls,
             origin: DVec3::ZERO,
             impact_velocity: impact,

@@ -76,6 +76,23 @@ pub fn run_refused(scene: &Path, dir: &Path) -> (Option<i32>, String) {
     )
 }
 
+/// [`run_refused`] on a scene that must be refused at the first line starting with `at`:
+/// exit status 2, that line's number in the message, and every one of `wants` in it.
+#[allow(dead_code)] // not every test file has a scene to refuse
+pub fn refused_at(scene: &Path, dir: &Path, at: &str, wants: &[&str]) {
+    let text = std::fs::read_to_string(scene).unwrap();
+    let line = text.lines().position(|l| l.starts_with(at)).unwrap() + 1;
+    let (code, err) = run_refused(scene, dir);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(&format!("line {line}: ")),
+        "line {line}: {err}"
+    );
+    for w in wants {
+        assert!(err.contains(w), "{w}: {err}");
+    }
+}
+
 /// `examples/slot-bin.toml` (the periodic slot bin) made short: 400 spheres, 0.3 s of
 /// discharge, a checkpoint every 0.1 s; written as `DIR/scene.toml`.
 #[allow(dead_code)] // not every test file runs the bin

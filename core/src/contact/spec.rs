@@ -1,0 +1,82 @@
+//! The contact description: which model fills each slot of the law (docs/architecture.md,
+//! "Contact sub-models"). [`crate::ContactModel`] says where a pair's constants come from
+//! (one effective set, or mixing per material); this says which equations use them. The
+//! default is the seed paper's Hertz–Mindlin law, whose scenes keep their bits and their
+//! fingerprints.
+
+use crate::error::ConfigError;
+use alloc::format;
+
+/// The normal slot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum NormalModel {
+    /// Hertz's spring k_n = 4/3 Y √(R_e δ), with Mindlin's k_t = 8 G √(R_e δ) (today's).
+    #[default]
+    Hertz,
+    /// A linear spring–dashpot: one k_n for every pair and wall, k_t = ratio · k_n, damping
+    /// from each pair's restitution (γ_n = −2β √(k_n m_r), γ_t = √ratio · γ_n).
+    Hooke {
+        /// k_n, N/m.
+        stiffness: f64,
+        /// k_t / k_n (2/7 makes the normal and tangential periods of a sphere equal).
+        tangential_ratio: f64,
+    },
+}
+
+/// The sub-models of the contact law, one per slot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactLaw {
+    /// The normal spring (and with it the tangential one's form and the damping's).
+    pub normal: NormalModel,
+}
+
+impl ContactLaw {
+    /// Every value in range, or an error naming the field (`contact.normal.…`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        match self.normal {
+            NormalModel::Hertz => Ok(()),
+            NormalModel::Hooke {
+                stiffness,
+                tangential_ratio,
+            } => {
+                if !(stiffness.is_finite() && stiffness > 0.0) {
+                    return Err(ConfigError::new(
+                        "contact.normal.stiffness",
+                        format!("{stiffness:e} N/m"),
+                        "a finite k_n > 0 N/m",
+                    ));
+                }
+                if !(tangential_ratio.is_finite()
+                    && tangential_ratio > 0.0
+                    && tangential_ratio <= 1.0)
+                {
+                    return Err(ConfigError::new(
+                        "contact.normal.tangential_ratio",
+                        tangential_ratio,
+                        "0 < k_t/k_n <= 1",
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Whether the normal spring is the linear one.
+    pub fn linear(&self) -> bool {
+        matches!(self.normal, NormalModel::Hooke { .. })
+    }
+
+    /// The words the checkpoint fingerprint adds (none for the default law, so that the
+    /// seed's checkpoints keep their bytes).
+    pub fn fingerprint(&self, h: &mut crate::hash::StateHasher) {
+        if let NormalModel::Hooke {
+            stiffness,
+            tangential_ratio,
+        } = self.normal
+        {
+            h.word(0x686f_6f6b_6500_0000);
+            h.f64(stiffness);
+            h.f64(tangential_ratio);
+        }
+    }
+}

@@ -1,0 +1,80 @@
+//! `contact.normal`: which equations the contact law uses (the slots of
+//! docs/architecture.md, "Contact sub-models"), turned into the kernel's `ContactLaw`. A
+//! scene that leaves it out has the seed paper's Hertz–Mindlin law and its bits.
+
+use crate::ranges::check;
+use serde::{Deserialize, Serialize};
+use silodem_core::{ConfigError, ContactLaw, NormalModel};
+
+/// The normal spring's kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NormalKind {
+    /// k_n = 4/3 Y √(R_e δ), Mindlin's k_t = 8 G √(R_e δ).
+    #[default]
+    Hertz,
+    /// A linear spring–dashpot: `stiffness`, k_t = `tangential_ratio` · k_n.
+    Hooke,
+}
+
+/// The tangential stiffness ratio k_t/k_n a linear law has when none is given: 2/7, at
+/// which a sphere's tangential and normal oscillations have one period.
+pub const DEFAULT_TANGENTIAL_RATIO: f64 = 2.0 / 7.0;
+
+/// `contact.normal`; a Hertz law takes no other field.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalSpec {
+    /// `"hertz"` (the default) or `"hooke"`.
+    #[serde(default)]
+    pub model: NormalKind,
+    /// k_n of the linear law, N/m (one for every pair and wall).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<f64>,
+    /// k_t/k_n of the linear law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tangential_ratio: Option<f64>,
+}
+
+impl NormalSpec {
+    /// Whether this is the default (Hertz, nothing else set): not written back.
+    pub fn is_hertz(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The kernel's description, or an error naming `contact.normal.…`.
+    pub fn law(&self) -> Result<ContactLaw, ConfigError> {
+        let normal = match self.model {
+            NormalKind::Hertz => {
+                for (name, set) in [
+                    ("stiffness", self.stiffness.is_some()),
+                    ("tangential_ratio", self.tangential_ratio.is_some()),
+                ] {
+                    check(
+                        !set,
+                        &format!("contact.normal.{name}"),
+                        "set",
+                        "absent for model = \"hertz\" (its stiffness comes from youngs_modulus)",
+                    )?;
+                }
+                NormalModel::Hertz
+            }
+            NormalKind::Hooke => {
+                let Some(stiffness) = self.stiffness else {
+                    return Err(ConfigError::new(
+                        "contact.normal.stiffness",
+                        "absent",
+                        "a finite k_n > 0 N/m (required for model = \"hooke\")",
+                    ));
+                };
+                NormalModel::Hooke {
+                    stiffness,
+                    tangential_ratio: self.tangential_ratio.unwrap_or(DEFAULT_TANGENTIAL_RATIO),
+                }
+            }
+        };
+        let law = ContactLaw { normal };
+        law.validate()?;
+        Ok(law)
+    }
+}

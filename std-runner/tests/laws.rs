@@ -1,0 +1,102 @@
+//! `contact.normal`: a scene that chooses the linear spring–dashpot. The tiny silo under
+//! Hooke's law fills, settles and discharges; `silodem plan` names the law and its contact
+//! time; 2 domains and a resume give the serial bits; the run differs from the Hertz run of
+//! the same scene (the law is really used), and a law that cannot be is refused naming the
+//! field, the value, the range and the line, exit status 2.
+
+use common::{advance, domains_and_resume_keep_the_bits, refused_at, start};
+use silodem::scene::Scene;
+
+mod common;
+
+/// The tiny silo (0.4 s of discharge) under the contact normal table `normal`.
+fn tiny_under(dir: &std::path::Path, normal: &str) -> std::path::PathBuf {
+    common::tiny_scene(
+        dir,
+        &[
+            ("duration = 2.0", "duration = 0.4"),
+            ("friction = 0.5\n", &format!("friction = 0.5\n{normal}\n")),
+        ],
+    )
+}
+
+#[test]
+fn a_silo_under_the_linear_law_discharges_and_keeps_the_bits() {
+    let dir = common::scratch("laws", "hooke");
+    let scene = tiny_under(
+        &dir,
+        "normal = { model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.25 }",
+    );
+    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
+    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    assert!(plan.models.linear);
+    let described = silodem::run::describe_plan(&parsed, &plan);
+    assert!(
+        described.contains("linear (Hooke), k_n = 2e3 N/m for every pair and wall, k_t = 0.25 k_n"),
+        "{described}"
+    );
+    // π √(m_r/k)/√(1 − β²) of two 5.8 mm spheres of 2655 kg/m³ at e_n = 0.9.
+    let m = 2655.0 * std::f64::consts::PI / 6.0 * 0.0058 * 0.0058 * 0.0058;
+    let beta = silodem_core::contact::damping_beta(0.9);
+    let t_c = std::f64::consts::PI * (0.5 * m / 2000.0).sqrt() / (1.0 - beta * beta).sqrt();
+    assert!(
+        (plan.times.contact / t_c - 1.0).abs() < 1e-12,
+        "{} {t_c}",
+        plan.times.contact
+    );
+    let whole = advance(start(&scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2], whole.steps - 2_000);
+    let hertz_dir = dir.join("hertz");
+    std::fs::create_dir_all(&hertz_dir).unwrap();
+    let hertz = tiny_under(&hertz_dir, "");
+    let hertz = advance(start(&hertz, &hertz_dir.join("run")), None);
+    assert_ne!(hertz.state_hash, whole.state_hash);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
+    let dir = common::scratch("laws", "refused");
+    for (normal, wants) in [
+        (
+            "normal = { model = \"hooke\", stiffness = -5.0 }",
+            &[
+                "contact.normal.stiffness = -5e0 N/m",
+                "a finite k_n > 0 N/m",
+            ][..],
+        ),
+        (
+            "normal = { model = \"hooke\", stiffness = 2000.0, tangential_ratio = 1.5 }",
+            &["contact.normal.tangential_ratio = 1.5", "0 < k_t/k_n <= 1"][..],
+        ),
+        (
+            "normal = { model = \"hooke\" }",
+            &[
+                "contact.normal.stiffness = absent",
+                "required for model = \"hooke\"",
+            ][..],
+        ),
+        (
+            "normal = { model = \"hertz\", stiffness = 2000.0 }",
+            &[
+                "contact.normal.stiffness = set",
+                "absent for model = \"hertz\"",
+            ][..],
+        ),
+        (
+            // Stiff enough that 10 steps no longer fit in a contact at dt = 5e-5 s.
+            "normal = { model = \"hooke\", stiffness = 2e5 }",
+            &["dt = 5e-5 s", "0.1 t_Hooke"][..],
+        ),
+    ] {
+        let scene = tiny_under(&dir, normal);
+        let at = if normal.contains("2e5") {
+            "dt ="
+        } else {
+            "normal ="
+        };
+        refused_at(&scene, &dir, at, wants);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

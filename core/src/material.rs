@@ -57,6 +57,8 @@ pub struct PairLaw {
     pub shear: f64,
     /// k_n of the linear law, N/m (0 under Hertz, which does not read it).
     pub stiffness: f64,
+    /// μ_r of the rolling couple (0 without rolling resistance).
+    pub rolling_friction: f64,
     /// The damping factor ≥ 0 of the normal law, so that γ = damping_factor·√(S m_r):
     /// 2√(5/6)·(−β) for Hertz, −2β for Hooke.
     pub damping_factor: f64,
@@ -79,6 +81,7 @@ impl PairLaw {
             youngs,
             shear,
             stiffness: 0.0,
+            rolling_friction: 0.0,
             damping_factor: hertz_damping_factor(restitution),
             friction,
             restitution,
@@ -94,6 +97,7 @@ impl PairLaw {
             youngs: 0.0,
             shear: 0.0,
             stiffness,
+            rolling_friction: 0.0,
             damping_factor: hooke_damping_factor(restitution),
             friction,
             restitution,
@@ -112,10 +116,11 @@ impl PairLaw {
         }
     }
 
-    /// This pair's law under `law`'s normal slot: Hertz keeps it, Hooke replaces the
-    /// moduli by the scene's linear springs (the restitution and friction stay).
+    /// This pair's law under `law`'s slots: Hertz keeps it, Hooke replaces the moduli by
+    /// the scene's linear springs (the restitution and friction stay); the rolling slot
+    /// sets μ_r.
     pub fn under(self, law: &ContactLaw) -> Self {
-        match law.normal {
+        let normal = match law.normal {
             NormalModel::Hertz => self,
             NormalModel::Hooke {
                 stiffness,
@@ -125,6 +130,10 @@ impl PairLaw {
                 shear: self.shear,
                 ..Self::hooke(stiffness, tangential_ratio, self.restitution, self.friction)
             },
+        };
+        Self {
+            rolling_friction: law.rolling_friction(),
+            ..normal
         }
     }
 }

@@ -53,6 +53,9 @@ pub struct Models {
     /// The normal spring is linear (`NormalModel::Hooke`): the force passes are compiled
     /// for `contact::Hooke` instead of `contact::Hertz`.
     pub linear: bool,
+    /// Rolling resistance (`RollingModel::Cdt` with μ_r > 0): a couple per contact, added
+    /// by a pass of its own after the law.
+    pub rolling: bool,
 }
 
 /// Time scales of the contact law, s.
@@ -379,9 +382,10 @@ impl Plan {
             .iter()
             .chain(wall_laws.iter())
             .any(|l| l.friction > 0.0);
+        let rolling = c.law.rolling_friction() > 0.0;
         let models = Models {
             tangential,
-            rotation: tangential,
+            rotation: tangential || rolling,
             wall_velocity: c.walls.iter().any(Wall::moves),
             wall_translation: c.walls.iter().any(|w| w.translation.is_some()),
             wall_pose: c
@@ -393,6 +397,7 @@ impl Plan {
             wall_features: c.walls.iter().any(|w| w.shape.multi_feature()),
             wall_removal: c.walls.iter().any(|w| w.removal.is_some()),
             linear: c.law.linear(),
+            rolling,
         };
 
         // Time scales for the worst case among the materials present.

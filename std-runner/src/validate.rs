@@ -11,8 +11,8 @@ use silodem_core::contact::hooke_contact_time;
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
     BottomPlate, Cone, Config, ConfigError, ContactLaw, ContactModel, Cylinder, FrequencySchedule,
-    Hole, HolePlate, Material, Mesh, NormalModel, ParticleInit, Plan, Plane, Translation, Wall,
-    WallShape, World,
+    Hole, HolePlate, Material, Mesh, NormalModel, ParticleInit, Plan, Plane, RollingModel,
+    Translation, Wall, WallShape, World,
 };
 use std::f64::consts::PI;
 
@@ -1438,6 +1438,7 @@ pub fn hooke_law() -> ContactLaw {
             stiffness: HOOKE_STIFFNESS,
             tangential_ratio: 2.0 / 7.0,
         },
+        ..ContactLaw::default()
     }
 }
 
@@ -1512,12 +1513,120 @@ pub fn hooke_checks() -> Vec<Check> {
     out
 }
 
+/// The rolling couple of the checks: constant directional torque with μ_r `friction`.
+pub fn cdt_law(friction: f64) -> ContactLaw {
+    ContactLaw {
+        rolling: RollingModel::Cdt { friction },
+        ..ContactLaw::default()
+    }
+}
+
+/// Rolling resistance (CDT) against its closed forms: a sphere launched rolling (v₀ =
+/// 0.5 m/s, ω₀ = v₀/r, μ = 0.5) on the floor under the couple μ_r m g r decelerates at
+/// (5/7) μ_r g and stops after 7 v₀²/(10 μ_r g), at t = 7 v₀/(5 μ_r g), for μ_r = 0.1 and
+/// 0.3; between particles the couple is a pure one: 300 spinning spheres colliding without
+/// friction keep their summed integer angular momentum exactly, step after step, while
+/// the couples take their spin.
+pub fn rolling_checks() -> Vec<Check> {
+    let (r, m, v0) = (PAPER_RADIUS, paper_mass(), 0.5);
+    let delta = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    let dt = 2e-6;
+    let mut out = Vec::new();
+    for mu_r in [0.1, 0.3] {
+        let p = ParticleInit {
+            velocity: DVec3::new(v0, 0.0, 0.0),
+            angular_velocity: DVec3::new(0.0, v0 / r, 0.0),
+            ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - delta))
+        };
+        let config = Config {
+            law: cdt_law(mu_r),
+            ..paper_config(dt, 0.5, 0.5, vec![floor(None)], G, v0)
+        };
+        let mut w = world(config, &[p]);
+        let t_stop = 7.0 * v0 / (5.0 * mu_r * G);
+        let mut prev = (w.time(), w.velocity(0).x, w.position(0).x);
+        let mut stop = None;
+        while w.time() < 1.5 * t_stop {
+            w.step().expect("rolling sphere is stable");
+            let (t, v, x) = (w.time(), w.velocity(0).x, w.position(0).x);
+            if v <= 0.0 {
+                // Where v crossed zero within the step.
+                let f = prev.1 / (prev.1 - v);
+                stop = Some((prev.0 + f * (t - prev.0), prev.2 + f * (x - prev.2)));
+                break;
+            }
+            prev = (t, v, x);
+        }
+        let (t, x) = stop.unwrap_or((f64::NAN, f64::NAN));
+        out.push(Check {
+            name: format!(
+                "CDT rolling resistance μ_r = {mu_r}: a sphere rolling at 0.5 m/s stops after 7 v₀²/(10 μ_r g)"
+            ),
+            expected: 7.0 * v0 * v0 / (10.0 * mu_r * G),
+            measured: x,
+            tolerance: 0.005,
+            unit: "m",
+        });
+        out.push(Check {
+            name: "… at t = 7 v₀/(5 μ_r g)".into(),
+            expected: t_stop,
+            measured: t,
+            tolerance: 0.005,
+            unit: "s",
+        });
+    }
+    // Pure couples between particles: no friction, so no other torque.
+    let particles: Vec<ParticleInit> = random_gas(300, r, r, 0.05, 2.0, 11)
+        .into_iter()
+        .map(|p| ParticleInit {
+            velocity: (DVec3::splat(0.025) - p.position) * 40.0 + p.velocity,
+            angular_velocity: p.velocity * 100.0,
+            ..p
+        })
+        .collect();
+    let dt = paper_pair_hertz_time(5.0) / 50.0;
+    let config = Config {
+        law: cdt_law(0.3),
+        ..paper_config(dt, 0.6, 0.0, vec![], 0.0, 5.0)
+    };
+    let mut w = world(config, &particles);
+    let (s0, spin0) = (w.spin_fixed(), spin_speed(&w));
+    let (steps, mut bad) = (20_000, 0);
+    for _ in 0..steps {
+        w.step().expect("colliding gas is stable");
+        bad += (w.spin_fixed() != s0) as u64;
+    }
+    out.push(Check {
+        name: format!(
+            "CDT between 300 spinning spheres (μ = 0, μ_r = 0.3), {steps} steps: steps with Σ I ω ≠ Σ I ω₀ (integer)"
+        ),
+        expected: 0.0,
+        measured: bad as f64,
+        tolerance: 0.0,
+        unit: "steps",
+    });
+    out.push(Check {
+        name: "… while the couples take the spins: Σ |ω| after / before, below 0.9".into(),
+        expected: 0.0,
+        measured: spin_speed(&w) / spin0,
+        tolerance: 0.9,
+        unit: "",
+    });
+    out
+}
+
+/// Σ |ω| over the particles, rad/s.
+fn spin_speed(w: &World) -> f64 {
+    (0..w.len()).map(|k| w.angular_velocity(k).length()).sum()
+}
+
 /// Every validation, in the README's order.
 pub fn all(energy_steps: u64) -> Vec<Check> {
     let mut out = collisions();
     out.push(static_overlap());
     out.extend(sliding_to_rolling());
     out.extend(hooke_checks());
+    out.extend(rolling_checks());
     out.extend(spinning_plate());
     out.push(energy_conservation(energy_steps));
     let (steps, bad) = momentum_conservation(20_000);

@@ -1,8 +1,9 @@
-//! `contact.normal`: a scene that chooses the linear spring–dashpot. The tiny silo under
-//! Hooke's law fills, settles and discharges; `silodem plan` names the law and its contact
-//! time; 2 domains and a resume give the serial bits; the run differs from the Hertz run of
-//! the same scene (the law is really used), and a law that cannot be is refused naming the
-//! field, the value, the range and the line, exit status 2.
+//! `contact.normal` and `contact.rolling`: scenes that choose the linear spring–dashpot or
+//! rolling resistance. The tiny silo under each fills, settles and discharges; `silodem
+//! plan` names the law (and the linear law's contact time); 2 domains and a resume give the
+//! serial bits; each run differs from the plain Hertz run of the same scene (the model is
+//! really used), and a law that cannot be is refused naming the field, the value, the
+//! range and the line, exit status 2.
 
 use common::{advance, domains_and_resume_keep_the_bits, refused_at, start};
 use silodem::scene::Scene;
@@ -18,6 +19,20 @@ fn tiny_under(dir: &std::path::Path, normal: &str) -> std::path::PathBuf {
             ("friction = 0.5\n", &format!("friction = 0.5\n{normal}\n")),
         ],
     )
+}
+
+/// The run of `scene` (in `dir`) discharges; 2 domains and a resume give its bits; the
+/// plain Hertz run of the tiny silo ends in another state. `dir` is removed.
+fn discharges_keeps_the_bits_and_is_not_hertz(scene: &std::path::Path, dir: &std::path::Path) {
+    let whole = advance(start(scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    domains_and_resume_keep_the_bits(scene, dir, &whole, &[2], whole.steps - 2_000);
+    let hertz_dir = dir.join("hertz");
+    std::fs::create_dir_all(&hertz_dir).unwrap();
+    let hertz = tiny_under(&hertz_dir, "");
+    let hertz = advance(start(&hertz, &hertz_dir.join("run")), None);
+    assert_ne!(hertz.state_hash, whole.state_hash);
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]
@@ -44,15 +59,22 @@ fn a_silo_under_the_linear_law_discharges_and_keeps_the_bits() {
         "{} {t_c}",
         plan.times.contact
     );
-    let whole = advance(start(&scene, &dir.join("whole")), None);
-    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
-    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2], whole.steps - 2_000);
-    let hertz_dir = dir.join("hertz");
-    std::fs::create_dir_all(&hertz_dir).unwrap();
-    let hertz = tiny_under(&hertz_dir, "");
-    let hertz = advance(start(&hertz, &hertz_dir.join("run")), None);
-    assert_ne!(hertz.state_hash, whole.state_hash);
-    let _ = std::fs::remove_dir_all(&dir);
+    discharges_keeps_the_bits_and_is_not_hertz(&scene, &dir);
+}
+
+#[test]
+fn a_silo_with_rolling_resistance_discharges_and_keeps_the_bits() {
+    let dir = common::scratch("laws", "cdt");
+    let scene = tiny_under(&dir, "rolling = { model = \"cdt\", friction = 0.3 }");
+    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
+    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    assert!(plan.models.rolling && !plan.models.linear);
+    let described = silodem::run::describe_plan(&parsed, &plan);
+    assert!(
+        described.contains("rolling resistance: constant directional torque (CDT), μ_r = 0.3"),
+        "{described}"
+    );
+    discharges_keeps_the_bits_and_is_not_hertz(&scene, &dir);
 }
 
 #[test]
@@ -85,6 +107,24 @@ fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
             ][..],
         ),
         (
+            "rolling = { model = \"cdt\", friction = -0.1 }",
+            &["contact.rolling.friction = -0.1", "0 <= μ_r <= 1"][..],
+        ),
+        (
+            "rolling = { model = \"cdt\" }",
+            &[
+                "contact.rolling.friction = absent",
+                "required for model = \"cdt\"",
+            ][..],
+        ),
+        (
+            "rolling = { model = \"none\", friction = 0.1 }",
+            &[
+                "contact.rolling.friction = set",
+                "absent for model = \"none\"",
+            ][..],
+        ),
+        (
             // Stiff enough that 10 steps no longer fit in a contact at dt = 5e-5 s.
             "normal = { model = \"hooke\", stiffness = 2e5 }",
             &["dt = 5e-5 s", "0.1 t_Hooke"][..],
@@ -94,7 +134,7 @@ fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
         let at = if normal.contains("2e5") {
             "dt ="
         } else {
-            "normal ="
+            normal.split_once(" =").unwrap().0
         };
         refused_at(&scene, &dir, at, wants);
     }

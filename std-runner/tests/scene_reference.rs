@@ -41,6 +41,7 @@ shear_modulus = 1e6
 restitution = 0.9
 friction = 0.5
 normal = { model = "hooke", stiffness = 2000.0, tangential_ratio = 0.25 }
+rolling = { model = "cdt", friction = 0.1 }
 
 [silo]
 radius = 0.03
@@ -177,7 +178,8 @@ fn full_mixed() -> String {
     let end = FULL_EFFECTIVE.find("[silo]").unwrap();
     format!(
         "{}[contact]\nmodel = \"mixed\"\nrestitution = [[0.9]]\nfriction = [[0.5]]\n\
-         normal = {{ model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.5 }}\n\n{}",
+         normal = {{ model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.5 }}\n\
+         rolling = {{ model = \"cdt\", friction = 0.2 }}\n\n{}",
         &FULL_EFFECTIVE[..start],
         &FULL_EFFECTIVE[end..]
     )

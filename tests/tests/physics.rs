@@ -40,6 +40,11 @@ fn the_linear_law_rebounds_at_e_n_in_its_closed_form_contact_time() {
 }
 
 #[test]
+fn rolling_resistance_stops_a_rolling_sphere_where_the_constant_couple_predicts() {
+    assert_checks(&validate::rolling_checks());
+}
+
+#[test]
 fn sphere_on_spinning_plate_circles_at_two_sevenths() {
     assert_checks(&validate::spinning_plate());
 }

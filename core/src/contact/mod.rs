@@ -13,6 +13,7 @@
 pub mod damping;
 pub mod mixing;
 pub mod normal;
+pub mod rolling;
 pub mod spec;
 pub mod tangential;
 
@@ -25,7 +26,8 @@ pub use normal::{
     hertz_elastic_energy, hertz_normal_stiffness, hooke_contact_time, hooke_elastic_energy, Hertz,
     Hooke, NormalLaw,
 };
-pub use spec::{ContactLaw, NormalModel};
+pub use rolling::rolling_couple;
+pub use spec::{ContactLaw, NormalModel, RollingModel};
 pub use tangential::{coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane};
 
 use crate::lanes::{choose, Real, V3};
@@ -104,6 +106,8 @@ pub struct LawLanes<T> {
     pub youngs: T,
     /// k_n of the linear law, N/m (read only by [`Hooke`]).
     pub stiffness: T,
+    /// μ_r of the rolling couple (read only by [`rolling_couple`]).
+    pub rolling_friction: T,
     /// γ = damping_factor·√(S m_r).
     pub damping_factor: T,
     /// μ.
@@ -127,6 +131,7 @@ impl<T: Real> LawLanes<T> {
         Self {
             youngs: field!(youngs),
             stiffness: field!(stiffness),
+            rolling_friction: field!(rolling_friction),
             damping_factor: field!(damping_factor),
             friction: field!(friction),
             stiffness_ratio: field!(stiffness_ratio),

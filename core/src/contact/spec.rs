@@ -23,16 +23,41 @@ pub enum NormalModel {
     },
 }
 
+/// The rolling slot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum RollingModel {
+    /// No resistance to rolling (today's).
+    #[default]
+    None,
+    /// Constant directional torque (Zhou et al. 1999; LIGGGHTS `cdt`): a couple
+    /// μ_r F_el R_e against the relative rolling ([`super::rolling`]), every pair and wall.
+    Cdt {
+        /// μ_r, the couple's lever arm as a fraction of R_e.
+        friction: f64,
+    },
+}
+
 /// The sub-models of the contact law, one per slot.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactLaw {
     /// The normal spring (and with it the tangential one's form and the damping's).
     pub normal: NormalModel,
+    /// Resistance to rolling.
+    pub rolling: RollingModel,
 }
 
 impl ContactLaw {
     /// Every value in range, or an error naming the field (`contact.normal.…`).
     pub fn validate(&self) -> Result<(), ConfigError> {
+        if let RollingModel::Cdt { friction } = self.rolling {
+            if !(friction.is_finite() && (0.0..=1.0).contains(&friction)) {
+                return Err(ConfigError::new(
+                    "contact.rolling.friction",
+                    friction,
+                    "0 <= μ_r <= 1",
+                ));
+            }
+        }
         match self.normal {
             NormalModel::Hertz => Ok(()),
             NormalModel::Hooke {
@@ -61,6 +86,14 @@ impl ContactLaw {
         }
     }
 
+    /// The rolling couple's μ_r (0 without one).
+    pub fn rolling_friction(&self) -> f64 {
+        match self.rolling {
+            RollingModel::None => 0.0,
+            RollingModel::Cdt { friction } => friction,
+        }
+    }
+
     /// Whether the normal spring is the linear one.
     pub fn linear(&self) -> bool {
         matches!(self.normal, NormalModel::Hooke { .. })
@@ -77,6 +110,10 @@ impl ContactLaw {
             h.word(0x686f_6f6b_6500_0000);
             h.f64(stiffness);
             h.f64(tangential_ratio);
+        }
+        if let RollingModel::Cdt { friction } = self.rolling {
+            h.word(0x726f_6c6c_6364_7400);
+            h.f64(friction);
         }
     }
 }

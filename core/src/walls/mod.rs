@@ -386,6 +386,19 @@ impl Wall {
         }
     }
 
+    /// The wall's angular velocity Ω â at `frame` (zero for a wall that does not turn),
+    /// rad/s.
+    pub fn angular_velocity(&self, frame: &WallFrame) -> DVec3 {
+        if self.rotation.is_none() {
+            return DVec3::ZERO;
+        }
+        let about_z = DVec3::new(0.0, 0.0, frame.omega);
+        match &self.pose {
+            None => about_z,
+            Some(p) => p.vector(about_z),
+        }
+    }
+
     /// The velocity of the wall's surface at the point p (relative to the world's axis
     /// point) at `frame`: v + Ω â × (p − T − c), m/s.
     pub fn velocity_at(&self, frame: &WallFrame, p: DVec3) -> DVec3 {

@@ -47,6 +47,8 @@ pub(crate) trait Accumulate {
     fn begin(&mut self, n: usize);
     /// Pair contact: `f` on i, −`f` on j, and the torques of `lever` (with friction).
     fn pair(&mut self, s: &mut Sums, i: usize, j: usize, f: DVec3, lever: Option<Lever>) -> bool;
+    /// A pure couple: torque `m` on i and −m on j (rolling resistance).
+    fn couple(&mut self, s: &mut Sums, i: usize, j: usize, m: DVec3) -> bool;
     /// Wall contact on particle k: force `f` and torque `torque` (with friction).
     fn wall(&mut self, s: &mut Sums, k: usize, f: DVec3, torque: Option<DVec3>) -> bool;
     /// End the evaluation: `Err(k)` names a particle whose sum cannot be represented.
@@ -166,6 +168,17 @@ impl Accumulate for FixedSums {
     }
 
     #[inline(always)]
+    fn couple(&mut self, s: &mut Sums, i: usize, j: usize, m: DVec3) -> bool {
+        let Some(t) = fixed3(m, &s.units, true) else {
+            return false;
+        };
+        let w = &mut self.wraps;
+        add_noting_wraps(&mut s.torque[i], &t, 1, i, true, w);
+        add_noting_wraps(&mut s.torque[j], &t, -1, j, true, w);
+        true
+    }
+
+    #[inline(always)]
     fn wall(&mut self, s: &mut Sums, k: usize, f: DVec3, torque: Option<DVec3>) -> bool {
         let Some(fk) = fixed3(f, &s.units, false) else {
             return false;
@@ -229,6 +242,13 @@ impl Accumulate for FloatSums {
             self.torque[i] += l.c * -l.ai;
             self.torque[j] += l.c * -l.aj;
         }
+        true
+    }
+
+    #[inline(always)]
+    fn couple(&mut self, _s: &mut Sums, i: usize, j: usize, m: DVec3) -> bool {
+        self.torque[i] += m;
+        self.torque[j] -= m;
         true
     }
 

@@ -5,7 +5,7 @@ use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
 use super::{pair_computed, rel_metres, separation, World};
 use crate::contact::{
-    contact_force, contact_lanes, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
+    contact_force, contact_lanes, rolling_couple, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
 };
 use crate::error::StepError;
 use crate::history::WALL_KEY;
@@ -99,6 +99,105 @@ struct PairPass<'a> {
     images: Images,
 }
 
+/// What the law reads of T::LANES touching candidates, gathered into lanes.
+struct Group<T> {
+    /// Each lane's candidate slot.
+    q: [usize; 4],
+    /// Each lane's storage indices (i the lower id).
+    ij: [(usize, usize); 4],
+    ri: T,
+    rj: T,
+    r_eff: T,
+    m_red: T,
+    /// x_i − x_j (the nearest image in a periodic box).
+    d: V3<T>,
+    laws: LawLanes<T>,
+}
+
+impl PairPass<'_> {
+    /// Gather the candidates `qs` (at most T::LANES; a short group repeats its last one in
+    /// the spare lanes).
+    #[inline(always)]
+    fn group<T: Real, const PERIODIC: bool>(&self, qs: &[u32]) -> Group<T> {
+        let np = self.ids.len();
+        // Lane l's candidate; a short last group repeats its last one.
+        let q = per_lane!(T, l => qs[l.min(qs.len() - 1)] as usize);
+        let ij = per_lane!(T, l => {
+            let [a, b] = self.pairs[q[l]];
+            let (a, b) = (a as usize, b as usize);
+            if a >= np || b >= np {
+                unreachable!("candidate pairs index storage");
+            }
+            // The list is oriented lower id first (`NeighbourList::build_pairs`), so
+            // i is the lower id and both sides of a boundary get the same bits.
+            debug_assert!(self.ids[a] < self.ids[b]);
+            (a, b)
+        });
+        let (ri, rj) = match self.uniform {
+            Some(r) => (T::splat(r), T::splat(r)),
+            None => (
+                T::from_array(per_lane!(T, l => self.radius[ij[l].0])),
+                T::from_array(per_lane!(T, l => self.radius[ij[l].1])),
+            ),
+        };
+        let (r_eff, m_red) = match self.single {
+            Some([r, m]) => (T::splat(r), T::splat(m)),
+            None => {
+                let c = per_lane!(T, l => {
+                    let (a, b) = ij[l];
+                    self.table.get(a, b, self.species, self.radius, self.mass)
+                });
+                (
+                    T::from_array([c[0][0], c[1][0], c[2][0], c[3][0]]),
+                    T::from_array([c[0][1], c[1][1], c[2][1], c[3][1]]),
+                )
+            }
+        };
+        let d = V3::<T>::from_array(per_lane!(T, l => {
+            let (i, j) = ij[l];
+            separation::<PERIODIC>(&self.images, &self.pos[i], &self.pos[j])
+        }));
+        let laws = match self.single_law {
+            Some(law) => LawLanes::<T>::from_array([law; 4]),
+            None => LawLanes::<T>::from_array(per_lane!(T, l => {
+                let (i, j) = ij[l];
+                &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize]
+            })),
+        };
+        Group {
+            q,
+            ij,
+            ri,
+            rj,
+            r_eff,
+            m_red,
+            d,
+            laws,
+        }
+    }
+
+    /// The rolling couple on i of each contact of a chunk (`couples[k]` for `chunk[k]`; j
+    /// gets its negative), one contact at a time: a pass of its own after the law, run
+    /// only in a scene with rolling resistance.
+    fn couples<N: NormalLaw, const PERIODIC: bool>(&self, chunk: &[u32], couples: &mut [DVec3]) {
+        for (c, q) in couples.iter_mut().zip(chunk.chunks(1)) {
+            let Group {
+                ij,
+                ri,
+                rj,
+                r_eff,
+                d,
+                laws,
+                ..
+            } = self.group::<f64, PERIODIC>(q);
+            let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
+            let (i, j) = ij[0];
+            let w = V3::from(self.omega[i] - self.omega[j]);
+            *c = rolling_couple::<N, f64>(&laws, n, overlap, r_eff, w).into();
+        }
+    }
+}
+
 impl PairPass<'_> {
     /// The law (normal spring `N`) for a chunk of touching candidates, T::LANES contacts
     /// at a time (a short last group repeats its last contact in the spare lanes and
@@ -112,52 +211,17 @@ impl PairPass<'_> {
         xis: &mut [DVec3],
     ) {
         let tangential = TANGENTIAL;
-        let np = self.ids.len();
         for (outs, qs) in outs.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
-            // Lane l's candidate; a short last group repeats its last one.
-            let q = per_lane!(T, l => qs[l.min(qs.len() - 1)] as usize);
-            let ij = per_lane!(T, l => {
-                let [a, b] = self.pairs[q[l]];
-                let (a, b) = (a as usize, b as usize);
-                if a >= np || b >= np {
-                    unreachable!("candidate pairs index storage");
-                }
-                // The list is oriented lower id first (`NeighbourList::build_pairs`), so
-                // i is the lower id and both sides of a boundary get the same bits.
-                debug_assert!(self.ids[a] < self.ids[b]);
-                (a, b)
-            });
-            let (ri, rj) = match self.uniform {
-                Some(r) => (T::splat(r), T::splat(r)),
-                None => (
-                    T::from_array(per_lane!(T, l => self.radius[ij[l].0])),
-                    T::from_array(per_lane!(T, l => self.radius[ij[l].1])),
-                ),
-            };
-            let (r_eff, m_red) = match self.single {
-                Some([r, m]) => (T::splat(r), T::splat(m)),
-                None => {
-                    let c = per_lane!(T, l => {
-                        let (a, b) = ij[l];
-                        self.table.get(a, b, self.species, self.radius, self.mass)
-                    });
-                    (
-                        T::from_array([c[0][0], c[1][0], c[2][0], c[3][0]]),
-                        T::from_array([c[0][1], c[1][1], c[2][1], c[3][1]]),
-                    )
-                }
-            };
-            let d = V3::<T>::from_array(per_lane!(T, l => {
-                let (i, j) = ij[l];
-                separation::<PERIODIC>(&self.images, &self.pos[i], &self.pos[j])
-            }));
-            let laws = match self.single_law {
-                Some(law) => LawLanes::<T>::from_array([law; 4]),
-                None => LawLanes::<T>::from_array(per_lane!(T, l => {
-                    let (i, j) = ij[l];
-                    &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize]
-                })),
-            };
+            let Group {
+                q,
+                ij,
+                ri,
+                rj,
+                r_eff,
+                m_red,
+                d,
+                laws,
+            } = self.group::<T, PERIODIC>(qs);
             let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
             let half = T::splat(0.5);
             let ai = ri - half * overlap;
@@ -277,6 +341,36 @@ impl PairPass<'_> {
             (true, true, false) => at!(Hooke, true, false),
         }
     }
+}
+
+impl PairPass<'_> {
+    /// [`PairPass::couples`] for the scene's normal law and box.
+    fn couples_for(&self, linear: bool, periodic: bool, chunk: &[u32], couples: &mut [DVec3]) {
+        match (linear, periodic) {
+            (false, false) => self.couples::<Hertz, false>(chunk, couples),
+            (false, true) => self.couples::<Hertz, true>(chunk, couples),
+            (true, false) => self.couples::<Hooke, false>(chunk, couples),
+            (true, true) => self.couples::<Hooke, true>(chunk, couples),
+        }
+    }
+}
+
+/// Add the rolling couples of a chunk of pair contacts (`couples[k]` on `outs[k].i`, its
+/// negative on `.j`); the slots of the first that cannot be represented, if one cannot.
+fn add_couples<A: Accumulate>(
+    acc: &mut A,
+    sums: &mut Sums,
+    outs: &[PairOut],
+    couples: &[DVec3],
+) -> Option<(usize, usize)> {
+    let mut bad = None;
+    for (o, &m) in outs.iter().zip(couples) {
+        let (i, j) = (o.i as usize, o.j as usize);
+        if !acc.couple(sums, i, j, m) {
+            bad.get_or_insert((i, j));
+        }
+    }
+    bad
 }
 
 /// Add a chunk of evaluated pair contacts to the sums; the slots of the first contact
@@ -403,6 +497,8 @@ struct WallPass<'a> {
     tangential: bool,
     /// The normal spring is Hooke's.
     linear: bool,
+    /// Rolling resistance is modelled.
+    rolling: bool,
     wall_velocity: bool,
     translation: bool,
     posed: bool,
@@ -503,10 +599,11 @@ impl WallPass<'_> {
         };
         let law = &self.laws[w * self.nm + p.material[k] as usize];
         let key = WALL_KEY + w as u32;
-        let f = if self.linear {
-            linear_wall_force(law, &c, spring, self.dt)
+        let (f, couple) = if self.linear || self.rolling {
+            let w_rel = p.omega[k] - wall.angular_velocity(frame);
+            other_wall_force(law, &c, spring, self.dt, self.linear, self.rolling, w_rel)
         } else {
-            contact_force::<Hertz>(law, &c, spring, self.dt)
+            (contact_force::<Hertz>(law, &c, spring, self.dt), None)
         };
         let total = f.normal + f.tangential;
         if let Some(r) = records {
@@ -518,7 +615,10 @@ impl WallPass<'_> {
                 other: rel - n * a,
             });
         }
-        let torque = self.tangential.then(|| n.cross(f.tangential) * -a);
+        let mut torque = self.tangential.then(|| n.cross(f.tangential) * -a);
+        if let Some(m) = couple {
+            torque = Some(torque.unwrap_or(DVec3::ZERO) + m);
+        }
         if acc.wall(sums, k, total, torque) {
             Ok(())
         } else {
@@ -527,17 +627,42 @@ impl WallPass<'_> {
     }
 }
 
-/// The linear law of one wall contact, out of line: inlined beside the Hertz law in the
-/// wall loop, the second copy cost the Hertz scenes 0.25 % of their instructions
-/// (callgrind, the seed silo) by how the loop's registers were allocated.
+/// A wall contact under any law but the plain Hertz–Mindlin one (`linear`: Hooke's
+/// spring; `rolling`: with the rolling couple on the sphere for the relative angular
+/// velocity `w_rel`), out of line: inlined beside the Hertz law in the wall loop, a second
+/// copy of the law cost the Hertz scenes 0.25 % of their instructions (callgrind, the seed
+/// silo) by how the loop's registers were allocated.
 #[inline(never)]
-fn linear_wall_force(
+fn other_wall_force(
     law: &PairLaw,
     c: &ContactPoint,
     spring: Option<&mut DVec3>,
     dt: f64,
-) -> crate::contact::ContactForce {
-    contact_force::<Hooke>(law, c, spring, dt)
+    linear: bool,
+    rolling: bool,
+    w_rel: DVec3,
+) -> (crate::contact::ContactForce, Option<DVec3>) {
+    fn with<N: NormalLaw>(
+        law: &PairLaw,
+        c: &ContactPoint,
+        spring: Option<&mut DVec3>,
+        dt: f64,
+        rolling: bool,
+        w_rel: DVec3,
+    ) -> (crate::contact::ContactForce, Option<DVec3>) {
+        let f = contact_force::<N>(law, c, spring, dt);
+        let couple = rolling.then(|| {
+            let lanes = LawLanes::<f64>::from_array([law; 4]);
+            let (n, overlap, r) = (V3::from(c.normal), c.overlap, c.r_eff);
+            rolling_couple::<N, f64>(&lanes, n, overlap, r, V3::from(w_rel)).into()
+        });
+        (f, couple)
+    }
+    if linear {
+        with::<Hooke>(law, c, spring, dt, rolling, w_rel)
+    } else {
+        with::<Hertz>(law, c, spring, dt, rolling, w_rel)
+    }
 }
 
 /// Within one (particle, wall) group of candidates: a spring whose feature touched at
@@ -715,9 +840,14 @@ impl World {
         };
         let lanes = self.lanes;
         let linear = self.plan.models.linear;
+        let rolling = self.plan.models.rolling;
+        let mut couples = [DVec3::ZERO; CHUNK];
         for chunk in touching.chunks(CHUNK) {
             let outs = &mut out[..chunk.len()];
             pass.chunk_for(linear, periodic, lanes, chunk, outs, on, xis, tangential);
+            if rolling {
+                pass.couples_for(linear, periodic, chunk, &mut couples[..chunk.len()]);
+            }
             let outs = &out[..chunk.len()];
             if let Some(r) = records.as_mut() {
                 for o in outs {
@@ -735,7 +865,12 @@ impl World {
                     }
                 }
             }
-            if let Some((i, j)) = add_pairs(acc, &mut sums, outs, tangential) {
+            let mut bad = add_pairs(acc, &mut sums, outs, tangential);
+            if rolling {
+                let c = add_couples(acc, &mut sums, outs, &couples[..chunk.len()]);
+                bad = bad.or(c);
+            }
+            if let Some((i, j)) = bad {
                 error.get_or_insert(StepError::ForceOutOfRange {
                     id: p.id[i],
                     partner: p.id[j],
@@ -763,6 +898,7 @@ impl World {
             dt,
             tangential,
             linear,
+            rolling,
             wall_velocity,
             translation,
             posed: frames,

@@ -599,11 +599,21 @@ impl World {
     /// Total momentum in exact integer units of (force unit)(Δt/2) (as i128: no sum of
     /// i64 momenta can wrap it).
     pub fn momentum_fixed(&self) -> [i128; 3] {
+        self.sum_fixed(&self.p.mom)
+    }
+    /// Total angular momentum about the particles' own centres in exact integer units (as
+    /// i128), for scenes of one species (whose units are one): pure couples between
+    /// particles leave it unchanged.
+    pub fn spin_fixed(&self) -> [i128; 3] {
+        self.sum_fixed(&self.p.ang)
+    }
+    /// Σ of one integer vector per particle over the owned ones, as i128.
+    fn sum_fixed(&self, v: &[[i64; 3]]) -> [i128; 3] {
         let mut s = [0i128; 3];
-        for (m, f) in self.p.mom.iter().zip(&self.p.flags) {
+        for (a, f) in v.iter().zip(&self.p.flags) {
             if *f == 0 {
                 for c in 0..3 {
-                    s[c] += m[c] as i128;
+                    s[c] += a[c] as i128;
                 }
             }
         }

@@ -121,6 +121,16 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         }
     ));
     s.push_str(&format!(
+        "  rolling resistance: {}\n",
+        match plan.config.law.rolling {
+            silodem_core::RollingModel::None => "no".to_string(),
+            silodem_core::RollingModel::Cdt { friction } => format!(
+                "constant directional torque (CDT), μ_r = {friction}: a couple μ_r F_el R_e per contact, no history{}",
+                if m.rolling { "" } else { " (μ_r = 0: not computed)" }
+            ),
+        }
+    ));
+    s.push_str(&format!(
         "  tangential springs and friction: {}\n",
         yes(m.tangential)
     ));

@@ -1,10 +1,10 @@
-//! `contact.normal`: which equations the contact law uses (the slots of
-//! docs/architecture.md, "Contact sub-models"), turned into the kernel's `ContactLaw`. A
-//! scene that leaves it out has the seed paper's Hertz–Mindlin law and its bits.
+//! `contact.normal` and `contact.rolling`: which equations the contact law uses (the slots
+//! of docs/architecture.md, "Contact sub-models"), turned into the kernel's `ContactLaw`. A
+//! scene that leaves them out has the seed paper's Hertz–Mindlin law and its bits.
 
 use crate::ranges::check;
 use serde::{Deserialize, Serialize};
-use silodem_core::{ConfigError, ContactLaw, NormalModel};
+use silodem_core::{ConfigError, ContactLaw, NormalModel, RollingModel};
 
 /// The normal spring's kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -42,8 +42,8 @@ impl NormalSpec {
         *self == Self::default()
     }
 
-    /// The kernel's description, or an error naming `contact.normal.…`.
-    pub fn law(&self) -> Result<ContactLaw, ConfigError> {
+    /// The kernel's normal slot, or an error naming `contact.normal.…`.
+    fn model(&self) -> Result<NormalModel, ConfigError> {
         let normal = match self.model {
             NormalKind::Hertz => {
                 for (name, set) in [
@@ -73,8 +73,65 @@ impl NormalSpec {
                 }
             }
         };
-        let law = ContactLaw { normal };
-        law.validate()?;
-        Ok(law)
+        Ok(normal)
     }
+}
+
+/// The rolling resistance's kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RollingKind {
+    /// None.
+    #[default]
+    None,
+    /// Constant directional torque μ_r F_el R_e against the relative rolling.
+    Cdt,
+}
+
+/// `contact.rolling`; `none` takes no other field.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RollingSpec {
+    /// `"none"` (the default) or `"cdt"`.
+    #[serde(default)]
+    pub model: RollingKind,
+    /// μ_r of the couple (required for cdt).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+}
+
+impl RollingSpec {
+    /// Whether this is the default (no rolling resistance): not written back.
+    pub fn is_none(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The kernel's rolling slot, or an error naming `contact.rolling.…`.
+    fn model(&self) -> Result<RollingModel, ConfigError> {
+        match (self.model, self.friction) {
+            (RollingKind::None, None) => Ok(RollingModel::None),
+            (RollingKind::None, Some(_)) => Err(ConfigError::new(
+                "contact.rolling.friction",
+                "set",
+                "absent for model = \"none\"",
+            )),
+            (RollingKind::Cdt, Some(friction)) => Ok(RollingModel::Cdt { friction }),
+            (RollingKind::Cdt, None) => Err(ConfigError::new(
+                "contact.rolling.friction",
+                "absent",
+                "0 <= μ_r <= 1 (required for model = \"cdt\")",
+            )),
+        }
+    }
+}
+
+/// The kernel's contact description from the scene's slot tables, validated (errors name
+/// the field under `contact.`).
+pub fn contact_law(normal: &NormalSpec, rolling: &RollingSpec) -> Result<ContactLaw, ConfigError> {
+    let law = ContactLaw {
+        normal: normal.model()?,
+        rolling: rolling.model()?,
+    };
+    law.validate()?;
+    Ok(law)
 }

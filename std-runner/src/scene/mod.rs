@@ -158,6 +158,9 @@ pub enum ContactSpec {
         /// The normal spring (Hertz's by default).
         #[serde(default, skip_serializing_if = "law::NormalSpec::is_hertz")]
         normal: law::NormalSpec,
+        /// Rolling resistance (none by default).
+        #[serde(default, skip_serializing_if = "law::RollingSpec::is_none")]
+        rolling: law::RollingSpec,
     },
     /// LIGGGHTS-style mixing of the materials' (E, ν); e_n and μ as n×n tables.
     Mixed {
@@ -168,14 +171,23 @@ pub enum ContactSpec {
         /// The normal spring (Hertz's by default).
         #[serde(default, skip_serializing_if = "law::NormalSpec::is_hertz")]
         normal: law::NormalSpec,
+        /// Rolling resistance (none by default).
+        #[serde(default, skip_serializing_if = "law::RollingSpec::is_none")]
+        rolling: law::RollingSpec,
     },
 }
 
 impl ContactSpec {
-    /// The `contact.normal` table, whichever the model.
-    pub fn normal(&self) -> &law::NormalSpec {
+    /// The kernel's contact description from `contact.normal` and `contact.rolling`,
+    /// whichever the model.
+    pub fn law(&self) -> Result<silodem_core::ContactLaw, ConfigError> {
         match self {
-            ContactSpec::Effective { normal, .. } | ContactSpec::Mixed { normal, .. } => normal,
+            ContactSpec::Effective {
+                normal, rolling, ..
+            }
+            | ContactSpec::Mixed {
+                normal, rolling, ..
+            } => law::contact_law(normal, rolling),
         }
     }
 }
@@ -1543,7 +1555,7 @@ impl Scene {
             .time
             .impact_velocity
             .unwrap_or_else(|| (2.0 * self.gravity * fill_height).sqrt() + 1.0);
-        let law = self.contact.normal().law()?;
+        let law = self.contact.law()?;
         Ok(Config {
             dt: self.time.dt,
             gravity: DVec3::new(0.0, 0.0, -self.gravity),

@@ -1,11 +1,12 @@
 //! Criterion benchmarks: the pair kernel, the neighbour build and whole steps of the
-//! packed paper silo (3 000 and 30 000 spheres, bottom rotating at 1 Hz).
+//! packed paper silo (3 000 and 30 000 spheres, bottom rotating at 1 Hz), and what each
+//! contact model costs a step of the 3 000-sphere silo.
 //! `cargo bench -p silodem-benches --bench step`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
 use silodem_core::contact::{hertz_mindlin_force, ContactPoint};
-use silodem_core::{Accumulation, PairLaw};
+use silodem_core::{Accumulation, ContactLaw, NormalModel, PairLaw, RollingModel};
 use std::hint::black_box;
 
 fn pair_kernel(c: &mut Criterion) {
@@ -41,6 +42,50 @@ fn whole_steps(c: &mut Criterion) {
     group.finish();
 }
 
+/// A step of the 3 000-sphere packed silo (R_c = 95 mm, bottom at 1 Hz) under each contact
+/// law: the paper's Hertz–Mindlin, the linear spring (k_n = 5e4 N/m: at the lattice's
+/// 0.1 µm overlap about the Hertz force) and Hertz with CDT rolling resistance (μ_r =
+/// 0.1). The ratio of a model's time to Hertz's is what the model costs.
+fn contact_models(c: &mut Criterion) {
+    let mut group = c.benchmark_group("law");
+    group.sample_size(10);
+    let hooke = NormalModel::Hooke {
+        stiffness: 5e4,
+        tangential_ratio: 2.0 / 7.0,
+    };
+    for (name, law) in [
+        ("hertz", ContactLaw::default()),
+        (
+            "hooke",
+            ContactLaw {
+                normal: hooke,
+                ..ContactLaw::default()
+            },
+        ),
+        (
+            "hertz_cdt",
+            ContactLaw {
+                rolling: RollingModel::Cdt { friction: 0.1 },
+                ..ContactLaw::default()
+            },
+        ),
+    ] {
+        let mut world = silodem_benches::packed_cylinder_under(
+            3_000,
+            0.095,
+            1.0,
+            0.0,
+            Accumulation::Fixed,
+            law,
+        );
+        world.run(50).unwrap();
+        group.bench_function(format!("packed_silo_3000_{name}"), |b| {
+            b.iter(|| world.step().unwrap())
+        });
+    }
+    group.finish();
+}
+
 fn neighbour_build(c: &mut Criterion) {
     let mut group = c.benchmark_group("neighbours");
     group.sample_size(10);
@@ -58,5 +103,11 @@ fn neighbour_build(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pair_kernel, whole_steps, neighbour_build);
+criterion_group!(
+    benches,
+    pair_kernel,
+    whole_steps,
+    contact_models,
+    neighbour_build
+);
 criterion_main!(benches);

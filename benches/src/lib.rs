@@ -5,8 +5,8 @@ pub mod peer;
 
 use glam::DVec3;
 use silodem_core::{
-    Accumulation, BottomPlate, Config, ContactModel, Cylinder, FrequencySchedule, Material,
-    ParticleInit, Plan, Plane, Wall, WallShape, World,
+    Accumulation, BottomPlate, Config, ContactLaw, ContactModel, Cylinder, FrequencySchedule,
+    Material, ParticleInit, Plan, Plane, Wall, WallShape, World,
 };
 
 /// The seed paper's silo (R_c = 9.5 cm, d = 5.8 mm, Y = 3 GPa, G = Y/30, e_n = 0.9,
@@ -24,6 +24,18 @@ pub fn packed_silo_mode(n: usize, f: f64, orifice: f64, mode: Accumulation) -> W
 /// The same packing in a cylinder of radius `rc` (m): the local structure (cubic lattice,
 /// 0.1 µm overlap, six contacts each) does not depend on `n` or `rc`.
 pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulation) -> World {
+    packed_cylinder_under(n, rc, f, orifice, mode, ContactLaw::default())
+}
+
+/// [`packed_cylinder`] under the contact law `law` (to measure what each model costs).
+pub fn packed_cylinder_under(
+    n: usize,
+    rc: f64,
+    f: f64,
+    orifice: f64,
+    mode: Accumulation,
+    law: ContactLaw,
+) -> World {
     let r = 0.0029;
     let spacing = 2.0 * r - 1e-7;
     let mut particles = Vec::with_capacity(n);
@@ -70,6 +82,7 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
             },
         ],
         mode,
+        law,
     )
 }
 
@@ -121,12 +134,19 @@ pub fn packed_box(nx: usize, ny: usize, nz: usize, mode: Accumulation) -> World 
             side(1, hy, -1.0),
         ],
         mode,
+        ContactLaw::default(),
     )
 }
 
-/// The world of a benchmark lattice: the paper's material and contact law (Y = 3 GPa,
-/// G = 1e8 Pa, e_n = 0.9, μ = 0.5, ρ = 2655 kg/m³), dt = 1e-6 s, gravity, these walls.
-fn lattice_world(particles: &[ParticleInit], walls: Vec<Wall>, mode: Accumulation) -> World {
+/// The world of a benchmark lattice: the paper's material and constants (Y = 3 GPa,
+/// G = 1e8 Pa, e_n = 0.9, μ = 0.5, ρ = 2655 kg/m³) under `law` (the paper's Hertz–Mindlin
+/// by default), dt = 1e-6 s, gravity, these walls.
+fn lattice_world(
+    particles: &[ParticleInit],
+    walls: Vec<Wall>,
+    mode: Accumulation,
+    law: ContactLaw,
+) -> World {
     let config = Config {
         dt: 1e-6,
         gravity: DVec3::new(0.0, 0.0, -9.81),
@@ -141,7 +161,7 @@ fn lattice_world(particles: &[ParticleInit], walls: Vec<Wall>, mode: Accumulatio
             restitution: 0.9,
             friction: 0.5,
         },
-        law: silodem_core::ContactLaw::default(),
+        law,
         walls,
         origin: DVec3::ZERO,
         impact_velocity: 2.8,

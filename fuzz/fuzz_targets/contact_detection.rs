@@ -1,7 +1,9 @@
 //! Contact detection: the cell grid + Verlet list finds exactly the contacts an O(N²)
 //! search finds, for arbitrary configurations (mixed radii, shared centres, cell
 //! boundaries, far from the origin, a box periodic along x, y, both or neither: the
-//! nearest image of every pair), also after a few steps of fast motion.
+//! nearest image of every pair), also after a few steps of fast motion, under each
+//! contact law (Hertz or the linear spring, with or without rolling resistance on
+//! spinning spheres), which must leave every state finite.
 #![no_main]
 
 mod common;
@@ -9,9 +11,9 @@ mod common;
 use common::Bytes;
 use glam::DVec3;
 use libfuzzer_sys::fuzz_target;
-use silodem::validate::paper_config;
+use silodem::validate::{cdt_law, paper_config};
 use silodem_core::world::pair_overlap;
-use silodem_core::{ParticleInit, Period, Periodic, Plan, World};
+use silodem_core::{NormalModel, ParticleInit, Period, Periodic, Plan, World};
 use std::collections::BTreeSet;
 
 fn contacts(w: &World, brute: bool) -> BTreeSet<(u32, u32)> {
@@ -42,6 +44,8 @@ fuzz_target!(|data: &[u8]| {
     let offset = [0.0, 1000.0, -1500.0][b.u8() as usize % 3];
     // Which axes repeat, the box being [0, 3 cm) there.
     let axes = b.u8() % 4;
+    // Bit 0: the linear law (k_n = 1e4 N/m); bit 1: CDT rolling resistance (μ_r = 0.3).
+    let law = b.u8() % 4;
     let n = 2 + b.u8() as usize % 62;
     let mut parts = Vec::new();
     for k in 0..n {
@@ -53,6 +57,7 @@ fuzz_target!(|data: &[u8]| {
         let v = DVec3::new(b.unit(-3.0, 3.0), b.unit(-3.0, 3.0), b.unit(-3.0, 3.0));
         parts.push(ParticleInit {
             velocity: v,
+            angular_velocity: v * 300.0,
             ..ParticleInit::at_rest(k as u32, r, x + DVec3::splat(offset))
         });
     }
@@ -61,6 +66,13 @@ fuzz_target!(|data: &[u8]| {
     }
     let mut c = paper_config(1e-7, 0.9, 0.5, vec![], 0.0, 6.0);
     c.origin = DVec3::splat(offset);
+    c.law = cdt_law(if law & 2 != 0 { 0.3 } else { 0.0 });
+    if law & 1 != 0 {
+        c.law.normal = NormalModel::Hooke {
+            stiffness: 1e4,
+            tangential_ratio: 2.0 / 7.0,
+        };
+    }
     let period = Some(Period {
         low: 0.0,
         length: 0.03,
@@ -81,5 +93,9 @@ fuzz_target!(|data: &[u8]| {
             return;
         }
         assert_eq!(contacts(&w, false), contacts(&w, true));
+        for k in 0..w.len() {
+            let state = [w.position(k), w.velocity(k), w.angular_velocity(k)];
+            assert!(state.iter().all(|v| v.is_finite()), "particle {k}: {state:?}");
+        }
     }
 });

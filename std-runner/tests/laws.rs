@@ -1,8 +1,9 @@
 //! `contact.normal` and `contact.rolling`: scenes that choose the linear spring–dashpot or
 //! rolling resistance. The tiny silo under each fills, settles and discharges; `silodem
 //! plan` names the law (and the linear law's contact time); 2 domains and a resume give the
-//! serial bits; each run differs from the plain Hertz run of the same scene (the model is
-//! really used), and a law that cannot be is refused naming the field, the value, the
+//! serial bits; the kernel's bytes a particle are the Hertz scene's; each run differs from
+//! the plain Hertz run of the same scene (the model is really used), and a law that cannot
+//! be is refused naming the field, the value, the
 //! range and the line, exit status 2.
 
 use common::{advance, domains_and_resume_keep_the_bits, refused_at, start};
@@ -19,6 +20,21 @@ fn tiny_under(dir: &std::path::Path, normal: &str) -> std::path::PathBuf {
             ("friction = 0.5\n", &format!("friction = 0.5\n{normal}\n")),
         ],
     )
+}
+
+/// The plan of `scene`, and that its kernel state takes the bytes a particle of the plain
+/// Hertz scene takes (neither the linear law nor CDT keeps a history of its own).
+fn plan_with_hertz_bytes(scene: &std::path::Path, dir: &std::path::Path) -> silodem_core::Plan {
+    let load = |s: &std::path::Path| {
+        let (parsed, text) = Scene::load(s.to_str().unwrap()).unwrap();
+        silodem::run::plan_scene(&parsed, &text).unwrap()
+    };
+    let plan = load(scene);
+    let hertz_dir = dir.join("hertz-plan");
+    std::fs::create_dir_all(&hertz_dir).unwrap();
+    let hertz = load(&tiny_under(&hertz_dir, ""));
+    assert_eq!(plan.bytes_per_particle(), hertz.bytes_per_particle());
+    plan
 }
 
 /// The run of `scene` (in `dir`) discharges; 2 domains and a resume give its bits; the
@@ -42,8 +58,8 @@ fn a_silo_under_the_linear_law_discharges_and_keeps_the_bits() {
         &dir,
         "normal = { model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.25 }",
     );
-    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
-    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    let plan = plan_with_hertz_bytes(&scene, &dir);
+    let (parsed, _) = Scene::load(scene.to_str().unwrap()).unwrap();
     assert!(plan.models.linear);
     let described = silodem::run::describe_plan(&parsed, &plan);
     assert!(
@@ -66,8 +82,8 @@ fn a_silo_under_the_linear_law_discharges_and_keeps_the_bits() {
 fn a_silo_with_rolling_resistance_discharges_and_keeps_the_bits() {
     let dir = common::scratch("laws", "cdt");
     let scene = tiny_under(&dir, "rolling = { model = \"cdt\", friction = 0.3 }");
-    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
-    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    let plan = plan_with_hertz_bytes(&scene, &dir);
+    let (parsed, _) = Scene::load(scene.to_str().unwrap()).unwrap();
     assert!(plan.models.rolling && !plan.models.linear);
     let described = silodem::run::describe_plan(&parsed, &plan);
     assert!(

@@ -4,9 +4,12 @@
 
 use glam::DVec3;
 use silodem::validate::{
-    box_walls, floor, gas_in_cylinder, paper_config, random_gas, silo_walls, PAPER_RADIUS,
+    box_walls, cdt_law, floor, gas_in_cylinder, paper_config, random_gas, silo_walls, PAPER_RADIUS,
 };
-use silodem_core::{Config, ContactModel, FrequencySchedule, ParticleInit, Plan, StepError, World};
+use silodem_core::{
+    Config, ContactLaw, ContactModel, FrequencySchedule, NormalModel, ParticleInit, Plan,
+    StepError, World,
+};
 
 const R: f64 = PAPER_RADIUS;
 
@@ -49,6 +52,13 @@ fn world_at(config: Config, parts: &[ParticleInit], fraction: f64) -> World {
 
 /// Restitution of a head-on collision at relative speed v.
 fn restitution(y: f64, e: f64, v: f64, fraction: f64) -> f64 {
+    let c = with_material(paper_config(1.0, e, 0.5, vec![], 0.0, v), y, e, 0.5);
+    restitution_under(c, v, fraction)
+}
+
+/// Restitution of a head-on collision at relative speed v under `c`, at `fraction` of
+/// its dt bound.
+fn restitution_under(c: Config, v: f64, fraction: f64) -> f64 {
     let a = ParticleInit {
         velocity: DVec3::new(0.5 * v, 0.0, 0.0),
         ..ParticleInit::at_rest(0, R, DVec3::new(-1.01 * R, 0.0, 0.0))
@@ -57,7 +67,6 @@ fn restitution(y: f64, e: f64, v: f64, fraction: f64) -> f64 {
         velocity: DVec3::new(-0.5 * v, 0.0, 0.0),
         ..ParticleInit::at_rest(1, R, DVec3::new(1.01 * R, 0.0, 0.0))
     };
-    let c = with_material(paper_config(1.0, e, 0.5, vec![], 0.0, v), y, e, 0.5);
     let mut w = world_at(c, &[a, b], fraction);
     let mut touched = false;
     for _ in 0..10_000_000 {
@@ -94,6 +103,68 @@ fn youngs_modulus_from_1e5_to_1e11() {
         let e = restitution(y, 0.9, 1.0, 0.5);
         eprintln!("Y = {y:e} Pa: e = {e:.6} (e_n = 0.9)");
         assert!((e - 0.9).abs() < 0.02, "Y = {y}: e = {e}");
+    }
+}
+
+#[test]
+fn the_linear_law_from_10_to_1e7_newtons_a_metre() {
+    // k_n = 10 N/m at 0.1 m/s overlaps by 13 % of a radius at the deepest; 1e7 N/m at
+    // 1 m/s by 0.1 %. The linear law's restitution does not depend on k or v.
+    for (k, v) in [(10.0, 0.1), (1e4, 1.0), (1e7, 1.0)] {
+        let c = Config {
+            law: ContactLaw {
+                normal: NormalModel::Hooke {
+                    stiffness: k,
+                    tangential_ratio: 2.0 / 7.0,
+                },
+                ..ContactLaw::default()
+            },
+            ..paper_config(1.0, 0.9, 0.5, vec![], 0.0, v)
+        };
+        let e = restitution_under(c, v, 0.5);
+        eprintln!("Hooke k_n = {k:e} N/m, v = {v} m/s: e = {e:.6} (e_n = 0.9)");
+        assert!((e - 0.9).abs() < 0.02, "k = {k}: e = {e}");
+    }
+}
+
+#[test]
+fn rolling_resistance_from_zero_to_one() {
+    // A pile falling into a box and a sphere launched rolling (μ = 1, enough to roll
+    // without slipping under any μ_r ≤ 7/5 μ), for μ_r = 0, 1e-3 and 1: finite; at μ_r = 1
+    // the sphere stops after 7 v0²/(10 g) (the couple μ_r m g r as strong as it can be),
+    // and the pile at rest stays finite though its spheres' spins flip every step.
+    for mu_r in [0.0, 1e-3, 1.0] {
+        let parts = random_gas(60, 0.8 * R, R, 0.03, 1.0, 4);
+        let c = Config {
+            law: cdt_law(mu_r),
+            ..paper_config(1.0, 0.5, 0.5, box_walls(0.03), 9.81, 2.0)
+        };
+        let mut w = world_at(c, &parts, 0.5);
+        w.run(40_000).unwrap();
+        assert!(finite(&w), "μ_r = {mu_r}: pile");
+        let m = silodem_core::plan::sphere_mass(R, 2655.0);
+        let delta = (3.0 * m * 9.81 / (4.0 * 3e9 * R.sqrt())).powf(2.0 / 3.0);
+        let p = ParticleInit {
+            velocity: DVec3::new(1.0, 0.0, 0.0),
+            angular_velocity: DVec3::new(0.0, 1.0 / R, 0.0),
+            ..ParticleInit::at_rest(0, R, DVec3::new(0.0, 0.0, R - delta))
+        };
+        let c = Config {
+            law: cdt_law(mu_r),
+            ..paper_config(2e-6, 0.5, 1.0, vec![floor(None)], 9.81, 1.0)
+        };
+        let mut w = World::new(Plan::for_particles(c, &[p]).unwrap(), &[p]).unwrap();
+        w.run(100_000).unwrap();
+        assert!(finite(&w), "μ_r = {mu_r}: rolling sphere");
+        let x = w.position(0).x;
+        eprintln!("μ_r = {mu_r}: after 0.2 s the sphere is at x = {x:.5} m");
+        if mu_r == 1.0 {
+            let stop = 7.0 / (10.0 * 9.81);
+            assert!(
+                (x - stop).abs() < 0.005 * stop,
+                "μ_r = 1: x = {x}, want {stop}"
+            );
+        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end), on
-//! the tiny preset under the linear contact law (`contact.normal = hooke`), on
+//! the tiny preset under the linear contact law with rolling resistance (`contact.normal =
+//! hooke`, `contact.rolling = cdt`), on
 //! the default scene (past the opening, into the discharge with the bottom turning) and
 //! on a mesh hopper (the tiny preset in a 45° cone given as an STL mesh, hopper and
 //! bottom turning at 1 Hz from the opening, to its end), on a paddle turning about a
@@ -256,8 +257,9 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     let _ = std::fs::remove_dir_all(&hooke_dir);
 }
 
-/// The tiny preset under the linear spring–dashpot (`contact.normal`, k_n = 2000 N/m),
-/// 0.4 s of discharge: the scene file in `dir`.
+/// The tiny preset under the linear spring–dashpot (`contact.normal`, k_n = 2000 N/m) with
+/// CDT rolling resistance (`contact.rolling`, μ_r = 0.1), 0.4 s of discharge: the scene file
+/// in `dir`.
 fn hooke_scene(dir: &Path) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let mut text = silodem::scene::TINY_SCENE.to_string();
@@ -265,7 +267,8 @@ fn hooke_scene(dir: &Path) -> PathBuf {
         ("duration = 2.0", "duration = 0.4"),
         (
             "friction = 0.5\n",
-            "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n",
+            "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n\
+             rolling = { model = \"cdt\", friction = 0.1 }\n",
         ),
     ] {
         assert!(text.contains(from), "the tiny scene has no `{from}`");

@@ -4,9 +4,17 @@
 //! contact constants come from, nor whether the pair law runs in SIMD lanes.
 
 use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
-use silodem_core::{ContactModel, FrequencySchedule, Material, ParticleInit, Plan, World};
+use silodem_core::{
+    ContactLaw, ContactModel, FrequencySchedule, Material, NormalModel, ParticleInit, Plan,
+    RollingModel, World,
+};
 
 fn small_silo(particles: &[ParticleInit]) -> World {
+    small_silo_under(particles, ContactLaw::default())
+}
+
+/// [`small_silo`] under the contact law `law`.
+fn small_silo_under(particles: &[ParticleInit], law: ContactLaw) -> World {
     let walls = silo_walls(
         0.03,
         0.015,
@@ -20,6 +28,7 @@ fn small_silo(particles: &[ParticleInit]) -> World {
     );
     let mut c = paper_config(1.5e-6, 0.9, 0.5, walls, 9.81, 2.0);
     c.track_orientation = true;
+    c.law = law;
     let plan = Plan::for_particles(c, particles).unwrap();
     World::new(plan, particles).unwrap()
 }
@@ -142,15 +151,26 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
     // In the turning silo: contacts that start, stick, slide and end, and chunks of every
     // length (a short last group leaves lanes spare). One contact at a time, two (SSE2)
     // and four (AVX) at once; a width the processor lacks falls back to the widest it
-    // has, and the test says which ran. Three scenes, for the three ways the lanes are
+    // has, and the test says which ran. Four scenes, for the three ways the lanes are
     // gathered: three sizes (per-pair constants from the species table), one size of one
     // material (radius, constants and law the same in every lane) and two materials of
-    // one size (the law per pair).
+    // one size (the law per pair); and the three sizes under the linear law with CDT
+    // rolling resistance, whose couples are a lane pass of their own.
     type Build = fn() -> World;
-    let scenes: [(&str, Build); 3] = [
+    let scenes: [(&str, Build); 4] = [
         ("three sizes", || small_silo(&three_sizes())),
         ("one size", || small_silo(&one_size())),
         ("two materials", || two_material_silo(&one_size())),
+        ("three sizes, Hooke + CDT", || {
+            let law = ContactLaw {
+                normal: NormalModel::Hooke {
+                    stiffness: 2e4,
+                    tangential_ratio: 2.0 / 7.0,
+                },
+                rolling: RollingModel::Cdt { friction: 0.2 },
+            };
+            small_silo_under(&three_sizes(), law)
+        }),
     ];
     for (name, build) in scenes {
         let mut worlds: Vec<_> = [1, 2, 4]

@@ -177,10 +177,15 @@ impl PairPass<'_> {
     }
 
     /// The rolling couple on i of each contact of a chunk (`couples[k]` for `chunk[k]`; j
-    /// gets its negative), one contact at a time: a pass of its own after the law, run
-    /// only in a scene with rolling resistance.
-    fn couples<N: NormalLaw, const PERIODIC: bool>(&self, chunk: &[u32], couples: &mut [DVec3]) {
-        for (c, q) in couples.iter_mut().zip(chunk.chunks(1)) {
+    /// gets its negative), T::LANES contacts at a time: a pass of its own after the law,
+    /// run only in a scene with rolling resistance.
+    #[inline(always)]
+    fn couples<N: NormalLaw, T: Real, const PERIODIC: bool>(
+        &self,
+        chunk: &[u32],
+        couples: &mut [DVec3],
+    ) {
+        for (cs, qs) in couples.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
             let Group {
                 ij,
                 ri,
@@ -189,11 +194,45 @@ impl PairPass<'_> {
                 d,
                 laws,
                 ..
-            } = self.group::<f64, PERIODIC>(q);
+            } = self.group::<T, PERIODIC>(qs);
             let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
-            let (i, j) = ij[0];
-            let w = V3::from(self.omega[i] - self.omega[j]);
-            *c = rolling_couple::<N, f64>(&laws, n, overlap, r_eff, w).into();
+            let wi = V3::<T>::from_array(per_lane!(T, l => self.omega[ij[l].0]));
+            let wj = V3::<T>::from_array(per_lane!(T, l => self.omega[ij[l].1]));
+            let m = rolling_couple::<N, T>(&laws, n, overlap, r_eff, wi - wj).to_array();
+            for (c, m) in cs.iter_mut().zip(m) {
+                *c = m;
+            }
+        }
+    }
+
+    /// [`PairPass::couples`] four contacts at a time, compiled for AVX.
+    ///
+    /// # Safety
+    /// The processor must have AVX ([`crate::lanes::avx_available`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn couples_avx<N: NormalLaw, const PERIODIC: bool>(
+        &self,
+        chunk: &[u32],
+        couples: &mut [DVec3],
+    ) {
+        self.couples::<N, crate::lanes::F64x4, PERIODIC>(chunk, couples)
+    }
+
+    /// [`PairPass::couples`] at the width `lanes` (as [`PairPass::chunk_at`]).
+    fn couples_at<N: NormalLaw, const PERIODIC: bool>(
+        &self,
+        lanes: usize,
+        chunk: &[u32],
+        couples: &mut [DVec3],
+    ) {
+        match lanes {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: width 4 is chosen only where `avx_available` said yes.
+            4 => unsafe { self.couples_avx::<N, PERIODIC>(chunk, couples) },
+            #[cfg(target_arch = "x86_64")]
+            2 => self.couples::<N, crate::lanes::F64x2, PERIODIC>(chunk, couples),
+            _ => self.couples::<N, f64, PERIODIC>(chunk, couples),
         }
     }
 }
@@ -344,13 +383,20 @@ impl PairPass<'_> {
 }
 
 impl PairPass<'_> {
-    /// [`PairPass::couples`] for the scene's normal law and box.
-    fn couples_for(&self, linear: bool, periodic: bool, chunk: &[u32], couples: &mut [DVec3]) {
+    /// [`PairPass::couples_at`] for the scene's normal law and box.
+    fn couples_for(
+        &self,
+        linear: bool,
+        periodic: bool,
+        lanes: usize,
+        chunk: &[u32],
+        couples: &mut [DVec3],
+    ) {
         match (linear, periodic) {
-            (false, false) => self.couples::<Hertz, false>(chunk, couples),
-            (false, true) => self.couples::<Hertz, true>(chunk, couples),
-            (true, false) => self.couples::<Hooke, false>(chunk, couples),
-            (true, true) => self.couples::<Hooke, true>(chunk, couples),
+            (false, false) => self.couples_at::<Hertz, false>(lanes, chunk, couples),
+            (false, true) => self.couples_at::<Hertz, true>(lanes, chunk, couples),
+            (true, false) => self.couples_at::<Hooke, false>(lanes, chunk, couples),
+            (true, true) => self.couples_at::<Hooke, true>(lanes, chunk, couples),
         }
     }
 }
@@ -846,7 +892,7 @@ impl World {
             let outs = &mut out[..chunk.len()];
             pass.chunk_for(linear, periodic, lanes, chunk, outs, on, xis, tangential);
             if rolling {
-                pass.couples_for(linear, periodic, chunk, &mut couples[..chunk.len()]);
+                pass.couples_for(linear, periodic, lanes, chunk, &mut couples[..chunk.len()]);
             }
             let outs = &out[..chunk.len()];
             if let Some(r) = records.as_mut() {

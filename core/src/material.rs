@@ -91,7 +91,7 @@ impl PairLaw {
     }
 
     /// The linear spring–dashpot: k_n `stiffness`, k_t = `tangential_ratio` · k_n. Y* and
-    /// G* stay 0 (the linear law does not read them).
+    /// G* are 0 (the linear law does not read them; [`PairLaw::under`] keeps a pair's).
     pub fn hooke(stiffness: f64, tangential_ratio: f64, restitution: f64, friction: f64) -> Self {
         Self {
             youngs: 0.0,

@@ -95,7 +95,10 @@ fuzz_target!(|data: &[u8]| {
         assert_eq!(contacts(&w, false), contacts(&w, true));
         for k in 0..w.len() {
             let state = [w.position(k), w.velocity(k), w.angular_velocity(k)];
-            assert!(state.iter().all(|v| v.is_finite()), "particle {k}: {state:?}");
+            assert!(
+                state.iter().all(|v| v.is_finite()),
+                "particle {k}: {state:?}"
+            );
         }
     }
 });

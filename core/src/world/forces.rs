@@ -175,82 +175,35 @@ impl PairPass<'_> {
             laws,
         }
     }
-
-    /// The rolling couple on i of each contact of a chunk (`couples[k]` for `chunk[k]`; j
-    /// gets its negative), T::LANES contacts at a time: a pass of its own after the law,
-    /// run only in a scene with rolling resistance.
-    #[inline(always)]
-    fn couples<N: NormalLaw, T: Real, const PERIODIC: bool>(
-        &self,
-        chunk: &[u32],
-        couples: &mut [DVec3],
-    ) {
-        for (cs, qs) in couples.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
-            let Group {
-                ij,
-                ri,
-                rj,
-                r_eff,
-                d,
-                laws,
-                ..
-            } = self.group::<T, PERIODIC>(qs);
-            let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
-            let wi = V3::<T>::from_array(per_lane!(T, l => self.omega[ij[l].0]));
-            let wj = V3::<T>::from_array(per_lane!(T, l => self.omega[ij[l].1]));
-            let m = rolling_couple::<N, T>(&laws, n, overlap, r_eff, wi - wj).to_array();
-            for (c, m) in cs.iter_mut().zip(m) {
-                *c = m;
-            }
-        }
-    }
-
-    /// [`PairPass::couples`] four contacts at a time, compiled for AVX.
-    ///
-    /// # Safety
-    /// The processor must have AVX ([`crate::lanes::avx_available`]).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    unsafe fn couples_avx<N: NormalLaw, const PERIODIC: bool>(
-        &self,
-        chunk: &[u32],
-        couples: &mut [DVec3],
-    ) {
-        self.couples::<N, crate::lanes::F64x4, PERIODIC>(chunk, couples)
-    }
-
-    /// [`PairPass::couples`] at the width `lanes` (as [`PairPass::chunk_at`]).
-    fn couples_at<N: NormalLaw, const PERIODIC: bool>(
-        &self,
-        lanes: usize,
-        chunk: &[u32],
-        couples: &mut [DVec3],
-    ) {
-        match lanes {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: width 4 is chosen only where `avx_available` said yes.
-            4 => unsafe { self.couples_avx::<N, PERIODIC>(chunk, couples) },
-            #[cfg(target_arch = "x86_64")]
-            2 => self.couples::<N, crate::lanes::F64x2, PERIODIC>(chunk, couples),
-            _ => self.couples::<N, f64, PERIODIC>(chunk, couples),
-        }
-    }
 }
 
 impl PairPass<'_> {
     /// The law (normal spring `N`) for a chunk of touching candidates, T::LANES contacts
     /// at a time (a short last group repeats its last contact in the spare lanes and
-    /// keeps one result).
+    /// keeps one result); with `ROLLING`, each contact's rolling couple on i into
+    /// `couples[k]` for `chunk[k]` (j gets its negative; `couples` is not touched without).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn chunk<N: NormalLaw, T: Real, const PERIODIC: bool, const TANGENTIAL: bool>(
+    fn chunk<
+        N: NormalLaw,
+        T: Real,
+        const PERIODIC: bool,
+        const TANGENTIAL: bool,
+        const ROLLING: bool,
+    >(
         &self,
         chunk: &[u32],
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        couples: &mut [DVec3],
     ) {
         let tangential = TANGENTIAL;
-        for (outs, qs) in outs.chunks_mut(T::LANES).zip(chunk.chunks(T::LANES)) {
+        for (g, (outs, qs)) in outs
+            .chunks_mut(T::LANES)
+            .zip(chunk.chunks(T::LANES))
+            .enumerate()
+        {
             let Group {
                 q,
                 ij,
@@ -285,6 +238,13 @@ impl PairPass<'_> {
                 tangential.then_some(&mut xi),
                 T::splat(self.dt),
             );
+            if ROLLING {
+                let m = rolling_couple::<N, T>(&laws, n, overlap, r_eff, wi - wj).to_array();
+                let cs = &mut couples[g * T::LANES..g * T::LANES + qs.len()];
+                for (c, m) in cs.iter_mut().zip(m) {
+                    *c = m;
+                }
+            }
             let force = (f_n + f_t).to_array();
             let lever = n.cross(f_t).to_array();
             let (a_i, a_j) = (ai.to_array(), aj.to_array());
@@ -317,86 +277,92 @@ impl PairPass<'_> {
     /// The processor must have AVX ([`crate::lanes::avx_available`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    unsafe fn chunk_avx<N: NormalLaw, const PERIODIC: bool, const TANGENTIAL: bool>(
+    unsafe fn chunk_avx<
+        N: NormalLaw,
+        const PERIODIC: bool,
+        const TANGENTIAL: bool,
+        const ROLLING: bool,
+    >(
         &self,
         chunk: &[u32],
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        couples: &mut [DVec3],
     ) {
-        self.chunk::<N, crate::lanes::F64x4, PERIODIC, TANGENTIAL>(chunk, outs, on, xis)
+        self.chunk::<N, crate::lanes::F64x4, PERIODIC, TANGENTIAL, ROLLING>(
+            chunk, outs, on, xis, couples,
+        )
     }
 
     /// [`PairPass::chunk`] at the width `lanes` (1, 2 or 4, as [`World::pair_law_lanes`]
     /// chose), for a scene with or without a periodic box.
     #[inline(always)]
-    fn chunk_at<N: NormalLaw, const PERIODIC: bool, const TANGENTIAL: bool>(
+    #[allow(clippy::too_many_arguments)]
+    fn chunk_at<N: NormalLaw, const PERIODIC: bool, const TANGENTIAL: bool, const ROLLING: bool>(
         &self,
         lanes: usize,
         chunk: &[u32],
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        couples: &mut [DVec3],
     ) {
+        macro_rules! width {
+            ($t:ty) => {
+                self.chunk::<N, $t, PERIODIC, TANGENTIAL, ROLLING>(chunk, outs, on, xis, couples)
+            };
+        }
         match lanes {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: width 4 is chosen only where `avx_available` said yes.
-            4 => unsafe { self.chunk_avx::<N, PERIODIC, TANGENTIAL>(chunk, outs, on, xis) },
+            4 => unsafe {
+                self.chunk_avx::<N, PERIODIC, TANGENTIAL, ROLLING>(chunk, outs, on, xis, couples)
+            },
             #[cfg(target_arch = "x86_64")]
-            2 => self.chunk::<N, crate::lanes::F64x2, PERIODIC, TANGENTIAL>(chunk, outs, on, xis),
-            _ => self.chunk::<N, f64, PERIODIC, TANGENTIAL>(chunk, outs, on, xis),
+            2 => width!(crate::lanes::F64x2),
+            _ => width!(f64),
         }
     }
 
-    /// [`PairPass::chunk_at`] for the scene's normal law (`linear`: Hooke's), box and
-    /// tangential history (each a constant of its instance: the seed's has no branch on
-    /// whether a spring exists).
+    /// [`PairPass::chunk_at`] for the scene's normal law (`linear`: Hooke's), box,
+    /// tangential history and rolling resistance (each a constant of its instance: the
+    /// seed's has no branch on whether a spring or a couple exists).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn chunk_for(
         &self,
-        linear: bool,
-        periodic: bool,
+        (linear, periodic, tangential, rolling): (bool, bool, bool, bool),
         lanes: usize,
         chunk: &[u32],
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
-        tangential: bool,
-    ) {
-        macro_rules! at {
-            ($n:ty, $p:literal, $t:literal) => {
-                self.chunk_at::<$n, $p, $t>(lanes, chunk, outs, on, xis)
-            };
-        }
-        match (linear, periodic, tangential) {
-            (false, false, true) => at!(Hertz, false, true),
-            (false, false, false) => at!(Hertz, false, false),
-            (false, true, true) => at!(Hertz, true, true),
-            (false, true, false) => at!(Hertz, true, false),
-            (true, false, true) => at!(Hooke, false, true),
-            (true, false, false) => at!(Hooke, false, false),
-            (true, true, true) => at!(Hooke, true, true),
-            (true, true, false) => at!(Hooke, true, false),
-        }
-    }
-}
-
-impl PairPass<'_> {
-    /// [`PairPass::couples_at`] for the scene's normal law and box.
-    fn couples_for(
-        &self,
-        linear: bool,
-        periodic: bool,
-        lanes: usize,
-        chunk: &[u32],
         couples: &mut [DVec3],
     ) {
-        match (linear, periodic) {
-            (false, false) => self.couples_at::<Hertz, false>(lanes, chunk, couples),
-            (false, true) => self.couples_at::<Hertz, true>(lanes, chunk, couples),
-            (true, false) => self.couples_at::<Hooke, false>(lanes, chunk, couples),
-            (true, true) => self.couples_at::<Hooke, true>(lanes, chunk, couples),
+        macro_rules! at {
+            ($n:ty, $p:literal, $t:literal, $r:literal) => {
+                self.chunk_at::<$n, $p, $t, $r>(lanes, chunk, outs, on, xis, couples)
+            };
+        }
+        macro_rules! law {
+            ($n:ty) => {
+                match (periodic, tangential, rolling) {
+                    (false, true, false) => at!($n, false, true, false),
+                    (false, false, false) => at!($n, false, false, false),
+                    (true, true, false) => at!($n, true, true, false),
+                    (true, false, false) => at!($n, true, false, false),
+                    (false, true, true) => at!($n, false, true, true),
+                    (false, false, true) => at!($n, false, false, true),
+                    (true, true, true) => at!($n, true, true, true),
+                    (true, false, true) => at!($n, true, false, true),
+                }
+            };
+        }
+        if linear {
+            law!(Hooke)
+        } else {
+            law!(Hertz)
         }
     }
 }
@@ -890,10 +856,8 @@ impl World {
         let mut couples = [DVec3::ZERO; CHUNK];
         for chunk in touching.chunks(CHUNK) {
             let outs = &mut out[..chunk.len()];
-            pass.chunk_for(linear, periodic, lanes, chunk, outs, on, xis, tangential);
-            if rolling {
-                pass.couples_for(linear, periodic, lanes, chunk, &mut couples[..chunk.len()]);
-            }
+            let slots = (linear, periodic, tangential, rolling);
+            pass.chunk_for(slots, lanes, chunk, outs, on, xis, &mut couples[..]);
             let outs = &out[..chunk.len()];
             if let Some(r) = records.as_mut() {
                 for o in outs {

@@ -99,84 +99,6 @@ struct PairPass<'a> {
     images: Images,
 }
 
-/// What the law reads of T::LANES touching candidates, gathered into lanes.
-struct Group<T> {
-    /// Each lane's candidate slot.
-    q: [usize; 4],
-    /// Each lane's storage indices (i the lower id).
-    ij: [(usize, usize); 4],
-    ri: T,
-    rj: T,
-    r_eff: T,
-    m_red: T,
-    /// x_i − x_j (the nearest image in a periodic box).
-    d: V3<T>,
-    laws: LawLanes<T>,
-}
-
-impl PairPass<'_> {
-    /// Gather the candidates `qs` (at most T::LANES; a short group repeats its last one in
-    /// the spare lanes).
-    #[inline(always)]
-    fn group<T: Real, const PERIODIC: bool>(&self, qs: &[u32]) -> Group<T> {
-        let np = self.ids.len();
-        // Lane l's candidate; a short last group repeats its last one.
-        let q = per_lane!(T, l => qs[l.min(qs.len() - 1)] as usize);
-        let ij = per_lane!(T, l => {
-            let [a, b] = self.pairs[q[l]];
-            let (a, b) = (a as usize, b as usize);
-            if a >= np || b >= np {
-                unreachable!("candidate pairs index storage");
-            }
-            // The list is oriented lower id first (`NeighbourList::build_pairs`), so
-            // i is the lower id and both sides of a boundary get the same bits.
-            debug_assert!(self.ids[a] < self.ids[b]);
-            (a, b)
-        });
-        let (ri, rj) = match self.uniform {
-            Some(r) => (T::splat(r), T::splat(r)),
-            None => (
-                T::from_array(per_lane!(T, l => self.radius[ij[l].0])),
-                T::from_array(per_lane!(T, l => self.radius[ij[l].1])),
-            ),
-        };
-        let (r_eff, m_red) = match self.single {
-            Some([r, m]) => (T::splat(r), T::splat(m)),
-            None => {
-                let c = per_lane!(T, l => {
-                    let (a, b) = ij[l];
-                    self.table.get(a, b, self.species, self.radius, self.mass)
-                });
-                (
-                    T::from_array([c[0][0], c[1][0], c[2][0], c[3][0]]),
-                    T::from_array([c[0][1], c[1][1], c[2][1], c[3][1]]),
-                )
-            }
-        };
-        let d = V3::<T>::from_array(per_lane!(T, l => {
-            let (i, j) = ij[l];
-            separation::<PERIODIC>(&self.images, &self.pos[i], &self.pos[j])
-        }));
-        let laws = match self.single_law {
-            Some(law) => LawLanes::<T>::from_array([law; 4]),
-            None => LawLanes::<T>::from_array(per_lane!(T, l => {
-                let (i, j) = ij[l];
-                &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize]
-            })),
-        };
-        Group {
-            q,
-            ij,
-            ri,
-            rj,
-            r_eff,
-            m_red,
-            d,
-            laws,
-        }
-    }
-}
-
 impl PairPass<'_> {
     /// The law (normal spring `N`) for a chunk of touching candidates, T::LANES contacts
     /// at a time (a short last group repeats its last contact in the spare lanes and
@@ -199,21 +121,56 @@ impl PairPass<'_> {
         couples: &mut [DVec3],
     ) {
         let tangential = TANGENTIAL;
+        let np = self.ids.len();
         for (g, (outs, qs)) in outs
             .chunks_mut(T::LANES)
             .zip(chunk.chunks(T::LANES))
             .enumerate()
         {
-            let Group {
-                q,
-                ij,
-                ri,
-                rj,
-                r_eff,
-                m_red,
-                d,
-                laws,
-            } = self.group::<T, PERIODIC>(qs);
+            // Lane l's candidate; a short last group repeats its last one.
+            let q = per_lane!(T, l => qs[l.min(qs.len() - 1)] as usize);
+            let ij = per_lane!(T, l => {
+                let [a, b] = self.pairs[q[l]];
+                let (a, b) = (a as usize, b as usize);
+                if a >= np || b >= np {
+                    unreachable!("candidate pairs index storage");
+                }
+                // The list is oriented lower id first (`NeighbourList::build_pairs`), so
+                // i is the lower id and both sides of a boundary get the same bits.
+                debug_assert!(self.ids[a] < self.ids[b]);
+                (a, b)
+            });
+            let (ri, rj) = match self.uniform {
+                Some(r) => (T::splat(r), T::splat(r)),
+                None => (
+                    T::from_array(per_lane!(T, l => self.radius[ij[l].0])),
+                    T::from_array(per_lane!(T, l => self.radius[ij[l].1])),
+                ),
+            };
+            let (r_eff, m_red) = match self.single {
+                Some([r, m]) => (T::splat(r), T::splat(m)),
+                None => {
+                    let c = per_lane!(T, l => {
+                        let (a, b) = ij[l];
+                        self.table.get(a, b, self.species, self.radius, self.mass)
+                    });
+                    (
+                        T::from_array([c[0][0], c[1][0], c[2][0], c[3][0]]),
+                        T::from_array([c[0][1], c[1][1], c[2][1], c[3][1]]),
+                    )
+                }
+            };
+            let d = V3::<T>::from_array(per_lane!(T, l => {
+                let (i, j) = ij[l];
+                separation::<PERIODIC>(&self.images, &self.pos[i], &self.pos[j])
+            }));
+            let laws = match self.single_law {
+                Some(law) => LawLanes::<T>::from_array([law; 4]),
+                None => LawLanes::<T>::from_array(per_lane!(T, l => {
+                    let (i, j) = ij[l];
+                    &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize]
+                })),
+            };
             let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
             let half = T::splat(0.5);
             let ai = ri - half * overlap;

@@ -180,6 +180,13 @@ fn paper_mass() -> f64 {
     sphere_mass(PAPER_RADIUS, PAPER_DENSITY)
 }
 
+/// Hertz's overlap of one of the paper's spheres resting on a floor under gravity G:
+/// (3 m g / (4 Y √R))^{2/3}, m.
+pub fn paper_rest_overlap() -> f64 {
+    let (r, m) = (PAPER_RADIUS, paper_mass());
+    libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0)
+}
+
 /// Hertz contact time of two paper spheres at relative speed v, s.
 pub fn paper_pair_hertz_time(v: f64) -> f64 {
     pair_hertz_time(PAPER_YOUNGS, v)
@@ -318,7 +325,7 @@ pub fn collisions() -> Vec<Check> {
 pub fn static_overlap() -> Check {
     let r = PAPER_RADIUS;
     let m = paper_mass();
-    let expected = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    let expected = paper_rest_overlap();
     let th = hertz_contact_time(m, r, PAPER_YOUNGS, 0.01);
     let dt = th / 100.0;
     let p = ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r));
@@ -339,9 +346,7 @@ pub fn static_overlap() -> Check {
 /// A sphere sliding on a static plane (μ = 0.5) from v₀ = 1 m/s with ω = 0: it rolls
 /// from t = 2 v₀/(7 μ g) on, at 5/7 v₀.
 pub fn sliding_to_rolling() -> Vec<Check> {
-    let (r, m) = (PAPER_RADIUS, paper_mass());
-    let delta = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
-    sliding_to_rolling_under(ContactLaw::default(), delta, 2e-6, "")
+    sliding_to_rolling_under(ContactLaw::default(), paper_rest_overlap(), 2e-6, "")
 }
 
 /// [`sliding_to_rolling`] under the contact law `law`, the sphere set down at its resting
@@ -391,9 +396,9 @@ fn sliding_to_rolling_under(law: ContactLaw, delta: f64, dt: f64, label: &str) -
 /// friction brings the contact point to the plate's speed, after which the sphere's
 /// velocity turns at 2/7 of the plate's angular velocity.
 pub fn spinning_plate() -> Vec<Check> {
-    let (r, m, f) = (PAPER_RADIUS, paper_mass(), 1.0);
+    let (r, f) = (PAPER_RADIUS, 1.0);
     let omega = 2.0 * PI * f;
-    let delta = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    let delta = paper_rest_overlap();
     let dt = 2e-6;
     let rho0 = 0.05;
     let p = ParticleInit::at_rest(0, r, DVec3::new(rho0, 0.0, r - delta));
@@ -586,18 +591,7 @@ pub fn energy_drift(youngs: f64, dt: f64, impact: f64, steps: u64) -> Result<f64
 /// No walls, no gravity, friction on: the integer total momentum never changes.
 /// Returns (steps, steps at which it differed from the start).
 pub fn momentum_conservation(steps: u64) -> (u64, u64) {
-    let r = PAPER_RADIUS;
-    let particles = random_gas(300, 0.7 * r, r, 0.05, 2.0, 11);
-    // Aim them at the middle so they collide a lot.
-    let centre = DVec3::splat(0.025);
-    let particles: Vec<ParticleInit> = particles
-        .into_iter()
-        .map(|p| ParticleInit {
-            velocity: (centre - p.position) * 40.0 + p.velocity,
-            angular_velocity: p.velocity * 100.0,
-            ..p
-        })
-        .collect();
+    let particles = colliding_gas(0.7 * PAPER_RADIUS);
     let dt = paper_pair_hertz_time(5.0) / 50.0;
     let mut w = world(paper_config(dt, 0.6, 0.5, vec![], 0.0, 5.0), &particles);
     let p0 = w.momentum_fixed();
@@ -609,6 +603,21 @@ pub fn momentum_conservation(steps: u64) -> (u64, u64) {
         }
     }
     (steps, bad)
+}
+
+/// 300 spinning spheres of radii from `r_min` to the paper's, in a 5 cm cube, aimed at its
+/// middle so that they collide a lot (no walls are needed for the first thousands of
+/// steps).
+fn colliding_gas(r_min: f64) -> Vec<ParticleInit> {
+    let centre = DVec3::splat(0.025);
+    random_gas(300, r_min, PAPER_RADIUS, 0.05, 2.0, 11)
+        .into_iter()
+        .map(|p| ParticleInit {
+            velocity: (centre - p.position) * 40.0 + p.velocity,
+            angular_velocity: p.velocity * 100.0,
+            ..p
+        })
+        .collect()
 }
 
 /// Drop a sphere onto the orifice rim (frictionless, e = 0.9). Returns the measured and
@@ -1052,11 +1061,7 @@ pub fn mesh_checks() -> Vec<Check> {
     }
     // A sphere at rest on the flat mesh turning at 1 Hz about the axis, against the same
     // on the turning analytic floor: dragged round alike, step by step.
-    let at = DVec3::new(
-        0.03,
-        0.0,
-        r - libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0),
-    );
+    let at = DVec3::new(0.03, 0.0, r - paper_rest_overlap());
     let turning = |shape: WallShape| {
         let p = ParticleInit::at_rest(0, r, at);
         let wall = Wall::turning(shape, Some(FrequencySchedule::Constant(1.0)));
@@ -1178,7 +1183,7 @@ pub fn moving_floor(m: Translation) -> Wall {
 ///   contact; the Hertz contact's own delay is below 1 % at 5 Hz).
 pub fn moving_wall_checks() -> Vec<Check> {
     let (r, m) = (PAPER_RADIUS, paper_mass());
-    let rest = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    let rest = paper_rest_overlap();
     // The belt.
     let (mu, belt) = (0.5, 0.5);
     let dt = 2e-6;
@@ -1311,7 +1316,7 @@ pub fn moving_wall_checks() -> Vec<Check> {
 pub fn pose_checks() -> Vec<Check> {
     use silodem_core::Pose;
     let (r, m) = (PAPER_RADIUS, paper_mass());
-    let rest = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    let rest = paper_rest_overlap();
     let dt = hertz_contact_time(m, r, PAPER_YOUNGS, 0.01) / 100.0;
     let axis = {
         let a = DVec3::new(0.3, -0.5, 0.8);
@@ -1528,8 +1533,8 @@ pub fn cdt_law(friction: f64) -> ContactLaw {
 /// friction keep their summed integer angular momentum exactly, step after step, while
 /// the couples take their spin.
 pub fn rolling_checks() -> Vec<Check> {
-    let (r, m, v0) = (PAPER_RADIUS, paper_mass(), 0.5);
-    let delta = libm::pow(3.0 * m * G / (4.0 * PAPER_YOUNGS * r.sqrt()), 2.0 / 3.0);
+    let (r, v0) = (PAPER_RADIUS, 0.5);
+    let delta = paper_rest_overlap();
     let dt = 2e-6;
     let mut out = Vec::new();
     for mu_r in [0.1, 0.3] {
@@ -1575,15 +1580,9 @@ pub fn rolling_checks() -> Vec<Check> {
             unit: "s",
         });
     }
-    // Pure couples between particles: no friction, so no other torque.
-    let particles: Vec<ParticleInit> = random_gas(300, r, r, 0.05, 2.0, 11)
-        .into_iter()
-        .map(|p| ParticleInit {
-            velocity: (DVec3::splat(0.025) - p.position) * 40.0 + p.velocity,
-            angular_velocity: p.velocity * 100.0,
-            ..p
-        })
-        .collect();
+    // Pure couples between particles: no friction, so no other torque; one size, one
+    // species, so that the integer angular momenta share one unit.
+    let particles = colliding_gas(r);
     let dt = paper_pair_hertz_time(5.0) / 50.0;
     let config = Config {
         law: cdt_law(0.3),

@@ -4,7 +4,8 @@
 
 use glam::DVec3;
 use silodem::validate::{
-    box_walls, cdt_law, floor, gas_in_cylinder, paper_config, random_gas, silo_walls, PAPER_RADIUS,
+    box_walls, cdt_law, floor, gas_in_cylinder, paper_config, paper_rest_overlap, random_gas,
+    silo_walls, PAPER_RADIUS,
 };
 use silodem_core::{
     Config, ContactLaw, ContactModel, FrequencySchedule, NormalModel, ParticleInit, Plan,
@@ -142,8 +143,7 @@ fn rolling_resistance_from_zero_to_one() {
         let mut w = world_at(c, &parts, 0.5);
         w.run(40_000).unwrap();
         assert!(finite(&w), "μ_r = {mu_r}: pile");
-        let m = silodem_core::plan::sphere_mass(R, 2655.0);
-        let delta = (3.0 * m * 9.81 / (4.0 * 3e9 * R.sqrt())).powf(2.0 / 3.0);
+        let delta = paper_rest_overlap();
         let p = ParticleInit {
             velocity: DVec3::new(1.0, 0.0, 0.0),
             angular_velocity: DVec3::new(0.0, 1.0 / R, 0.0),
@@ -181,8 +181,7 @@ fn restitution_near_one_and_very_small() {
 #[test]
 fn friction_zero_and_ten() {
     for mu in [0.0, 10.0] {
-        let m = silodem_core::plan::sphere_mass(R, 2655.0);
-        let delta = (3.0 * m * 9.81 / (4.0 * 3e9 * R.sqrt())).powf(2.0 / 3.0);
+        let delta = paper_rest_overlap();
         let p = ParticleInit {
             velocity: DVec3::new(1.0, 0.0, 0.0),
             ..ParticleInit::at_rest(0, R, DVec3::new(0.0, 0.0, R - delta))

@@ -68,14 +68,7 @@ fn regions_that_cannot_be_are_refused_with_field_value_range_and_line() {
         ),
     ] {
         let scene = poured(&dir, region);
-        let text = std::fs::read_to_string(&scene).unwrap();
-        let line = text.lines().position(|l| l.starts_with("region =")).unwrap() + 1;
-        let (code, err) = run_refused(&scene, &dir);
-        assert_eq!(code, Some(2), "{err}");
-        assert!(err.contains(&format!("line {line}: ")), "line {line}: {err}");
-        for w in wants {
-            assert!(err.contains(w), "{w}: {err}");
-        }
+        common::refused_at(&scene, &dir, "region =", wants);
     }
     // With insert_from, which the region's heights replace.
     let scene = common::tiny_scene(

@@ -163,20 +163,27 @@ fn the_vibrated_example_runs_and_its_saved_scene_keeps_the_vibration() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The tiny preset with a 45° hopper cone (from the orifice's rim at the plate to the
-/// cylinder) vibrating horizontally by 0.5 mm at 30 Hz from the opening (`vibration` in
-/// its `[[cones]]` table), the bottom at rest, a 0.3 s discharge.
-fn shaken_hopper(vibration: &str) -> Scene {
+/// The tiny preset with one `[[cones]]` table, `cone` (its geometry) and `motion` (its
+/// motion fields), the bottom at rest, a 0.3 s discharge.
+fn tiny_with_cone(cone: &str, motion: &str) -> Scene {
     let mut s = Scene::parse(&TINY_SCENE.replace(
         "[particles]",
-        &format!(
-            "[[cones]]\nbottom_height = 0.0\nbottom_radius = 0.0174\ntop_height = 0.0126\ntop_radius = 0.03\n{vibration}\n\n[particles]"
-        ),
+        &format!("[[cones]]\n{cone}\n{motion}\n\n[particles]"),
     ))
     .unwrap();
     s.discharge.duration = 0.3;
     s.output.plots = false;
     s
+}
+
+/// The tiny preset with a 45° hopper cone (from the orifice's rim at the plate to the
+/// cylinder) vibrating horizontally by 0.5 mm at 30 Hz from the opening (`vibration` in
+/// its `[[cones]]` table), the bottom at rest, a 0.3 s discharge.
+fn shaken_hopper(vibration: &str) -> Scene {
+    tiny_with_cone(
+        "bottom_height = 0.0\nbottom_radius = 0.0174\ntop_height = 0.0126\ntop_radius = 0.03",
+        vibration,
+    )
 }
 
 const SHAKE: &str =
@@ -251,16 +258,10 @@ fn a_walls_bad_vibration_is_refused_with_its_field_value_range_and_line() {
 /// The tiny preset with a conical roof over its orifice (12 mm radius at 15 mm, apex at
 /// 25 mm) and `motion` in its `[[cones]]` table, a 0.3 s discharge.
 fn tiny_with_roof(motion: &str) -> Scene {
-    let mut s = Scene::parse(&TINY_SCENE.replace(
-        "[particles]",
-        &format!(
-            "[[cones]]\nbottom_height = 0.015\nbottom_radius = 0.012\ntop_height = 0.025\ntop_radius = 0.0\n{motion}\n\n[particles]"
-        ),
-    ))
-    .unwrap();
-    s.discharge.duration = 0.3;
-    s.output.plots = false;
-    s
+    tiny_with_cone(
+        "bottom_height = 0.015\nbottom_radius = 0.012\ntop_height = 0.025\ntop_radius = 0.0",
+        motion,
+    )
 }
 
 #[test]

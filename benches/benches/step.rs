@@ -6,7 +6,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
 use silodem_core::contact::{hertz_mindlin_force, ContactPoint};
-use silodem_core::{Accumulation, ContactLaw, NormalModel, PairLaw, RollingModel};
+use silodem_core::{Accumulation, CohesionModel, ContactLaw, NormalModel, PairLaw, RollingModel};
 use std::hint::black_box;
 
 fn pair_kernel(c: &mut Criterion) {
@@ -44,8 +44,9 @@ fn whole_steps(c: &mut Criterion) {
 
 /// A step of the 3 000-sphere packed silo (R_c = 95 mm, bottom at 1 Hz) under each contact
 /// law: the paper's Hertz–Mindlin, the linear spring (k_n = 5e4 N/m: at the lattice's
-/// 0.1 µm overlap about the Hertz force) and Hertz with CDT rolling resistance (μ_r =
-/// 0.1). The ratio of a model's time to Hertz's is what the model costs.
+/// 0.1 µm overlap about the Hertz force), Hertz with CDT rolling resistance (μ_r = 0.1)
+/// and Hertz with SJKR cohesion (k_c = 1e5 J/m³). The ratio of a model's time to Hertz's
+/// is what the model costs.
 fn contact_models(c: &mut Criterion) {
     let mut group = c.benchmark_group("law");
     group.sample_size(10);
@@ -66,6 +67,15 @@ fn contact_models(c: &mut Criterion) {
             "hertz_cdt",
             ContactLaw {
                 rolling: RollingModel::Cdt { friction: 0.1 },
+                ..ContactLaw::default()
+            },
+        ),
+        (
+            "hertz_sjkr",
+            ContactLaw {
+                cohesion: CohesionModel::Sjkr {
+                    energy_density: 1e5,
+                },
                 ..ContactLaw::default()
             },
         ),

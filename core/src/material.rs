@@ -59,6 +59,8 @@ pub struct PairLaw {
     pub stiffness: f64,
     /// μ_r of the rolling couple (0 without rolling resistance).
     pub rolling_friction: f64,
+    /// k_c of the cohesion, J/m³ (0 without cohesion).
+    pub cohesion: f64,
     /// The damping factor ≥ 0 of the normal law, so that γ = damping_factor·√(S m_r):
     /// 2√(5/6)·(−β) for Hertz, −2β for Hooke.
     pub damping_factor: f64,
@@ -82,6 +84,7 @@ impl PairLaw {
             shear,
             stiffness: 0.0,
             rolling_friction: 0.0,
+            cohesion: 0.0,
             damping_factor: hertz_damping_factor(restitution),
             friction,
             restitution,
@@ -98,6 +101,7 @@ impl PairLaw {
             shear: 0.0,
             stiffness,
             rolling_friction: 0.0,
+            cohesion: 0.0,
             damping_factor: hooke_damping_factor(restitution),
             friction,
             restitution,
@@ -118,7 +122,7 @@ impl PairLaw {
 
     /// This pair's law under `law`'s slots: Hertz keeps it, Hooke replaces the moduli by
     /// the scene's linear springs (the restitution and friction stay); the rolling slot
-    /// sets μ_r.
+    /// sets μ_r and the cohesion slot k_c.
     pub fn under(self, law: &ContactLaw) -> Self {
         let normal = match law.normal {
             NormalModel::Hertz => self,
@@ -133,6 +137,7 @@ impl PairLaw {
         };
         Self {
             rolling_friction: law.rolling_friction(),
+            cohesion: law.cohesion_energy_density(),
             ..normal
         }
     }

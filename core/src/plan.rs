@@ -53,9 +53,12 @@ pub struct Models {
     /// The normal spring is linear (`NormalModel::Hooke`): the force passes are compiled
     /// for `contact::Hooke` instead of `contact::Hertz`.
     pub linear: bool,
-    /// Rolling resistance (`RollingModel::Cdt` with μ_r > 0): a couple per contact, added
-    /// by a pass of its own after the law.
+    /// Rolling resistance (`RollingModel::Cdt` with μ_r > 0): a couple per contact,
+    /// computed in the law's pass and added after its forces.
     pub rolling: bool,
+    /// Cohesion (`CohesionModel::Sjkr` with k_c > 0): an attraction k_c A per contact,
+    /// added to the normal force in the law's pass.
+    pub cohesion: bool,
 }
 
 /// Time scales of the contact law, s.
@@ -398,6 +401,7 @@ impl Plan {
             wall_removal: c.walls.iter().any(|w| w.removal.is_some()),
             linear: c.law.linear(),
             rolling,
+            cohesion: c.law.cohesion_energy_density() > 0.0,
         };
 
         // Time scales for the worst case among the materials present.

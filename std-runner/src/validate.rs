@@ -7,12 +7,14 @@
 
 use crate::rng::Rng;
 use glam::DVec3;
-use silodem_core::contact::hooke_contact_time;
+use silodem_core::contact::{
+    hooke_contact_time, pair_contact_area, sjkr_attraction, wall_contact_area,
+};
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
-    BottomPlate, Cone, Config, ConfigError, ContactLaw, ContactModel, Cylinder, FrequencySchedule,
-    Hole, HolePlate, Material, Mesh, NormalModel, ParticleInit, Plan, Plane, RollingModel,
-    Translation, Wall, WallShape, World,
+    BottomPlate, CohesionModel, Cone, Config, ConfigError, ContactLaw, ContactModel, Cylinder,
+    FrequencySchedule, Hole, HolePlate, Material, Mesh, NormalModel, ParticleInit, Plan, Plane,
+    RollingModel, Translation, Wall, WallShape, World,
 };
 use std::f64::consts::PI;
 
@@ -1614,6 +1616,147 @@ pub fn rolling_checks() -> Vec<Check> {
     out
 }
 
+/// The SJKR cohesion energy density of the checks, J/m³: the paper's spheres (Y = 3 GPa)
+/// then hold to a wall with 19 mN and to each other with 4.8 mN, about 7 and 2 times
+/// their weight.
+pub const SJKR_ENERGY_DENSITY: f64 = 1e7;
+
+/// The contact law of the checks with SJKR cohesion of energy density `energy_density`.
+pub fn sjkr_law(energy_density: f64) -> ContactLaw {
+    ContactLaw {
+        cohesion: CohesionModel::Sjkr { energy_density },
+        ..ContactLaw::default()
+    }
+}
+
+/// The tension k_c A(δ) − 4/3 Y √R_e δ^{3/2} of a Hertz + SJKR contact at overlap δ
+/// (positive: it pulls the surfaces together), N: `wall` for a sphere of the paper's
+/// radius on a wall, else for two of them.
+pub fn sjkr_tension(energy_density: f64, wall: bool, delta: f64) -> f64 {
+    let r = PAPER_RADIUS;
+    let (area, r_eff) = if wall {
+        (wall_contact_area(r, delta), r)
+    } else {
+        let d = 2.0 * r - delta;
+        (pair_contact_area(r, r, delta, d * d), 0.5 * r)
+    };
+    sjkr_attraction(energy_density, area)
+        - 4.0 / 3.0 * PAPER_YOUNGS * (r_eff * delta).sqrt() * delta
+}
+
+/// The pull-off force of a Hertz + SJKR contact, the largest [`sjkr_tension`] over δ, and
+/// the overlap at which the tension is zero again past it (where a contact left alone
+/// rests), (N, m). The tension is concave in δ on (0, R) (A is, and −δ^{3/2}), so a golden
+/// section finds its maximum and a bisection its zero.
+pub fn sjkr_pull_off(energy_density: f64, wall: bool) -> (f64, f64) {
+    let t = |d: f64| sjkr_tension(energy_density, wall, d);
+    let (mut a, mut b) = (0.0, PAPER_RADIUS);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..200 {
+        let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+        if t(x1) < t(x2) {
+            a = x1;
+        } else {
+            b = x2;
+        }
+    }
+    let peak = 0.5 * (a + b);
+    let (mut lo, mut hi) = (peak, PAPER_RADIUS);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if t(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (t(peak), 0.5 * (lo + hi))
+}
+
+/// SJKR cohesion against its closed form, pulled apart: the paper's spheres (μ = 0.5,
+/// e_n = 0.9, no gravity) stacked between a floor and a ceiling, each contact at rest at
+/// the overlap where its tension is zero, the ceiling then drawn up at 10 µm/s. The
+/// chain carries one tension, which grows until its weakest contact gives: for one
+/// sphere a wall contact, for two the pair (four times weaker). The largest tension
+/// measured on that contact is the analytic pull-off force (golden section of
+/// k_c A(δ) − 4/3 Y √R_e δ^{3/2}; A = π δ (2R − δ) on a wall, π/4 δ (2R − δ)²(4R − δ)/d²
+/// for the pair), and nothing holds after it.
+pub fn cohesion_checks() -> Vec<Check> {
+    let k_c = SJKR_ENERGY_DENSITY;
+    let (r, dt, pull) = (PAPER_RADIUS, 2e-6, 1e-5);
+    let (f_wall, rest_wall) = sjkr_pull_off(k_c, true);
+    let (f_pair, rest_pair) = sjkr_pull_off(k_c, false);
+    let mut out = Vec::new();
+    for spheres in [1usize, 2] {
+        let mut z = r - rest_wall;
+        let mut particles = Vec::new();
+        for k in 0..spheres {
+            if k > 0 {
+                z += 2.0 * r - rest_pair;
+            }
+            particles.push(ParticleInit::at_rest(k as u32, r, DVec3::new(0.0, 0.0, z)));
+        }
+        let ceiling = Wall {
+            translation: Some(Translation::Linear {
+                velocity: [0.0, 0.0, pull],
+                start: 0.0,
+                stop: f64::INFINITY,
+            }),
+            ..Wall::fixed(WallShape::Plane(Plane {
+                point: [0.0, 0.0, z + r - rest_wall],
+                normal: [0.0, 0.0, -1.0],
+            }))
+        };
+        let floor = Wall::fixed(WallShape::Plane(Plane {
+            point: [0.0, 0.0, 0.0],
+            normal: [0.0, 0.0, 1.0],
+        }));
+        let config = Config {
+            law: sjkr_law(k_c),
+            ..paper_config(dt, 0.9, 0.5, vec![floor, ceiling], 0.0, 0.01)
+        };
+        let mut w = world(config, &particles);
+        w.record_contacts(true);
+        // The chain's tension, read on the ceiling's contact (wall 1), until one of its
+        // contacts has given.
+        let ceiling = silodem_core::history::WALL_KEY + 1;
+        let (mut largest, mut held) = (f64::NEG_INFINITY, true);
+        // Each contact stretches from its rest to zero overlap, 0.7 µm (wall) or 0.4 µm
+        // (pair), before it parts: at most 0.15 s of pulling.
+        while w.time() < 0.5 {
+            w.step().expect("the pulled chain is stable");
+            let top = w.contact_records().iter().find(|c| c.j == ceiling);
+            match top {
+                // The tension pulls the top sphere up: +z.
+                Some(c) if w.contact_count() == spheres + 1 => {
+                    if c.force.z > largest {
+                        largest = c.force.z;
+                    }
+                }
+                _ => {
+                    held = false;
+                    break;
+                }
+            }
+        }
+        let (what, expected) = if spheres == 1 {
+            ("a sphere on a wall", f_wall)
+        } else {
+            ("two spheres", f_pair)
+        };
+        out.push(Check {
+            name: format!(
+                "SJKR cohesion (k_c = {k_c:e} J/m³), {what} pulled apart at 10 µm/s: largest tension / analytic pull-off force"
+            ),
+            expected,
+            measured: if held { f64::NAN } else { largest },
+            tolerance: 0.005,
+            unit: "N",
+        });
+    }
+    out
+}
+
 /// Σ |ω| over the particles, rad/s.
 fn spin_speed(w: &World) -> f64 {
     (0..w.len()).map(|k| w.angular_velocity(k).length()).sum()
@@ -1626,6 +1769,7 @@ pub fn all(energy_steps: u64) -> Vec<Check> {
     out.extend(sliding_to_rolling());
     out.extend(hooke_checks());
     out.extend(rolling_checks());
+    out.extend(cohesion_checks());
     out.extend(spinning_plate());
     out.push(energy_conservation(energy_steps));
     let (steps, bad) = momentum_conservation(20_000);

@@ -1,5 +1,5 @@
-//! `contact.normal` and `contact.rolling`: scenes that choose the linear spring–dashpot or
-//! rolling resistance. The tiny silo under each fills, settles and discharges; `silodem
+//! `contact.normal`, `contact.rolling` and `contact.cohesion`: scenes that choose the
+//! linear spring–dashpot, rolling resistance or cohesion. The tiny silo under each fills, settles and discharges; `silodem
 //! plan` names the law (and the linear law's contact time); 2 domains and a resume give the
 //! serial bits; the kernel's bytes a particle are the Hertz scene's; each run differs from
 //! the plain Hertz run of the same scene (the model is really used), and a law that cannot
@@ -23,7 +23,7 @@ fn tiny_under(dir: &std::path::Path, normal: &str) -> std::path::PathBuf {
 }
 
 /// The plan of `scene`, and that its kernel state takes the bytes a particle of the plain
-/// Hertz scene takes (neither the linear law nor CDT keeps a history of its own).
+/// Hertz scene takes (neither the linear law, CDT nor SJKR keeps a history of its own).
 fn plan_with_hertz_bytes(scene: &std::path::Path, dir: &std::path::Path) -> silodem_core::Plan {
     let load = |s: &std::path::Path| {
         let (parsed, text) = Scene::load(s.to_str().unwrap()).unwrap();
@@ -94,6 +94,50 @@ fn a_silo_with_rolling_resistance_discharges_and_keeps_the_bits() {
 }
 
 #[test]
+fn a_silo_with_cohesion_discharges_and_keeps_the_bits() {
+    let dir = common::scratch("laws", "sjkr");
+    // Bond number F_pull-off / m g ≈ 0.1 between two of the tiny scene's soft spheres.
+    let scene = tiny_under(
+        &dir,
+        "cohesion = { model = \"sjkr\", energy_density = 4e4 }",
+    );
+    let plan = plan_with_hertz_bytes(&scene, &dir);
+    let (parsed, _) = Scene::load(scene.to_str().unwrap()).unwrap();
+    assert!(plan.models.cohesion && !plan.models.rolling && !plan.models.linear);
+    let described = silodem::run::describe_plan(&parsed, &plan);
+    assert!(
+        described.contains("cohesion: simplified JKR (SJKR), k_c = 4e4 J/m³"),
+        "{described}"
+    );
+    discharges_keeps_the_bits_and_is_not_hertz(&scene, &dir);
+}
+
+#[test]
+fn a_bed_that_cohesion_holds_over_the_orifice_is_a_clog() {
+    // The tiny silo's 6 d orifice passes everything without cohesion (tests above); at
+    // k_c = 2e5 J/m³ two spheres hold with about 15 times a sphere's weight, a sphere and
+    // a wall with 60 times: the bed hangs, and the run ends as a clog, not an error.
+    let dir = common::scratch("laws", "sjkr-hangs");
+    let scene = common::tiny_scene(
+        &dir,
+        &[(
+            "friction = 0.5\n",
+            "friction = 0.5\ncohesion = { model = \"sjkr\", energy_density = 2e5 }\n",
+        )],
+    );
+    let summary = advance(start(&scene, &dir.join("run")), None);
+    assert!(summary.finished, "{summary:?}");
+    assert!(summary.clogged, "{summary:?}");
+    assert_eq!(
+        summary.end_reason.as_deref(),
+        Some("clogged"),
+        "{summary:?}"
+    );
+    assert!(summary.discharged_count < 36, "{summary:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
     let dir = common::scratch("laws", "refused");
     for (normal, wants) in [
@@ -137,6 +181,27 @@ fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
             "rolling = { model = \"none\", friction = 0.1 }",
             &[
                 "contact.rolling.friction = set",
+                "absent for model = \"none\"",
+            ][..],
+        ),
+        (
+            "cohesion = { model = \"sjkr\", energy_density = -1.0 }",
+            &[
+                "contact.cohesion.energy_density = -1e0 J/m³",
+                "a finite k_c >= 0 J/m³",
+            ][..],
+        ),
+        (
+            "cohesion = { model = \"sjkr\" }",
+            &[
+                "contact.cohesion.energy_density = absent",
+                "required for model = \"sjkr\"",
+            ][..],
+        ),
+        (
+            "cohesion = { model = \"none\", energy_density = 1e4 }",
+            &[
+                "contact.cohesion.energy_density = set",
                 "absent for model = \"none\"",
             ][..],
         ),

@@ -42,6 +42,7 @@ restitution = 0.9
 friction = 0.5
 normal = { model = "hooke", stiffness = 2000.0, tangential_ratio = 0.25 }
 rolling = { model = "cdt", friction = 0.1 }
+cohesion = { model = "sjkr", energy_density = 1e4 }
 
 [silo]
 radius = 0.03
@@ -179,7 +180,8 @@ fn full_mixed() -> String {
     format!(
         "{}[contact]\nmodel = \"mixed\"\nrestitution = [[0.9]]\nfriction = [[0.5]]\n\
          normal = {{ model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.5 }}\n\
-         rolling = {{ model = \"cdt\", friction = 0.2 }}\n\n{}",
+         rolling = {{ model = \"cdt\", friction = 0.2 }}\n\
+         cohesion = {{ model = \"sjkr\", energy_density = 2e4 }}\n\n{}",
         &FULL_EFFECTIVE[..start],
         &FULL_EFFECTIVE[end..]
     )

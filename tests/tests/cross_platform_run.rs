@@ -1,6 +1,6 @@
 //! x86_64 vs aarch64, for whole runs: `silodem run` on the tiny preset (to its end), on
-//! the tiny preset under the linear contact law with rolling resistance (`contact.normal =
-//! hooke`, `contact.rolling = cdt`), on
+//! the tiny preset under the linear contact law with rolling resistance and cohesion
+//! (`contact.normal = hooke`, `contact.rolling = cdt`, `contact.cohesion = sjkr`), on
 //! the default scene (past the opening, into the discharge with the bottom turning) and
 //! on a mesh hopper (the tiny preset in a 45° cone given as an STL mesh, hopper and
 //! bottom turning at 1 Hz from the opening, to its end), on a paddle turning about a
@@ -258,8 +258,8 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
 }
 
 /// The tiny preset under the linear spring–dashpot (`contact.normal`, k_n = 2000 N/m) with
-/// CDT rolling resistance (`contact.rolling`, μ_r = 0.1), 0.4 s of discharge: the scene file
-/// in `dir`.
+/// CDT rolling resistance (`contact.rolling`, μ_r = 0.1) and SJKR cohesion
+/// (`contact.cohesion`, k_c = 2e4 J/m³), 0.4 s of discharge: the scene file in `dir`.
 fn hooke_scene(dir: &Path) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let mut text = silodem::scene::TINY_SCENE.to_string();
@@ -268,7 +268,8 @@ fn hooke_scene(dir: &Path) -> PathBuf {
         (
             "friction = 0.5\n",
             "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n\
-             rolling = { model = \"cdt\", friction = 0.1 }\n",
+             rolling = { model = \"cdt\", friction = 0.1 }\n\
+             cohesion = { model = \"sjkr\", energy_density = 2e4 }\n",
         ),
     ] {
         assert!(text.contains(from), "the tiny scene has no `{from}`");

@@ -5,8 +5,8 @@
 
 use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::{
-    ContactLaw, ContactModel, FrequencySchedule, Material, NormalModel, ParticleInit, Plan,
-    RollingModel, World,
+    CohesionModel, ContactLaw, ContactModel, FrequencySchedule, Material, NormalModel,
+    ParticleInit, Plan, RollingModel, World,
 };
 
 fn small_silo(particles: &[ParticleInit]) -> World {
@@ -154,10 +154,11 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
     // has, and the test says which ran. Four scenes, for the three ways the lanes are
     // gathered: three sizes (per-pair constants from the species table), one size of one
     // material (radius, constants and law the same in every lane) and two materials of
-    // one size (the law per pair); and the three sizes under the linear law with CDT
-    // rolling resistance, whose couples are a lane pass of their own.
+    // one size (the law per pair); the three sizes under the linear law with CDT rolling
+    // resistance, whose couples are computed in the lanes; and the three sizes under Hertz
+    // with SJKR cohesion, whose contact areas are.
     type Build = fn() -> World;
-    let scenes: [(&str, Build); 4] = [
+    let scenes: [(&str, Build); 5] = [
         ("three sizes", || small_silo(&three_sizes())),
         ("one size", || small_silo(&one_size())),
         ("two materials", || two_material_silo(&one_size())),
@@ -168,6 +169,16 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
                     tangential_ratio: 2.0 / 7.0,
                 },
                 rolling: RollingModel::Cdt { friction: 0.2 },
+                cohesion: CohesionModel::None,
+            };
+            small_silo_under(&three_sizes(), law)
+        }),
+        ("three sizes, SJKR", || {
+            let law = ContactLaw {
+                cohesion: CohesionModel::Sjkr {
+                    energy_density: 1e5,
+                },
+                ..ContactLaw::default()
             };
             small_silo_under(&three_sizes(), law)
         }),

@@ -5,7 +5,7 @@
 use glam::DVec3;
 use silodem::validate::{
     box_walls, cdt_law, floor, gas_in_cylinder, paper_config, paper_rest_overlap, random_gas,
-    silo_walls, PAPER_RADIUS,
+    silo_walls, sjkr_law, PAPER_RADIUS,
 };
 use silodem_core::{
     Config, ContactLaw, ContactModel, FrequencySchedule, NormalModel, ParticleInit, Plan,
@@ -125,6 +125,29 @@ fn the_linear_law_from_10_to_1e7_newtons_a_metre() {
         let e = restitution_under(c, v, 0.5);
         eprintln!("Hooke k_n = {k:e} N/m, v = {v} m/s: e = {e:.6} (e_n = 0.9)");
         assert!((e - 0.9).abs() < 0.02, "k = {k}: e = {e}");
+    }
+}
+
+#[test]
+fn cohesion_from_none_to_two_thousand_times_the_weight() {
+    // A pile of the paper's spheres (Y = 3 GPa) falling into a closed box, for k_c = 0 to
+    // 1e8 J/m³: at 1e8 two spheres hold with about 1800 times a sphere's weight (a sphere
+    // on a wall with 7300; validate::sjkr_pull_off) at a resting overlap of 1.2 % of r.
+    // Every state stays finite, and the pile loses kinetic energy. The silo whose bed
+    // hangs over the orifice is std-runner/tests/laws.rs's clog.
+    for k_c in [0.0, 1e4, 1e6, 1e8] {
+        let parts = random_gas(60, 0.8 * R, R, 0.03, 1.0, 4);
+        let c = Config {
+            law: sjkr_law(k_c),
+            ..paper_config(1.0, 0.5, 0.5, box_walls(0.03), 9.81, 2.0)
+        };
+        let mut w = world_at(c, &parts, 0.5);
+        let start: f64 = (0..w.len()).map(|k| w.velocity(k).length_squared()).sum();
+        w.run(40_000).unwrap();
+        assert!(finite(&w), "k_c = {k_c:e}: pile");
+        let end: f64 = (0..w.len()).map(|k| w.velocity(k).length_squared()).sum();
+        eprintln!("SJKR k_c = {k_c:e} J/m³: Σv² {start:.3e} -> {end:.3e} m²/s²");
+        assert!(end < start, "k_c = {k_c:e}: Σv² {start} -> {end}");
     }
 }
 

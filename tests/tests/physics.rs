@@ -45,6 +45,11 @@ fn rolling_resistance_stops_a_rolling_sphere_where_the_constant_couple_predicts(
 }
 
 #[test]
+fn cohesion_holds_until_the_analytic_pull_off_force() {
+    assert_checks(&validate::cohesion_checks());
+}
+
+#[test]
 fn sphere_on_spinning_plate_circles_at_two_sevenths() {
     assert_checks(&validate::spinning_plate());
 }

@@ -10,6 +10,7 @@
 //! m* = (m_i+m_j)/(m_i m_j); the damping uses its inverse, the reduced mass
 //! m_r = m_i m_j/(m_i+m_j), which is what makes e_n the restitution coefficient.
 
+pub mod cohesion;
 pub mod damping;
 pub mod mixing;
 pub mod normal;
@@ -17,6 +18,7 @@ pub mod rolling;
 pub mod spec;
 pub mod tangential;
 
+pub use cohesion::{pair_contact_area, sjkr_attraction, wall_contact_area};
 pub use damping::{
     damping_beta, damping_coefficient, hertz_damping_factor, hooke_damping_factor,
     normal_damping_stiffness,
@@ -27,7 +29,7 @@ pub use normal::{
     Hooke, NormalLaw,
 };
 pub use rolling::rolling_couple;
-pub use spec::{ContactLaw, NormalModel, RollingModel};
+pub use spec::{CohesionModel, ContactLaw, NormalModel, RollingModel};
 pub use tangential::{coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane};
 
 use crate::lanes::{choose, Real, V3};
@@ -108,6 +110,8 @@ pub struct LawLanes<T> {
     pub stiffness: T,
     /// μ_r of the rolling couple (read only by [`rolling_couple`]).
     pub rolling_friction: T,
+    /// k_c of the cohesion, J/m³ (read only where cohesion is modelled).
+    pub cohesion: T,
     /// γ = damping_factor·√(S m_r).
     pub damping_factor: T,
     /// μ.
@@ -132,6 +136,7 @@ impl<T: Real> LawLanes<T> {
             youngs: field!(youngs),
             stiffness: field!(stiffness),
             rolling_friction: field!(rolling_friction),
+            cohesion: field!(cohesion),
             damping_factor: field!(damping_factor),
             friction: field!(friction),
             stiffness_ratio: field!(stiffness_ratio),

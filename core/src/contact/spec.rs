@@ -37,6 +37,21 @@ pub enum RollingModel {
     },
 }
 
+/// The cohesion slot.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum CohesionModel {
+    /// No attraction (today's).
+    #[default]
+    None,
+    /// Simplified JKR (LIGGGHTS `cohesion sjkr`): an attraction k_c A along the normal
+    /// while the surfaces overlap, A the area of their intersection circle
+    /// ([`super::cohesion`]), every pair and wall.
+    Sjkr {
+        /// k_c, the cohesion energy density, J/m³.
+        energy_density: f64,
+    },
+}
+
 /// The sub-models of the contact law, one per slot.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactLaw {
@@ -44,6 +59,8 @@ pub struct ContactLaw {
     pub normal: NormalModel,
     /// Resistance to rolling.
     pub rolling: RollingModel,
+    /// Attraction between touching surfaces.
+    pub cohesion: CohesionModel,
 }
 
 impl ContactLaw {
@@ -55,6 +72,15 @@ impl ContactLaw {
                     "contact.rolling.friction",
                     friction,
                     "0 <= μ_r <= 1",
+                ));
+            }
+        }
+        if let CohesionModel::Sjkr { energy_density } = self.cohesion {
+            if !(energy_density.is_finite() && energy_density >= 0.0) {
+                return Err(ConfigError::new(
+                    "contact.cohesion.energy_density",
+                    format!("{energy_density:e} J/m³"),
+                    "a finite k_c >= 0 J/m³",
                 ));
             }
         }
@@ -94,6 +120,14 @@ impl ContactLaw {
         }
     }
 
+    /// The cohesion energy density k_c, J/m³ (0 without cohesion).
+    pub fn cohesion_energy_density(&self) -> f64 {
+        match self.cohesion {
+            CohesionModel::None => 0.0,
+            CohesionModel::Sjkr { energy_density } => energy_density,
+        }
+    }
+
     /// Whether the normal spring is the linear one.
     pub fn linear(&self) -> bool {
         matches!(self.normal, NormalModel::Hooke { .. })
@@ -114,6 +148,10 @@ impl ContactLaw {
         if let RollingModel::Cdt { friction } = self.rolling {
             h.word(0x726f_6c6c_6364_7400);
             h.f64(friction);
+        }
+        if let CohesionModel::Sjkr { energy_density } = self.cohesion {
+            h.word(0x636f_6873_6a6b_7200);
+            h.f64(energy_density);
         }
     }
 }

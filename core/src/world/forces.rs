@@ -5,7 +5,8 @@ use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
 use super::{pair_computed, rel_metres, separation, World};
 use crate::contact::{
-    contact_force, contact_lanes, rolling_couple, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
+    contact_force, contact_lanes, pair_contact_area, rolling_couple, sjkr_attraction,
+    wall_contact_area, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
 };
 use crate::error::StepError;
 use crate::history::WALL_KEY;
@@ -112,6 +113,7 @@ impl PairPass<'_> {
         const PERIODIC: bool,
         const TANGENTIAL: bool,
         const ROLLING: bool,
+        const COHESIVE: bool,
     >(
         &self,
         chunk: &[u32],
@@ -195,6 +197,12 @@ impl PairPass<'_> {
                 tangential.then_some(&mut xi),
                 T::splat(self.dt),
             );
+            let f_n = if COHESIVE {
+                let area = pair_contact_area(ri, rj, overlap, d.dot(d));
+                f_n - n.scale(sjkr_attraction(laws.cohesion, area))
+            } else {
+                f_n
+            };
             if ROLLING {
                 let m = rolling_couple::<N, T>(&laws, n, overlap, r_eff, wi - wj).to_array();
                 let cs = &mut couples[g * T::LANES..g * T::LANES + qs.len()];
@@ -239,6 +247,7 @@ impl PairPass<'_> {
         const PERIODIC: bool,
         const TANGENTIAL: bool,
         const ROLLING: bool,
+        const COHESIVE: bool,
     >(
         &self,
         chunk: &[u32],
@@ -247,16 +256,22 @@ impl PairPass<'_> {
         xis: &mut [DVec3],
         couples: &mut [DVec3],
     ) {
-        self.chunk::<N, crate::lanes::F64x4, PERIODIC, TANGENTIAL, ROLLING>(
+        self.chunk::<N, crate::lanes::F64x4, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
             chunk, outs, on, xis, couples,
         )
     }
 
     /// [`PairPass::chunk`] at the width `lanes` (1, 2 or 4, as [`World::pair_law_lanes`]
-    /// chose), for a scene with or without a periodic box.
+    /// chose), for one choice of the slots.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn chunk_at<N: NormalLaw, const PERIODIC: bool, const TANGENTIAL: bool, const ROLLING: bool>(
+    fn chunk_at<
+        N: NormalLaw,
+        const PERIODIC: bool,
+        const TANGENTIAL: bool,
+        const ROLLING: bool,
+        const COHESIVE: bool,
+    >(
         &self,
         lanes: usize,
         chunk: &[u32],
@@ -267,14 +282,18 @@ impl PairPass<'_> {
     ) {
         macro_rules! width {
             ($t:ty) => {
-                self.chunk::<N, $t, PERIODIC, TANGENTIAL, ROLLING>(chunk, outs, on, xis, couples)
+                self.chunk::<N, $t, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
+                    chunk, outs, on, xis, couples,
+                )
             };
         }
         match lanes {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: width 4 is chosen only where `avx_available` said yes.
             4 => unsafe {
-                self.chunk_avx::<N, PERIODIC, TANGENTIAL, ROLLING>(chunk, outs, on, xis, couples)
+                self.chunk_avx::<N, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
+                    chunk, outs, on, xis, couples,
+                )
             },
             #[cfg(target_arch = "x86_64")]
             2 => width!(crate::lanes::F64x2),
@@ -282,14 +301,18 @@ impl PairPass<'_> {
         }
     }
 
-    /// [`PairPass::chunk_at`] for the scene's normal law (`linear`: Hooke's), box,
-    /// tangential history and rolling resistance (each a constant of its instance: the
-    /// seed's has no branch on whether a spring or a couple exists).
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn chunk_for(
+    /// [`PairPass::chunk_at`] out of line: one call a chunk of 64 contacts. Inlined into
+    /// the force loop, every instance of the slots made one function of them all (192
+    /// copies of the law), which took LLVM minutes to compile.
+    #[inline(never)]
+    fn chunk_apart<
+        N: NormalLaw,
+        const PERIODIC: bool,
+        const TANGENTIAL: bool,
+        const ROLLING: bool,
+        const COHESIVE: bool,
+    >(
         &self,
-        (linear, periodic, tangential, rolling): (bool, bool, bool, bool),
         lanes: usize,
         chunk: &[u32],
         outs: &mut [PairOut],
@@ -297,31 +320,92 @@ impl PairPass<'_> {
         xis: &mut [DVec3],
         couples: &mut [DVec3],
     ) {
-        macro_rules! at {
-            ($n:ty, $p:literal, $t:literal, $r:literal) => {
-                self.chunk_at::<$n, $p, $t, $r>(lanes, chunk, outs, on, xis, couples)
-            };
+        self.chunk_at::<N, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
+            lanes, chunk, outs, on, xis, couples,
+        )
+    }
+
+    /// [`PairPass::chunk_at`] for the scene's slots: its normal law, box, tangential
+    /// history, rolling resistance and cohesion, each a constant of its instance (the
+    /// seed's has no branch on whether a spring, a couple or an attraction exists). The
+    /// seed's instance (Hertz, no box, history, nothing else) is inlined into the force
+    /// loop, as it was before the slots existed; every other is [`PairPass::chunk_apart`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn chunk_for(
+        &self,
+        slots: PairSlots,
+        lanes: usize,
+        chunk: &[u32],
+        outs: &mut [PairOut],
+        on: &mut [bool],
+        xis: &mut [DVec3],
+        couples: &mut [DVec3],
+    ) {
+        let PairSlots {
+            law:
+                LawSlots {
+                    linear,
+                    rolling,
+                    cohesive,
+                },
+            periodic,
+            tangential,
+        } = slots;
+        if !(linear || periodic || rolling || cohesive) && tangential {
+            return self.chunk_at::<Hertz, false, true, false, false>(
+                lanes, chunk, outs, on, xis, couples,
+            );
         }
-        macro_rules! law {
-            ($n:ty) => {
-                match (periodic, tangential, rolling) {
-                    (false, true, false) => at!($n, false, true, false),
-                    (false, false, false) => at!($n, false, false, false),
-                    (true, true, false) => at!($n, true, true, false),
-                    (true, false, false) => at!($n, true, false, false),
-                    (false, true, true) => at!($n, false, true, true),
-                    (false, false, true) => at!($n, false, false, true),
-                    (true, true, true) => at!($n, true, true, true),
-                    (true, false, true) => at!($n, true, false, true),
+        // One branch per slot, the constants chosen so far carried down to the call.
+        macro_rules! pick {
+            ($n:ty; $($c:literal),*;) => {
+                self.chunk_apart::<$n, $($c),*>(lanes, chunk, outs, on, xis, couples)
+            };
+            ($n:ty; $($c:literal),*; $flag:expr $(, $rest:expr)*) => {
+                if $flag {
+                    pick!($n; $($c,)* true; $($rest),*)
+                } else {
+                    pick!($n; $($c,)* false; $($rest),*)
                 }
             };
         }
         if linear {
-            law!(Hooke)
+            pick!(Hooke; ; periodic, tangential, rolling, cohesive)
         } else {
-            law!(Hertz)
+            pick!(Hertz; ; periodic, tangential, rolling, cohesive)
         }
     }
+}
+
+/// The slots of the contact law a scene models beyond the seed's Hertz–Mindlin law
+/// (from the plan's [`crate::plan::Models`]).
+#[derive(Clone, Copy)]
+struct LawSlots {
+    /// Hooke's spring instead of Hertz's.
+    linear: bool,
+    /// A rolling couple.
+    rolling: bool,
+    /// An SJKR attraction.
+    cohesive: bool,
+}
+
+impl LawSlots {
+    /// Whether any slot is not the seed's (the wall path then takes the out-of-line law).
+    fn any(self) -> bool {
+        self.linear || self.rolling || self.cohesive
+    }
+}
+
+/// What the pair pass is compiled for ([`PairPass::chunk_for`]).
+#[derive(Clone, Copy)]
+struct PairSlots {
+    /// The law's slots.
+    law: LawSlots,
+    /// A periodic box.
+    periodic: bool,
+    /// Tangential history (some μ > 0).
+    tangential: bool,
 }
 
 /// Add the rolling couples of a chunk of pair contacts (`couples[k]` on `outs[k].i`, its
@@ -464,10 +548,8 @@ struct WallPass<'a> {
     nm: usize,
     dt: f64,
     tangential: bool,
-    /// The normal spring is Hooke's.
-    linear: bool,
-    /// Rolling resistance is modelled.
-    rolling: bool,
+    /// The law's slots.
+    law: LawSlots,
     wall_velocity: bool,
     translation: bool,
     posed: bool,
@@ -568,9 +650,9 @@ impl WallPass<'_> {
         };
         let law = &self.laws[w * self.nm + p.material[k] as usize];
         let key = WALL_KEY + w as u32;
-        let (f, couple) = if self.linear || self.rolling {
+        let (f, couple) = if self.law.any() {
             let w_rel = p.omega[k] - wall.angular_velocity(frame);
-            other_wall_force(law, &c, spring, self.dt, self.linear, self.rolling, w_rel)
+            other_wall_force(law, &c, spring, self.dt, self.law, w_rel)
         } else {
             (contact_force::<Hertz>(law, &c, spring, self.dt), None)
         };
@@ -596,19 +678,18 @@ impl WallPass<'_> {
     }
 }
 
-/// A wall contact under any law but the plain Hertz–Mindlin one (`linear`: Hooke's
-/// spring; `rolling`: with the rolling couple on the sphere for the relative angular
-/// velocity `w_rel`), out of line: inlined beside the Hertz law in the wall loop, a second
-/// copy of the law cost the Hertz scenes 0.25 % of their instructions (callgrind, the seed
-/// silo) by how the loop's registers were allocated.
+/// A wall contact under any law but the plain Hertz–Mindlin one (the scene's `slots`:
+/// Hooke's spring; the rolling couple on the sphere for the relative angular velocity
+/// `w_rel`; the SJKR attraction k_c π δ (2r − δ)), out of line: inlined beside the Hertz
+/// law in the wall loop, a second copy of the law cost the Hertz scenes 0.25 % of their
+/// instructions (callgrind, the seed silo) by how the loop's registers were allocated.
 #[inline(never)]
 fn other_wall_force(
     law: &PairLaw,
     c: &ContactPoint,
     spring: Option<&mut DVec3>,
     dt: f64,
-    linear: bool,
-    rolling: bool,
+    slots: LawSlots,
     w_rel: DVec3,
 ) -> (crate::contact::ContactForce, Option<DVec3>) {
     fn with<N: NormalLaw>(
@@ -616,21 +697,25 @@ fn other_wall_force(
         c: &ContactPoint,
         spring: Option<&mut DVec3>,
         dt: f64,
-        rolling: bool,
+        slots: LawSlots,
         w_rel: DVec3,
     ) -> (crate::contact::ContactForce, Option<DVec3>) {
-        let f = contact_force::<N>(law, c, spring, dt);
-        let couple = rolling.then(|| {
+        let mut f = contact_force::<N>(law, c, spring, dt);
+        if slots.cohesive {
+            let area = wall_contact_area(c.r_eff, c.overlap);
+            f.normal -= c.normal * sjkr_attraction(law.cohesion, area);
+        }
+        let couple = slots.rolling.then(|| {
             let lanes = LawLanes::<f64>::from_array([law; 4]);
             let (n, overlap, r) = (V3::from(c.normal), c.overlap, c.r_eff);
             rolling_couple::<N, f64>(&lanes, n, overlap, r, V3::from(w_rel)).into()
         });
         (f, couple)
     }
-    if linear {
-        with::<Hooke>(law, c, spring, dt, rolling, w_rel)
+    if slots.linear {
+        with::<Hooke>(law, c, spring, dt, slots, w_rel)
     } else {
-        with::<Hertz>(law, c, spring, dt, rolling, w_rel)
+        with::<Hertz>(law, c, spring, dt, slots, w_rel)
     }
 }
 
@@ -808,12 +893,20 @@ impl World {
             images,
         };
         let lanes = self.lanes;
-        let linear = self.plan.models.linear;
         let rolling = self.plan.models.rolling;
+        let law_slots = LawSlots {
+            linear: self.plan.models.linear,
+            rolling,
+            cohesive: self.plan.models.cohesion,
+        };
+        let slots = PairSlots {
+            law: law_slots,
+            periodic,
+            tangential,
+        };
         let mut couples = [DVec3::ZERO; CHUNK];
         for chunk in touching.chunks(CHUNK) {
             let outs = &mut out[..chunk.len()];
-            let slots = (linear, periodic, tangential, rolling);
             pass.chunk_for(slots, lanes, chunk, outs, on, xis, &mut couples[..]);
             let outs = &out[..chunk.len()];
             if let Some(r) = records.as_mut() {
@@ -864,8 +957,7 @@ impl World {
             nm,
             dt,
             tangential,
-            linear,
-            rolling,
+            law: law_slots,
             wall_velocity,
             translation,
             posed: frames,

@@ -131,6 +131,16 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         }
     ));
     s.push_str(&format!(
+        "  cohesion: {}\n",
+        match plan.config.law.cohesion {
+            silodem_core::CohesionModel::None => "no".to_string(),
+            silodem_core::CohesionModel::Sjkr { energy_density } => format!(
+                "simplified JKR (SJKR), k_c = {energy_density:e} J/m³: an attraction k_c A over each contact's area A, no history{}",
+                if m.cohesion { "" } else { " (k_c = 0: not computed)" }
+            ),
+        }
+    ));
+    s.push_str(&format!(
         "  tangential springs and friction: {}\n",
         yes(m.tangential)
     ));

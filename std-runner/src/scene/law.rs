@@ -1,10 +1,10 @@
-//! `contact.normal` and `contact.rolling`: which equations the contact law uses (the slots
+//! `contact.normal`, `contact.rolling` and `contact.cohesion`: which equations the contact law uses (the slots
 //! of docs/architecture.md, "Contact sub-models"), turned into the kernel's `ContactLaw`. A
 //! scene that leaves them out has the seed paper's Hertz–Mindlin law and its bits.
 
 use crate::ranges::check;
 use serde::{Deserialize, Serialize};
-use silodem_core::{ConfigError, ContactLaw, NormalModel, RollingModel};
+use silodem_core::{CohesionModel, ConfigError, ContactLaw, NormalModel, RollingModel};
 
 /// The normal spring's kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -125,12 +125,67 @@ impl RollingSpec {
     }
 }
 
+/// The cohesion's kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CohesionKind {
+    /// None.
+    #[default]
+    None,
+    /// Simplified JKR: an attraction k_c A while the surfaces overlap.
+    Sjkr,
+}
+
+/// `contact.cohesion`; `none` takes no other field.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CohesionSpec {
+    /// `"none"` (the default) or `"sjkr"`.
+    #[serde(default)]
+    pub model: CohesionKind,
+    /// k_c, the cohesion energy density, J/m³ (required for sjkr).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_density: Option<f64>,
+}
+
+impl CohesionSpec {
+    /// Whether this is the default (no cohesion): not written back.
+    pub fn is_none(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The kernel's cohesion slot, or an error naming `contact.cohesion.…`.
+    fn model(&self) -> Result<CohesionModel, ConfigError> {
+        match (self.model, self.energy_density) {
+            (CohesionKind::None, None) => Ok(CohesionModel::None),
+            (CohesionKind::None, Some(_)) => Err(ConfigError::new(
+                "contact.cohesion.energy_density",
+                "set",
+                "absent for model = \"none\"",
+            )),
+            (CohesionKind::Sjkr, Some(energy_density)) => {
+                Ok(CohesionModel::Sjkr { energy_density })
+            }
+            (CohesionKind::Sjkr, None) => Err(ConfigError::new(
+                "contact.cohesion.energy_density",
+                "absent",
+                "a finite k_c >= 0 J/m³ (required for model = \"sjkr\")",
+            )),
+        }
+    }
+}
+
 /// The kernel's contact description from the scene's slot tables, validated (errors name
 /// the field under `contact.`).
-pub fn contact_law(normal: &NormalSpec, rolling: &RollingSpec) -> Result<ContactLaw, ConfigError> {
+pub fn contact_law(
+    normal: &NormalSpec,
+    rolling: &RollingSpec,
+    cohesion: &CohesionSpec,
+) -> Result<ContactLaw, ConfigError> {
     let law = ContactLaw {
         normal: normal.model()?,
         rolling: rolling.model()?,
+        cohesion: cohesion.model()?,
     };
     law.validate()?;
     Ok(law)

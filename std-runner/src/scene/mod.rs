@@ -161,6 +161,9 @@ pub enum ContactSpec {
         /// Rolling resistance (none by default).
         #[serde(default, skip_serializing_if = "law::RollingSpec::is_none")]
         rolling: law::RollingSpec,
+        /// Cohesion (none by default).
+        #[serde(default, skip_serializing_if = "law::CohesionSpec::is_none")]
+        cohesion: law::CohesionSpec,
     },
     /// LIGGGHTS-style mixing of the materials' (E, ν); e_n and μ as n×n tables.
     Mixed {
@@ -174,20 +177,29 @@ pub enum ContactSpec {
         /// Rolling resistance (none by default).
         #[serde(default, skip_serializing_if = "law::RollingSpec::is_none")]
         rolling: law::RollingSpec,
+        /// Cohesion (none by default).
+        #[serde(default, skip_serializing_if = "law::CohesionSpec::is_none")]
+        cohesion: law::CohesionSpec,
     },
 }
 
 impl ContactSpec {
-    /// The kernel's contact description from `contact.normal` and `contact.rolling`,
-    /// whichever the model.
+    /// The kernel's contact description from `contact.normal`, `contact.rolling` and
+    /// `contact.cohesion`, whichever the model.
     pub fn law(&self) -> Result<silodem_core::ContactLaw, ConfigError> {
         match self {
             ContactSpec::Effective {
-                normal, rolling, ..
+                normal,
+                rolling,
+                cohesion,
+                ..
             }
             | ContactSpec::Mixed {
-                normal, rolling, ..
-            } => law::contact_law(normal, rolling),
+                normal,
+                rolling,
+                cohesion,
+                ..
+            } => law::contact_law(normal, rolling, cohesion),
         }
     }
 }

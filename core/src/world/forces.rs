@@ -124,6 +124,10 @@ impl PairPass<'_> {
     ) {
         let tangential = TANGENTIAL;
         let np = self.ids.len();
+        // One material: the law's lanes once for the chunk.
+        let single_law = self
+            .single_law
+            .map(|law| LawLanes::<T>::from_array([law; 4]));
         for (g, (outs, qs)) in outs
             .chunks_mut(T::LANES)
             .zip(chunk.chunks(T::LANES))
@@ -166,8 +170,8 @@ impl PairPass<'_> {
                 let (i, j) = ij[l];
                 separation::<PERIODIC>(&self.images, &self.pos[i], &self.pos[j])
             }));
-            let laws = match self.single_law {
-                Some(law) => LawLanes::<T>::from_array([law; 4]),
+            let laws = match single_law {
+                Some(law) => law,
                 None => LawLanes::<T>::from_array(per_lane!(T, l => {
                     let (i, j) = ij[l];
                     &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize]

@@ -3,7 +3,7 @@
 //! and the time-step bounds, and refuses what cannot run correctly.
 
 use crate::config::{Config, ParticleInit};
-use crate::contact::hooke_contact_time;
+use crate::contact::{hooke_contact_time, sjkr_hertz_rest_overlap};
 use crate::error::ConfigError;
 use crate::fixed::{Units, POS_LIMIT_M, VELOCITY_HEADROOM, WEIGHT_RESOLUTION_BITS};
 use crate::material::{ContactModel, PairLaw};
@@ -66,7 +66,9 @@ pub struct Models {
 pub struct TimeScales {
     /// Contact duration of the normal law for the smallest, lightest, stiffest pair
     /// (particle–particle or particle–wall): Hertz's 2.87 (m_r²/(R_e Y² v))^{1/5} at the
-    /// impact velocity, or the linear spring's π √(m_r/k)/√(1 − β²) at any velocity.
+    /// impact velocity (under SJKR cohesion, the half period π √(m_r/(2 Y √(R_e δ₀))) about
+    /// the cohesive rest overlap δ₀ where that is shorter), or the linear spring's
+    /// π √(m_r/k)/√(1 − β²) at any velocity.
     pub contact: f64,
     /// Rayleigh time π r √(ρ/G_s)/(0.1631 ν + 0.8766) of the smallest particle.
     pub rayleigh: f64,
@@ -415,24 +417,39 @@ impl Plan {
         let mut rayleigh = f64::INFINITY;
         let v = c.impact_velocity;
         let linear = c.law.linear();
-        let contact_time = |m_r: f64, r_eff: f64, law: &PairLaw| {
+        // Under Hertz with cohesion, a contact also oscillates about the overlap where it
+        // rests, δ₀ (`sjkr_hertz_rest_overlap`), at the spring's stiffness there,
+        // 2 Y √(R_e δ₀): its half period π √(m_r / (2 Y √(R_e δ₀))) bounds the step when it
+        // is the shorter (strong attraction between soft spheres); `cohesive` says so.
+        let mut cohesive = false;
+        let mut contact_time = |m_r: f64, r_eff: f64, law: &PairLaw, rj: Option<f64>| {
             if linear {
-                hooke_contact_time(m_r, law.stiffness, law.restitution)
-            } else {
-                hertz_contact_time(m_r, r_eff, law.youngs, v)
+                return hooke_contact_time(m_r, law.stiffness, law.restitution);
             }
+            let t = hertz_contact_time(m_r, r_eff, law.youngs, v);
+            let rest = sjkr_hertz_rest_overlap(law.cohesion, law.youngs, r_min, rj);
+            if rest > 0.0 {
+                let stiffness = 2.0 * law.youngs * libm::sqrt(r_eff * rest);
+                let held = PI * libm::sqrt(m_r / stiffness);
+                if held < t {
+                    cohesive = true;
+                    return held;
+                }
+            }
+            t
         };
         for &a in &present {
             let ma = sphere_mass(r_min, c.materials[a].density);
             for &b in &present {
                 let mb = sphere_mass(r_min, c.materials[b].density);
-                let t = contact_time(ma * mb / (ma + mb), 0.5 * r_min, &laws[a * n + b]);
+                let law = &laws[a * n + b];
+                let t = contact_time(ma * mb / (ma + mb), 0.5 * r_min, law, Some(r_min));
                 if t < contact {
                     contact = t;
                 }
             }
             for w in 0..c.walls.len() {
-                let t = contact_time(ma, r_min, &wall_laws[w * n + a]);
+                let t = contact_time(ma, r_min, &wall_laws[w * n + a], None);
                 if t < contact {
                     contact = t;
                 }
@@ -461,7 +478,13 @@ impl Plan {
             rayleigh_bound
         };
         if c.dt > dt_max {
-            let t_c = if linear { "t_Hooke" } else { "t_Hertz" };
+            let t_c = if linear {
+                "t_Hooke"
+            } else if cohesive {
+                "t_SJKR (a Hertz contact held at its cohesive rest overlap)"
+            } else {
+                "t_Hertz"
+            };
             return Err(ConfigError::new(
                 "dt",
                 format!("{:e} s", c.dt),

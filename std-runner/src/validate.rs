@@ -7,9 +7,7 @@
 
 use crate::rng::Rng;
 use glam::DVec3;
-use silodem_core::contact::{
-    hooke_contact_time, pair_contact_area, sjkr_attraction, wall_contact_area,
-};
+use silodem_core::contact::hooke_contact_time;
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
     BottomPlate, CohesionModel, Cone, Config, ConfigError, ContactLaw, ContactModel, Cylinder,
@@ -1633,15 +1631,15 @@ pub fn sjkr_law(energy_density: f64) -> ContactLaw {
 /// (positive: it pulls the surfaces together), N: `wall` for a sphere of the paper's
 /// radius on a wall, else for two of them.
 pub fn sjkr_tension(energy_density: f64, wall: bool, delta: f64) -> f64 {
+    // The intersection circle's area written out for this geometry (not the kernel's
+    // general functions): a² = 2rδ − δ² on a wall, rδ − δ²/4 between equal spheres.
     let r = PAPER_RADIUS;
-    let (area, r_eff) = if wall {
-        (wall_contact_area(r, delta), r)
+    let (a2, r_eff) = if wall {
+        (2.0 * r * delta - delta * delta, r)
     } else {
-        let d = 2.0 * r - delta;
-        (pair_contact_area(r, r, delta, d * d), 0.5 * r)
+        (r * delta - 0.25 * delta * delta, 0.5 * r)
     };
-    sjkr_attraction(energy_density, area)
-        - 4.0 / 3.0 * PAPER_YOUNGS * (r_eff * delta).sqrt() * delta
+    energy_density * PI * a2 - 4.0 / 3.0 * PAPER_YOUNGS * (r_eff * delta).sqrt() * delta
 }
 
 /// The pull-off force of a Hertz + SJKR contact, the largest [`sjkr_tension`] over δ, and

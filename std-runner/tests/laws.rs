@@ -206,13 +206,20 @@ fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
             ][..],
         ),
         (
+            // Strong enough that a contact held at its cohesive rest overlap (the whole
+            // radius: the attraction wins up to it) oscillates faster than 10 steps a half
+            // period at dt = 5e-5 s.
+            "cohesion = { model = \"sjkr\", energy_density = 1e6 }",
+            &["dt = 5e-5 s", "0.1 t_SJKR"][..],
+        ),
+        (
             // Stiff enough that 10 steps no longer fit in a contact at dt = 5e-5 s.
             "normal = { model = \"hooke\", stiffness = 2e5 }",
             &["dt = 5e-5 s", "0.1 t_Hooke"][..],
         ),
     ] {
         let scene = tiny_under(&dir, normal);
-        let at = if normal.contains("2e5") {
+        let at = if normal.contains("2e5") || normal.contains("1e6") {
             "dt ="
         } else {
             normal.split_once(" =").unwrap().0

@@ -37,6 +37,68 @@ pub fn sjkr_attraction<T: Real>(energy_density: T, area: T) -> T {
     energy_density * area
 }
 
+/// The tension k_c A(δ) − 4/3 Y √R_e δ^{3/2} of a Hertz + SJKR contact at overlap δ
+/// (positive: it pulls the surfaces together), N: between spheres of radii `ri` and
+/// `rj`, or with `rj` None a sphere of radius `ri` on a wall.
+pub fn sjkr_hertz_tension(
+    energy_density: f64,
+    youngs: f64,
+    ri: f64,
+    rj: Option<f64>,
+    d: f64,
+) -> f64 {
+    let (area, r_eff) = match rj {
+        Some(rj) => {
+            let dist = ri + rj - d;
+            (
+                pair_contact_area(ri, rj, d, dist * dist),
+                ri * rj / (ri + rj),
+            )
+        }
+        None => (wall_contact_area(ri, d), ri),
+    };
+    sjkr_attraction(energy_density, area) - 4.0 / 3.0 * youngs * libm::sqrt(r_eff * d) * d
+}
+
+/// Where a Hertz + SJKR contact rests when nothing else pushes or pulls it: the overlap
+/// past the tension's maximum at which [`sjkr_hertz_tension`] is zero again, m (the
+/// smaller radius if the attraction wins up to it; 0 for k_c = 0). The tension is concave
+/// in δ up to the smaller radius (the area is, and −δ^{3/2}), so a golden section finds
+/// the maximum and a bisection the zero after it.
+pub fn sjkr_hertz_rest_overlap(energy_density: f64, youngs: f64, ri: f64, rj: Option<f64>) -> f64 {
+    if energy_density <= 0.0 {
+        return 0.0;
+    }
+    let top = match rj {
+        Some(rj) if rj < ri => rj,
+        _ => ri,
+    };
+    let t = |d: f64| sjkr_hertz_tension(energy_density, youngs, ri, rj, d);
+    let (mut a, mut b) = (0.0, top);
+    let g = 0.5 * (libm::sqrt(5.0) - 1.0);
+    for _ in 0..200 {
+        let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+        if t(x1) < t(x2) {
+            a = x1;
+        } else {
+            b = x2;
+        }
+    }
+    if t(top) > 0.0 {
+        return top;
+    }
+    let (mut lo, mut hi) = (0.5 * (a + b), top);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if t(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,5 +128,21 @@ mod tests {
         let a = pair_contact_area(ri, big, d, dist * dist);
         let wall = wall_contact_area(ri, d);
         assert!((a - wall).abs() <= 1e-5 * wall, "{a} vs {wall}");
+    }
+
+    #[test]
+    fn a_contact_rests_where_attraction_and_hertz_balance() {
+        // Small overlaps: A ≈ π c R δ (c = 2 on a wall, 1 for two equal spheres of
+        // radius R), so the tension k π c R δ − 4/3 Y √R_e δ^{3/2} is zero at
+        // δ₀ ≈ (3 k π c R / (4 Y √R_e))², to first order in δ/R.
+        let (k, y, r) = (1e6, 3e9, 2.9e-3);
+        for (rj, c, r_eff) in [(None, 2.0, r), (Some(r), 1.0, 0.5 * r)] {
+            let d = sjkr_hertz_rest_overlap(k, y, r, rj);
+            let x = 3.0 * k * core::f64::consts::PI * c * r / (4.0 * y * libm::sqrt(r_eff));
+            let approx = x * x;
+            assert!((d / approx - 1.0).abs() < 1e-3, "{rj:?}: {d} vs {approx}");
+            assert!(sjkr_hertz_tension(k, y, r, rj, d).abs() < 1e-9);
+        }
+        assert_eq!(sjkr_hertz_rest_overlap(0.0, y, r, None), 0.0);
     }
 }

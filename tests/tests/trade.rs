@@ -15,10 +15,28 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
             discharges: false,
             parallel: Some(1),
             quiet: true,
+            model_steps: 500,
             ..TradeOptions::default()
         },
     )
     .expect("study runs");
+    // Each contact model's cost on one pile: Hertz's ratio to itself is 1, every rate
+    // positive and finite, every pile has contacts, and the table names each model.
+    let names: Vec<_> = t.models.iter().map(|m| m.name).collect();
+    assert_eq!(names, ["hertz", "hooke", "hertz_cdt", "hertz_sjkr"]);
+    assert_eq!(t.models[0].time_ratio, 1.0);
+    for m in &t.models {
+        assert!(m.rate.is_finite() && m.rate > 0.0, "{m:?}");
+        assert!(m.time_ratio.is_finite() && m.time_ratio > 0.0, "{m:?}");
+        assert!(m.contacts > 100, "{m:?}");
+    }
+    let md = t.markdown();
+    assert!(md.contains("What each contact model costs"), "{md}");
+    assert!(
+        md.contains("| hertz_sjkr | Hertz–Mindlin + SJKR cohesion"),
+        "{md}"
+    );
+    assert_eq!(t.models_csv().lines().count(), 5);
     // k = 10 exceeds 0.2 t_Rayleigh at 3e7 Pa: refused, and dt_max measured instead.
     let refused: Vec<_> = t.points.iter().filter(|p| p.refused.is_some()).collect();
     assert_eq!(refused.len(), 1, "{:?}", t.points);

@@ -62,6 +62,7 @@ pub fn trade(a: &TradeArgs) -> Result<(), CommandError> {
         youngs: a.youngs.clone(),
         divisors: a.divisors.clone(),
         discharges: !a.no_discharges,
+        model_steps: crate::trade::MODEL_STEPS,
         duration: a.duration,
         seeds: a.seeds,
         parallel: a.parallel,

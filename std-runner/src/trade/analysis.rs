@@ -157,6 +157,7 @@ mod tests {
         // Softer Y listed first (`--youngs 3e7,3e9`): the reference is still 3e9.
         let t = Trade {
             points: vec![point(3e7, 0.0835, 0.0014), point(3e9, 0.0866, 0.0017)],
+            models: Vec::new(),
         };
         let d = t.pooled_q_deviation();
         assert_eq!(d.len(), 2);

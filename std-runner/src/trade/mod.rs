@@ -26,6 +26,7 @@
 //! never redone.
 
 pub mod analysis;
+pub mod models;
 pub mod output;
 
 use crate::run::{Run, Summary};
@@ -54,6 +55,8 @@ pub const ENERGY_TIME: f64 = 0.05;
 pub const DURATION: f64 = 2.0;
 /// The start of the discharge that Q leaves out, s.
 pub const SKIP_INITIAL: f64 = 0.3;
+/// Timed steps of each contact model's cost ([`models`]), best of three rounds.
+pub const MODEL_STEPS: u64 = 2_000;
 
 /// What to measure.
 #[derive(Clone, Debug)]
@@ -64,6 +67,9 @@ pub struct TradeOptions<'a> {
     pub divisors: Vec<f64>,
     /// Run the discharges (the expensive part).
     pub discharges: bool,
+    /// Measure what each contact model costs ([`models`]), over this many timed steps
+    /// (0: not measured).
+    pub model_steps: u64,
     /// Discharge after the opening, s (> [`SKIP_INITIAL`]).
     pub duration: f64,
     /// Discharges per point, seeds 1..=seeds.
@@ -82,6 +88,7 @@ impl Default for TradeOptions<'_> {
             youngs: YOUNGS.to_vec(),
             divisors: DIVISORS.to_vec(),
             discharges: true,
+            model_steps: MODEL_STEPS,
             duration: DURATION,
             seeds: 1,
             parallel: None,
@@ -183,6 +190,8 @@ impl TradePoint {
 pub struct Trade {
     /// Every point, by Y (stiffest first) then dt (largest first).
     pub points: Vec<TradePoint>,
+    /// What each contact model costs (empty when not measured).
+    pub models: Vec<models::ModelCost>,
 }
 
 /// The discharge scene of a point: `seed` and `duration` (s after the opening).
@@ -357,10 +366,23 @@ pub fn run_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
             }
         }
     }
-    Ok(Trade { points: pts })
+    let models = if opts.model_steps > 0 {
+        models::model_costs(opts.model_steps, 3).map_err(|source| SweepError::Check {
+            check: "model costs",
+            youngs: models::YOUNGS,
+            source,
+        })?
+    } else {
+        Vec::new()
+    };
+    Ok(Trade {
+        points: pts,
+        models,
+    })
 }
 
-/// Run the study and write `results.csv`, `trade.md` and `trade.png` into `out`.
+/// Run the study and write `results.csv`, `trade.md`, `trade.png` and `models.csv` into
+/// `out`.
 pub fn write_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError> {
     crate::io::create_dir_all(out)?;
     let t = run_trade(out, opts)?;
@@ -368,6 +390,10 @@ pub fn write_trade(out: &Path, opts: &TradeOptions) -> Result<Trade, SweepError>
     let named = |e: crate::io::IoError| crate::io::at(out)(e.source);
     crate::io::write_atomically(&out.join("results.csv"), t.csv().as_bytes()).map_err(named)?;
     crate::io::write_atomically(&out.join("trade.md"), t.markdown().as_bytes()).map_err(named)?;
+    if !t.models.is_empty() {
+        crate::io::write_atomically(&out.join("models.csv"), t.models_csv().as_bytes())
+            .map_err(named)?;
+    }
     if opts.discharges {
         t.plot(&out.join("trade.png"))?;
     }

@@ -58,7 +58,21 @@ impl Trade {
         s
     }
 
-    /// The Markdown tables: every point, then the Pareto front.
+    /// `models.csv`: one row per contact model ([`super::models`]).
+    pub fn models_csv(&self) -> String {
+        let mut out = String::from("model,law,particle_steps_per_s,time_vs_hertz,contacts\n");
+        for m in &self.models {
+            let _ = writeln!(
+                out,
+                "{},\"{}\",{:.4e},{:.4},{}",
+                m.name, m.law, m.rate, m.time_ratio, m.contacts
+            );
+        }
+        out
+    }
+
+    /// The Markdown tables: every point, then the Pareto front, then what each contact
+    /// model costs.
     pub fn markdown(&self) -> String {
         let mut md = String::new();
         let pct = |x: Option<f64>| x.map_or("–".into(), |v| format!("{:.2} %", 100.0 * v));
@@ -155,6 +169,21 @@ impl Trade {
                     p.dt,
                     p.wall_s().unwrap_or(f64::NAN),
                     100.0 * self.worst_error(p).unwrap_or(f64::NAN)
+                );
+            }
+        }
+        if !self.models.is_empty() {
+            let _ = writeln!(
+                md,
+                "\nWhat each contact model costs: {} of the paper's spheres poured into a 6 cm box (Y = {:.0e} Pa, e_n = 0.9, μ = 0.5), the same steps under each law, best of three rounds taken in turn (wall clock: noisy on a shared machine):\n\n| model | law | particle-steps/s | time / Hertz's | contacts |\n|---|---|---|---|---|",
+                super::models::SPHERES,
+                super::models::YOUNGS
+            );
+            for m in &self.models {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {:.3e} | {:.2} | {} |",
+                    m.name, m.law, m.rate, m.time_ratio, m.contacts
                 );
             }
         }

@@ -74,6 +74,8 @@ impl Setup {
             contact: ContactModel::Mixed {
                 restitution: vec![0.9],
                 friction: vec![0.5],
+                rolling_friction: vec![],
+                cohesion: vec![],
             },
             law: silodem_core::ContactLaw::default(),
             walls: vec![

@@ -194,10 +194,25 @@ pub fn config_fingerprint(c: &Config) -> u64 {
         ContactModel::Mixed {
             restitution,
             friction,
+            rolling_friction,
+            cohesion,
         } => {
             h.word(2);
             for x in restitution.iter().chain(friction.iter()) {
                 h.f64(*x);
+            }
+            // The slots' tables, only where given (so a mixed scene without them keeps
+            // its fingerprint).
+            for (tag, table) in [
+                (0x726f_6c6c_7461_6200, rolling_friction),
+                (0x636f_6874_6162_0000, cohesion),
+            ] {
+                if !table.is_empty() {
+                    h.word(tag);
+                    for x in table {
+                        h.f64(*x);
+                    }
+                }
             }
         }
     }

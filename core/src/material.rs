@@ -39,12 +39,19 @@ pub enum ContactModel {
         friction: f64,
     },
     /// Per-material (E, ν) mixed per pair; e_n and μ as symmetric n×n row-major tables
-    /// over the material indices.
+    /// over the material indices, and optionally the rolling slot's μ_r and the cohesion
+    /// slot's k_c as such tables too.
     Mixed {
         /// e_n[a·n + b], each in (0, 1].
         restitution: Vec<f64>,
         /// μ[a·n + b], each ≥ 0.
         friction: Vec<f64>,
+        /// μ_r[a·n + b] of the rolling slot, each in [0, 1]; empty: the slot's one value
+        /// for every pair.
+        rolling_friction: Vec<f64>,
+        /// k_c[a·n + b] of the cohesion slot, J/m³, each finite ≥ 0; empty: the slot's one
+        /// value for every pair.
+        cohesion: Vec<f64>,
     },
 }
 
@@ -157,15 +164,27 @@ impl ContactModel {
             ContactModel::Mixed {
                 restitution,
                 friction,
+                rolling_friction,
+                cohesion,
             } => {
                 let n = materials.len();
                 let (ma, mb) = (&materials[a], &materials[b]);
-                PairLaw::new(
+                let pair = PairLaw::new(
                     effective_youngs(ma, mb),
                     effective_shear(ma, mb),
                     restitution[a * n + b],
                     friction[a * n + b],
                 )
+                .under(law);
+                // The slots' tables, where given, replace their one value pair by pair.
+                return PairLaw {
+                    rolling_friction: rolling_friction
+                        .get(a * n + b)
+                        .copied()
+                        .unwrap_or(pair.rolling_friction),
+                    cohesion: cohesion.get(a * n + b).copied().unwrap_or(pair.cohesion),
+                    ..pair
+                };
             }
         };
         pair.under(law)

@@ -286,8 +286,41 @@ impl Plan {
             ContactModel::Mixed {
                 restitution,
                 friction,
+                rolling_friction,
+                cohesion,
             } => {
-                for (name, table) in [("restitution", restitution), ("friction", friction)] {
+                // A slot's table needs its slot: the table gives the slot's value per pair.
+                for (name, table, slot) in [
+                    (
+                        "contact.rolling.friction",
+                        rolling_friction,
+                        c.law.rolling != crate::contact::RollingModel::None,
+                    ),
+                    (
+                        "contact.cohesion.energy_density",
+                        cohesion,
+                        c.law.cohesion != crate::contact::CohesionModel::None,
+                    ),
+                ] {
+                    if !table.is_empty() && !slot {
+                        return Err(ConfigError::new(
+                            name,
+                            "a table",
+                            "absent without its model (a table gives the model's value per material pair)",
+                        ));
+                    }
+                }
+                // e_n and μ always; the slots' tables where given.
+                let tables = [
+                    ("restitution", restitution, true),
+                    ("friction", friction, true),
+                    ("rolling.friction", rolling_friction, false),
+                    ("cohesion.energy_density", cohesion, false),
+                ];
+                for (name, table, required) in tables {
+                    if table.is_empty() && !required {
+                        continue;
+                    }
                     if table.len() != n * n {
                         return Err(ConfigError::new(
                             format!("contact.{name}"),
@@ -315,6 +348,24 @@ impl Plan {
                 }
                 for (k, mu) in friction.iter().enumerate() {
                     friction_ok(&format!("contact.friction[{}][{}]", k / n, k % n), *mu)?;
+                }
+                for (k, &mu_r) in rolling_friction.iter().enumerate() {
+                    if !(mu_r.is_finite() && (0.0..=1.0).contains(&mu_r)) {
+                        return Err(ConfigError::new(
+                            format!("contact.rolling.friction[{}][{}]", k / n, k % n),
+                            mu_r,
+                            "0 <= μ_r <= 1",
+                        ));
+                    }
+                }
+                for (k, &k_c) in cohesion.iter().enumerate() {
+                    if !(k_c.is_finite() && k_c >= 0.0) {
+                        return Err(ConfigError::new(
+                            format!("contact.cohesion.energy_density[{}][{}]", k / n, k % n),
+                            format!("{k_c:e} J/m³"),
+                            "a finite k_c >= 0 J/m³",
+                        ));
+                    }
                 }
             }
         }
@@ -387,7 +438,11 @@ impl Plan {
             .iter()
             .chain(wall_laws.iter())
             .any(|l| l.friction > 0.0);
-        let rolling = c.law.rolling_friction() > 0.0;
+        // What the slots compute: some pair or wall with μ_r > 0, or k_c > 0 (from the
+        // laws, which the slots' tables may give per pair).
+        let all_laws = || laws.iter().chain(wall_laws.iter());
+        let rolling = all_laws().any(|l| l.rolling_friction > 0.0);
+        let cohesion = all_laws().any(|l| l.cohesion > 0.0);
         let models = Models {
             tangential,
             rotation: tangential || rolling,
@@ -403,7 +458,7 @@ impl Plan {
             wall_removal: c.walls.iter().any(|w| w.removal.is_some()),
             linear: c.law.linear(),
             rolling,
-            cohesion: c.law.cohesion_energy_density() > 0.0,
+            cohesion,
         };
 
         // Time scales for the worst case among the materials present.

@@ -137,6 +137,117 @@ fn a_bed_that_cohesion_holds_over_the_orifice_is_a_clog() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The tiny silo with two materials, its spheres glass (0) and its walls steel (1), mixed,
+/// with `slots` (the rolling and cohesion tables) in `[contact]`.
+fn two_materials(dir: &std::path::Path, slots: &str) -> std::path::PathBuf {
+    common::tiny_scene(
+        dir,
+        &[
+            ("duration = 2.0", "duration = 0.4"),
+            (
+                "[contact]\nmodel = \"effective\"\nyoungs_modulus = 3e6\nshear_modulus = 1e5\nrestitution = 0.9\nfriction = 0.5\n",
+                &format!(
+                    "[[materials]]\nname = \"steel\"\ndensity = 7800.0\nyoungs_modulus = 3e6\npoisson_ratio = 0.3\n\n\
+                     [contact]\nmodel = \"mixed\"\nrestitution = [[0.9, 0.8], [0.8, 0.9]]\n\
+                     friction = [[0.5, 0.4], [0.4, 0.5]]\n{slots}\n"
+                ),
+            ),
+            ("orifice_diameter = 0.0348", "orifice_diameter = 0.0348\nwall_material = 1"),
+        ],
+    )
+}
+
+#[test]
+fn per_material_pair_tables_give_each_pair_and_wall_its_own_values() {
+    let dir = common::scratch("laws", "tables");
+    let scene = two_materials(
+        &dir,
+        "rolling = { model = \"cdt\", friction = [[0.3, 0.1], [0.1, 0.0]] }\n\
+         cohesion = { model = \"sjkr\", energy_density = [[4e4, 1e4], [1e4, 0.0]] }",
+    );
+    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
+    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    assert!(plan.models.rolling && plan.models.cohesion);
+    // Sphere–sphere (glass–glass) takes [0][0]; sphere–wall (glass–steel) [0][1].
+    let n = plan.material_count();
+    assert_eq!(n, 2);
+    let pair = plan.laws[0];
+    assert_eq!((pair.rolling_friction, pair.cohesion), (0.3, 4e4));
+    for w in 0..plan.config.walls.len() {
+        let wall = plan.wall_laws[w * n];
+        assert_eq!(
+            (wall.rolling_friction, wall.cohesion),
+            (0.1, 1e4),
+            "wall {w}"
+        );
+    }
+    let described = silodem::run::describe_plan(&parsed, &plan);
+    assert!(
+        described.contains("μ_r = per material pair [0.3, 0.1], [0.1, 0.0]"),
+        "{described}"
+    );
+    assert!(
+        described.contains("k_c = per material pair [40000.0, 10000.0], [10000.0, 0.0] J/m³"),
+        "{described}"
+    );
+    // It discharges, with the serial bits in 2 domains and after a resume.
+    let whole = advance(start(&scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2], whole.steps - 2_000);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pair_tables_that_cannot_be_are_refused_with_field_value_range_and_line() {
+    let dir = common::scratch("laws", "tables-refused");
+    for (slots, at, wants) in [
+        (
+            "rolling = { model = \"cdt\", friction = [[0.3, 0.1], [0.2, 0.0]] }",
+            "rolling =",
+            &[
+                "contact.rolling.friction[0][1] = 0.1",
+                "equal to contact.rolling.friction[1][0] = 0.2",
+            ][..],
+        ),
+        (
+            "cohesion = { model = \"sjkr\", energy_density = [[4e4]] }",
+            "cohesion =",
+            &[
+                "contact.cohesion.energy_density = a 1-row table",
+                "a 2×2 table (one row and column per material)",
+            ][..],
+        ),
+        (
+            "rolling = { model = \"cdt\", friction = [[0.3, 1.5], [1.5, 0.0]] }",
+            "rolling =",
+            &["contact.rolling.friction[0][1] = 1.5", "0 <= μ_r <= 1"][..],
+        ),
+        (
+            "cohesion = { model = \"sjkr\", energy_density = [[4e4, -1.0], [-1.0, 0.0]] }",
+            "cohesion =",
+            &[
+                "contact.cohesion.energy_density[0][1] = -1e0 J/m³",
+                "a finite k_c >= 0 J/m³",
+            ][..],
+        ),
+    ] {
+        let scene = two_materials(&dir, slots);
+        refused_at(&scene, &dir, at, wants);
+    }
+    // Under the effective model there are no materials to index.
+    let scene = tiny_under(&dir, "rolling = { model = \"cdt\", friction = [[0.3]] }");
+    refused_at(
+        &scene,
+        &dir,
+        "rolling =",
+        &[
+            "contact.rolling.friction = a table",
+            "one value under contact.model = \"effective\"",
+        ],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
     let dir = common::scratch("laws", "refused");

@@ -180,8 +180,8 @@ fn full_mixed() -> String {
     format!(
         "{}[contact]\nmodel = \"mixed\"\nrestitution = [[0.9]]\nfriction = [[0.5]]\n\
          normal = {{ model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.5 }}\n\
-         rolling = {{ model = \"cdt\", friction = 0.2 }}\n\
-         cohesion = {{ model = \"sjkr\", energy_density = 2e4 }}\n\n{}",
+         rolling = {{ model = \"cdt\", friction = [[0.2]] }}\n\
+         cohesion = {{ model = \"sjkr\", energy_density = [[2e4]] }}\n\n{}",
         &FULL_EFFECTIVE[..start],
         &FULL_EFFECTIVE[end..]
     )

@@ -65,6 +65,8 @@ fn box_config(wall_friction: f64) -> Config {
         contact: ContactModel::Mixed {
             restitution: vec![0.3; 4],
             friction: vec![0.5, wall_friction, wall_friction, wall_friction],
+            rolling_friction: vec![],
+            cohesion: vec![],
         },
         law: silodem_core::ContactLaw::default(),
         walls: vec![

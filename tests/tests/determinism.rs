@@ -133,6 +133,8 @@ fn two_material_silo(particles: &[ParticleInit]) -> World {
     c.contact = ContactModel::Mixed {
         restitution: vec![0.9, 0.8, 0.8, 0.7],
         friction: vec![0.5, 0.4, 0.4, 0.3],
+        rolling_friction: vec![],
+        cohesion: vec![],
     };
     let mixed: Vec<ParticleInit> = particles
         .iter()

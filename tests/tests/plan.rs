@@ -166,6 +166,8 @@ fn glass_and_steel(dt: f64) -> silodem_core::Config {
     c.contact = ContactModel::Mixed {
         restitution: vec![0.9, 0.8, 0.8, 0.7],
         friction: vec![0.5, 0.4, 0.4, 0.3],
+        rolling_friction: vec![],
+        cohesion: vec![],
     };
     c
 }
@@ -181,6 +183,8 @@ fn mixed_materials_follow_liggghts_mixing() {
     c.contact = ContactModel::Mixed {
         restitution: vec![0.9, 0.8, 0.7, 0.7],
         friction: vec![0.5, 0.4, 0.4, 0.3],
+        rolling_friction: vec![],
+        cohesion: vec![],
     };
     let msg = err(c, &one());
     assert!(msg.contains("contact.restitution[0][1]"), "{msg}");

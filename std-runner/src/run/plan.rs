@@ -106,6 +106,23 @@ fn describe_scene(s: &mut String, scene: &Scene, n: usize, plan: &Plan) {
 /// What is modelled (`modelled:`).
 fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
     let m = plan.models;
+    // A slot's value: its one value, or its table per material pair where the scene gives one.
+    let (rolling_table, cohesion_table) = match &plan.config.contact {
+        silodem_core::ContactModel::Mixed {
+            rolling_friction,
+            cohesion,
+            ..
+        } => (rolling_friction.as_slice(), cohesion.as_slice()),
+        _ => (&[][..], &[][..]),
+    };
+    let per_pair = |table: &[f64]| {
+        let n = plan.config.materials.len();
+        let rows: Vec<String> = table
+            .chunks(n.max(1))
+            .map(|row| format!("{row:?}"))
+            .collect();
+        format!("per material pair {}", rows.join(", "))
+    };
     let yes = |b: bool| if b { "yes" } else { "no" };
     s.push_str("modelled:\n");
     s.push_str(&format!(
@@ -125,7 +142,8 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         match plan.config.law.rolling {
             silodem_core::RollingModel::None => "no".to_string(),
             silodem_core::RollingModel::Cdt { friction } => format!(
-                "constant directional torque (CDT), μ_r = {friction}: a couple μ_r F_el R_e per contact, no history{}",
+                "constant directional torque (CDT), μ_r = {}: a couple μ_r F_el R_e per contact, no history{}",
+                if rolling_table.is_empty() { friction.to_string() } else { per_pair(rolling_table) },
                 if m.rolling { "" } else { " (μ_r = 0: not computed)" }
             ),
         }
@@ -135,7 +153,8 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
         match plan.config.law.cohesion {
             silodem_core::CohesionModel::None => "no".to_string(),
             silodem_core::CohesionModel::Sjkr { energy_density } => format!(
-                "simplified JKR (SJKR), k_c = {energy_density:e} J/m³: an attraction k_c A over each contact's area A, no history{}",
+                "simplified JKR (SJKR), k_c = {} J/m³: an attraction k_c A over each contact's area A, no history{}",
+                if cohesion_table.is_empty() { format!("{energy_density:e}") } else { per_pair(cohesion_table) },
                 if m.cohesion { "" } else { " (k_c = 0: not computed)" }
             ),
         }

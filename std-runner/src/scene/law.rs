@@ -77,6 +77,36 @@ impl NormalSpec {
     }
 }
 
+/// A slot's parameter: one value for every pair and wall, or, under `contact.model =
+/// "mixed"`, a symmetric table over the materials (walls taking their material's row).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PairValue {
+    /// Every pair.
+    One(f64),
+    /// Row a, column b: the pair of materials a and b.
+    Table(Vec<Vec<f64>>),
+}
+
+impl PairValue {
+    /// The one value (0 for a table, whose entries the kernel takes per pair) and the
+    /// table flattened row by row (empty for one value).
+    fn split(&self) -> (f64, Vec<f64>) {
+        match self {
+            PairValue::One(v) => (*v, Vec::new()),
+            PairValue::Table(t) => (0.0, t.iter().flatten().copied().collect()),
+        }
+    }
+
+    /// The table, if this is one.
+    pub fn table(&self) -> Option<&Vec<Vec<f64>>> {
+        match self {
+            PairValue::One(_) => None,
+            PairValue::Table(t) => Some(t),
+        }
+    }
+}
+
 /// The rolling resistance's kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -95,9 +125,9 @@ pub struct RollingSpec {
     /// `"none"` (the default) or `"cdt"`.
     #[serde(default)]
     pub model: RollingKind,
-    /// μ_r of the couple (required for cdt).
+    /// μ_r of the couple (required for cdt): one value, or a table per material pair.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub friction: Option<f64>,
+    pub friction: Option<PairValue>,
 }
 
 impl RollingSpec {
@@ -107,15 +137,19 @@ impl RollingSpec {
     }
 
     /// The kernel's rolling slot, or an error naming `contact.rolling.…`.
-    fn model(&self) -> Result<RollingModel, ConfigError> {
-        match (self.model, self.friction) {
-            (RollingKind::None, None) => Ok(RollingModel::None),
+    /// With the slot, its per-pair table (flattened; empty for one value).
+    fn model(&self) -> Result<(RollingModel, Vec<f64>), ConfigError> {
+        match (self.model, &self.friction) {
+            (RollingKind::None, None) => Ok((RollingModel::None, Vec::new())),
             (RollingKind::None, Some(_)) => Err(ConfigError::new(
                 "contact.rolling.friction",
                 "set",
                 "absent for model = \"none\"",
             )),
-            (RollingKind::Cdt, Some(friction)) => Ok(RollingModel::Cdt { friction }),
+            (RollingKind::Cdt, Some(value)) => {
+                let (friction, table) = value.split();
+                Ok((RollingModel::Cdt { friction }, table))
+            }
             (RollingKind::Cdt, None) => Err(ConfigError::new(
                 "contact.rolling.friction",
                 "absent",
@@ -143,9 +177,10 @@ pub struct CohesionSpec {
     /// `"none"` (the default) or `"sjkr"`.
     #[serde(default)]
     pub model: CohesionKind,
-    /// k_c, the cohesion energy density, J/m³ (required for sjkr).
+    /// k_c, the cohesion energy density, J/m³ (required for sjkr): one value, or a table
+    /// per material pair.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub energy_density: Option<f64>,
+    pub energy_density: Option<PairValue>,
 }
 
 impl CohesionSpec {
@@ -155,16 +190,18 @@ impl CohesionSpec {
     }
 
     /// The kernel's cohesion slot, or an error naming `contact.cohesion.…`.
-    fn model(&self) -> Result<CohesionModel, ConfigError> {
-        match (self.model, self.energy_density) {
-            (CohesionKind::None, None) => Ok(CohesionModel::None),
+    /// With the slot, its per-pair table (flattened; empty for one value).
+    fn model(&self) -> Result<(CohesionModel, Vec<f64>), ConfigError> {
+        match (self.model, &self.energy_density) {
+            (CohesionKind::None, None) => Ok((CohesionModel::None, Vec::new())),
             (CohesionKind::None, Some(_)) => Err(ConfigError::new(
                 "contact.cohesion.energy_density",
                 "set",
                 "absent for model = \"none\"",
             )),
-            (CohesionKind::Sjkr, Some(energy_density)) => {
-                Ok(CohesionModel::Sjkr { energy_density })
+            (CohesionKind::Sjkr, Some(value)) => {
+                let (energy_density, table) = value.split();
+                Ok((CohesionModel::Sjkr { energy_density }, table))
             }
             (CohesionKind::Sjkr, None) => Err(ConfigError::new(
                 "contact.cohesion.energy_density",
@@ -175,18 +212,37 @@ impl CohesionSpec {
     }
 }
 
+/// The slots' per-material-pair tables, flattened row by row (empty where a slot has one
+/// value for every pair).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SlotTables {
+    /// μ_r per pair.
+    pub rolling_friction: Vec<f64>,
+    /// k_c per pair, J/m³.
+    pub cohesion: Vec<f64>,
+}
+
 /// The kernel's contact description from the scene's slot tables, validated (errors name
-/// the field under `contact.`).
+/// the field under `contact.`), and the slots' per-pair tables (their shape and entries
+/// are the plan's to check).
 pub fn contact_law(
     normal: &NormalSpec,
     rolling: &RollingSpec,
     cohesion: &CohesionSpec,
-) -> Result<ContactLaw, ConfigError> {
+) -> Result<(ContactLaw, SlotTables), ConfigError> {
+    let (rolling, rolling_friction) = rolling.model()?;
+    let (cohesion, cohesion_table) = cohesion.model()?;
     let law = ContactLaw {
         normal: normal.model()?,
-        rolling: rolling.model()?,
-        cohesion: cohesion.model()?,
+        rolling,
+        cohesion,
     };
     law.validate()?;
-    Ok(law)
+    Ok((
+        law,
+        SlotTables {
+            rolling_friction,
+            cohesion: cohesion_table,
+        },
+    ))
 }

@@ -187,6 +187,50 @@ impl ContactSpec {
     /// The kernel's contact description from `contact.normal`, `contact.rolling` and
     /// `contact.cohesion`, whichever the model.
     pub fn law(&self) -> Result<silodem_core::ContactLaw, ConfigError> {
+        self.law_and_tables().map(|(law, _)| law)
+    }
+
+    /// The slots' own tables (`contact.rolling.friction`, `contact.cohesion.energy_density`)
+    /// where a table is given.
+    fn slot_tables(&self) -> [(&'static str, Option<&Vec<Vec<f64>>>); 2] {
+        let (rolling, cohesion) = match self {
+            ContactSpec::Effective {
+                rolling, cohesion, ..
+            }
+            | ContactSpec::Mixed {
+                rolling, cohesion, ..
+            } => (rolling, cohesion),
+        };
+        [
+            (
+                "rolling.friction",
+                rolling.friction.as_ref().and_then(law::PairValue::table),
+            ),
+            (
+                "cohesion.energy_density",
+                cohesion
+                    .energy_density
+                    .as_ref()
+                    .and_then(law::PairValue::table),
+            ),
+        ]
+    }
+
+    /// [`ContactSpec::law`] and the slots' per-material-pair tables; a table is refused
+    /// under `model = "effective"` (its one set of constants has no materials to index).
+    pub fn law_and_tables(
+        &self,
+    ) -> Result<(silodem_core::ContactLaw, law::SlotTables), ConfigError> {
+        if let ContactSpec::Effective { .. } = self {
+            for (name, table) in self.slot_tables() {
+                check(
+                    table.is_none(),
+                    &format!("contact.{name}"),
+                    "a table",
+                    "one value under contact.model = \"effective\" (tables per material pair need \"mixed\")",
+                )?;
+            }
+        }
         match self {
             ContactSpec::Effective {
                 normal,
@@ -201,6 +245,22 @@ impl ContactSpec {
                 ..
             } => law::contact_law(normal, rolling, cohesion),
         }
+    }
+
+    /// The slots' tables, each n×n for `n` materials (the plan checks their entries and
+    /// symmetry).
+    fn check_slot_tables(&self, n: usize) -> Result<(), ConfigError> {
+        for (name, table) in self.slot_tables() {
+            if let Some(t) = table {
+                check(
+                    t.len() == n && t.iter().all(|row| row.len() == n),
+                    &format!("contact.{name}"),
+                    format!("a {}-row table", t.len()),
+                    &format!("a {n}×{n} table (one row and column per material)"),
+                )?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -1457,9 +1517,13 @@ impl Scene {
                         &format!("a {n}×{n} table (one row and column per material)"),
                     )?;
                 }
+                self.contact.check_slot_tables(n)?;
+                let tables = self.contact.law_and_tables()?.1;
                 ContactModel::Mixed {
                     restitution: restitution.iter().flatten().copied().collect(),
                     friction: friction.iter().flatten().copied().collect(),
+                    rolling_friction: tables.rolling_friction,
+                    cohesion: tables.cohesion,
                 }
             }
         };

@@ -3,11 +3,12 @@
 //! E = 3e9 Pa, ν = 0.3, e_n = 0.9, μ = 0.5, dt = 1e-6 s; run WARMUP steps, then time
 //! STEPS steps; one run per mode given (fixed: the deterministic accumulation, float:
 //! plain f64 sums; `fixed:W` or `float:W` evaluate at most W pair contacts at once, 1, 2
-//! or 4, instead of the widest the processor has). Nothing is removed: particles below
-//! the orifice keep falling.
+//! or 4, instead of the widest the processor has); `law:NAME` first puts every run under
+//! that contact law (`hertz`, `cdt`, `sjkr`: `peer::law_named`). Nothing is removed:
+//! particles below the orifice keep falling.
 //! Prints wall time and this thread's CPU time (`/proc/thread-self/schedstat`) of the
 //! timed steps, candidate pairs, pair contacts and wall contacts at the end.
-//! `cargo run --release -p silodem-benches --example peer_speed -- BED.data R_C STEPS WARMUP [fixed[:W]] [float[:W]]`
+//! `cargo run --release -p silodem-benches --example peer_speed -- BED.data R_C STEPS WARMUP [law:NAME] [fixed[:W]] [float[:W]]`
 
 use silodem_benches::peer;
 use silodem_core::Accumulation;
@@ -24,10 +25,19 @@ fn main() {
     let rc: f64 = args[2].parse().expect("R_C");
     let steps: u64 = args[3].parse().expect("STEPS");
     let warmup: u64 = args[4].parse().expect("WARMUP");
-    let modes: Vec<&str> = if args.len() > 5 {
-        args[5..].iter().map(|s| s.as_str()).collect()
-    } else {
+    let mut rest: Vec<&str> = args[5..].iter().map(|s| s.as_str()).collect();
+    let law = match rest.first().and_then(|s| s.strip_prefix("law:")) {
+        Some(name) => {
+            let law = peer::law_named(name).expect("law:NAME with NAME hertz, cdt or sjkr");
+            rest.remove(0);
+            law
+        }
+        None => silodem_core::ContactLaw::default(),
+    };
+    let modes: Vec<&str> = if rest.is_empty() {
         vec!["fixed", "float"]
+    } else {
+        rest
     };
     for name in modes {
         let (mode_name, width) = match name.split_once(':') {
@@ -39,7 +49,11 @@ fn main() {
             "float" => Accumulation::Float,
             other => panic!("unknown mode {other} (fixed or float, optionally :W)"),
         };
-        let mut w = peer::Setup::timed(rc, mode).world(&bed, 2.8);
+        let setup = peer::Setup {
+            law,
+            ..peer::Setup::timed(rc, mode)
+        };
+        let mut w = setup.world(&bed, 2.8);
         let lanes = w.pair_law_lanes(width.unwrap_or(usize::MAX));
         w.run(warmup).expect("warm-up");
         let b0 = w.neighbour_builds();

@@ -10,11 +10,15 @@
 # Usage (from the repository root):
 #   benches/peer/compare.sh [--steps N] [--warmup N] [--rounds N] [--scenes paper,small]
 #                           [--core C] [--rebuild-beds] [--baseline PEER_SPEED]
+#                           [--law hertz|cdt|sjkr]
 # Defaults: 2000 timed steps after 200 warm-up steps, 3 rounds, both scenes, core 0.
 # Scenes: paper = 30 144 spheres in R_c = 9.5 cm, small = 3 000 spheres in R_c = 4 cm.
 # --baseline: the peer_speed binary of another build (e.g. an older commit's
 # target/release/examples/peer_speed), run in every round right after this one (fixed
 # sums, row silodem-base-fixed), so a kernel change is measured against both in one sitting.
+# --law: both codes under Hertz-Mindlin (default) or with CDT rolling resistance (mu_r = 0.1)
+# or SJKR cohesion (k_c = 1e5 J/m3) added, on the same (Hertz-settled) beds; not with
+# --baseline, whose build may not know the law.
 # The beds are cached under target/peer-beds/ (made when absent: minutes for the paper's).
 #
 # Wall time is LIGGGHTS's "Loop time" and silodem's clock around its timed steps; CPU time
@@ -28,6 +32,7 @@ scenes=paper,small
 core=0
 rebuild=
 baseline=
+law=hertz
 while [ $# -gt 0 ]; do
     case "$1" in
         --steps) steps=$2; shift 2 ;;
@@ -37,10 +42,13 @@ while [ $# -gt 0 ]; do
         --core) core=$2; shift 2 ;;
         --rebuild-beds) rebuild=1; shift ;;
         --baseline) baseline=$(realpath "$2"); shift 2 ;;
+        --law) law=$2; shift 2 ;;
         *) sed -n '2,/^set -e/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 2 ;;
     esac
 done
 command -v liggghts >/dev/null || { echo "install LIGGGHTS first: apt-get install -y liggghts"; exit 1; }
+case $law in hertz) law_n=0 ;; cdt) law_n=1 ;; sjkr) law_n=2 ;; *) echo "--law: $law is not hertz, cdt or sjkr"; exit 2 ;; esac
+[ "$law" != hertz ] && [ -n "$baseline" ] && { echo "--law $law: not with --baseline"; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
 target=${CARGO_TARGET_DIR:-target}
 beds=$target/peer-beds
@@ -109,7 +117,7 @@ for round in $(seq 1 "$rounds"); do
         cp "$work/annulus-$s.stl" "$run/annulus.stl"
         bedabs=$(realpath "$beds/$s.data")
         (cd "$run" && "${pin[@]}" liggghts -var BED "$bedabs" -var RC "$rc" \
-            -var STEPS "$steps" -var WARMUP "$warmup" -in silo.liggghts > log.txt 2>&1) \
+            -var STEPS "$steps" -var WARMUP "$warmup" -var LAW "$law_n" -in silo.liggghts > log.txt 2>&1) \
             || { tail -20 "$run/log.txt"; exit 1; }
         [ -n "${KEEP_LOG:-}" ] && cp "$run/log.txt" "$KEEP_LOG.$s.$round"
         awk -v s="$s" -v steps="$steps" '
@@ -122,7 +130,7 @@ for round in $(seq 1 "$rounds"); do
                 printf "%s LIGGGHTS %d %.6f %.6f %d %d %d\n", s, n, wall, (c1 - c0) * 1e-9, pairs, cs / 2, builds
             }' "$run/log.txt" >> "$results"
         echo "round $round $s LIGGGHTS: $(tail -n 1 "$results" | cut -d' ' -f3-)"
-        "${pin[@]}" "$bin/peer_speed" "$beds/$s.data" "$rc" "$steps" "$warmup" fixed float > "$run/silodem.txt"
+        "${pin[@]}" "$bin/peer_speed" "$beds/$s.data" "$rc" "$steps" "$warmup" "law:$law" fixed float > "$run/silodem.txt"
         awk -v s="$s" '{
             for (i = 1; i <= NF; i++) v[$i] = $(i + 2)
             printf "%s silodem-%s %d %s %s %d %d %d\n", s, substr($2, 1, length($2) - 1), v["N"], v["time"], v["cpu"], v["pairs"], v["contacts"], v["builds"]

@@ -46,6 +46,29 @@ pub struct Setup {
     pub frequency: f64,
     /// Force accumulation.
     pub mode: Accumulation,
+    /// The contact law's slots ([`law_named`]).
+    pub law: silodem_core::ContactLaw,
+}
+
+/// The contact laws the peer script can compare (`compare.sh --law`), with the values its
+/// LIGGGHTS input uses: `hertz` (the seed's), `cdt` (rolling resistance μ_r = 0.1, LIGGGHTS
+/// `rolling_friction cdt`) and `sjkr` (cohesion k_c = 1e5 J/m³, `cohesion sjkr`).
+pub fn law_named(name: &str) -> Option<silodem_core::ContactLaw> {
+    let base = silodem_core::ContactLaw::default();
+    match name {
+        "hertz" => Some(base),
+        "cdt" => Some(silodem_core::ContactLaw {
+            rolling: silodem_core::RollingModel::Cdt { friction: 0.1 },
+            ..base
+        }),
+        "sjkr" => Some(silodem_core::ContactLaw {
+            cohesion: silodem_core::CohesionModel::Sjkr {
+                energy_density: 1e5,
+            },
+            ..base
+        }),
+        _ => None,
+    }
 }
 
 impl Setup {
@@ -58,6 +81,7 @@ impl Setup {
             open: true,
             frequency: 1.0,
             mode,
+            law: silodem_core::ContactLaw::default(),
         }
     }
 
@@ -77,7 +101,7 @@ impl Setup {
                 rolling_friction: vec![],
                 cohesion: vec![],
             },
-            law: silodem_core::ContactLaw::default(),
+            law: self.law,
             walls: vec![
                 Wall::fixed(WallShape::Cylinder(Cylinder { radius: self.rc })),
                 Wall {
@@ -248,6 +272,7 @@ pub fn settle(
         open: false,
         frequency: 0.0,
         mode: Accumulation::Fixed,
+        law: silodem_core::ContactLaw::default(),
     };
     let mut w = soft.world(&fill, (2.0 * 9.81 * top).sqrt() + 1.0);
     let chunk = (0.01 / SETTLE_DT).round() as u64;

@@ -234,6 +234,24 @@ fn a_vibrated_bottom_on_ranks_gives_the_serial_bits_and_resumes_across() {
 }
 
 #[test]
+fn the_contact_law_slots_on_ranks_give_the_serial_bits() {
+    // Hooke's spring, CDT rolling resistance and SJKR cohesion at once: each rank compiles
+    // the same law into its pair pass and wall path, and the couples and attractions of
+    // pairs across two ranks' slabs are summed on both sides alike.
+    let dir = scratch("laws");
+    let scene = scene_with(
+        &dir,
+        &[(
+            "friction = 0.5\n",
+            "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n\
+             rolling = { model = \"cdt\", friction = 0.1 }\n\
+             cohesion = { model = \"sjkr\", energy_density = 2e4 }\n",
+        )],
+    );
+    ranks_give_the_serial_bits(scene.to_str().unwrap(), &dir, &[2, 3], "Hooke + CDT + SJKR");
+}
+
+#[test]
 fn a_turning_mesh_on_ranks_gives_the_serial_bits() {
     // The committed roof (144 triangles) over the orifice, turning with the bottom.
     let dir = scratch("mesh");

@@ -7,7 +7,7 @@
 
 use crate::rng::Rng;
 use glam::DVec3;
-use silodem_core::contact::hooke_contact_time;
+use silodem_core::contact::{concave_peak_and_zero, hooke_contact_time};
 use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
     BottomPlate, CohesionModel, Cone, Config, ConfigError, ContactLaw, ContactModel, Cylinder,
@@ -1644,31 +1644,12 @@ pub fn sjkr_tension(energy_density: f64, wall: bool, delta: f64) -> f64 {
 
 /// The pull-off force of a Hertz + SJKR contact, the largest [`sjkr_tension`] over δ, and
 /// the overlap at which the tension is zero again past it (where a contact left alone
-/// rests), (N, m). The tension is concave in δ on (0, R) (A is, and −δ^{3/2}), so a golden
-/// section finds its maximum and a bisection its zero.
+/// rests), (N, m). The tension is concave in δ on (0, R) (A is, and −δ^{3/2}): the
+/// kernel's search [`concave_peak_and_zero`] over this tension, written out here.
 pub fn sjkr_pull_off(energy_density: f64, wall: bool) -> (f64, f64) {
     let t = |d: f64| sjkr_tension(energy_density, wall, d);
-    let (mut a, mut b) = (0.0, PAPER_RADIUS);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..200 {
-        let (x1, x2) = (b - g * (b - a), a + g * (b - a));
-        if t(x1) < t(x2) {
-            a = x1;
-        } else {
-            b = x2;
-        }
-    }
-    let peak = 0.5 * (a + b);
-    let (mut lo, mut hi) = (peak, PAPER_RADIUS);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if t(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    (t(peak), 0.5 * (lo + hi))
+    let (peak, rest) = concave_peak_and_zero(t, PAPER_RADIUS);
+    (t(peak), rest)
 }
 
 /// SJKR cohesion against its closed form, pulled apart: the paper's spheres (μ = 0.5,

@@ -60,20 +60,11 @@ pub fn sjkr_hertz_tension(
     sjkr_attraction(energy_density, area) - 4.0 / 3.0 * youngs * libm::sqrt(r_eff * d) * d
 }
 
-/// Where a Hertz + SJKR contact rests when nothing else pushes or pulls it: the overlap
-/// past the tension's maximum at which [`sjkr_hertz_tension`] is zero again, m (the
-/// smaller radius if the attraction wins up to it; 0 for k_c = 0). The tension is concave
-/// in δ up to the smaller radius (the area is, and −δ^{3/2}), so a golden section finds
-/// the maximum and a bisection the zero after it.
-pub fn sjkr_hertz_rest_overlap(energy_density: f64, youngs: f64, ri: f64, rj: Option<f64>) -> f64 {
-    if energy_density <= 0.0 {
-        return 0.0;
-    }
-    let top = match rj {
-        Some(rj) if rj < ri => rj,
-        _ => ri,
-    };
-    let t = |d: f64| sjkr_hertz_tension(energy_density, youngs, ri, rj, d);
+/// The maximum of a function `t` concave on [0, top] and, past it, the zero where `t`
+/// falls to 0 again: (δ at the maximum, δ at the zero), by a golden section and a
+/// bisection of 200 steps each; the zero is `top` where `t(top)` is still positive. The
+/// search of [`sjkr_hertz_rest_overlap`] and of the validation's pull-off force.
+pub fn concave_peak_and_zero(t: impl Fn(f64) -> f64, top: f64) -> (f64, f64) {
     let (mut a, mut b) = (0.0, top);
     let g = 0.5 * (libm::sqrt(5.0) - 1.0);
     for _ in 0..200 {
@@ -84,10 +75,11 @@ pub fn sjkr_hertz_rest_overlap(energy_density: f64, youngs: f64, ri: f64, rj: Op
             b = x2;
         }
     }
+    let peak = 0.5 * (a + b);
     if t(top) > 0.0 {
-        return top;
+        return (peak, top);
     }
-    let (mut lo, mut hi) = (0.5 * (a + b), top);
+    let (mut lo, mut hi) = (peak, top);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
         if t(mid) > 0.0 {
@@ -96,7 +88,26 @@ pub fn sjkr_hertz_rest_overlap(energy_density: f64, youngs: f64, ri: f64, rj: Op
             hi = mid;
         }
     }
-    0.5 * (lo + hi)
+    (peak, 0.5 * (lo + hi))
+}
+
+/// Where a Hertz + SJKR contact rests when nothing else pushes or pulls it: the overlap
+/// past the tension's maximum at which [`sjkr_hertz_tension`] is zero again, m (the
+/// smaller radius if the attraction wins up to it; 0 for k_c = 0). The tension is concave
+/// in δ up to the smaller radius (the area is, and −δ^{3/2}): [`concave_peak_and_zero`].
+pub fn sjkr_hertz_rest_overlap(energy_density: f64, youngs: f64, ri: f64, rj: Option<f64>) -> f64 {
+    if energy_density <= 0.0 {
+        return 0.0;
+    }
+    let top = match rj {
+        Some(rj) if rj < ri => rj,
+        _ => ri,
+    };
+    concave_peak_and_zero(
+        |d| sjkr_hertz_tension(energy_density, youngs, ri, rj, d),
+        top,
+    )
+    .1
 }
 
 #[cfg(test)]

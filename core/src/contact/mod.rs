@@ -19,8 +19,8 @@ pub mod spec;
 pub mod tangential;
 
 pub use cohesion::{
-    pair_contact_area, sjkr_attraction, sjkr_hertz_rest_overlap, sjkr_hertz_tension,
-    wall_contact_area,
+    concave_peak_and_zero, pair_contact_area, sjkr_attraction, sjkr_hertz_rest_overlap,
+    sjkr_hertz_tension, wall_contact_area,
 };
 pub use damping::{
     damping_beta, damping_coefficient, hertz_damping_factor, hooke_damping_factor,

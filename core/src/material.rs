@@ -154,40 +154,42 @@ impl ContactModel {
     /// The law between materials `a` and `b` (indices into `materials`, already checked)
     /// under the contact description `law`.
     pub fn law(&self, law: &ContactLaw, materials: &[Material], a: usize, b: usize) -> PairLaw {
-        let pair = match self {
+        let n = materials.len();
+        let (pair, rolling_table, cohesion_table) = match self {
             ContactModel::Effective {
                 youngs_modulus,
                 shear_modulus,
                 restitution,
                 friction,
-            } => PairLaw::new(*youngs_modulus, *shear_modulus, *restitution, *friction),
+            } => (
+                PairLaw::new(*youngs_modulus, *shear_modulus, *restitution, *friction),
+                &[][..],
+                &[][..],
+            ),
             ContactModel::Mixed {
                 restitution,
                 friction,
                 rolling_friction,
                 cohesion,
             } => {
-                let n = materials.len();
                 let (ma, mb) = (&materials[a], &materials[b]);
                 let pair = PairLaw::new(
                     effective_youngs(ma, mb),
                     effective_shear(ma, mb),
                     restitution[a * n + b],
                     friction[a * n + b],
-                )
-                .under(law);
-                // The slots' tables, where given, replace their one value pair by pair.
-                return PairLaw {
-                    rolling_friction: rolling_friction
-                        .get(a * n + b)
-                        .copied()
-                        .unwrap_or(pair.rolling_friction),
-                    cohesion: cohesion.get(a * n + b).copied().unwrap_or(pair.cohesion),
-                    ..pair
-                };
+                );
+                (pair, &rolling_friction[..], &cohesion[..])
             }
         };
-        pair.under(law)
+        let pair = pair.under(law);
+        // The slots' tables, where given, replace their one value pair by pair.
+        let at = |table: &[f64], one: f64| table.get(a * n + b).copied().unwrap_or(one);
+        PairLaw {
+            rolling_friction: at(rolling_table, pair.rolling_friction),
+            cohesion: at(cohesion_table, pair.cohesion),
+            ..pair
+        }
     }
 }
 

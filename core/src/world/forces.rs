@@ -177,7 +177,8 @@ impl PairPass<'_> {
                     &self.laws[self.material[i] as usize * self.nm + self.material[j] as usize]
                 })),
             };
-            let (n, overlap) = contact_geometry(d, d.dot(d), ri + rj);
+            let d2 = d.dot(d);
+            let (n, overlap) = contact_geometry(d, d2, ri + rj);
             let half = T::splat(0.5);
             let ai = ri - half * overlap;
             let aj = rj - half * overlap;
@@ -202,7 +203,7 @@ impl PairPass<'_> {
                 T::splat(self.dt),
             );
             let f_n = if COHESIVE {
-                let area = pair_contact_area(ri, rj, overlap, d.dot(d));
+                let area = pair_contact_area(ri, rj, overlap, d2);
                 f_n - n.scale(sjkr_attraction(laws.cohesion, area))
             } else {
                 f_n

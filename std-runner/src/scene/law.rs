@@ -89,12 +89,12 @@ pub enum PairValue {
 }
 
 impl PairValue {
-    /// The one value (0 for a table, whose entries the kernel takes per pair) and the
-    /// table flattened row by row (empty for one value).
-    fn split(&self) -> (f64, Vec<f64>) {
+    /// The slot's one value (0 for a table, whose entries `ContactModel::Mixed` gives the
+    /// kernel pair by pair).
+    fn one(&self) -> f64 {
         match self {
-            PairValue::One(v) => (*v, Vec::new()),
-            PairValue::Table(t) => (0.0, t.iter().flatten().copied().collect()),
+            PairValue::One(v) => *v,
+            PairValue::Table(_) => 0.0,
         }
     }
 
@@ -137,19 +137,17 @@ impl RollingSpec {
     }
 
     /// The kernel's rolling slot, or an error naming `contact.rolling.…`.
-    /// With the slot, its per-pair table (flattened; empty for one value).
-    fn model(&self) -> Result<(RollingModel, Vec<f64>), ConfigError> {
+    fn model(&self) -> Result<RollingModel, ConfigError> {
         match (self.model, &self.friction) {
-            (RollingKind::None, None) => Ok((RollingModel::None, Vec::new())),
+            (RollingKind::None, None) => Ok(RollingModel::None),
             (RollingKind::None, Some(_)) => Err(ConfigError::new(
                 "contact.rolling.friction",
                 "set",
                 "absent for model = \"none\"",
             )),
-            (RollingKind::Cdt, Some(value)) => {
-                let (friction, table) = value.split();
-                Ok((RollingModel::Cdt { friction }, table))
-            }
+            (RollingKind::Cdt, Some(value)) => Ok(RollingModel::Cdt {
+                friction: value.one(),
+            }),
             (RollingKind::Cdt, None) => Err(ConfigError::new(
                 "contact.rolling.friction",
                 "absent",
@@ -190,19 +188,17 @@ impl CohesionSpec {
     }
 
     /// The kernel's cohesion slot, or an error naming `contact.cohesion.…`.
-    /// With the slot, its per-pair table (flattened; empty for one value).
-    fn model(&self) -> Result<(CohesionModel, Vec<f64>), ConfigError> {
+    fn model(&self) -> Result<CohesionModel, ConfigError> {
         match (self.model, &self.energy_density) {
-            (CohesionKind::None, None) => Ok((CohesionModel::None, Vec::new())),
+            (CohesionKind::None, None) => Ok(CohesionModel::None),
             (CohesionKind::None, Some(_)) => Err(ConfigError::new(
                 "contact.cohesion.energy_density",
                 "set",
                 "absent for model = \"none\"",
             )),
-            (CohesionKind::Sjkr, Some(value)) => {
-                let (energy_density, table) = value.split();
-                Ok((CohesionModel::Sjkr { energy_density }, table))
-            }
+            (CohesionKind::Sjkr, Some(value)) => Ok(CohesionModel::Sjkr {
+                energy_density: value.one(),
+            }),
             (CohesionKind::Sjkr, None) => Err(ConfigError::new(
                 "contact.cohesion.energy_density",
                 "absent",
@@ -212,37 +208,19 @@ impl CohesionSpec {
     }
 }
 
-/// The slots' per-material-pair tables, flattened row by row (empty where a slot has one
-/// value for every pair).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct SlotTables {
-    /// μ_r per pair.
-    pub rolling_friction: Vec<f64>,
-    /// k_c per pair, J/m³.
-    pub cohesion: Vec<f64>,
-}
-
 /// The kernel's contact description from the scene's slot tables, validated (errors name
-/// the field under `contact.`), and the slots' per-pair tables (their shape and entries
-/// are the plan's to check).
+/// the field under `contact.`). A slot given as a table has the one value 0 here; its
+/// entries go to `ContactModel::Mixed` (`Scene::to_config`), which the plan checks.
 pub fn contact_law(
     normal: &NormalSpec,
     rolling: &RollingSpec,
     cohesion: &CohesionSpec,
-) -> Result<(ContactLaw, SlotTables), ConfigError> {
-    let (rolling, rolling_friction) = rolling.model()?;
-    let (cohesion, cohesion_table) = cohesion.model()?;
+) -> Result<ContactLaw, ConfigError> {
     let law = ContactLaw {
         normal: normal.model()?,
-        rolling,
-        cohesion,
+        rolling: rolling.model()?,
+        cohesion: cohesion.model()?,
     };
     law.validate()?;
-    Ok((
-        law,
-        SlotTables {
-            rolling_friction,
-            cohesion: cohesion_table,
-        },
-    ))
+    Ok(law)
 }

@@ -185,42 +185,9 @@ pub enum ContactSpec {
 
 impl ContactSpec {
     /// The kernel's contact description from `contact.normal`, `contact.rolling` and
-    /// `contact.cohesion`, whichever the model.
+    /// `contact.cohesion`, whichever the model; a slot's table is refused under `model =
+    /// "effective"` (its one set of constants has no materials to index).
     pub fn law(&self) -> Result<silodem_core::ContactLaw, ConfigError> {
-        self.law_and_tables().map(|(law, _)| law)
-    }
-
-    /// The slots' own tables (`contact.rolling.friction`, `contact.cohesion.energy_density`)
-    /// where a table is given.
-    fn slot_tables(&self) -> [(&'static str, Option<&Vec<Vec<f64>>>); 2] {
-        let (rolling, cohesion) = match self {
-            ContactSpec::Effective {
-                rolling, cohesion, ..
-            }
-            | ContactSpec::Mixed {
-                rolling, cohesion, ..
-            } => (rolling, cohesion),
-        };
-        [
-            (
-                "rolling.friction",
-                rolling.friction.as_ref().and_then(law::PairValue::table),
-            ),
-            (
-                "cohesion.energy_density",
-                cohesion
-                    .energy_density
-                    .as_ref()
-                    .and_then(law::PairValue::table),
-            ),
-        ]
-    }
-
-    /// [`ContactSpec::law`] and the slots' per-material-pair tables; a table is refused
-    /// under `model = "effective"` (its one set of constants has no materials to index).
-    pub fn law_and_tables(
-        &self,
-    ) -> Result<(silodem_core::ContactLaw, law::SlotTables), ConfigError> {
         if let ContactSpec::Effective { .. } = self {
             for (name, table) in self.slot_tables() {
                 check(
@@ -247,20 +214,30 @@ impl ContactSpec {
         }
     }
 
-    /// The slots' tables, each n×n for `n` materials (the plan checks their entries and
-    /// symmetry).
-    fn check_slot_tables(&self, n: usize) -> Result<(), ConfigError> {
-        for (name, table) in self.slot_tables() {
-            if let Some(t) = table {
-                check(
-                    t.len() == n && t.iter().all(|row| row.len() == n),
-                    &format!("contact.{name}"),
-                    format!("a {}-row table", t.len()),
-                    &format!("a {n}×{n} table (one row and column per material)"),
-                )?;
+    /// The slots' own tables (`contact.rolling.friction`, `contact.cohesion.energy_density`)
+    /// where a table is given.
+    fn slot_tables(&self) -> [(&'static str, Option<&Vec<Vec<f64>>>); 2] {
+        let (rolling, cohesion) = match self {
+            ContactSpec::Effective {
+                rolling, cohesion, ..
             }
-        }
-        Ok(())
+            | ContactSpec::Mixed {
+                rolling, cohesion, ..
+            } => (rolling, cohesion),
+        };
+        [
+            (
+                "rolling.friction",
+                rolling.friction.as_ref().and_then(law::PairValue::table),
+            ),
+            (
+                "cohesion.energy_density",
+                cohesion
+                    .energy_density
+                    .as_ref()
+                    .and_then(law::PairValue::table),
+            ),
+        ]
     }
 }
 
@@ -1509,21 +1486,33 @@ impl Scene {
                 friction,
                 ..
             } => {
-                for (name, t) in [("restitution", restitution), ("friction", friction)] {
-                    check(
-                        t.len() == n && t.iter().all(|row| row.len() == n),
-                        &format!("contact.{name}"),
-                        format!("a {}-row table", t.len()),
-                        &format!("a {n}×{n} table (one row and column per material)"),
-                    )?;
+                // e_n and μ, and the slots' tables where given: each n×n (the plan checks
+                // their entries and symmetry), flattened row by row (empty where absent).
+                let [rolling, cohesion] = self.contact.slot_tables();
+                let tables = [
+                    ("restitution", Some(restitution)),
+                    ("friction", Some(friction)),
+                    rolling,
+                    cohesion,
+                ];
+                for (name, t) in tables {
+                    if let Some(t) = t {
+                        check(
+                            t.len() == n && t.iter().all(|row| row.len() == n),
+                            &format!("contact.{name}"),
+                            format!("a {}-row table", t.len()),
+                            &format!("a {n}×{n} table (one row and column per material)"),
+                        )?;
+                    }
                 }
-                self.contact.check_slot_tables(n)?;
-                let tables = self.contact.law_and_tables()?.1;
+                let flat = |t: Option<&Vec<Vec<f64>>>| {
+                    t.map_or_else(Vec::new, |t| t.iter().flatten().copied().collect())
+                };
                 ContactModel::Mixed {
-                    restitution: restitution.iter().flatten().copied().collect(),
-                    friction: friction.iter().flatten().copied().collect(),
-                    rolling_friction: tables.rolling_friction,
-                    cohesion: tables.cohesion,
+                    restitution: flat(Some(restitution)),
+                    friction: flat(Some(friction)),
+                    rolling_friction: flat(rolling.1),
+                    cohesion: flat(cohesion.1),
                 }
             }
         };

@@ -7,6 +7,7 @@
 //! range and the line, exit status 2.
 
 use common::{advance, domains_and_resume_keep_the_bits, refused_at, start};
+use silodem::run::Summary;
 use silodem::scene::Scene;
 
 mod common;
@@ -37,12 +38,19 @@ fn plan_with_hertz_bytes(scene: &std::path::Path, dir: &std::path::Path) -> silo
     plan
 }
 
-/// The run of `scene` (in `dir`) discharges; 2 domains and a resume give its bits; the
-/// plain Hertz run of the tiny silo ends in another state. `dir` is removed.
-fn discharges_keeps_the_bits_and_is_not_hertz(scene: &std::path::Path, dir: &std::path::Path) {
+/// The run of `scene` (in `dir`) discharges, and 2 domains and a resume give its bits;
+/// its summary.
+fn discharges_and_keeps_the_bits(scene: &std::path::Path, dir: &std::path::Path) -> Summary {
     let whole = advance(start(scene, &dir.join("whole")), None);
     assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
     domains_and_resume_keep_the_bits(scene, dir, &whole, &[2], whole.steps - 2_000);
+    whole
+}
+
+/// [`discharges_and_keeps_the_bits`], and the plain Hertz run of the tiny silo ends in
+/// another state. `dir` is removed.
+fn discharges_keeps_the_bits_and_is_not_hertz(scene: &std::path::Path, dir: &std::path::Path) {
+    let whole = discharges_and_keeps_the_bits(scene, dir);
     let hertz_dir = dir.join("hertz");
     std::fs::create_dir_all(&hertz_dir).unwrap();
     let hertz = tiny_under(&hertz_dir, "");
@@ -191,9 +199,7 @@ fn per_material_pair_tables_give_each_pair_and_wall_its_own_values() {
         "{described}"
     );
     // It discharges, with the serial bits in 2 domains and after a resume.
-    let whole = advance(start(&scene, &dir.join("whole")), None);
-    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
-    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2], whole.steps - 2_000);
+    discharges_and_keeps_the_bits(&scene, &dir);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

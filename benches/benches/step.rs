@@ -6,7 +6,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
 use silodem_core::contact::{hertz_mindlin_force, ContactPoint};
-use silodem_core::{Accumulation, CohesionModel, ContactLaw, NormalModel, PairLaw, RollingModel};
+use silodem_core::{Accumulation, PairLaw};
 use std::hint::black_box;
 
 fn pair_kernel(c: &mut Criterion) {
@@ -43,52 +43,13 @@ fn whole_steps(c: &mut Criterion) {
 }
 
 /// A step of the 3 000-sphere packed silo (R_c = 95 mm, bottom at 1 Hz) under each contact
-/// law: the paper's Hertz–Mindlin, the linear spring (k_n = 5e4 N/m: at the lattice's
-/// 0.1 µm overlap about the Hertz force), Hertz with CDT rolling resistance (μ_r = 0.1)
-/// and Hertz with SJKR cohesion (k_c = 1e5 J/m³). The ratio of a model's time to Hertz's
-/// is what the model costs.
+/// law of [`silodem_benches::contact_laws`]. The ratio of a model's time to Hertz's is
+/// what the model costs.
 fn contact_models(c: &mut Criterion) {
     let mut group = c.benchmark_group("law");
     group.sample_size(10);
-    let hooke = NormalModel::Hooke {
-        stiffness: 5e4,
-        tangential_ratio: 2.0 / 7.0,
-    };
-    for (name, law) in [
-        ("hertz", ContactLaw::default()),
-        (
-            "hooke",
-            ContactLaw {
-                normal: hooke,
-                ..ContactLaw::default()
-            },
-        ),
-        (
-            "hertz_cdt",
-            ContactLaw {
-                rolling: RollingModel::Cdt { friction: 0.1 },
-                ..ContactLaw::default()
-            },
-        ),
-        (
-            "hertz_sjkr",
-            ContactLaw {
-                cohesion: CohesionModel::Sjkr {
-                    energy_density: 1e5,
-                },
-                ..ContactLaw::default()
-            },
-        ),
-    ] {
-        let mut world = silodem_benches::packed_cylinder_under(
-            3_000,
-            0.095,
-            1.0,
-            0.0,
-            Accumulation::Fixed,
-            law,
-        );
-        world.run(50).unwrap();
+    for (name, law) in silodem_benches::contact_laws() {
+        let mut world = silodem_benches::law_silo(law);
         group.bench_function(format!("packed_silo_3000_{name}"), |b| {
             b.iter(|| world.step().unwrap())
         });

@@ -27,6 +27,51 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
     packed_cylinder_under(n, rc, f, orifice, mode, ContactLaw::default())
 }
 
+/// The contact laws whose cost the criterion `law` group and `examples/law_steps.rs`
+/// measure: the paper's Hertz–Mindlin, the linear spring (k_n = 5e4 N/m: at the lattice's
+/// 0.1 µm overlap about the Hertz force), Hertz with CDT rolling resistance (μ_r = 0.1) and
+/// Hertz with SJKR cohesion (k_c = 1e5 J/m³).
+pub fn contact_laws() -> [(&'static str, ContactLaw); 4] {
+    let base = ContactLaw::default();
+    [
+        ("hertz", base),
+        (
+            "hooke",
+            ContactLaw {
+                normal: silodem_core::NormalModel::Hooke {
+                    stiffness: 5e4,
+                    tangential_ratio: 2.0 / 7.0,
+                },
+                ..base
+            },
+        ),
+        (
+            "hertz_cdt",
+            ContactLaw {
+                rolling: silodem_core::RollingModel::Cdt { friction: 0.1 },
+                ..base
+            },
+        ),
+        (
+            "hertz_sjkr",
+            ContactLaw {
+                cohesion: silodem_core::CohesionModel::Sjkr {
+                    energy_density: 1e5,
+                },
+                ..base
+            },
+        ),
+    ]
+}
+
+/// The scene those laws are measured on: 3 000 spheres packed in R_c = 95 mm, the bottom
+/// at 1 Hz, fixed-point sums, under `law`, after 50 steps.
+pub fn law_silo(law: ContactLaw) -> World {
+    let mut w = packed_cylinder_under(3_000, 0.095, 1.0, 0.0, Accumulation::Fixed, law);
+    w.run(50).expect("the packed silo steps");
+    w
+}
+
 /// [`packed_cylinder`] under the contact law `law` (to measure what each model costs).
 pub fn packed_cylinder_under(
     n: usize,

@@ -4,7 +4,7 @@
 //! STEPS steps; one run per mode given (fixed: the deterministic accumulation, float:
 //! plain f64 sums; `fixed:W` or `float:W` evaluate at most W pair contacts at once, 1, 2
 //! or 4, instead of the widest the processor has); `law:NAME` first puts every run under
-//! that contact law (`hertz`, `cdt`, `sjkr`: `peer::law_named`). Nothing is removed:
+//! that contact law (`hertz`, `cdt`, `sjkr`, `epsd2`: `peer::law_named`). Nothing is removed:
 //! particles below the orifice keep falling.
 //! Prints wall time and this thread's CPU time (`/proc/thread-self/schedstat`) of the
 //! timed steps, candidate pairs, pair contacts and wall contacts at the end.
@@ -28,7 +28,7 @@ fn main() {
     let mut rest: Vec<&str> = args[5..].iter().map(|s| s.as_str()).collect();
     let law = match rest.first().and_then(|s| s.strip_prefix("law:")) {
         Some(name) => {
-            let law = peer::law_named(name).expect("law:NAME with NAME hertz, cdt or sjkr");
+            let law = peer::law_named(name).expect("law:NAME with NAME hertz, cdt, sjkr or epsd2");
             rest.remove(0);
             law
         }

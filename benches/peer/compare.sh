@@ -10,14 +10,14 @@
 # Usage (from the repository root):
 #   benches/peer/compare.sh [--steps N] [--warmup N] [--rounds N] [--scenes paper,small]
 #                           [--core C] [--rebuild-beds] [--baseline PEER_SPEED]
-#                           [--law hertz|cdt|sjkr]
+#                           [--law hertz|cdt|sjkr|epsd2]
 # Defaults: 2000 timed steps after 200 warm-up steps, 3 rounds, both scenes, core 0.
 # Scenes: paper = 30 144 spheres in R_c = 9.5 cm, small = 3 000 spheres in R_c = 4 cm.
 # --baseline: the peer_speed binary of another build (e.g. an older commit's
 # target/release/examples/peer_speed), run in every round right after this one (fixed
 # sums, row silodem-base-fixed), so a kernel change is measured against both in one sitting.
-# --law: both codes under Hertz-Mindlin (default) or with CDT rolling resistance (mu_r = 0.1)
-# or SJKR cohesion (k_c = 1e5 J/m3) added, on the same (Hertz-settled) beds; not with
+# --law: both codes under Hertz-Mindlin (default) or with CDT rolling resistance (mu_r = 0.1),
+# SJKR cohesion (k_c = 1e5 J/m3) or EPSD2 rolling resistance (mu_r = 0.1) added, on the same (Hertz-settled) beds; not with
 # --baseline, whose build may not know the law.
 # The beds are cached under target/peer-beds/ (made when absent: minutes for the paper's).
 #
@@ -47,7 +47,7 @@ while [ $# -gt 0 ]; do
     esac
 done
 command -v liggghts >/dev/null || { echo "install LIGGGHTS first: apt-get install -y liggghts"; exit 1; }
-case $law in hertz) law_n=0 ;; cdt) law_n=1 ;; sjkr) law_n=2 ;; *) echo "--law: $law is not hertz, cdt or sjkr"; exit 2 ;; esac
+case $law in hertz) law_n=0 ;; cdt) law_n=1 ;; sjkr) law_n=2 ;; epsd2) law_n=3 ;; *) echo "--law: $law is not hertz, cdt, sjkr or epsd2"; exit 2 ;; esac
 [ "$law" != hertz ] && [ -n "$baseline" ] && { echo "--law $law: not with --baseline"; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
 target=${CARGO_TARGET_DIR:-target}

@@ -29,9 +29,10 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
 
 /// The contact laws whose cost the criterion `law` group and `examples/law_steps.rs`
 /// measure: the paper's Hertz–Mindlin, the linear spring (k_n = 5e4 N/m: at the lattice's
-/// 0.1 µm overlap about the Hertz force), Hertz with CDT rolling resistance (μ_r = 0.1) and
-/// Hertz with SJKR cohesion (k_c = 1e5 J/m³).
-pub fn contact_laws() -> [(&'static str, ContactLaw); 4] {
+/// 0.1 µm overlap about the Hertz force), Hertz with CDT rolling resistance (μ_r = 0.1),
+/// Hertz with SJKR cohesion (k_c = 1e5 J/m³) and Hertz with EPSD2's rolling spring
+/// (μ_r = 0.1).
+pub fn contact_laws() -> [(&'static str, ContactLaw); 5] {
     let base = ContactLaw::default();
     [
         ("hertz", base),
@@ -58,6 +59,13 @@ pub fn contact_laws() -> [(&'static str, ContactLaw); 4] {
                 cohesion: silodem_core::CohesionModel::Sjkr {
                     energy_density: 1e5,
                 },
+                ..base
+            },
+        ),
+        (
+            "hertz_epsd2",
+            ContactLaw {
+                rolling: silodem_core::RollingModel::Epsd2 { friction: 0.1 },
                 ..base
             },
         ),

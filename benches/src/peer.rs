@@ -52,13 +52,18 @@ pub struct Setup {
 
 /// The contact laws the peer script can compare (`compare.sh --law`), with the values its
 /// LIGGGHTS input uses: `hertz` (the seed's), `cdt` (rolling resistance μ_r = 0.1, LIGGGHTS
-/// `rolling_friction cdt`) and `sjkr` (cohesion k_c = 1e5 J/m³, `cohesion sjkr`).
+/// `rolling_friction cdt`), `sjkr` (cohesion k_c = 1e5 J/m³, `cohesion sjkr`) and `epsd2`
+/// (the rolling spring μ_r = 0.1, `rolling_friction epsd2`).
 pub fn law_named(name: &str) -> Option<silodem_core::ContactLaw> {
     let base = silodem_core::ContactLaw::default();
     match name {
         "hertz" => Some(base),
         "cdt" => Some(silodem_core::ContactLaw {
             rolling: silodem_core::RollingModel::Cdt { friction: 0.1 },
+            ..base
+        }),
+        "epsd2" => Some(silodem_core::ContactLaw {
+            rolling: silodem_core::RollingModel::Epsd2 { friction: 0.1 },
             ..base
         }),
         "sjkr" => Some(silodem_core::ContactLaw {

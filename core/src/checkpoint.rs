@@ -47,6 +47,7 @@ fn flags(models: &crate::plan::Models, float: bool) -> u8 {
         | (models.tangential as u8) << 1
         | (float as u8) << 2
         | (models.wall_features as u8) << 3
+        | (models.rolling_history as u8) << 4
 }
 
 /// Bit of a wall's rotation tag that says a translation record follows.
@@ -367,6 +368,11 @@ impl World {
                     w.f64(s.xi.x);
                     w.f64(s.xi.y);
                     w.f64(s.xi.z);
+                    if models.rolling_history {
+                        w.f64(s.roll.x);
+                        w.f64(s.roll.y);
+                        w.f64(s.roll.z);
+                    }
                 }
             }
         }
@@ -572,7 +578,21 @@ impl World {
                     if !xi.is_finite() {
                         return Err(invalid(alloc::format!("particle {id} spring")));
                     }
-                    let s = Spring { key, feature, xi };
+                    let roll = if models.rolling_history {
+                        let m = DVec3::new(r.f64()?, r.f64()?, r.f64()?);
+                        if !m.is_finite() {
+                            return Err(invalid(alloc::format!("particle {id} rolling torque")));
+                        }
+                        m
+                    } else {
+                        DVec3::ZERO
+                    };
+                    let s = Spring {
+                        key,
+                        feature,
+                        xi,
+                        roll,
+                    };
                     keys.push(s.sort_key());
                     springs.push(s);
                 }

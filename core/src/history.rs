@@ -1,5 +1,6 @@
-//! Tangential contact history ("springs"), stored beside the candidate lists
-//! (docs/architecture.md, determinism rule 4: history is keyed by identity).
+//! Contact history ("springs": ξ, and the rolling torque where the rolling model has
+//! one), stored beside the candidate lists (docs/architecture.md, determinism rule 4:
+//! history is keyed by identity).
 //!
 //! Each candidate pair and each wall candidate of the neighbour list has one slot: the
 //! spring ξ of the contact and whether the contact existed at the last force evaluation.
@@ -31,6 +32,9 @@ pub struct Spring {
     pub feature: u32,
     /// Tangential displacement ξ, m.
     pub xi: DVec3,
+    /// The rolling spring's torque M, N·m (zero unless the rolling model has history,
+    /// `RollingModel::Epsd2`).
+    pub roll: DVec3,
 }
 
 /// The springs of the candidate lists, one slot per candidate, and the carry-over
@@ -45,6 +49,11 @@ pub struct History {
     pub(crate) wall_xi: Vec<DVec3>,
     /// Whether each wall candidate was in contact at the last evaluation.
     pub(crate) wall_on: Vec<bool>,
+    /// The rolling spring's torque per candidate pair and per wall candidate, where the
+    /// rolling model has history (else empty). A slot's value counts only while its
+    /// `on` says the contact exists: a new contact starts from zero without a reset.
+    pub(crate) pair_roll: Vec<DVec3>,
+    pub(crate) wall_roll: Vec<DVec3>,
     /// Springs detached from the lists while storage changes: (owner id, spring).
     pub(crate) loose: Vec<(u32, Spring)>,
     /// Whether the springs live in `loose` (true) or in the list slots (false).
@@ -86,6 +95,7 @@ impl History {
                 key: 0,
                 feature: 0,
                 xi: DVec3::ZERO,
+                roll: DVec3::ZERO,
             },
         );
         for &(slot, s) in springs {
@@ -97,12 +107,11 @@ impl History {
 
     /// The bucketed spring of owner `slot` with partner `key` at `feature`, if any.
     #[inline]
-    pub(crate) fn take(&self, slot: usize, key: u32, feature: u32) -> Option<DVec3> {
+    pub(crate) fn take(&self, slot: usize, key: u32, feature: u32) -> Option<&Spring> {
         let (s, e) = (self.start[slot] as usize, self.start[slot + 1] as usize);
         self.bucket[s..e]
             .iter()
             .find(|b| b.key == key && b.feature == feature)
-            .map(|b| b.xi)
     }
 
     /// Whether any spring was bucketed (a world without friction has none).

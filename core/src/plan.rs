@@ -56,6 +56,10 @@ pub struct Models {
     /// Rolling resistance (`RollingModel::Cdt` with μ_r > 0): a couple per contact,
     /// computed in the law's pass and added after its forces.
     pub rolling: bool,
+    /// The rolling slot's model carries a torque per contact (`RollingModel::Epsd2`,
+    /// with `rolling`): a second history vector in each contact's slot, which needs the
+    /// slots of tangential history (`tangential` is then set, whatever μ is).
+    pub rolling_history: bool,
     /// Cohesion (`CohesionModel::Sjkr` with k_c > 0): an attraction k_c A per contact,
     /// added to the normal force in the law's pass.
     pub cohesion: bool,
@@ -434,14 +438,12 @@ impl Plan {
                 );
             }
         }
-        let tangential = laws
-            .iter()
-            .chain(wall_laws.iter())
-            .any(|l| l.friction > 0.0);
         // What the slots compute: some pair or wall with μ_r > 0, or k_c > 0 (from the
         // laws, which the slots' tables may give per pair).
         let all_laws = || laws.iter().chain(wall_laws.iter());
         let rolling = all_laws().any(|l| l.rolling_friction > 0.0);
+        let rolling_history = rolling && c.law.rolling.has_history();
+        let tangential = rolling_history || all_laws().any(|l| l.friction > 0.0);
         let cohesion = all_laws().any(|l| l.cohesion > 0.0);
         let models = Models {
             tangential,
@@ -458,6 +460,7 @@ impl Plan {
             wall_removal: c.walls.iter().any(|w| w.removal.is_some()),
             linear: c.law.linear(),
             rolling,
+            rolling_history,
             cohesion,
         };
 
@@ -612,7 +615,7 @@ impl Plan {
 
     /// Bytes of kernel state per particle (for memory estimates), from the real sizes of
     /// the per-particle arrays and of the candidate-list slots (pair and, with friction,
-    /// its spring), at [`PAIRS_PER_PARTICLE`] candidate pairs a particle
+    /// its spring, and the rolling spring's torque), at [`PAIRS_PER_PARTICLE`] candidate pairs a particle
     /// (a settled bed). [`crate::World::state_bytes`] measures a world.
     pub fn bytes_per_particle(&self) -> usize {
         use core::mem::size_of;
@@ -628,6 +631,11 @@ impl Plan {
         let per_pair = size_of::<[u32; 2]>()
             + if self.models.tangential {
                 size_of::<glam::DVec3>() + size_of::<bool>()
+            } else {
+                0
+            }
+            + if self.models.rolling_history {
+                size_of::<glam::DVec3>()
             } else {
                 0
             };

@@ -3,7 +3,8 @@
 //! boundaries, far from the origin, a box periodic along x, y, both or neither: the
 //! nearest image of every pair), also after a few steps of fast motion, under each
 //! contact law (Hertz or the linear spring, with or without rolling resistance on
-//! spinning spheres, with or without cohesion), which must leave every state finite.
+//! spinning spheres — a constant couple or a spring with history — with or without
+//! cohesion), which must leave every state finite.
 #![no_main]
 
 mod common;
@@ -13,7 +14,9 @@ use glam::DVec3;
 use libfuzzer_sys::fuzz_target;
 use silodem::validate::{cdt_law, paper_config};
 use silodem_core::world::pair_overlap;
-use silodem_core::{CohesionModel, NormalModel, ParticleInit, Period, Periodic, Plan, World};
+use silodem_core::{
+    CohesionModel, NormalModel, ParticleInit, Period, Periodic, Plan, RollingModel, World,
+};
 use std::collections::BTreeSet;
 
 fn contacts(w: &World, brute: bool) -> BTreeSet<(u32, u32)> {
@@ -44,9 +47,10 @@ fuzz_target!(|data: &[u8]| {
     let offset = [0.0, 1000.0, -1500.0][b.u8() as usize % 3];
     // Which axes repeat, the box being [0, 3 cm) there.
     let axes = b.u8() % 4;
-    // Bit 0: the linear law (k_n = 1e4 N/m); bit 1: CDT rolling resistance (μ_r = 0.3);
-    // bit 2: SJKR cohesion (k_c = 1e6 J/m³).
-    let law = b.u8() % 8;
+    // Bit 0: the linear law (k_n = 1e4 N/m); bit 1: rolling resistance (μ_r = 0.3), CDT
+    // or, with bit 3, EPSD2's spring with its torque history; bit 2: SJKR cohesion
+    // (k_c = 1e6 J/m³).
+    let law = b.u8() % 16;
     let n = 2 + b.u8() as usize % 62;
     let mut parts = Vec::new();
     for k in 0..n {
@@ -68,6 +72,9 @@ fuzz_target!(|data: &[u8]| {
     let mut c = paper_config(1e-7, 0.9, 0.5, vec![], 0.0, 6.0);
     c.origin = DVec3::splat(offset);
     c.law = cdt_law(if law & 2 != 0 { 0.3 } else { 0.0 });
+    if law & 10 == 10 {
+        c.law.rolling = RollingModel::Epsd2 { friction: 0.3 };
+    }
     if law & 4 != 0 {
         c.law.cohesion = CohesionModel::Sjkr {
             energy_density: 1e6,

@@ -1533,59 +1533,26 @@ pub fn cdt_law(friction: f64) -> ContactLaw {
 /// friction keep their summed integer angular momentum exactly, step after step, while
 /// the couples take their spin.
 pub fn rolling_checks() -> Vec<Check> {
-    let (r, v0) = (PAPER_RADIUS, 0.5);
-    let delta = paper_rest_overlap();
-    let dt = 2e-6;
     let mut out = Vec::new();
     for mu_r in [0.1, 0.3] {
-        let p = ParticleInit {
-            velocity: DVec3::new(v0, 0.0, 0.0),
-            angular_velocity: DVec3::new(0.0, v0 / r, 0.0),
-            ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - delta))
-        };
-        let config = Config {
-            law: cdt_law(mu_r),
-            ..paper_config(dt, 0.5, 0.5, vec![floor(None)], G, v0)
-        };
-        let mut w = world(config, &[p]);
-        let t_stop = 7.0 * v0 / (5.0 * mu_r * G);
-        let mut prev = (w.time(), w.velocity(0).x, w.position(0).x);
-        let mut stop = None;
-        while w.time() < 1.5 * t_stop {
-            w.step().expect("rolling sphere is stable");
-            let (t, v, x) = (w.time(), w.velocity(0).x, w.position(0).x);
-            if v <= 0.0 {
-                // Where v crossed zero within the step.
-                let f = prev.1 / (prev.1 - v);
-                stop = Some((prev.0 + f * (t - prev.0), prev.2 + f * (x - prev.2)));
-                break;
-            }
-            prev = (t, v, x);
-        }
-        let (t, x) = stop.unwrap_or((f64::NAN, f64::NAN));
-        out.push(Check {
-            name: format!(
-                "CDT rolling resistance μ_r = {mu_r}: a sphere rolling at 0.5 m/s stops after 7 v₀²/(10 μ_r g)"
-            ),
-            expected: 7.0 * v0 * v0 / (10.0 * mu_r * G),
-            measured: x,
-            tolerance: 0.005,
-            unit: "m",
-        });
-        out.push(Check {
-            name: "… at t = 7 v₀/(5 μ_r g)".into(),
-            expected: t_stop,
-            measured: t,
-            tolerance: 0.005,
-            unit: "s",
-        });
+        out.extend(rolls_to_a_stop(cdt_law(mu_r), mu_r, "CDT"));
     }
+    out.extend(pure_couples(cdt_law(0.3), "CDT"));
+    out
+}
+
+/// Pure couples between particles under the rolling model of `law` (`name` in the
+/// checks): 300 spinning spheres colliding without friction keep their summed integer
+/// angular momentum exactly, step after step, while the couples take their spin.
+fn pure_couples(law: ContactLaw, name: &str) -> Vec<Check> {
+    let r = PAPER_RADIUS;
+    let mut out = Vec::new();
     // Pure couples between particles: no friction, so no other torque; one size, one
     // species, so that the integer angular momenta share one unit.
     let particles = colliding_gas(r);
     let dt = paper_pair_hertz_time(5.0) / 50.0;
     let config = Config {
-        law: cdt_law(0.3),
+        law,
         ..paper_config(dt, 0.6, 0.0, vec![], 0.0, 5.0)
     };
     let mut w = world(config, &particles);
@@ -1597,7 +1564,7 @@ pub fn rolling_checks() -> Vec<Check> {
     }
     out.push(Check {
         name: format!(
-            "CDT between 300 spinning spheres (μ = 0, μ_r = 0.3), {steps} steps: steps with Σ I ω ≠ Σ I ω₀ (integer)"
+            "{name} between 300 spinning spheres (μ = 0, μ_r = 0.3), {steps} steps: steps with Σ I ω ≠ Σ I ω₀ (integer)"
         ),
         expected: 0.0,
         measured: bad as f64,
@@ -1612,6 +1579,224 @@ pub fn rolling_checks() -> Vec<Check> {
         unit: "",
     });
     out
+}
+
+/// A sphere launched rolling (v₀ = 0.5 m/s, ω₀ = v₀/r, μ = 0.5) on the floor under the
+/// rolling model of `law` with μ_r = `mu_r` (`name` in the checks): at the couple
+/// μ_r m g r it decelerates at (5/7) μ_r g and stops after 7 v₀²/(10 μ_r g), at
+/// t = 7 v₀/(5 μ_r g).
+fn rolls_to_a_stop(law: ContactLaw, mu_r: f64, name: &str) -> Vec<Check> {
+    let (r, v0) = (PAPER_RADIUS, 0.5);
+    let delta = paper_rest_overlap();
+    let dt = 2e-6;
+    let p = ParticleInit {
+        velocity: DVec3::new(v0, 0.0, 0.0),
+        angular_velocity: DVec3::new(0.0, v0 / r, 0.0),
+        ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - delta))
+    };
+    let config = Config {
+        law,
+        ..paper_config(dt, 0.5, 0.5, vec![floor(None)], G, v0)
+    };
+    let mut w = world(config, &[p]);
+    let t_stop = 7.0 * v0 / (5.0 * mu_r * G);
+    let mut prev = (w.time(), w.velocity(0).x, w.position(0).x);
+    let mut stop = None;
+    while w.time() < 1.5 * t_stop {
+        w.step().expect("rolling sphere is stable");
+        let (t, v, x) = (w.time(), w.velocity(0).x, w.position(0).x);
+        if v <= 0.0 {
+            // Where v crossed zero within the step.
+            let f = prev.1 / (prev.1 - v);
+            stop = Some((prev.0 + f * (t - prev.0), prev.2 + f * (x - prev.2)));
+            break;
+        }
+        prev = (t, v, x);
+    }
+    let (t, x) = stop.unwrap_or((f64::NAN, f64::NAN));
+    vec![
+        Check {
+            name: format!(
+                "{name} rolling resistance μ_r = {mu_r}: a sphere rolling at 0.5 m/s stops after 7 v₀²/(10 μ_r g)"
+            ),
+            expected: 7.0 * v0 * v0 / (10.0 * mu_r * G),
+            measured: x,
+            tolerance: 0.005,
+            unit: "m",
+        },
+        Check {
+            name: "… at t = 7 v₀/(5 μ_r g)".into(),
+            expected: t_stop,
+            measured: t,
+            tolerance: 0.005,
+            unit: "s",
+        },
+    ]
+}
+
+/// The contact law of the checks with EPSD2 rolling resistance μ_r = `friction`.
+pub fn epsd2_law(friction: f64) -> ContactLaw {
+    ContactLaw {
+        rolling: RollingModel::Epsd2 { friction },
+        ..ContactLaw::default()
+    }
+}
+
+/// Rolling resistance (EPSD2) against its closed forms, with the paper's spheres on the
+/// floor (μ = 0.5, e = 0.5):
+/// - a sphere launched rolling stops where CDT's does (the spring is at its limit
+///   μ_r F_n r while it rolls), for μ_r = 0.3;
+/// - on an incline (gravity tilted by θ), a sphere set down at rest stays at rest below
+///   the rolling-friction angle, tan θ = 0.8 μ_r (its centre moves less than 1 µm in
+///   0.3 s, and the held torque averages the weight's moment m g sin θ r), and rolls
+///   above it, tan θ = 1.25 μ_r, at a = (5/7) g (sin θ − μ_r cos θ);
+/// - the torque–rotation loop: a sphere at rest on a floor vibrating along x at Γ = 0.3
+///   (10 Hz) turns against the spring back and forth; the held torque M against the
+///   sphere's rotation θ = ∫ω dt rises at k_r = k_t r² (k_t = 8 G √(r δ₀) at the rest
+///   overlap δ₀) between the reversals and is held at ±μ_r m g r.
+pub fn epsd2_checks() -> Vec<Check> {
+    let (r, m) = (PAPER_RADIUS, paper_mass());
+    let mu_r = 0.3;
+    let mut out = rolls_to_a_stop(epsd2_law(mu_r), mu_r, "EPSD2");
+    let dt = 2e-6;
+    let on_incline = |tan: f64, seconds: f64| {
+        let theta = libm::atan(tan);
+        let (sin, cos) = libm::sincos(theta);
+        // At rest at the overlap of the normal weight m g cos θ.
+        let delta = paper_rest_overlap() * libm::pow(cos, 2.0 / 3.0);
+        let p = ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - delta));
+        let config = Config {
+            law: epsd2_law(mu_r),
+            gravity: DVec3::new(G * sin, 0.0, -G * cos),
+            ..paper_config(dt, 0.5, 0.5, vec![floor(None)], G, 1.0)
+        };
+        let mut w = world(config, &[p]);
+        let x0 = w.position(0).x;
+        let (mut moved, mut held, mut held_steps) = (0.0f64, 0.0, 0u64);
+        let mut speeds = Vec::new();
+        while w.time() < seconds {
+            w.step().expect("sphere on an incline is stable");
+            moved = crate::maths::max(moved, (w.position(0).x - x0).abs());
+            if w.time() > seconds - 0.1 {
+                if let Some(s) = w.springs(0).first() {
+                    held += s.roll.y;
+                    held_steps += 1;
+                }
+            }
+            speeds.push((w.time(), w.velocity(0).x));
+        }
+        (sin, cos, moved, held / held_steps.max(1) as f64, speeds)
+    };
+    let (sin, _, moved, held, _) = on_incline(0.8 * mu_r, 0.3);
+    out.push(Check {
+        name: format!(
+            "EPSD2 μ_r = {mu_r} on an incline at tan θ = 0.8 μ_r: the sphere's largest displacement in 0.3 s"
+        ),
+        expected: 0.0,
+        measured: moved,
+        tolerance: 1e-6,
+        unit: "m",
+    });
+    out.push(Check {
+        name: "… the torque held over the last 0.1 s: the weight's moment m g sin θ r".into(),
+        expected: m * G * sin * r,
+        measured: held,
+        tolerance: 0.01,
+        unit: "N·m",
+    });
+    let (sin, cos, _, _, speeds) = on_incline(1.25 * mu_r, 0.25);
+    // The acceleration between 0.05 s and 0.25 s (after the spring has reached its limit).
+    let at = |t: f64| {
+        speeds
+            .iter()
+            .find(|(time, _)| *time >= t)
+            .copied()
+            .unwrap_or((f64::NAN, f64::NAN))
+    };
+    let ((t1, v1), (t2, v2)) = (at(0.05), at(0.25 - dt));
+    out.push(Check {
+        name: format!(
+            "EPSD2 μ_r = {mu_r} on an incline at tan θ = 1.25 μ_r: the sphere rolls down at (5/7) g (sin θ − μ_r cos θ)"
+        ),
+        expected: 5.0 / 7.0 * G * (sin - mu_r * cos),
+        measured: (v2 - v1) / (t2 - t1),
+        tolerance: 0.005,
+        unit: "m/s²",
+    });
+    out.extend(epsd2_loop());
+    out.extend(pure_couples(epsd2_law(mu_r), "EPSD2"));
+    out
+}
+
+/// The torque–rotation loop of [`epsd2_checks`]: a sphere at rest on a floor vibrating
+/// along x, its held torque against its rotation.
+fn epsd2_loop() -> Vec<Check> {
+    let (r, m) = (PAPER_RADIUS, paper_mass());
+    let (mu_r, f, gamma) = (0.1, 10.0, 0.3);
+    let omega = 2.0 * PI * f;
+    let delta = paper_rest_overlap();
+    let dt = 2e-6;
+    let shaking = Translation::Vibration {
+        amplitude: gamma * G / (omega * omega),
+        frequency: f,
+        direction: [1.0, 0.0, 0.0],
+        start: 0.0,
+        stop: f64::INFINITY,
+    };
+    let p = ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - delta));
+    let config = Config {
+        law: epsd2_law(mu_r),
+        ..paper_config(dt, 0.5, 0.5, vec![moving_floor(shaking)], G, 1.0)
+    };
+    let mut w = world(config, &[p]);
+    let limit = mu_r * m * G * r;
+    let mut prev_m = 0.0f64;
+    let (mut top, mut bottom) = (0.0f64, 0.0f64);
+    // Least squares through the origin of the torque's increments on its rotation's, in
+    // the steps where the spring is off its limit.
+    let (mut sxy, mut sxx) = (0.0f64, 0.0f64);
+    let mut omega_prev = w.angular_velocity(0).y;
+    while w.time() < 0.3 {
+        w.step().expect("sphere on a vibrating floor is stable");
+        let omega_now = w.angular_velocity(0).y;
+        let d_theta = 0.5 * (omega_prev + omega_now) * dt;
+        omega_prev = omega_now;
+        let m_now = w.springs(0).first().map_or(0.0, |s| s.roll.y);
+        if m_now.abs() < 0.95 * limit && prev_m.abs() < 0.95 * limit {
+            let d_m = m_now - prev_m;
+            sxy += d_m * d_theta;
+            sxx += d_theta * d_theta;
+        }
+        top = crate::maths::max(top, m_now);
+        bottom = crate::maths::min(bottom, m_now);
+        prev_m = m_now;
+    }
+    let k_r = 8.0 * (PAPER_YOUNGS / 30.0) * (r * delta).sqrt() * r * r;
+    vec![
+        Check {
+            name: format!(
+                "EPSD2 μ_r = {mu_r} torque–rotation loop (a sphere on a floor vibrating along x, Γ = {gamma}, {f} Hz): dM/dθ off the limit, k_t r²"
+            ),
+            expected: k_r,
+            measured: sxy / sxx,
+            tolerance: 0.01,
+            unit: "N·m/rad",
+        },
+        Check {
+            name: "… the largest torque: μ_r m g r".into(),
+            expected: limit,
+            measured: top,
+            tolerance: 0.005,
+            unit: "N·m",
+        },
+        Check {
+            name: "… the most negative: −μ_r m g r".into(),
+            expected: -limit,
+            measured: bottom,
+            tolerance: 0.005,
+            unit: "N·m",
+        },
+    ]
 }
 
 /// The SJKR cohesion energy density of the checks, J/m³: the paper's spheres (Y = 3 GPa)
@@ -1748,6 +1933,7 @@ pub fn all(energy_steps: u64) -> Vec<Check> {
     out.extend(sliding_to_rolling());
     out.extend(hooke_checks());
     out.extend(rolling_checks());
+    out.extend(epsd2_checks());
     out.extend(cohesion_checks());
     out.extend(spinning_plate());
     out.push(energy_conservation(energy_steps));

@@ -102,6 +102,50 @@ fn a_silo_with_rolling_resistance_discharges_and_keeps_the_bits() {
 }
 
 #[test]
+fn a_silo_with_a_rolling_spring_discharges_keeps_the_bits_and_its_history() {
+    let dir = common::scratch("laws", "epsd2");
+    let scene = tiny_under(&dir, "rolling = { model = \"epsd2\", friction = 0.3 }");
+    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
+    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    assert!(plan.models.rolling && plan.models.rolling_history && plan.models.tangential);
+    let described = silodem::run::describe_plan(&parsed, &plan);
+    assert!(
+        described.contains("rolling resistance: elastic–plastic spring (EPSD2), μ_r = 0.3"),
+        "{described}"
+    );
+    // The torque is kept per contact: 24 bytes a candidate pair more than CDT's scene.
+    let cdt_dir = dir.join("cdt-plan");
+    std::fs::create_dir_all(&cdt_dir).unwrap();
+    let cdt = plan_with_hertz_bytes(
+        &tiny_under(&cdt_dir, "rolling = { model = \"cdt\", friction = 0.3 }"),
+        &cdt_dir,
+    );
+    assert_eq!(
+        plan.bytes_per_particle(),
+        cdt.bytes_per_particle() + (24.0 * silodem_core::plan::PAIRS_PER_PARTICLE) as usize
+    );
+    // 2 domains and a resume keep the bits (the torques travel and are checkpointed), and
+    // the run is neither Hertz's nor CDT's.
+    let whole = discharges_and_keeps_the_bits(&scene, &dir);
+    let cdt_run = advance(
+        start(
+            &tiny_under(&cdt_dir, "rolling = { model = \"cdt\", friction = 0.3 }"),
+            &cdt_dir.join("run"),
+        ),
+        None,
+    );
+    let hertz_dir = dir.join("hertz");
+    std::fs::create_dir_all(&hertz_dir).unwrap();
+    let hertz = advance(
+        start(&tiny_under(&hertz_dir, ""), &hertz_dir.join("run")),
+        None,
+    );
+    assert_ne!(cdt_run.state_hash, whole.state_hash);
+    assert_ne!(hertz.state_hash, whole.state_hash);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_silo_with_cohesion_discharges_and_keeps_the_bits() {
     let dir = common::scratch("laws", "sjkr");
     // Bond number F_pull-off / m g ≈ 0.1 between two of the tiny scene's soft spheres.
@@ -292,6 +336,17 @@ fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
             &[
                 "contact.rolling.friction = absent",
                 "required for model = \"cdt\"",
+            ][..],
+        ),
+        (
+            "rolling = { model = \"epsd2\", friction = 1.5 }",
+            &["contact.rolling.friction = 1.5", "0 <= μ_r <= 1"][..],
+        ),
+        (
+            "rolling = { model = \"epsd2\" }",
+            &[
+                "contact.rolling.friction = absent",
+                "required for model = \"epsd2\"",
             ][..],
         ),
         (

@@ -252,6 +252,21 @@ fn the_contact_law_slots_on_ranks_give_the_serial_bits() {
 }
 
 #[test]
+fn a_rolling_spring_on_ranks_gives_the_serial_bits() {
+    // EPSD2's torques are contact history: they travel with their particles' springs
+    // between ranks (the wire carries them only where some is not zero).
+    let dir = scratch("epsd2");
+    let scene = scene_with(
+        &dir,
+        &[(
+            "friction = 0.5\n",
+            "friction = 0.5\nrolling = { model = \"epsd2\", friction = 0.3 }\n",
+        )],
+    );
+    ranks_give_the_serial_bits(scene.to_str().unwrap(), &dir, &[2, 3], "EPSD2");
+}
+
+#[test]
 fn a_turning_mesh_on_ranks_gives_the_serial_bits() {
     // The committed roof (144 triangles) over the orifice, turning with the bottom.
     let dir = scratch("mesh");

@@ -157,10 +157,11 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
     // gathered: three sizes (per-pair constants from the species table), one size of one
     // material (radius, constants and law the same in every lane) and two materials of
     // one size (the law per pair); the three sizes under the linear law with CDT rolling
-    // resistance, whose couples are computed in the lanes; and the three sizes under Hertz
-    // with SJKR cohesion, whose contact areas are.
+    // resistance, whose couples are computed in the lanes, and with EPSD2's spring, whose
+    // torques are read and written there; and the three sizes under Hertz with SJKR
+    // cohesion, whose contact areas are.
     type Build = fn() -> World;
-    let scenes: [(&str, Build); 5] = [
+    let scenes: [(&str, Build); 6] = [
         ("three sizes", || small_silo(&three_sizes())),
         ("one size", || small_silo(&one_size())),
         ("two materials", || two_material_silo(&one_size())),
@@ -181,6 +182,17 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
                     energy_density: 1e5,
                 },
                 ..ContactLaw::default()
+            };
+            small_silo_under(&three_sizes(), law)
+        }),
+        ("three sizes, Hooke + EPSD2", || {
+            let law = ContactLaw {
+                normal: NormalModel::Hooke {
+                    stiffness: 2e4,
+                    tangential_ratio: 2.0 / 7.0,
+                },
+                rolling: RollingModel::Epsd2 { friction: 0.2 },
+                cohesion: CohesionModel::None,
             };
             small_silo_under(&three_sizes(), law)
         }),

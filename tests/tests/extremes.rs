@@ -4,8 +4,8 @@
 
 use glam::DVec3;
 use silodem::validate::{
-    box_walls, cdt_law, floor, gas_in_cylinder, paper_config, paper_rest_overlap, random_gas,
-    silo_walls, sjkr_law, PAPER_RADIUS,
+    box_walls, cdt_law, epsd2_law, floor, gas_in_cylinder, paper_config, paper_rest_overlap,
+    random_gas, silo_walls, sjkr_law, PAPER_RADIUS,
 };
 use silodem_core::{
     Config, ContactLaw, ContactModel, FrequencySchedule, NormalModel, ParticleInit, Plan,
@@ -154,39 +154,44 @@ fn cohesion_from_none_to_two_thousand_times_the_weight() {
 #[test]
 fn rolling_resistance_from_zero_to_one() {
     // A pile falling into a box and a sphere launched rolling (μ = 1, enough to roll
-    // without slipping under any μ_r ≤ 7/5 μ), for μ_r = 0, 1e-3 and 1: finite; at μ_r = 1
-    // the sphere stops after 7 v0²/(10 g) (the couple μ_r m g r as strong as it can be),
-    // and the pile at rest stays finite though its spheres' spins flip every step.
-    for mu_r in [0.0, 1e-3, 1.0] {
-        let parts = random_gas(60, 0.8 * R, R, 0.03, 1.0, 4);
-        let c = Config {
-            law: cdt_law(mu_r),
-            ..paper_config(1.0, 0.5, 0.5, box_walls(0.03), 9.81, 2.0)
-        };
-        let mut w = world_at(c, &parts, 0.5);
-        w.run(40_000).unwrap();
-        assert!(finite(&w), "μ_r = {mu_r}: pile");
-        let delta = paper_rest_overlap();
-        let p = ParticleInit {
-            velocity: DVec3::new(1.0, 0.0, 0.0),
-            angular_velocity: DVec3::new(0.0, 1.0 / R, 0.0),
-            ..ParticleInit::at_rest(0, R, DVec3::new(0.0, 0.0, R - delta))
-        };
-        let c = Config {
-            law: cdt_law(mu_r),
-            ..paper_config(2e-6, 0.5, 1.0, vec![floor(None)], 9.81, 1.0)
-        };
-        let mut w = World::new(Plan::for_particles(c, &[p]).unwrap(), &[p]).unwrap();
-        w.run(100_000).unwrap();
-        assert!(finite(&w), "μ_r = {mu_r}: rolling sphere");
-        let x = w.position(0).x;
-        eprintln!("μ_r = {mu_r}: after 0.2 s the sphere is at x = {x:.5} m");
-        if mu_r == 1.0 {
-            let stop = 7.0 / (10.0 * 9.81);
-            assert!(
-                (x - stop).abs() < 0.005 * stop,
-                "μ_r = 1: x = {x}, want {stop}"
-            );
+    // without slipping under any μ_r ≤ 7/5 μ), for μ_r = 0, 1e-3 and 1, under CDT's couple
+    // and EPSD2's spring: finite; at μ_r = 1 the sphere stops after 7 v0²/(10 g) (the
+    // torque μ_r m g r as strong as it can be), and the pile at rest stays finite (under
+    // CDT though its spheres' spins flip every step).
+    type Law = fn(f64) -> silodem_core::ContactLaw;
+    let laws: [(&str, Law); 2] = [("CDT", cdt_law), ("EPSD2", epsd2_law)];
+    for (name, law) in laws {
+        for mu_r in [0.0, 1e-3, 1.0] {
+            let parts = random_gas(60, 0.8 * R, R, 0.03, 1.0, 4);
+            let c = Config {
+                law: law(mu_r),
+                ..paper_config(1.0, 0.5, 0.5, box_walls(0.03), 9.81, 2.0)
+            };
+            let mut w = world_at(c, &parts, 0.5);
+            w.run(40_000).unwrap();
+            assert!(finite(&w), "{name} μ_r = {mu_r}: pile");
+            let delta = paper_rest_overlap();
+            let p = ParticleInit {
+                velocity: DVec3::new(1.0, 0.0, 0.0),
+                angular_velocity: DVec3::new(0.0, 1.0 / R, 0.0),
+                ..ParticleInit::at_rest(0, R, DVec3::new(0.0, 0.0, R - delta))
+            };
+            let c = Config {
+                law: law(mu_r),
+                ..paper_config(2e-6, 0.5, 1.0, vec![floor(None)], 9.81, 1.0)
+            };
+            let mut w = World::new(Plan::for_particles(c, &[p]).unwrap(), &[p]).unwrap();
+            w.run(100_000).unwrap();
+            assert!(finite(&w), "{name} μ_r = {mu_r}: rolling sphere");
+            let x = w.position(0).x;
+            eprintln!("{name} μ_r = {mu_r}: after 0.2 s the sphere is at x = {x:.5} m");
+            if mu_r == 1.0 {
+                let stop = 7.0 / (10.0 * 9.81);
+                assert!(
+                    (x - stop).abs() < 0.005 * stop,
+                    "{name} μ_r = 1: x = {x}, want {stop}"
+                );
+            }
         }
     }
 }

@@ -45,6 +45,11 @@ fn rolling_resistance_stops_a_rolling_sphere_where_the_constant_couple_predicts(
 }
 
 #[test]
+fn the_rolling_spring_holds_below_its_angle_rolls_above_and_yields_at_its_limit() {
+    assert_checks(&validate::epsd2_checks());
+}
+
+#[test]
 fn cohesion_holds_until_the_analytic_pull_off_force() {
     assert_checks(&validate::cohesion_checks());
 }

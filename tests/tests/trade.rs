@@ -23,7 +23,10 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
     // Each contact model's cost on one pile: Hertz's ratio to itself is 1, every rate
     // positive and finite, every pile has contacts, and the table names each model.
     let names: Vec<_> = t.models.iter().map(|m| m.name).collect();
-    assert_eq!(names, ["hertz", "hooke", "hertz_cdt", "hertz_sjkr"]);
+    assert_eq!(
+        names,
+        ["hertz", "hooke", "hertz_cdt", "hertz_sjkr", "hertz_epsd2"]
+    );
     assert_eq!(t.models[0].time_ratio, 1.0);
     for m in &t.models {
         assert!(m.rate.is_finite() && m.rate > 0.0, "{m:?}");
@@ -36,7 +39,7 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
         md.contains("| hertz_sjkr | Hertz–Mindlin + SJKR cohesion"),
         "{md}"
     );
-    assert_eq!(t.models_csv().lines().count(), 5);
+    assert_eq!(t.models_csv().lines().count(), 6);
     // k = 10 exceeds 0.2 t_Rayleigh at 3e7 Pa: refused, and dt_max measured instead.
     let refused: Vec<_> = t.points.iter().filter(|p| p.refused.is_some()).collect();
     assert_eq!(refused.len(), 1, "{:?}", t.points);

@@ -31,7 +31,7 @@ pub use normal::{
     hertz_elastic_energy, hertz_normal_stiffness, hooke_contact_time, hooke_elastic_energy, Hertz,
     Hooke, NormalLaw,
 };
-pub use rolling::rolling_couple;
+pub use rolling::{rolling_couple, rolling_spring};
 pub use spec::{CohesionModel, ContactLaw, NormalModel, RollingModel};
 pub use tangential::{coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane};
 
@@ -85,7 +85,7 @@ pub fn contact_force<N: NormalLaw>(
     dt: f64,
 ) -> ContactForce {
     let mut xi = spring.as_deref().map(|xi| V3::from(*xi));
-    let (normal, tangential) = contact_lanes::<N, f64>(
+    let p = contact_parts::<N, f64>(
         &LawLanes::from_array([law; 4]),
         c.normal.into(),
         c.overlap,
@@ -99,8 +99,8 @@ pub fn contact_force<N: NormalLaw>(
         *spring = xi.into();
     }
     ContactForce {
-        normal: normal.into(),
-        tangential: tangential.into(),
+        normal: p.normal.into(),
+        tangential: p.tangential.into(),
     }
 }
 
@@ -148,12 +148,26 @@ impl<T: Real> LawLanes<T> {
     }
 }
 
-/// The law over lanes: (normal force, tangential force) on i for T::LANES contacts at
-/// once, each lane with the bits [`contact_force`] gives it alone ([`crate::lanes`]).
-/// n̂, δ, v_c, R_e and m_r as in [`ContactPoint`].
+/// What [`contact_parts`] gives: the two forces and the scalars a sub-model built on
+/// them reads (the rolling spring's stiffness and limit, [`rolling::rolling_spring`]).
+#[derive(Clone, Copy, Debug)]
+pub struct ContactParts<T> {
+    /// (k_n δ − γ_n v_n) n̂ on i.
+    pub normal: V3<T>,
+    /// The Coulomb-limited tangential force on i (zero without a spring).
+    pub tangential: V3<T>,
+    /// k_n δ − γ_n v_n, N (what multiplies n̂).
+    pub normal_magnitude: T,
+    /// k_t, N/m (k_n · the law's ratio, also without a spring).
+    pub tangential_stiffness: T,
+}
+
+/// The law over lanes: the forces on i for T::LANES contacts at once, each lane with the
+/// bits [`contact_force`] gives it alone ([`crate::lanes`]), with the normal force's
+/// scalar and k_t beside them. n̂, δ, v_c, R_e and m_r as in [`ContactPoint`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn contact_lanes<N: NormalLaw, T: Real>(
+pub fn contact_parts<N: NormalLaw, T: Real>(
     law: &LawLanes<T>,
     n: V3<T>,
     overlap: T,
@@ -162,7 +176,7 @@ pub fn contact_lanes<N: NormalLaw, T: Real>(
     reduced_mass: T,
     spring: Option<&mut V3<T>>,
     dt: T,
-) -> (V3<T>, V3<T>) {
+) -> ContactParts<T> {
     let (kn, s) = N::springs(law, r_eff, overlap);
     let vn = relative_velocity.dot(n);
     let gn = damping_coefficient(law.damping_factor, s, reduced_mass);
@@ -170,7 +184,12 @@ pub fn contact_lanes<N: NormalLaw, T: Real>(
     let f_normal = n.scale(fn_scalar);
     let zero = T::splat(0.0);
     let Some(xi) = spring else {
-        return (f_normal, V3::new(zero, zero, zero));
+        return ContactParts {
+            normal: f_normal,
+            tangential: V3::new(zero, zero, zero),
+            normal_magnitude: fn_scalar,
+            tangential_stiffness: kn * law.stiffness_ratio,
+        };
     };
     let vt = relative_velocity - n.scale(vn);
     // Hertz: k_t = 8 G √(R_e δ) = k_n · 6G/Y and γ_t = 2√(5/6)(−β)√(S_t m_r) = γ_n · √(4G/Y):
@@ -193,7 +212,12 @@ pub fn contact_lanes<N: NormalLaw, T: Real>(
         ),
         spring_now,
     );
-    (f_normal, ft)
+    ContactParts {
+        normal: f_normal,
+        tangential: ft,
+        normal_magnitude: fn_scalar,
+        tangential_stiffness: kt,
+    }
 }
 
 #[cfg(test)]
@@ -262,7 +286,7 @@ mod tests {
             V3::<T>::from_array(core::array::from_fn(|l| f(at(l))))
         };
         let mut xi = vec(|c| c.2);
-        let (f_n, f_t) = contact_lanes::<N, T>(
+        let p = contact_parts::<N, T>(
             &LawLanes::<T>::from_array(core::array::from_fn(|l| &at(l).0)),
             vec(|c| c.1.normal),
             field(|c| c.overlap),
@@ -272,7 +296,7 @@ mod tests {
             Some(&mut xi),
             T::splat(dt),
         );
-        let (a, b, s) = (f_n.to_array(), f_t.to_array(), xi.to_array());
+        let (a, b, s) = (p.normal.to_array(), p.tangential.to_array(), xi.to_array());
         (0..n).map(|k| [a[k], b[k], s[k]]).collect()
     }
 

@@ -35,6 +35,21 @@ pub enum RollingModel {
         /// μ_r, the couple's lever arm as a fraction of R_e.
         friction: f64,
     },
+    /// Elastic–plastic spring–dashpot without its dashpot (Ai et al. 2011; LIGGGHTS
+    /// `epsd2`): a torque with history, k_r = k_t R_e² per unit of relative rolling,
+    /// held at μ_r |F_n| R_e ([`super::rolling`]), every pair and wall. Its history is
+    /// kept in the contact's slot beside ξ, so it is modelled with tangential history.
+    Epsd2 {
+        /// μ_r, the plastic limit's lever arm as a fraction of R_e.
+        friction: f64,
+    },
+}
+
+impl RollingModel {
+    /// Whether the model carries a torque from step to step (EPSD2).
+    pub fn has_history(&self) -> bool {
+        matches!(self, RollingModel::Epsd2 { .. })
+    }
 }
 
 /// The cohesion slot.
@@ -66,7 +81,7 @@ pub struct ContactLaw {
 impl ContactLaw {
     /// Every value in range, or an error naming the field (`contact.normal.…`).
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if let RollingModel::Cdt { friction } = self.rolling {
+        if let RollingModel::Cdt { friction } | RollingModel::Epsd2 { friction } = self.rolling {
             if !(friction.is_finite() && (0.0..=1.0).contains(&friction)) {
                 return Err(ConfigError::new(
                     "contact.rolling.friction",
@@ -112,11 +127,11 @@ impl ContactLaw {
         }
     }
 
-    /// The rolling couple's μ_r (0 without one).
+    /// The rolling slot's μ_r (0 without one).
     pub fn rolling_friction(&self) -> f64 {
         match self.rolling {
             RollingModel::None => 0.0,
-            RollingModel::Cdt { friction } => friction,
+            RollingModel::Cdt { friction } | RollingModel::Epsd2 { friction } => friction,
         }
     }
 
@@ -147,6 +162,10 @@ impl ContactLaw {
         }
         if let RollingModel::Cdt { friction } = self.rolling {
             h.word(0x726f_6c6c_6364_7400);
+            h.f64(friction);
+        }
+        if let RollingModel::Epsd2 { friction } = self.rolling {
+            h.word(0x726f_6c6c_6570_7332);
             h.f64(friction);
         }
         if let CohesionModel::Sjkr { energy_density } = self.cohesion {

@@ -5,8 +5,8 @@ use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
 use super::{pair_computed, rel_metres, separation, World};
 use crate::contact::{
-    contact_force, contact_lanes, pair_contact_area, rolling_couple, sjkr_attraction,
-    wall_contact_area, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
+    contact_force, contact_parts, pair_contact_area, rolling_couple, rolling_spring,
+    sjkr_attraction, wall_contact_area, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
 };
 use crate::error::StepError;
 use crate::history::WALL_KEY;
@@ -103,8 +103,10 @@ struct PairPass<'a> {
 impl PairPass<'_> {
     /// The law (normal spring `N`) for a chunk of touching candidates, T::LANES contacts
     /// at a time (a short last group repeats its last contact in the spare lanes and
-    /// keeps one result); with `ROLLING`, each contact's rolling couple on i into
-    /// `couples[k]` for `chunk[k]` (j gets its negative; `couples` is not touched without).
+    /// keeps one result); with a `ROLLING` model (1 CDT, 2 EPSD2; 0 none), each contact's
+    /// rolling couple on i into `couples[k]` for `chunk[k]` (j gets its negative;
+    /// `couples` is not touched without). EPSD2 reads and writes its torque in `rolls`
+    /// (one slot per candidate, valid where `on` says the contact existed).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn chunk<
@@ -112,7 +114,7 @@ impl PairPass<'_> {
         T: Real,
         const PERIODIC: bool,
         const TANGENTIAL: bool,
-        const ROLLING: bool,
+        const ROLLING: u8,
         const COHESIVE: bool,
     >(
         &self,
@@ -120,6 +122,7 @@ impl PairPass<'_> {
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        rolls: &mut [DVec3],
         couples: &mut [DVec3],
     ) {
         let tangential = TANGENTIAL;
@@ -192,7 +195,7 @@ impl PairPass<'_> {
             } else {
                 V3::splat(DVec3::ZERO)
             };
-            let (f_n, f_t) = contact_lanes::<N, T>(
+            let parts = contact_parts::<N, T>(
                 &laws,
                 n,
                 overlap,
@@ -202,17 +205,43 @@ impl PairPass<'_> {
                 tangential.then_some(&mut xi),
                 T::splat(self.dt),
             );
+            let (f_n, f_t) = (parts.normal, parts.tangential);
             let f_n = if COHESIVE {
                 let area = pair_contact_area(ri, rj, overlap, d2);
                 f_n - n.scale(sjkr_attraction(laws.cohesion, area))
             } else {
                 f_n
             };
-            if ROLLING {
+            if ROLLING == 1 {
                 let m = rolling_couple::<N, T>(&laws, n, overlap, r_eff, wi - wj).to_array();
                 let cs = &mut couples[g * T::LANES..g * T::LANES + qs.len()];
                 for (c, m) in cs.iter_mut().zip(m) {
                     *c = m;
+                }
+            } else if ROLLING == 2 {
+                // The torque held since the last step (zero for a contact that is new).
+                let held = V3::<T>::from_array(per_lane!(T, l => {
+                    if on[q[l]] {
+                        rolls[q[l]]
+                    } else {
+                        DVec3::ZERO
+                    }
+                }));
+                let m = rolling_spring::<T>(
+                    &laws,
+                    n,
+                    r_eff,
+                    parts.tangential_stiffness,
+                    parts.normal_magnitude,
+                    wi - wj,
+                    held,
+                    T::splat(self.dt),
+                )
+                .to_array();
+                let cs = &mut couples[g * T::LANES..g * T::LANES + qs.len()];
+                for (l, (c, &q)) in cs.iter_mut().zip(qs).enumerate() {
+                    rolls[q as usize] = m[l];
+                    *c = -m[l];
                 }
             }
             let force = (f_n + f_t).to_array();
@@ -251,7 +280,7 @@ impl PairPass<'_> {
         N: NormalLaw,
         const PERIODIC: bool,
         const TANGENTIAL: bool,
-        const ROLLING: bool,
+        const ROLLING: u8,
         const COHESIVE: bool,
     >(
         &self,
@@ -259,10 +288,11 @@ impl PairPass<'_> {
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        rolls: &mut [DVec3],
         couples: &mut [DVec3],
     ) {
         self.chunk::<N, crate::lanes::F64x4, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
-            chunk, outs, on, xis, couples,
+            chunk, outs, on, xis, rolls, couples,
         )
     }
 
@@ -274,7 +304,7 @@ impl PairPass<'_> {
         N: NormalLaw,
         const PERIODIC: bool,
         const TANGENTIAL: bool,
-        const ROLLING: bool,
+        const ROLLING: u8,
         const COHESIVE: bool,
     >(
         &self,
@@ -283,12 +313,13 @@ impl PairPass<'_> {
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        rolls: &mut [DVec3],
         couples: &mut [DVec3],
     ) {
         macro_rules! width {
             ($t:ty) => {
                 self.chunk::<N, $t, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
-                    chunk, outs, on, xis, couples,
+                    chunk, outs, on, xis, rolls, couples,
                 )
             };
         }
@@ -297,7 +328,7 @@ impl PairPass<'_> {
             // SAFETY: width 4 is chosen only where `avx_available` said yes.
             4 => unsafe {
                 self.chunk_avx::<N, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
-                    chunk, outs, on, xis, couples,
+                    chunk, outs, on, xis, rolls, couples,
                 )
             },
             #[cfg(target_arch = "x86_64")]
@@ -309,12 +340,13 @@ impl PairPass<'_> {
     /// [`PairPass::chunk_at`] out of line: one call a chunk of 64 contacts. Inlined into
     /// the force loop, every instance of the slots made one function of them all (192
     /// copies of the law), which took LLVM minutes to compile.
+    #[allow(clippy::too_many_arguments)]
     #[inline(never)]
     fn chunk_apart<
         N: NormalLaw,
         const PERIODIC: bool,
         const TANGENTIAL: bool,
-        const ROLLING: bool,
+        const ROLLING: u8,
         const COHESIVE: bool,
     >(
         &self,
@@ -323,10 +355,11 @@ impl PairPass<'_> {
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        rolls: &mut [DVec3],
         couples: &mut [DVec3],
     ) {
         self.chunk_at::<N, PERIODIC, TANGENTIAL, ROLLING, COHESIVE>(
-            lanes, chunk, outs, on, xis, couples,
+            lanes, chunk, outs, on, xis, rolls, couples,
         )
     }
 
@@ -345,6 +378,7 @@ impl PairPass<'_> {
         outs: &mut [PairOut],
         on: &mut [bool],
         xis: &mut [DVec3],
+        rolls: &mut [DVec3],
         couples: &mut [DVec3],
     ) {
         let PairSlots {
@@ -352,33 +386,76 @@ impl PairPass<'_> {
                 LawSlots {
                     linear,
                     rolling,
+                    rolling_history,
                     cohesive,
                 },
             periodic,
             tangential,
         } = slots;
         if !(linear || periodic || rolling || cohesive) && tangential {
-            return self.chunk_at::<Hertz, false, true, false, false>(
-                lanes, chunk, outs, on, xis, couples,
+            return self.chunk_at::<Hertz, false, true, 0, false>(
+                lanes, chunk, outs, on, xis, rolls, couples,
             );
         }
-        // One branch per slot, the constants chosen so far carried down to the call.
-        macro_rules! pick {
-            ($n:ty; $($c:literal),*;) => {
-                self.chunk_apart::<$n, $($c),*>(lanes, chunk, outs, on, xis, couples)
-            };
-            ($n:ty; $($c:literal),*; $flag:expr $(, $rest:expr)*) => {
-                if $flag {
-                    pick!($n; $($c,)* true; $($rest),*)
+        // One branch per slot, the constants chosen so far carried down to the call. The
+        // rolling slot's model is 0 (none), 1 (CDT) or 2 (EPSD2, which the plan models
+        // only with tangential history, whose slots hold its torque).
+        let roll = match (rolling, rolling_history) {
+            (false, _) => 0,
+            (true, false) => 1,
+            (true, true) => 2,
+        };
+        macro_rules! apart {
+            ($n:ty, $p:literal, $t:literal, $r:literal) => {
+                if cohesive {
+                    self.chunk_apart::<$n, $p, $t, $r, true>(
+                        lanes, chunk, outs, on, xis, rolls, couples,
+                    )
                 } else {
-                    pick!($n; $($c,)* false; $($rest),*)
+                    self.chunk_apart::<$n, $p, $t, $r, false>(
+                        lanes, chunk, outs, on, xis, rolls, couples,
+                    )
+                }
+            };
+        }
+        macro_rules! by_rolling {
+            ($n:ty, $p:literal, true) => {
+                match roll {
+                    0 => apart!($n, $p, true, 0),
+                    1 => apart!($n, $p, true, 1),
+                    _ => apart!($n, $p, true, 2),
+                }
+            };
+            ($n:ty, $p:literal, false) => {
+                match roll {
+                    0 => apart!($n, $p, false, 0),
+                    1 => apart!($n, $p, false, 1),
+                    _ => unreachable!("a rolling history is planned with tangential history"),
+                }
+            };
+        }
+        macro_rules! by_tangential {
+            ($n:ty, $p:literal) => {
+                if tangential {
+                    by_rolling!($n, $p, true)
+                } else {
+                    by_rolling!($n, $p, false)
+                }
+            };
+        }
+        macro_rules! by_periodic {
+            ($n:ty) => {
+                if periodic {
+                    by_tangential!($n, true)
+                } else {
+                    by_tangential!($n, false)
                 }
             };
         }
         if linear {
-            pick!(Hooke; ; periodic, tangential, rolling, cohesive)
+            by_periodic!(Hooke)
         } else {
-            pick!(Hertz; ; periodic, tangential, rolling, cohesive)
+            by_periodic!(Hertz)
         }
     }
 }
@@ -391,6 +468,8 @@ struct LawSlots {
     linear: bool,
     /// A rolling couple.
     rolling: bool,
+    /// The couple is EPSD2's spring, with a torque per contact (with `rolling`).
+    rolling_history: bool,
     /// An SJKR attraction.
     cohesive: bool,
 }
@@ -582,10 +661,10 @@ impl WallPass<'_> {
         w: usize,
         rel: DVec3,
         touch: Option<WallContact>,
-        slot: Option<(&mut bool, &mut DVec3)>,
+        slot: Option<WallSlot>,
     ) -> Option<Result<(), u32>> {
         let Some(wc) = touch else {
-            if let Some((on, xi)) = slot {
+            if let Some(WallSlot { on, xi, .. }) = slot {
                 if *on {
                     *on = false;
                     *xi = DVec3::ZERO;
@@ -593,11 +672,21 @@ impl WallPass<'_> {
             }
             return None;
         };
-        let spring = slot.map(|(on, xi)| {
-            *on = true;
-            xi
-        });
-        Some(self.contact(acc, sums, records, k, w, rel, wc, spring))
+        let (spring, roll) = match slot {
+            Some(WallSlot { on, xi, roll }) => {
+                // A rolling torque counts only for a contact that existed (`on`).
+                let roll = roll.map(|m| {
+                    if !*on {
+                        *m = DVec3::ZERO;
+                    }
+                    m
+                });
+                *on = true;
+                (Some(xi), roll)
+            }
+            None => (None, None),
+        };
+        Some(self.contact(acc, sums, records, k, w, rel, wc, spring, roll))
     }
 
     /// The force of one wall contact (particle slot k, wall w, centre `rel` relative to
@@ -616,6 +705,7 @@ impl WallPass<'_> {
         rel: DVec3,
         wc: WallContact,
         spring: Option<&mut DVec3>,
+        roll: Option<&mut DVec3>,
     ) -> Result<(), u32> {
         let p = self;
         let wall = &self.walls[w];
@@ -657,7 +747,7 @@ impl WallPass<'_> {
         let key = WALL_KEY + w as u32;
         let (f, couple) = if self.law.any() {
             let w_rel = p.omega[k] - wall.angular_velocity(frame);
-            other_wall_force(law, &c, spring, self.dt, self.law, w_rel)
+            other_wall_force(law, &c, spring, roll, self.dt, self.law, w_rel)
         } else {
             (contact_force::<Hertz>(law, &c, spring, self.dt), None)
         };
@@ -685,14 +775,16 @@ impl WallPass<'_> {
 
 /// A wall contact under any law but the plain Hertz–Mindlin one (the scene's `slots`:
 /// Hooke's spring; the rolling couple on the sphere for the relative angular velocity
-/// `w_rel`; the SJKR attraction k_c π δ (2r − δ)), out of line: inlined beside the Hertz
-/// law in the wall loop, a second copy of the law cost the Hertz scenes 0.25 % of their
-/// instructions (callgrind, the seed silo) by how the loop's registers were allocated.
+/// `w_rel`, CDT's or EPSD2's from its torque `roll`; the SJKR attraction k_c π δ (2r − δ)),
+/// out of line: inlined beside the Hertz law in the wall loop, a second copy of the law
+/// cost the Hertz scenes 0.25 % of their instructions (callgrind, the seed silo) by how
+/// the loop's registers were allocated.
 #[inline(never)]
 fn other_wall_force(
     law: &PairLaw,
     c: &ContactPoint,
     spring: Option<&mut DVec3>,
+    roll: Option<&mut DVec3>,
     dt: f64,
     slots: LawSlots,
     w_rel: DVec3,
@@ -701,39 +793,84 @@ fn other_wall_force(
         law: &PairLaw,
         c: &ContactPoint,
         spring: Option<&mut DVec3>,
+        roll: Option<&mut DVec3>,
         dt: f64,
         slots: LawSlots,
         w_rel: DVec3,
     ) -> (crate::contact::ContactForce, Option<DVec3>) {
-        let mut f = contact_force::<N>(law, c, spring, dt);
+        let lanes = LawLanes::<f64>::from_array([law; 4]);
+        let (n, overlap, r) = (V3::from(c.normal), c.overlap, c.r_eff);
+        let mut xi = spring.as_deref().map(|xi| V3::from(*xi));
+        let parts = contact_parts::<N, f64>(
+            &lanes,
+            n,
+            overlap,
+            V3::from(c.relative_velocity),
+            r,
+            c.reduced_mass,
+            xi.as_mut(),
+            dt,
+        );
+        if let (Some(spring), Some(xi)) = (spring, xi) {
+            *spring = xi.into();
+        }
+        let mut f = crate::contact::ContactForce {
+            normal: parts.normal.into(),
+            tangential: parts.tangential.into(),
+        };
         if slots.cohesive {
             let area = wall_contact_area(c.r_eff, c.overlap);
             f.normal -= c.normal * sjkr_attraction(law.cohesion, area);
         }
-        let couple = slots.rolling.then(|| {
-            let lanes = LawLanes::<f64>::from_array([law; 4]);
-            let (n, overlap, r) = (V3::from(c.normal), c.overlap, c.r_eff);
-            rolling_couple::<N, f64>(&lanes, n, overlap, r, V3::from(w_rel)).into()
-        });
+        let couple = match (slots.rolling, roll) {
+            (false, _) => None,
+            (true, None) => {
+                Some(rolling_couple::<N, f64>(&lanes, n, overlap, r, V3::from(w_rel)).into())
+            }
+            (true, Some(held)) => {
+                let m: DVec3 = rolling_spring::<f64>(
+                    &lanes,
+                    n,
+                    r,
+                    parts.tangential_stiffness,
+                    parts.normal_magnitude,
+                    V3::from(w_rel),
+                    V3::from(*held),
+                    dt,
+                )
+                .into();
+                *held = m;
+                Some(-m)
+            }
+        };
         (f, couple)
     }
     if slots.linear {
-        with::<Hooke>(law, c, spring, dt, slots, w_rel)
+        with::<Hooke>(law, c, spring, roll, dt, slots, w_rel)
     } else {
-        with::<Hertz>(law, c, spring, dt, slots, w_rel)
+        with::<Hertz>(law, c, spring, roll, dt, slots, w_rel)
     }
+}
+
+/// A wall candidate's history slot: whether the contact existed at the last evaluation,
+/// its ξ, and the rolling torque where the rolling model has one.
+struct WallSlot<'a> {
+    on: &'a mut bool,
+    xi: &'a mut DVec3,
+    roll: Option<&'a mut DVec3>,
 }
 
 /// Within one (particle, wall) group of candidates: a spring whose feature touched at
 /// the last evaluation and touches no more passes to a feature that touches now for the
 /// first time and that the shape calls adjacent to it, in feature order (each spring
-/// once). The law then turns it into the new contact's tangent plane, as every spring.
+/// once), with its rolling torque where `roll` holds them. The law then turns it into the new contact's tangent plane, as every spring.
 fn pass_springs(
     wall: &Wall,
     features: &[u32],
     touches: &[Option<WallContact>],
     on: &mut [bool],
     xi: &mut [DVec3],
+    roll: &mut [DVec3],
 ) {
     for to in 0..features.len() {
         if on[to] || touches[to].is_none() {
@@ -747,6 +884,10 @@ fn pass_springs(
             on[to] = true;
             on[g] = false;
             xi[g] = DVec3::ZERO;
+            // The rolling torque passes with it (where modelled: else `roll` is empty).
+            if !roll.is_empty() {
+                roll[to] = roll[g];
+            }
         }
     }
 }
@@ -878,6 +1019,13 @@ impl World {
         // Without friction the history is empty (and never indexed).
         let hl = if tangential { pairs_len } else { 0 };
         let (on, xis) = (&mut h.pair_on[..hl], &mut h.pair_xi[..hl]);
+        // The rolling torques, where the rolling model has them (else empty).
+        let rl = if self.plan.models.rolling_history {
+            pairs_len
+        } else {
+            0
+        };
+        let rolls = &mut h.pair_roll[..rl];
         let pass = PairPass {
             ids,
             radius,
@@ -902,6 +1050,7 @@ impl World {
         let law_slots = LawSlots {
             linear: self.plan.models.linear,
             rolling,
+            rolling_history: self.plan.models.rolling_history,
             cohesive: self.plan.models.cohesion,
         };
         let slots = PairSlots {
@@ -912,7 +1061,7 @@ impl World {
         let mut couples = [DVec3::ZERO; CHUNK];
         for chunk in touching.chunks(CHUNK) {
             let outs = &mut out[..chunk.len()];
-            pass.chunk_for(slots, lanes, chunk, outs, on, xis, &mut couples[..]);
+            pass.chunk_for(slots, lanes, chunk, outs, on, xis, rolls, &mut couples[..]);
             let outs = &out[..chunk.len()];
             if let Some(r) = records.as_mut() {
                 for o in outs {
@@ -942,6 +1091,7 @@ impl World {
                 });
             }
         }
+        let rolling_history = self.plan.models.rolling_history;
         let wall_velocity = self.plan.models.wall_velocity;
         let translation = self.plan.models.wall_translation;
         let frames = self.plan.models.wall_frames;
@@ -1035,16 +1185,26 @@ impl World {
                 }
                 // A spring passes only between two features of a group.
                 if tangential && group.len() > 1 {
+                    let rolls = if rolling_history {
+                        &mut h.wall_roll[group.clone()]
+                    } else {
+                        &mut []
+                    };
                     pass_springs(
                         wall,
                         &features[group.clone()],
                         &touches,
                         &mut h.wall_on[group.clone()],
                         &mut h.wall_xi[group.clone()],
+                        rolls,
                     );
                 }
                 for (g, c) in group.zip(touches.iter().copied()) {
-                    let slot = tangential.then(|| (&mut h.wall_on[g], &mut h.wall_xi[g]));
+                    let slot = tangential.then(|| WallSlot {
+                        on: &mut h.wall_on[g],
+                        xi: &mut h.wall_xi[g],
+                        roll: rolling_history.then(|| &mut h.wall_roll[g]),
+                    });
                     if let Some(done) =
                         walls.candidate(acc, &mut sums, records.as_mut(), k, w, rel, c, slot)
                     {
@@ -1072,7 +1232,11 @@ impl World {
                     let frame = &self.frames[w];
                     self.walls[w].touch(placed(rel, frame), p.radius[k], 0, frame)
                 };
-                let slot = tangential.then(|| (&mut h.wall_on[q], &mut h.wall_xi[q]));
+                let slot = tangential.then(|| WallSlot {
+                    on: &mut h.wall_on[q],
+                    xi: &mut h.wall_xi[q],
+                    roll: rolling_history.then(|| &mut h.wall_roll[q]),
+                });
                 if let Some(done) =
                     walls.candidate(acc, &mut sums, records.as_mut(), k, w, rel, touch, slot)
                 {

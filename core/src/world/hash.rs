@@ -22,7 +22,7 @@ pub fn hash_states(steps: u64, states: &mut [RawParticle], models: &crate::plan:
     let mut h = StateHasher::new();
     h.word(steps);
     h.word(states.len() as u64);
-    let mut springs: Vec<(u64, [u64; 3])> = Vec::new();
+    let mut springs: Vec<(u64, [u64; 3], [u64; 3])> = Vec::new();
     for r in states.iter() {
         h.word(r.id as u64);
         for c in 0..3 {
@@ -41,20 +41,26 @@ pub fn hash_states(steps: u64, states: &mut [RawParticle], models: &crate::plan:
         }
         if models.tangential {
             springs.clear();
-            springs.extend(r.springs.iter().map(|s| {
-                (
-                    s.sort_key(),
-                    [s.xi.x.to_bits(), s.xi.y.to_bits(), s.xi.z.to_bits()],
-                )
-            }));
+            let bits = |v: glam::DVec3| v.to_array().map(f64::to_bits);
+            springs.extend(
+                r.springs
+                    .iter()
+                    .map(|s| (s.sort_key(), bits(s.xi), bits(s.roll))),
+            );
             springs.sort_unstable_by_key(|s| s.0);
             h.word(springs.len() as u64);
-            for (key, xi) in &springs {
+            for (key, xi, roll) in &springs {
                 // The key and, in the high half, a wall feature (0 for all but
                 // multi-feature walls: the word of earlier builds).
                 h.word(*key);
                 for x in xi {
                     h.word(*x);
+                }
+                // The rolling torque only where the rolling model has one.
+                if models.rolling_history {
+                    for x in roll {
+                        h.word(*x);
+                    }
                 }
             }
         }

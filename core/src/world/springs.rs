@@ -27,6 +27,10 @@ impl World {
     fn live_springs(&self) -> impl Iterator<Item = (usize, Spring)> + '_ {
         let h = &self.history;
         let retired = |k: u32| self.p.flags[k as usize] & RETIRED != 0;
+        // The rolling torque of a slot, where the rolling model has one.
+        fn roll(rolls: &[DVec3], q: usize) -> DVec3 {
+            rolls.get(q).copied().unwrap_or(DVec3::ZERO)
+        }
         let pairs = (0..h.pair_on.len())
             .filter(move |&q| {
                 let [a, b] = self.grid.pairs[q];
@@ -41,6 +45,7 @@ impl World {
                         key,
                         feature: 0,
                         xi: h.pair_xi[q],
+                        roll: roll(&h.pair_roll, q),
                     },
                 )
             });
@@ -58,6 +63,7 @@ impl World {
                         key,
                         feature: self.grid.wall_features.get(q).copied().unwrap_or(0),
                         xi: h.wall_xi[q],
+                        roll: roll(&h.wall_roll, q),
                     },
                 )
             });
@@ -88,6 +94,8 @@ impl World {
         h.pair_on.clear();
         h.wall_xi.clear();
         h.wall_on.clear();
+        h.pair_roll.clear();
+        h.wall_roll.clear();
         h.detached = true;
         self.needs_build = true;
     }
@@ -137,6 +145,7 @@ impl World {
     /// After the new lists are built (storage in its new order): give every candidate
     /// the spring its contact had, by partner identity, or none.
     pub(crate) fn scatter_springs(&mut self) {
+        let rolling = self.plan.models.rolling_history;
         let h = &mut self.history;
         let (pairs, walls) = (&self.grid.pairs, &self.grid.walls);
         let features = &self.grid.wall_features;
@@ -144,25 +153,37 @@ impl World {
         h.pair_on.clear();
         h.wall_xi.clear();
         h.wall_on.clear();
+        h.pair_roll.clear();
+        h.wall_roll.clear();
         if h.bucket_is_empty() {
             h.pair_xi.resize(pairs.len(), DVec3::ZERO);
             h.pair_on.resize(pairs.len(), false);
             h.wall_xi.resize(walls.len(), DVec3::ZERO);
             h.wall_on.resize(walls.len(), false);
+            if rolling {
+                h.pair_roll.resize(pairs.len(), DVec3::ZERO);
+                h.wall_roll.resize(walls.len(), DVec3::ZERO);
+            }
         } else {
             let id = &self.p.id;
             for &[a, b] in pairs {
                 let (a, b) = (a as usize, b as usize);
                 let (i, j) = if id[a] < id[b] { (a, b) } else { (b, a) };
-                let xi = h.take(i, id[j], 0);
-                h.pair_xi.push(xi.unwrap_or(DVec3::ZERO));
-                h.pair_on.push(xi.is_some());
+                let s = h.take(i, id[j], 0).copied();
+                h.pair_xi.push(s.map_or(DVec3::ZERO, |s| s.xi));
+                h.pair_on.push(s.is_some());
+                if rolling {
+                    h.pair_roll.push(s.map_or(DVec3::ZERO, |s| s.roll));
+                }
             }
             for (q, &[k, w]) in walls.iter().enumerate() {
                 let feature = features.get(q).copied().unwrap_or(0);
-                let xi = h.take(k as usize, WALL_KEY + w, feature);
-                h.wall_xi.push(xi.unwrap_or(DVec3::ZERO));
-                h.wall_on.push(xi.is_some());
+                let s = h.take(k as usize, WALL_KEY + w, feature).copied();
+                h.wall_xi.push(s.map_or(DVec3::ZERO, |s| s.xi));
+                h.wall_on.push(s.is_some());
+                if rolling {
+                    h.wall_roll.push(s.map_or(DVec3::ZERO, |s| s.roll));
+                }
             }
         }
         h.detached = false;
@@ -235,6 +256,7 @@ impl World {
             + self.grid.walls.len() * size_of::<[u32; 2]>()
             + self.grid.wall_features.len() * size_of::<u32>()
             + (self.history.pair_xi.len() + self.history.wall_xi.len()) * size_of::<DVec3>()
+            + (self.history.pair_roll.len() + self.history.wall_roll.len()) * size_of::<DVec3>()
             + self.history.pair_on.len()
             + self.history.wall_on.len();
         let species =

@@ -1015,7 +1015,8 @@ mod tests {
                 Spring {
                     key: 0,
                     feature: 0,
-                    xi: DVec3::ZERO
+                    xi: DVec3::ZERO,
+                    roll: DVec3::ZERO,
                 };
                 springs
             ],

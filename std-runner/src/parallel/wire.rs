@@ -10,8 +10,14 @@ use silodem_core::world::{GhostUpdate, RawParticle, Removed};
 
 /// Words of a [`RawParticle`] without its springs.
 pub const PARTICLE_WORDS: usize = 22;
-/// Words of one spring.
+/// Words of one spring (and [`ROLL_WORDS`] more each when the particle's springs carry
+/// a rolling torque).
 pub const SPRING_WORDS: usize = 4;
+/// Words of one spring's rolling torque.
+pub const ROLL_WORDS: usize = 3;
+/// Bit of a particle's spring count that says its springs carry rolling torques: set
+/// when some torque is not all zero bits, so a scene without them sends what it did.
+const ROLLS: u64 = 1 << 63;
 /// Words of a [`GhostUpdate`].
 pub const GHOST_WORDS: usize = 14;
 /// Words of a [`Removed`].
@@ -101,12 +107,21 @@ pub fn put_particle(out: &mut Vec<u64>, p: &RawParticle) {
     put_i64s(out, &p.force);
     put_i64s(out, &p.torque);
     put_quat(out, p.quat);
-    out.push(p.springs.len() as u64);
+    let rolls = p
+        .springs
+        .iter()
+        .any(|s| s.roll.to_array().iter().any(|x| x.to_bits() != 0));
+    out.push(p.springs.len() as u64 | if rolls { ROLLS } else { 0 });
     for s in &p.springs {
         // The key and, in the high half, the wall feature.
         out.push(s.sort_key());
         for v in [s.xi.x, s.xi.y, s.xi.z] {
             put_f64(out, v);
+        }
+        if rolls {
+            for v in [s.roll.x, s.roll.y, s.roll.z] {
+                put_f64(out, v);
+            }
         }
     }
 }
@@ -124,14 +139,18 @@ pub fn particles(words: &[u64]) -> Result<Vec<RawParticle>, WireError> {
         let pos = r.i64s()?;
         let (mom, ang, force, torque) = (r.i64s()?, r.i64s()?, r.i64s()?, r.i64s()?);
         let quat = r.quat()?;
-        let n = r.word()? as usize;
+        let count = r.word()?;
+        let (n, rolls) = ((count & !ROLLS) as usize, count & ROLLS != 0);
         let mut springs = Vec::with_capacity(n.min(r.words.len() / SPRING_WORDS));
         for _ in 0..n {
             let word = r.word()?;
+            let xi = r.dvec3()?;
+            let roll = if rolls { r.dvec3()? } else { DVec3::ZERO };
             springs.push(Spring {
                 key: word as u32,
                 feature: (word >> 32) as u32,
-                xi: r.dvec3()?,
+                xi,
+                roll,
             });
         }
         out.push(RawParticle {
@@ -236,9 +255,30 @@ mod tests {
                     key: u32::MAX - k as u32,
                     feature: (k as u32).wrapping_mul(0x9E37_79B9),
                     xi: DVec3::new(1e-300, -0.0, k as f64),
+                    roll: DVec3::ZERO,
                 })
                 .collect(),
         }
+    }
+
+    #[test]
+    fn rolling_torques_travel_only_with_the_springs_that_carry_them() {
+        let mut p = particle(7, 3);
+        let plain = {
+            let mut w = Vec::new();
+            put_particle(&mut w, &p);
+            w
+        };
+        assert_eq!(plain.len(), PARTICLE_WORDS + 3 * SPRING_WORDS);
+        // One torque of −0.0 (not zero bits) is enough for all three to travel.
+        p.springs[1].roll = DVec3::new(0.0, -0.0, 0.0);
+        p.springs[2].roll = DVec3::new(2.5e-7, -1e-300, f64::MAX);
+        let mut w = Vec::new();
+        put_particle(&mut w, &p);
+        assert_eq!(w.len(), PARTICLE_WORDS + 3 * (SPRING_WORDS + ROLL_WORDS));
+        let back = particles(&w).unwrap();
+        assert_eq!(back[0], p);
+        assert_eq!(back[0].springs[1].roll.y.to_bits(), (-0.0f64).to_bits());
     }
 
     #[test]

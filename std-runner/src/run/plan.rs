@@ -146,6 +146,11 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
                 if rolling_table.is_empty() { friction.to_string() } else { per_pair(rolling_table) },
                 if m.rolling { "" } else { " (μ_r = 0: not computed)" }
             ),
+            silodem_core::RollingModel::Epsd2 { friction } => format!(
+                "elastic–plastic spring (EPSD2), μ_r = {}: a torque per contact, k_r = k_t R_e², held at μ_r |F_n| R_e, kept as history (24 bytes a contact){}",
+                if rolling_table.is_empty() { friction.to_string() } else { per_pair(rolling_table) },
+                if m.rolling { "" } else { " (μ_r = 0: not computed)" }
+            ),
         }
     ));
     s.push_str(&format!(

@@ -116,16 +116,20 @@ pub enum RollingKind {
     None,
     /// Constant directional torque μ_r F_el R_e against the relative rolling.
     Cdt,
+    /// An elastic–plastic rolling spring (k_r = k_t R_e², held at μ_r |F_n| R_e) with a
+    /// torque per contact.
+    Epsd2,
 }
 
 /// `contact.rolling`; `none` takes no other field.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RollingSpec {
-    /// `"none"` (the default) or `"cdt"`.
+    /// `"none"` (the default), `"cdt"` or `"epsd2"`.
     #[serde(default)]
     pub model: RollingKind,
-    /// μ_r of the couple (required for cdt): one value, or a table per material pair.
+    /// μ_r of the couple (required for cdt and epsd2): one value, or a table per material
+    /// pair.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<PairValue>,
 }
@@ -148,10 +152,20 @@ impl RollingSpec {
             (RollingKind::Cdt, Some(value)) => Ok(RollingModel::Cdt {
                 friction: value.one(),
             }),
-            (RollingKind::Cdt, None) => Err(ConfigError::new(
+            (RollingKind::Epsd2, Some(value)) => Ok(RollingModel::Epsd2 {
+                friction: value.one(),
+            }),
+            (kind @ (RollingKind::Cdt | RollingKind::Epsd2), None) => Err(ConfigError::new(
                 "contact.rolling.friction",
                 "absent",
-                "0 <= μ_r <= 1 (required for model = \"cdt\")",
+                format!(
+                    "0 <= μ_r <= 1 (required for model = \"{}\")",
+                    if kind == RollingKind::Cdt {
+                        "cdt"
+                    } else {
+                        "epsd2"
+                    }
+                ),
             )),
         }
     }

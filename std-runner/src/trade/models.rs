@@ -26,7 +26,7 @@ pub const YOUNGS: f64 = 3e7;
 /// One law's cost.
 #[derive(Clone, Debug)]
 pub struct ModelCost {
-    /// Short name (`hertz`, `hooke`, `hertz_cdt`, `hertz_sjkr`).
+    /// Short name (`hertz`, `hooke`, `hertz_cdt`, `hertz_sjkr`, `hertz_epsd2`).
     pub name: &'static str,
     /// The law's parameters, for the table.
     pub law: String,
@@ -69,6 +69,14 @@ fn laws() -> Vec<(&'static str, String, ContactLaw)> {
                 cohesion: CohesionModel::Sjkr {
                     energy_density: 1e5,
                 },
+                ..base
+            },
+        ),
+        (
+            "hertz_epsd2",
+            "Hertz–Mindlin + EPSD2 rolling spring, μ_r = 0.1".into(),
+            ContactLaw {
+                rolling: RollingModel::Epsd2 { friction: 0.1 },
                 ..base
             },
         ),

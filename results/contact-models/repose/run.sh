@@ -8,6 +8,11 @@
 # all of its own in epsd2/: epsd2/fill.toml and epsd2/heap.toml (the CDT scenes with the
 # rolling line and name changed), epsd2/bed.csv, epsd2/outputs/ and work/epsd2/; the control
 # (no rolling resistance) is the CDT case's alone.
+# SEED=N (default 1) settles the law's bed with the fill scene's top-level seed = N instead of
+# 1, i.e. a second, independent bed; for N != 1 the case lives in $dir/seedN/ (bed.csv,
+# bed.data, outputs/) and work/.../seedN/, where run.sh writes the copies of the law's fill
+# and heap scenes it runs (only the fill's seed line and the heap's two paths changed); the
+# control is the CDT case's at seed 1 alone. SEED=1 does what run.sh did before.
 # CASES="silodem liggghts control" runs only those (default: all of the law's cases;
 # CASES=none runs no case); angle.py and variants.py then measure the kept outputs of every
 # case of both laws (the EPSD2 ones where they exist) into comparison.md.
@@ -20,10 +25,24 @@ cdt) dir=.; work=work; all="silodem liggghts control" ;;
 epsd2) dir=epsd2; work=work/epsd2; all="silodem liggghts" ;;
 *) echo "LAW must be cdt or epsd2" >&2; exit 2 ;;
 esac
+seed=${SEED:-1}
+fill=$dir/fill.toml; heap=$dir/heap.toml
+if [ "$seed" != 1 ]; then
+    [[ $seed =~ ^[0-9]+$ ]] || { echo "SEED must be a whole number" >&2; exit 2; }
+    all=${all/ control/}; dir=$dir/seed$seed; work=$work/seed$seed; up=$(sed 's|[^/]*|..|g' <<< "$work")
+    mkdir -p "$work" "$dir"
+    sed 's/^seed = 1$/seed = '"$seed"'/' "$fill" > "$work/fill.toml"
+    # The heap from this seed's bed and the same cylinder, the paths made relative to work/.
+    sed -e 's|^csv = "bed.csv"$|csv = "'"$up/$dir"'/bed.csv"|' \
+        -e 's|^stl = ".*cylinder.stl"$|stl = "'"$up"'/cylinder.stl"|' "$heap" > "$work/heap.toml"
+    grep -q "^seed = $seed$" "$work/fill.toml" && grep -q "^csv = \"$up/$dir/bed.csv\"$" "$work/heap.toml" \
+        && grep -q "^stl = \"$up/cylinder.stl\"$" "$work/heap.toml" || { echo "scene copy failed" >&2; exit 1; }
+    fill=$work/fill.toml; heap=$work/heap.toml
+fi
 mkdir -p "$work"
 python3 cylinder.py
 # 1. The bed: silodem pours and settles 3000 spheres in the 40 mm cylinder.
-[ -s "$work/fill/particles_opening.csv" ] || "$silodem" run "$dir/fill.toml" --out "$work/fill" --quiet
+[ -s "$work/fill/particles_opening.csv" ] || "$silodem" run "$fill" --out "$work/fill" --quiet
 python3 ../../hopper/liggghts/bed.py "$work/fill/particles_opening.csv" "$dir/bed" -0.5,0.5,-0.5,0.5
 # LIGGGHTS' box up to 0.5 m, for the lifted cylinder (3.5 s at 0.05 m/s: to 0.325 m).
 sed -i 's/^.* zlo zhi$/-0.05 0.5 zlo zhi/' "$dir/bed.data"
@@ -33,9 +52,9 @@ for c in "${cases[@]}"; do
     silodem|control)
         # 2. silodem from the bed, the cylinder lifted from t = 0, 3.5 s; the control
         #    without rolling resistance.
-        scene=$dir/heap.toml; out=silodem
+        scene=$heap; out=silodem
         if [ "$c" = control ]; then
-            [ "$law" = cdt ] || { echo "the control is the CDT case's (LAW=cdt)" >&2; exit 2; }
+            [ "$law" = cdt ] && [ "$seed" = 1 ] || { echo "the control is the CDT case's (LAW=cdt, SEED=1)" >&2; exit 2; }
             scene=heap-control.toml; out=silodem-control
         fi
         rm -rf "$work/$out"
@@ -64,4 +83,13 @@ done
       python3 angle.py epsd2/outputs silodem liggghts; echo
       echo "## EPSD2, mu_r = 0.3: other windows and ring widths (variants.py, epsd2/outputs)"
       echo; python3 variants.py epsd2/outputs
-  fi; } | tee comparison.md
+  fi
+  # Then each other bed (SEED != 1) of either law whose two codes have both run.
+  for o in seed*/outputs epsd2/seed*/outputs; do
+      [ -s "$o/silodem/final.csv" ] && [ -s "$o/liggghts/final.csv" ] || continue
+      l=CDT; [[ $o = epsd2/* ]] && l=EPSD2; s=${o%/outputs}; s=${s##*/seed}
+      echo; echo "## $l, mu_r = 0.3, bed of seed $s: the angle of repose (angle.py, $o)"; echo
+      python3 angle.py "$o" silodem liggghts; echo
+      echo "## $l, mu_r = 0.3, bed of seed $s: other windows and ring widths (variants.py, $o)"
+      echo; python3 variants.py "$o"
+  done; } | tee comparison.md

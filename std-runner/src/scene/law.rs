@@ -142,32 +142,22 @@ impl RollingSpec {
 
     /// The kernel's rolling slot, or an error naming `contact.rolling.…`.
     fn model(&self) -> Result<RollingModel, ConfigError> {
-        match (self.model, &self.friction) {
-            (RollingKind::None, None) => Ok(RollingModel::None),
-            (RollingKind::None, Some(_)) => Err(ConfigError::new(
-                "contact.rolling.friction",
-                "set",
-                "absent for model = \"none\"",
-            )),
-            (RollingKind::Cdt, Some(value)) => Ok(RollingModel::Cdt {
-                friction: value.one(),
-            }),
-            (RollingKind::Epsd2, Some(value)) => Ok(RollingModel::Epsd2 {
-                friction: value.one(),
-            }),
-            (kind @ (RollingKind::Cdt | RollingKind::Epsd2), None) => Err(ConfigError::new(
-                "contact.rolling.friction",
-                "absent",
-                format!(
-                    "0 <= μ_r <= 1 (required for model = \"{}\")",
-                    if kind == RollingKind::Cdt {
-                        "cdt"
-                    } else {
-                        "epsd2"
-                    }
-                ),
-            )),
-        }
+        let kind = match self.model {
+            RollingKind::None => None,
+            RollingKind::Cdt => Some("cdt"),
+            RollingKind::Epsd2 => Some("epsd2"),
+        };
+        let value = one_parameter_slot(
+            "contact.rolling.friction",
+            kind,
+            self.friction.as_ref(),
+            "0 <= μ_r <= 1",
+        )?;
+        Ok(match (self.model, value) {
+            (RollingKind::Cdt, Some(friction)) => RollingModel::Cdt { friction },
+            (RollingKind::Epsd2, Some(friction)) => RollingModel::Epsd2 { friction },
+            _ => RollingModel::None,
+        })
     }
 }
 
@@ -203,22 +193,46 @@ impl CohesionSpec {
 
     /// The kernel's cohesion slot, or an error naming `contact.cohesion.…`.
     fn model(&self) -> Result<CohesionModel, ConfigError> {
-        match (self.model, &self.energy_density) {
-            (CohesionKind::None, None) => Ok(CohesionModel::None),
-            (CohesionKind::None, Some(_)) => Err(ConfigError::new(
-                "contact.cohesion.energy_density",
-                "set",
-                "absent for model = \"none\"",
-            )),
-            (CohesionKind::Sjkr, Some(value)) => Ok(CohesionModel::Sjkr {
-                energy_density: value.one(),
-            }),
-            (CohesionKind::Sjkr, None) => Err(ConfigError::new(
-                "contact.cohesion.energy_density",
-                "absent",
-                "a finite k_c >= 0 J/m³ (required for model = \"sjkr\")",
-            )),
-        }
+        let kind = match self.model {
+            CohesionKind::None => None,
+            CohesionKind::Sjkr => Some("sjkr"),
+        };
+        let value = one_parameter_slot(
+            "contact.cohesion.energy_density",
+            kind,
+            self.energy_density.as_ref(),
+            "a finite k_c >= 0 J/m³",
+        )?;
+        Ok(match value {
+            Some(energy_density) => CohesionModel::Sjkr { energy_density },
+            None => CohesionModel::None,
+        })
+    }
+}
+
+/// The one parameter of a slot whose models each take one (`field`, its range in
+/// `range`): the model's name `kind` (None for `"none"`) with the `value` given, read as
+/// its one value (a table's entries go to `ContactModel::Mixed`). `none` takes no value,
+/// every other model requires it.
+fn one_parameter_slot(
+    field: &str,
+    kind: Option<&str>,
+    value: Option<&PairValue>,
+    range: &str,
+) -> Result<Option<f64>, ConfigError> {
+    match (kind, value) {
+        (None, None) => Ok(None),
+        (None, Some(_)) => Err(ConfigError::new(
+            field,
+            "set",
+            "absent for model = \"none\"",
+        )),
+        (Some(_), Some(value)) => Ok(Some(value.one())),
+        (Some(kind), None) => Err(ConfigError::new(
+            field,
+            "absent",
+            format!("{range} (required for model = \"{kind}\")"),
+        )),
     }
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One contact model against LIGGGHTS 3.8 on the same settled bed, through the 40 mm
-# orifice: the folder given (sjkr/, epsd2/) holds fill.toml, discharge.toml,
-# discharge-turning.toml, discharge-control.toml and silo.liggghts, and gets work/,
+# orifice: the folder given (sjkr/, epsd2/, hooke/) holds fill.toml, discharge.toml,
+# discharge-turning.toml, silo.liggghts and optionally discharge-control.toml, and gets work/,
 # outputs/ and comparison.md (its run.sh calls this; its README says what is compared).
 # Cases: rest, the 40 mm orifice with the bottom at rest; turning, the bottom turning at
 # 1 Hz from the opening (CASES="turning" runs only that). The bottom's STL comes from
@@ -17,6 +17,9 @@ mkdir -p work
 # 1. The bed: silodem pours and settles 3000 spheres behind the plugged orifice.
 [ -s work/fill/particles_opening.csv ] || "$silodem" run fill.toml --out work/fill --quiet
 python3 "$peer/bed.py" work/fill/particles_opening.csv bed -0.05,0.05,-0.05,0.05
+# ATOM_TYPES=2 (hooke/): the spheres are type 1, LIGGGHTS' walls type 2 (their damping
+# differs).
+[ "${ATOM_TYPES:-1}" = 1 ] || sed -i "s/^1 atom types$/${ATOM_TYPES} atom types/" bed.data
 read -ra cases <<< "${CASES:-rest turning}"
 suffix() { case $1 in rest) echo "" ;; turning) echo "-turning" ;; esac; }
 for c in "${cases[@]}"; do
@@ -38,8 +41,9 @@ done
 # 4. Q of both on the same window, from the kept outputs of every case.
 { echo "## 40 mm orifice, bottom at rest"; echo; python3 "$peer/compare.py" outputs; echo
   echo "## 40 mm orifice, bottom turning at 1 Hz"; echo; python3 "$peer/compare.py" outputs -turning; } | tee comparison.md
-# 5. The control, silodem only: the case at rest without cohesion.
-[ -n "${CASES:-}" ] || {
+# 5. The control, silodem only, where the folder has one: the case at rest without the
+# model compared.
+[ -n "${CASES:-}" ] || [ ! -f discharge-control.toml ] || {
     rm -rf work/silodem-control
     "$silodem" run discharge-control.toml --out work/silodem-control --quiet
     mkdir -p outputs/silodem-control

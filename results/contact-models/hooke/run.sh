@@ -1,40 +1,5 @@
 #!/usr/bin/env bash
-# The linear spring-dashpot (k_n = 2e4 N/m) against LIGGGHTS 3.8 on the same settled bed (README.md
-# one folder up). From the repository root: results/contact-models/hooke/run.sh (needs
-# `apt-get install liggghts` and `cargo build --release -p silodem`). Cases: rest, the
-# 40 mm orifice with the bottom at rest; turning, the bottom turning at 1 Hz from the
-# opening (CASES="turning" runs only that). The bottom's STL comes from ../annulus.py, the
-# bed and Q from the hopper comparison's scripts (results/hopper/liggghts/bed.py,
-# compare.py).
-set -euo pipefail
-cd "$(dirname "$0")"
-silodem=${SILODEM:-../../../target/release/silodem}
-peer=../../hopper/liggghts
-mkdir -p work
-(cd .. && python3 annulus.py)
-# 1. The bed: silodem pours and settles 3000 spheres behind the plugged orifice.
-[ -s work/fill/particles_opening.csv ] || "$silodem" run fill.toml --out work/fill --quiet
-python3 "$peer/bed.py" work/fill/particles_opening.csv bed -0.05,0.05,-0.05,0.05
-# Two atom types: the spheres are type 1, LIGGGHTS' walls type 2 (their damping differs).
-sed -i 's/^1 atom types$/2 atom types/' bed.data
-read -ra cases <<< "${CASES:-rest turning}"
-suffix() { case $1 in rest) echo "" ;; turning) echo "-turning" ;; esac; }
-for c in "${cases[@]}"; do
-    case=$(suffix "$c")
-    turn=0; [ "$c" = turning ] && turn=1
-    w=work/liggghts$case
-    rm -rf "$w" "work/silodem$case" && mkdir -p "$w"
-    cp silo.liggghts ../annulus40.stl bed.data "$w/"
-    # 2. silodem and 3. LIGGGHTS (1 s = 200 000 steps of 5e-6 s) from the same bed, the
-    # orifice open at t = 0, side by side.
-    "$silodem" run "discharge$case.toml" --out "work/silodem$case" --quiet &
-    (cd "$w" && liggghts -var BED bed.data -var STEPS 200000 -var TURN "$turn" \
-        -var PLATE annulus40.stl -in silo.liggghts > log.txt 2>&1) || { tail -30 "$w/log.txt"; exit 1; }
-    wait
-    mkdir -p "outputs/silodem$case" "outputs/liggghts$case"
-    cp "work/silodem$case/summary.json" "work/silodem$case/discharge.csv" "outputs/silodem$case/"
-    cp "$w/out.txt" "$w/log.txt" "outputs/liggghts$case/"
-done
-# 4. Q of both on the same window, from the kept outputs of every case.
-{ echo "## 40 mm orifice, bottom at rest"; echo; python3 "$peer/compare.py" outputs; echo
-  echo "## 40 mm orifice, bottom turning at 1 Hz"; echo; python3 "$peer/compare.py" outputs -turning; } | tee comparison.md
+# The linear spring-dashpot (k_n = 2e4 N/m) against LIGGGHTS 3.8 on the same settled bed
+# (README.md one folder up). From the repository root: results/contact-models/hooke/run.sh;
+# the steps are ../compare40.sh's on this folder's inputs, with two LIGGGHTS atom types.
+ATOM_TYPES=2 exec "$(dirname "$0")/../compare40.sh" hooke

@@ -1,6 +1,6 @@
 //! The committed examples reproduce: `results/default`, `results/default-static`,
 //! `results/cg-demo`, `results/obstacle`, `results/obstacle-mesh`, `results/hopper`,
-//! `results/default-mesh`, `results/vibrated` and `results/slot-bin` are rerun here with the current build, by the command their
+//! `results/default-mesh`, `results/vibrated`, `results/slot-bin`, `results/stirred` and `results/rough` are rerun here with the current build, by the command their
 //! `README.md` names, and must give the committed `state_hash` and `run_hash`, every other
 //! committed `summary.json` value (the wall-clock ones aside), and byte-identical committed
 //! CSV files. A change of bits therefore cannot leave a stale example: regenerate the
@@ -78,6 +78,12 @@ const VIBRATED: Example = Example {
 const STIRRED: Example = Example {
     dir: "results/stirred",
     scene: "examples/stirred.toml",
+    files: &["discharge.csv"],
+};
+
+const ROUGH: Example = Example {
+    dir: "results/rough",
+    scene: "examples/rough.toml",
     files: &["discharge.csv"],
 };
 
@@ -252,6 +258,12 @@ fn results_vibrated_reproduces() {
 #[ignore = "slow: run by .ci/run"]
 fn results_slot_bin_reproduces() {
     reproduce(&SLOT_BIN);
+}
+
+#[test]
+#[ignore = "slow: run by .ci/run"]
+fn results_rough_reproduces() {
+    reproduce(&ROUGH);
 }
 
 #[test]

@@ -378,3 +378,27 @@ fn a_silo_of_meshes_without_a_mesh_is_refused_with_its_field_value_range_and_lin
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_silo_of_meshes_under_the_rolling_spring_keeps_the_bits_on_domains_and_resumed() {
+    // EPSD2's torque is contact history: on a mesh a sphere touches several triangles,
+    // and a torque passes with its spring between adjacent ones; the decomposed and the
+    // resumed runs must carry it as the serial one does.
+    let dir = common::scratch("meshes", "epsd2");
+    let scene = tiny_silo_as_meshes(&dir, "meshes", true);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    assert!(text.contains("friction = 0.5\n"), "{text}");
+    let text = text.replacen(
+        "friction = 0.5\n",
+        "friction = 0.5\nrolling = { model = \"epsd2\", friction = 0.3 }\n",
+        1,
+    );
+    std::fs::write(&scene, text).unwrap();
+    let (parsed, text) = Scene::load(scene.to_str().unwrap()).unwrap();
+    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    assert!(plan.models.rolling_history && plan.models.wall_features);
+    let whole = advance(start(&scene, &dir.join("whole")), None);
+    assert!(whole.finished && whole.discharged_count > 20, "{whole:?}");
+    domains_and_resume_keep_the_bits(&scene, &dir, &whole, &[2], whole.steps - 2_000);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -84,10 +84,10 @@ done
       echo "## EPSD2, mu_r = 0.3: other windows and ring widths (variants.py, epsd2/outputs)"
       echo; python3 variants.py epsd2/outputs
   fi
-  # Then each other bed (SEED != 1) of either law whose two codes have both run.
-  for o in seed*/outputs epsd2/seed*/outputs; do
+  # Then each other bed (SEED != 1) whose two codes have both run: EPSD2's, then CDT's.
+  for o in epsd2/seed*/outputs seed*/outputs; do
       [ -s "$o/silodem/final.csv" ] && [ -s "$o/liggghts/final.csv" ] || continue
-      l=CDT; [[ $o = epsd2/* ]] && l=EPSD2; s=${o%/outputs}; s=${s##*/seed}
+      l=CDT; [[ $o = epsd2/* ]] && l=EPSD2; s=${o%/outputs}; s=${s##*seed}
       echo; echo "## $l, mu_r = 0.3, bed of seed $s: the angle of repose (angle.py, $o)"; echo
       python3 angle.py "$o" silodem liggghts; echo
       echo "## $l, mu_r = 0.3, bed of seed $s: other windows and ring widths (variants.py, $o)"

@@ -84,6 +84,22 @@ pub fn contact_force<N: NormalLaw>(
     spring: Option<&mut DVec3>,
     dt: f64,
 ) -> ContactForce {
+    let p = contact_parts_of::<N>(law, c, spring, dt);
+    ContactForce {
+        normal: p.normal.into(),
+        tangential: p.tangential.into(),
+    }
+}
+
+/// [`contact_parts`] for one contact (`spring` updated in place, `None` without
+/// friction): the law of [`contact_force`] with the scalars a sub-model reads.
+#[inline(always)]
+pub fn contact_parts_of<N: NormalLaw>(
+    law: &PairLaw,
+    c: &ContactPoint,
+    spring: Option<&mut DVec3>,
+    dt: f64,
+) -> ContactParts<f64> {
     let mut xi = spring.as_deref().map(|xi| V3::from(*xi));
     let p = contact_parts::<N, f64>(
         &LawLanes::from_array([law; 4]),
@@ -98,10 +114,7 @@ pub fn contact_force<N: NormalLaw>(
     if let (Some(spring), Some(xi)) = (spring, xi) {
         *spring = xi.into();
     }
-    ContactForce {
-        normal: p.normal.into(),
-        tangential: p.tangential.into(),
-    }
+    p
 }
 
 /// The constants of [`PairLaw`] that the force needs, one per lane.

@@ -5,8 +5,9 @@ use super::accumulate::{Accumulate, Lever, Sums};
 use super::particles::PairTable;
 use super::{pair_computed, rel_metres, separation, World};
 use crate::contact::{
-    contact_force, contact_parts, pair_contact_area, rolling_couple, rolling_spring,
-    sjkr_attraction, wall_contact_area, ContactPoint, Hertz, Hooke, LawLanes, NormalLaw,
+    contact_force, contact_parts, contact_parts_of, pair_contact_area, rolling_couple,
+    rolling_spring, sjkr_attraction, wall_contact_area, ContactPoint, Hertz, Hooke, LawLanes,
+    NormalLaw,
 };
 use crate::error::StepError;
 use crate::history::WALL_KEY;
@@ -798,22 +799,9 @@ fn other_wall_force(
         slots: LawSlots,
         w_rel: DVec3,
     ) -> (crate::contact::ContactForce, Option<DVec3>) {
+        let parts = contact_parts_of::<N>(law, c, spring, dt);
         let lanes = LawLanes::<f64>::from_array([law; 4]);
         let (n, overlap, r) = (V3::from(c.normal), c.overlap, c.r_eff);
-        let mut xi = spring.as_deref().map(|xi| V3::from(*xi));
-        let parts = contact_parts::<N, f64>(
-            &lanes,
-            n,
-            overlap,
-            V3::from(c.relative_velocity),
-            r,
-            c.reduced_mass,
-            xi.as_mut(),
-            dt,
-        );
-        if let (Some(spring), Some(xi)) = (spring, xi) {
-            *spring = xi.into();
-        }
         let mut f = crate::contact::ContactForce {
             normal: parts.normal.into(),
             tangential: parts.tangential.into(),
@@ -863,7 +851,8 @@ struct WallSlot<'a> {
 /// Within one (particle, wall) group of candidates: a spring whose feature touched at
 /// the last evaluation and touches no more passes to a feature that touches now for the
 /// first time and that the shape calls adjacent to it, in feature order (each spring
-/// once), with its rolling torque where `roll` holds them. The law then turns it into the new contact's tangent plane, as every spring.
+/// once), with its rolling torque where `roll` holds them. The law then turns it into
+/// the new contact's tangent plane, as every spring.
 fn pass_springs(
     wall: &Wall,
     features: &[u32],

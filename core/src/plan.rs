@@ -354,22 +354,12 @@ impl Plan {
                     friction_ok(&format!("contact.friction[{}][{}]", k / n, k % n), *mu)?;
                 }
                 for (k, &mu_r) in rolling_friction.iter().enumerate() {
-                    if !(mu_r.is_finite() && (0.0..=1.0).contains(&mu_r)) {
-                        return Err(ConfigError::new(
-                            format!("contact.rolling.friction[{}][{}]", k / n, k % n),
-                            mu_r,
-                            "0 <= μ_r <= 1",
-                        ));
-                    }
+                    let field = format!("contact.rolling.friction[{}][{}]", k / n, k % n);
+                    crate::contact::spec::rolling_friction_ok(&field, mu_r)?;
                 }
                 for (k, &k_c) in cohesion.iter().enumerate() {
-                    if !(k_c.is_finite() && k_c >= 0.0) {
-                        return Err(ConfigError::new(
-                            format!("contact.cohesion.energy_density[{}][{}]", k / n, k % n),
-                            format!("{k_c:e} J/m³"),
-                            "a finite k_c >= 0 J/m³",
-                        ));
-                    }
+                    let field = format!("contact.cohesion.energy_density[{}][{}]", k / n, k % n);
+                    crate::contact::spec::energy_density_ok(&field, k_c)?;
                 }
             }
         }

@@ -67,6 +67,29 @@ pub enum CohesionModel {
     },
 }
 
+/// μ_r in [0, 1], or an error naming `field` (the slot's one value or a table's entry).
+pub(crate) fn rolling_friction_ok(field: &str, mu_r: f64) -> Result<(), ConfigError> {
+    if mu_r.is_finite() && (0.0..=1.0).contains(&mu_r) {
+        Ok(())
+    } else {
+        Err(ConfigError::new(field, mu_r, "0 <= μ_r <= 1"))
+    }
+}
+
+/// k_c finite and ≥ 0 J/m³, or an error naming `field` (the slot's one value or a
+/// table's entry).
+pub(crate) fn energy_density_ok(field: &str, k_c: f64) -> Result<(), ConfigError> {
+    if k_c.is_finite() && k_c >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::new(
+            field,
+            format!("{k_c:e} J/m³"),
+            "a finite k_c >= 0 J/m³",
+        ))
+    }
+}
+
 /// The sub-models of the contact law, one per slot.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactLaw {
@@ -82,22 +105,10 @@ impl ContactLaw {
     /// Every value in range, or an error naming the field (`contact.normal.…`).
     pub fn validate(&self) -> Result<(), ConfigError> {
         if let RollingModel::Cdt { friction } | RollingModel::Epsd2 { friction } = self.rolling {
-            if !(friction.is_finite() && (0.0..=1.0).contains(&friction)) {
-                return Err(ConfigError::new(
-                    "contact.rolling.friction",
-                    friction,
-                    "0 <= μ_r <= 1",
-                ));
-            }
+            rolling_friction_ok("contact.rolling.friction", friction)?;
         }
         if let CohesionModel::Sjkr { energy_density } = self.cohesion {
-            if !(energy_density.is_finite() && energy_density >= 0.0) {
-                return Err(ConfigError::new(
-                    "contact.cohesion.energy_density",
-                    format!("{energy_density:e} J/m³"),
-                    "a finite k_c >= 0 J/m³",
-                ));
-            }
+            energy_density_ok("contact.cohesion.energy_density", energy_density)?;
         }
         match self.normal {
             NormalModel::Hertz => Ok(()),

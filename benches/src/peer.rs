@@ -50,30 +50,24 @@ pub struct Setup {
     pub law: silodem_core::ContactLaw,
 }
 
-/// The contact laws the peer script can compare (`compare.sh --law`), with the values its
-/// LIGGGHTS input uses: `hertz` (the seed's), `cdt` (rolling resistance μ_r = 0.1, LIGGGHTS
-/// `rolling_friction cdt`), `sjkr` (cohesion k_c = 1e5 J/m³, `cohesion sjkr`) and `epsd2`
-/// (the rolling spring μ_r = 0.1, `rolling_friction epsd2`).
+/// The contact laws the peer script can compare (`compare.sh --law`): `hertz` (the
+/// seed's) and `cdt`, `sjkr`, `epsd2`, Hertz with that slot as
+/// [`crate::contact_laws`] gives it (`hertz_cdt`: μ_r = 0.1, LIGGGHTS `rolling_friction
+/// cdt`; `hertz_sjkr`: k_c = 1e5 J/m³, `cohesion sjkr`; `hertz_epsd2`: μ_r = 0.1,
+/// `rolling_friction epsd2`), the values benches/peer/silo.liggghts uses. Not the linear
+/// law, which that input does not have.
 pub fn law_named(name: &str) -> Option<silodem_core::ContactLaw> {
-    let base = silodem_core::ContactLaw::default();
-    match name {
-        "hertz" => Some(base),
-        "cdt" => Some(silodem_core::ContactLaw {
-            rolling: silodem_core::RollingModel::Cdt { friction: 0.1 },
-            ..base
-        }),
-        "epsd2" => Some(silodem_core::ContactLaw {
-            rolling: silodem_core::RollingModel::Epsd2 { friction: 0.1 },
-            ..base
-        }),
-        "sjkr" => Some(silodem_core::ContactLaw {
-            cohesion: silodem_core::CohesionModel::Sjkr {
-                energy_density: 1e5,
-            },
-            ..base
-        }),
-        _ => None,
-    }
+    let key = match name {
+        "hertz" => "hertz",
+        "cdt" => "hertz_cdt",
+        "sjkr" => "hertz_sjkr",
+        "epsd2" => "hertz_epsd2",
+        _ => return None,
+    };
+    crate::contact_laws()
+        .into_iter()
+        .find(|(n, _)| *n == key)
+        .map(|(_, law)| law)
 }
 
 impl Setup {

@@ -148,6 +148,18 @@ fn two_material_silo(particles: &[ParticleInit]) -> World {
     World::new(plan, &mixed).unwrap()
 }
 
+/// The linear law (k_n = 2e4 N/m, k_t = 2/7 k_n) with the rolling slot's `rolling`.
+fn hooke_with(rolling: RollingModel) -> ContactLaw {
+    ContactLaw {
+        normal: NormalModel::Hooke {
+            stiffness: 2e4,
+            tangential_ratio: 2.0 / 7.0,
+        },
+        rolling,
+        cohesion: CohesionModel::None,
+    }
+}
+
 #[test]
 fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
     // In the turning silo: contacts that start, stick, slide and end, and chunks of every
@@ -166,15 +178,10 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
         ("one size", || small_silo(&one_size())),
         ("two materials", || two_material_silo(&one_size())),
         ("three sizes, Hooke + CDT", || {
-            let law = ContactLaw {
-                normal: NormalModel::Hooke {
-                    stiffness: 2e4,
-                    tangential_ratio: 2.0 / 7.0,
-                },
-                rolling: RollingModel::Cdt { friction: 0.2 },
-                cohesion: CohesionModel::None,
-            };
-            small_silo_under(&three_sizes(), law)
+            small_silo_under(
+                &three_sizes(),
+                hooke_with(RollingModel::Cdt { friction: 0.2 }),
+            )
         }),
         ("three sizes, SJKR", || {
             let law = ContactLaw {
@@ -186,15 +193,10 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
             small_silo_under(&three_sizes(), law)
         }),
         ("three sizes, Hooke + EPSD2", || {
-            let law = ContactLaw {
-                normal: NormalModel::Hooke {
-                    stiffness: 2e4,
-                    tangential_ratio: 2.0 / 7.0,
-                },
-                rolling: RollingModel::Epsd2 { friction: 0.2 },
-                cohesion: CohesionModel::None,
-            };
-            small_silo_under(&three_sizes(), law)
+            small_silo_under(
+                &three_sizes(),
+                hooke_with(RollingModel::Epsd2 { friction: 0.2 }),
+            )
         }),
     ];
     for (name, build) in scenes {

@@ -137,19 +137,36 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
             ),
         }
     ));
+    // The rolling model's name and what it computes, then its μ_r: one value or a table.
+    let rolling = match plan.config.law.rolling {
+        silodem_core::RollingModel::None => None,
+        silodem_core::RollingModel::Cdt { friction } => Some((
+            "constant directional torque (CDT)",
+            "a couple μ_r F_el R_e per contact, no history",
+            friction,
+        )),
+        silodem_core::RollingModel::Epsd2 { friction } => Some((
+            "elastic–plastic spring (EPSD2)",
+            "a torque per contact, k_r = k_t R_e², held at μ_r |F_n| R_e, kept as history (24 bytes a contact)",
+            friction,
+        )),
+    };
     s.push_str(&format!(
         "  rolling resistance: {}\n",
-        match plan.config.law.rolling {
-            silodem_core::RollingModel::None => "no".to_string(),
-            silodem_core::RollingModel::Cdt { friction } => format!(
-                "constant directional torque (CDT), μ_r = {}: a couple μ_r F_el R_e per contact, no history{}",
-                if rolling_table.is_empty() { friction.to_string() } else { per_pair(rolling_table) },
-                if m.rolling { "" } else { " (μ_r = 0: not computed)" }
-            ),
-            silodem_core::RollingModel::Epsd2 { friction } => format!(
-                "elastic–plastic spring (EPSD2), μ_r = {}: a torque per contact, k_r = k_t R_e², held at μ_r |F_n| R_e, kept as history (24 bytes a contact){}",
-                if rolling_table.is_empty() { friction.to_string() } else { per_pair(rolling_table) },
-                if m.rolling { "" } else { " (μ_r = 0: not computed)" }
+        match rolling {
+            None => "no".to_string(),
+            Some((name, what, friction)) => format!(
+                "{name}, μ_r = {}: {what}{}",
+                if rolling_table.is_empty() {
+                    friction.to_string()
+                } else {
+                    per_pair(rolling_table)
+                },
+                if m.rolling {
+                    ""
+                } else {
+                    " (μ_r = 0: not computed)"
+                }
             ),
         }
     ));

@@ -305,12 +305,14 @@ fn readmes(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// Whether `git` knows `commit` as a commit of the checkout at `root`.
+/// Whether `commit` is in the history of the checkout at `root`: an ancestor of `HEAD`, not
+/// only an object git happens to hold (a worktree's or a cherry-pick's original, which a
+/// clean clone lacks).
 fn git_has_commit(root: &Path, commit: &str) -> bool {
     std::process::Command::new("git")
         .arg("-C")
         .arg(root)
-        .args(["cat-file", "-e", &format!("{commit}^{{commit}}")])
+        .args(["merge-base", "--is-ancestor", commit, "HEAD"])
         .stderr(std::process::Stdio::null())
         .status()
         .is_ok_and(|s| s.success())

@@ -64,7 +64,7 @@ pub mod walls;
 pub mod world;
 
 pub use config::{Config, ParticleInit};
-pub use contact::{CohesionModel, ContactLaw, NormalModel, RollingModel};
+pub use contact::{CohesionModel, ContactLaw, NormalModel, RollingModel, TangentialModel};
 pub use diagnostics::Energies;
 pub use error::{ConfigError, StepError};
 pub use material::{ContactModel, Material, PairLaw};

@@ -10,7 +10,7 @@
 use crate::contact::damping::{hertz_damping_factor, hooke_damping_factor};
 use crate::contact::mixing::{effective_shear, effective_youngs};
 use crate::contact::normal::{hertz_elastic_energy, hooke_elastic_energy};
-use crate::contact::spec::{ContactLaw, NormalModel};
+use crate::contact::spec::{ContactLaw, NormalModel, TangentialModel};
 use alloc::vec::Vec;
 
 /// A particle or wall material.
@@ -64,6 +64,9 @@ pub struct PairLaw {
     pub shear: f64,
     /// k_n of the linear law, N/m (0 under Hertz, which does not read it).
     pub stiffness: f64,
+    /// k_t of a linear tangential spring under Hertz, N/m (0 otherwise; read only by
+    /// `contact::HertzLinear`).
+    pub tangential_stiffness: f64,
     /// μ_r of the rolling couple (0 without rolling resistance).
     pub rolling_friction: f64,
     /// k_c of the cohesion, J/m³ (0 without cohesion).
@@ -90,6 +93,7 @@ impl PairLaw {
             youngs,
             shear,
             stiffness: 0.0,
+            tangential_stiffness: 0.0,
             rolling_friction: 0.0,
             cohesion: 0.0,
             damping_factor: hertz_damping_factor(restitution),
@@ -107,6 +111,7 @@ impl PairLaw {
             youngs: 0.0,
             shear: 0.0,
             stiffness,
+            tangential_stiffness: 0.0,
             rolling_friction: 0.0,
             cohesion: 0.0,
             damping_factor: hooke_damping_factor(restitution),
@@ -128,19 +133,40 @@ impl PairLaw {
     }
 
     /// This pair's law under `law`'s slots: Hertz keeps it, Hooke replaces the moduli by
-    /// the scene's linear springs (the restitution and friction stay); the rolling slot
-    /// sets μ_r and the cohesion slot k_c.
+    /// the scene's linear springs (the restitution and friction stay); the tangential
+    /// slot sets k_t (a linear spring) or Mindlin's damping ratio (under Hooke); the
+    /// rolling slot sets μ_r and the cohesion slot k_c.
     pub fn under(self, law: &ContactLaw) -> Self {
-        let normal = match law.normal {
-            NormalModel::Hertz => self,
-            NormalModel::Hooke {
-                stiffness,
-                tangential_ratio,
-            } => Self {
-                youngs: self.youngs,
-                shear: self.shear,
-                ..Self::hooke(stiffness, tangential_ratio, self.restitution, self.friction)
+        let normal = match (law.normal, law.tangential) {
+            (NormalModel::Hertz, TangentialModel::Linear { stiffness }) => Self {
+                tangential_stiffness: stiffness,
+                ..self
             },
+            (NormalModel::Hertz, _) => self,
+            (
+                NormalModel::Hooke {
+                    stiffness,
+                    tangential_ratio,
+                },
+                tangential,
+            ) => {
+                let ratio = match tangential {
+                    TangentialModel::Linear { stiffness: kt } => kt / stiffness,
+                    _ => tangential_ratio,
+                };
+                let hooke = Self {
+                    youngs: self.youngs,
+                    shear: self.shear,
+                    ..Self::hooke(stiffness, ratio, self.restitution, self.friction)
+                };
+                match tangential {
+                    TangentialModel::Mindlin => Self {
+                        damping_ratio: libm::sqrt(4.0 * self.shear / self.youngs),
+                        ..hooke
+                    },
+                    _ => hooke,
+                }
+            }
         };
         Self {
             rolling_friction: law.rolling_friction(),

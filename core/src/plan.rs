@@ -53,6 +53,10 @@ pub struct Models {
     /// The normal spring is linear (`NormalModel::Hooke`): the force passes are compiled
     /// for `contact::Hooke` instead of `contact::Hertz`.
     pub linear: bool,
+    /// The tangential spring is not the normal law's own (`ContactLaw::tangential_crossed`,
+    /// with `tangential`): the passes are compiled for `contact::HertzLinear` or
+    /// `contact::HookeMindlin`.
+    pub crossed: bool,
     /// Rolling resistance (`RollingModel::Cdt` with μ_r > 0): a couple per contact,
     /// computed in the law's pass and added after its forces.
     pub rolling: bool,
@@ -213,6 +217,27 @@ pub fn hertz_contact_time(reduced_mass: f64, r_eff: f64, youngs: f64, impact_vel
         reduced_mass * reduced_mass / (r_eff * youngs * youngs * impact_velocity),
         0.2,
     )
+}
+
+/// Half period π √(m_r / (3.5 k_t)) of a sticking tangential spring, s: a tangential
+/// force F moves the contact point of two solid spheres (or of a sphere on a wall) apart at
+/// F (1/m + r²/I) each, 3.5 F / m_r in all. k_t at its largest: a linear spring's constant,
+/// or Mindlin's 8 G* √(R_e δ) at a linear normal spring's largest overlap v √(m_r / k_n)
+/// (`linear`, impact velocity `v`).
+pub fn tangential_half_period(
+    reduced_mass: f64,
+    r_eff: f64,
+    law: &PairLaw,
+    linear: bool,
+    impact_velocity: f64,
+) -> f64 {
+    let kt = if linear {
+        let overlap = impact_velocity * libm::sqrt(reduced_mass / law.stiffness);
+        crate::contact::mindlin_tangential_stiffness(law.shear, libm::sqrt(r_eff * overlap))
+    } else {
+        law.tangential_stiffness
+    };
+    PI * libm::sqrt(reduced_mass / (3.5 * kt))
 }
 
 /// Rayleigh time π r √(ρ/G_s)/(0.1631 ν + 0.8766), s.
@@ -449,6 +474,7 @@ impl Plan {
             wall_features: c.walls.iter().any(|w| w.shape.multi_feature()),
             wall_removal: c.walls.iter().any(|w| w.removal.is_some()),
             linear: c.law.linear(),
+            crossed: tangential && c.law.tangential_crossed(),
             rolling,
             rolling_history,
             cohesion,
@@ -470,7 +496,24 @@ impl Plan {
         // 2 Y √(R_e δ₀): its half period π √(m_r / (2 Y √(R_e δ₀))) bounds the step when it
         // is the shorter (strong attraction between soft spheres); `cohesive` says so.
         let mut cohesive = false;
+        // A crossed tangential spring (`Models::crossed`) also bounds the step by its own
+        // half period where that is the shorter; `sticking` says so.
+        let crossed = models.crossed;
+        let mut sticking = false;
         let mut contact_time = |m_r: f64, r_eff: f64, law: &PairLaw, rj: Option<f64>| {
+            if crossed {
+                let normal = if linear {
+                    hooke_contact_time(m_r, law.stiffness, law.restitution)
+                } else {
+                    hertz_contact_time(m_r, r_eff, law.youngs, v)
+                };
+                let t = tangential_half_period(m_r, r_eff, law, linear, v);
+                if t < normal {
+                    sticking = true;
+                    return t;
+                }
+                return normal;
+            }
             if linear {
                 return hooke_contact_time(m_r, law.stiffness, law.restitution);
             }
@@ -526,7 +569,9 @@ impl Plan {
             rayleigh_bound
         };
         if c.dt > dt_max {
-            let t_c = if linear {
+            let t_c = if sticking {
+                "t_tangential (the half period π √(m_r / (3.5 k_t)) of a sticking contact)"
+            } else if linear {
                 "t_Hooke"
             } else if cohesive {
                 "t_SJKR (a Hertz contact held at its cohesive rest overlap)"

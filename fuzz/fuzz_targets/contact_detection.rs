@@ -15,7 +15,8 @@ use libfuzzer_sys::fuzz_target;
 use silodem::validate::{cdt_law, paper_config};
 use silodem_core::world::pair_overlap;
 use silodem_core::{
-    CohesionModel, NormalModel, ParticleInit, Period, Periodic, Plan, RollingModel, World,
+    CohesionModel, NormalModel, ParticleInit, Period, Periodic, Plan, RollingModel,
+    TangentialModel, World,
 };
 use std::collections::BTreeSet;
 
@@ -49,8 +50,8 @@ fuzz_target!(|data: &[u8]| {
     let axes = b.u8() % 4;
     // Bit 0: the linear law (k_n = 1e4 N/m); bit 1: rolling resistance (μ_r = 0.3), CDT
     // or, with bit 3, EPSD2's spring with its torque history; bit 2: SJKR cohesion
-    // (k_c = 1e6 J/m³).
-    let law = b.u8() % 16;
+    // (k_c = 1e6 J/m³); bit 4: the crossed tangential spring (below).
+    let law = b.u8() % 32;
     let n = 2 + b.u8() as usize % 62;
     let mut parts = Vec::new();
     for k in 0..n {
@@ -84,6 +85,15 @@ fuzz_target!(|data: &[u8]| {
         c.law.normal = NormalModel::Hooke {
             stiffness: 1e4,
             tangential_ratio: 2.0 / 7.0,
+        };
+    }
+    // Bit 4: the other normal law's tangential spring (Hertz + a linear k_t, Hooke +
+    // Mindlin's).
+    if law & 16 != 0 {
+        c.law.tangential = if law & 1 != 0 {
+            TangentialModel::Mindlin
+        } else {
+            TangentialModel::Linear { stiffness: 1e4 }
         };
     }
     let period = Some(Period {

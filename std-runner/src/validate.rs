@@ -12,7 +12,7 @@ use silodem_core::plan::{hertz_contact_time, sphere_mass};
 use silodem_core::{
     BottomPlate, CohesionModel, Cone, Config, ConfigError, ContactLaw, ContactModel, Cylinder,
     FrequencySchedule, Hole, HolePlate, Material, Mesh, NormalModel, ParticleInit, Plan, Plane,
-    RollingModel, Translation, Wall, WallShape, World,
+    RollingModel, TangentialModel, Translation, Wall, WallShape, World,
 };
 use std::f64::consts::PI;
 
@@ -1518,6 +1518,125 @@ pub fn hooke_checks() -> Vec<Check> {
     out
 }
 
+/// The tangential slot against its closed form: one of the paper's spheres resting on the
+/// floor (μ = 0.5, e_n = 0.5, at its rest overlap δ₀) pushed along x at v₀ = 2e-4 m/s sticks,
+/// and its contact point's slip u (the velocity v_c = v_x − r ω_y) oscillates as
+/// (m/3.5) ü + γ_t u̇ + k_t u = 0 (a tangential force F moves the contact point at
+/// F (1/m + r²/I) = 3.5 F/m): v_c changes sign every π/ω_d, ω_d = ω₀ √(1 − ζ²),
+/// ω₀ = √(3.5 k_t/m), ζ = 3.5 γ_t/(2 m ω₀), and after one period v_c(T_d) = v₀ e^{−ζ ω₀ T_d}.
+/// For each spring: Mindlin's under Hertz (the seed's, k_t = 8 G √(r δ₀)) and under Hooke
+/// (δ₀ = m g/k_n), the linear one under Hooke (2/7 k_n) and under Hertz (k_t = 5e3 and
+/// 2e4 N/m); γ_t = √(4G/Y) γ_n, except Hooke's own √(k_t/k_n) γ_n. The step is 2e-7 s,
+/// about 2000 a period: the damping reads a velocity half a step old, which shortens the
+/// period and speeds the decay in proportion to dt (at 1e-6 s, by 0.15 % and 2 %).
+pub fn tangential_checks() -> Vec<Check> {
+    let (r, m, e, mu) = (PAPER_RADIUS, paper_mass(), 0.5, 0.5);
+    let beta = silodem_core::contact::damping_beta(e);
+    let mindlin_damping = (4.0 * PAPER_SHEAR / PAPER_YOUNGS).sqrt();
+    let hertz_rest = paper_rest_overlap();
+    let hertz_gn = silodem_core::contact::hertz_damping_factor(e)
+        * (2.0 * PAPER_YOUNGS * (r * hertz_rest).sqrt() * m).sqrt();
+    let hooke_rest = m * G / HOOKE_STIFFNESS;
+    let hooke_gn = -2.0 * beta * (HOOKE_STIFFNESS * m).sqrt();
+    let mindlin = |rest: f64| 8.0 * PAPER_SHEAR * (r * rest).sqrt();
+    let ratio = 2.0 / 7.0;
+    let hertz_linear = |stiffness: f64| {
+        (
+            format!("Hertz + linear k_t = {stiffness:e} N/m"),
+            ContactLaw {
+                tangential: TangentialModel::Linear { stiffness },
+                ..ContactLaw::default()
+            },
+            hertz_rest,
+            stiffness,
+            mindlin_damping * hertz_gn,
+        )
+    };
+    // (name, law, δ₀, k_t, γ_t)
+    let cases = [
+        (
+            "Hertz + Mindlin".to_string(),
+            ContactLaw::default(),
+            hertz_rest,
+            mindlin(hertz_rest),
+            mindlin_damping * hertz_gn,
+        ),
+        hertz_linear(5e3),
+        hertz_linear(2e4),
+        (
+            "Hooke + linear (2/7 k_n)".to_string(),
+            hooke_law(),
+            hooke_rest,
+            ratio * HOOKE_STIFFNESS,
+            ratio.sqrt() * hooke_gn,
+        ),
+        (
+            "Hooke + Mindlin".to_string(),
+            ContactLaw {
+                tangential: TangentialModel::Mindlin,
+                ..hooke_law()
+            },
+            hooke_rest,
+            mindlin(hooke_rest),
+            mindlin_damping * hooke_gn,
+        ),
+    ];
+    let v0 = 2e-4;
+    let mut out = Vec::new();
+    for (name, law, rest, kt, gt) in cases {
+        let w0 = (3.5 * kt / m).sqrt();
+        let zeta = 3.5 * gt / (2.0 * m * w0);
+        let wd = w0 * (1.0 - zeta * zeta).sqrt();
+        let period = 2.0 * PI / wd;
+        let p = ParticleInit {
+            velocity: DVec3::new(v0, 0.0, 0.0),
+            ..ParticleInit::at_rest(0, r, DVec3::new(0.0, 0.0, r - rest))
+        };
+        let config = Config {
+            law,
+            ..paper_config(2e-7, e, mu, vec![floor(None)], G, 0.5)
+        };
+        let mut w = world(config, &[p]);
+        let slip = |w: &World| w.velocity(0).x - r * w.angular_velocity(0).y;
+        // The times v_c changes sign, and v_c at t = T_d (between the steps around it).
+        let (mut crossings, mut at_period) = (Vec::new(), f64::NAN);
+        let mut prev = (w.time(), slip(&w));
+        while w.time() < 1.5 * period {
+            w.step().expect("the sticking sphere is stable");
+            let now = (w.time(), slip(&w));
+            if (now.1 < 0.0) != (prev.1 < 0.0) {
+                crossings.push(prev.0 + prev.1 / (prev.1 - now.1) * (now.0 - prev.0));
+            }
+            if prev.0 < period && now.0 >= period {
+                at_period = prev.1 + (now.1 - prev.1) * (period - prev.0) / (now.0 - prev.0);
+            }
+            prev = now;
+        }
+        let measured = if crossings.len() >= 3 {
+            crossings[2] - crossings[0]
+        } else {
+            f64::NAN
+        };
+        out.push(Check {
+            name: format!(
+                "tangential spring, {name} (k_t = {kt:.4e} N/m): a sphere on the floor pushed at 2e-4 m/s sticks, its slip reverses every π/ω_d (one period 2π/ω_d)"
+            ),
+            expected: period,
+            measured,
+            tolerance: 0.001,
+            unit: "s",
+        });
+        out.push(Check {
+            name: "… and decays to e^{−ζ ω₀ T_d} of v₀ in it".into(),
+            expected: libm::exp(-zeta * w0 * period),
+            measured: at_period / v0,
+            tolerance: 0.01,
+            unit: "",
+        });
+    }
+    out
+}
+
 /// The rolling couple of the checks: constant directional torque with μ_r `friction`.
 pub fn cdt_law(friction: f64) -> ContactLaw {
     ContactLaw {
@@ -1932,6 +2051,7 @@ pub fn all(energy_steps: u64) -> Vec<Check> {
     out.push(static_overlap());
     out.extend(sliding_to_rolling());
     out.extend(hooke_checks());
+    out.extend(tangential_checks());
     out.extend(rolling_checks());
     out.extend(epsd2_checks());
     out.extend(cohesion_checks());

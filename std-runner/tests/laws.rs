@@ -1,5 +1,6 @@
-//! `contact.normal`, `contact.rolling` and `contact.cohesion`: scenes that choose the
-//! linear spring–dashpot, rolling resistance or cohesion. The tiny silo under each fills, settles and discharges; `silodem
+//! `contact.normal`, `contact.tangential`, `contact.rolling` and `contact.cohesion`: scenes
+//! that choose the linear spring–dashpot, a tangential spring, rolling resistance or
+//! cohesion. The tiny silo under each fills, settles and discharges; `silodem
 //! plan` names the law (and the linear law's contact time); 2 domains and a resume give the
 //! serial bits; the kernel's bytes a particle are the Hertz scene's; each run differs from
 //! the plain Hertz run of the same scene (the model is really used), and a law that cannot
@@ -84,6 +85,72 @@ fn a_silo_under_the_linear_law_discharges_and_keeps_the_bits() {
         plan.times.contact
     );
     discharges_keeps_the_bits_and_is_not_hertz(&scene, &dir);
+}
+
+#[test]
+fn a_silo_with_a_linear_tangential_spring_under_hertz_discharges_and_keeps_the_bits() {
+    let dir = common::scratch("laws", "hertz-linear");
+    let scene = tiny_under(
+        &dir,
+        "tangential = { model = \"linear\", stiffness = 500.0 }",
+    );
+    let plan = plan_with_hertz_bytes(&scene, &dir);
+    let (parsed, _) = Scene::load(scene.to_str().unwrap()).unwrap();
+    assert!(plan.models.crossed && !plan.models.linear && plan.models.tangential);
+    assert!(plan.laws.iter().all(|l| l.tangential_stiffness == 500.0));
+    let described = silodem::run::describe_plan(&parsed, &plan);
+    assert!(
+        described.contains("Hertz, k_n = 4/3 Y √(R_e δ) (a linear k_t = 5e2 N/m"),
+        "{described}"
+    );
+    discharges_keeps_the_bits_and_is_not_hertz(&scene, &dir);
+}
+
+#[test]
+fn a_silo_under_hooke_with_mindlins_tangential_spring_discharges_and_keeps_the_bits() {
+    let dir = common::scratch("laws", "hooke-mindlin");
+    let scene = tiny_under(
+        &dir,
+        "normal = { model = \"hooke\", stiffness = 2000.0 }\ntangential = { model = \"mindlin\" }",
+    );
+    let plan = plan_with_hertz_bytes(&scene, &dir);
+    let (parsed, _) = Scene::load(scene.to_str().unwrap()).unwrap();
+    assert!(plan.models.crossed && plan.models.linear);
+    let described = silodem::run::describe_plan(&parsed, &plan);
+    assert!(
+        described.contains("k_n = 2e3 N/m for every pair and wall (Mindlin's k_t = 8 G √(R_e δ)"),
+        "{described}"
+    );
+    // Not the linear law's own tangential spring either.
+    let hooke_dir = dir.join("hooke");
+    std::fs::create_dir_all(&hooke_dir).unwrap();
+    let hooke = tiny_under(
+        &hooke_dir,
+        "normal = { model = \"hooke\", stiffness = 2000.0 }",
+    );
+    let hooke = advance(start(&hooke, &hooke_dir.join("run")), None);
+    let whole = discharges_and_keeps_the_bits(&scene, &dir);
+    assert_ne!(hooke.state_hash, whole.state_hash);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mindlins_spring_named_under_hertz_is_the_seed_law_and_its_bits() {
+    // `tangential = { model = "mindlin" }` under Hertz is Hertz's own spring: the same
+    // compiled passes, fingerprint and bits as the scene without the line.
+    let dir = common::scratch("laws", "hertz-mindlin");
+    let named = tiny_under(&dir, "tangential = { model = \"mindlin\" }");
+    let plain_dir = dir.join("plain");
+    std::fs::create_dir_all(&plain_dir).unwrap();
+    let plain = tiny_under(&plain_dir, "");
+    let (parsed, text) = Scene::load(named.to_str().unwrap()).unwrap();
+    let plan = silodem::run::plan_scene(&parsed, &text).unwrap();
+    assert!(!plan.models.crossed);
+    let named = advance(start(&named, &dir.join("run")), None);
+    let plain = advance(start(&plain, &plain_dir.join("run")), None);
+    assert_eq!(named.state_hash, plain.state_hash);
+    assert_eq!(named.discharged_count, plain.discharged_count);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -389,9 +456,40 @@ fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
             "normal = { model = \"hooke\", stiffness = 2e5 }",
             &["dt = 5e-5 s", "0.1 t_Hooke"][..],
         ),
+        (
+            "tangential = { model = \"linear\" }",
+            &[
+                "contact.tangential.stiffness = absent",
+                "required for model = \"linear\"",
+            ][..],
+        ),
+        (
+            "tangential = { model = \"linear\", stiffness = -1.0 }",
+            &["contact.tangential.stiffness = -1e0 N/m", "a finite k_t > 0 N/m"][..],
+        ),
+        (
+            "tangential = { model = \"mindlin\", stiffness = 500.0 }",
+            &[
+                "contact.tangential.stiffness = set",
+                "absent for model = \"mindlin\"",
+            ][..],
+        ),
+        (
+            "normal = { model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.25 }\ntangential = { model = \"mindlin\" }",
+            &[
+                "contact.normal.tangential_ratio = set",
+                "absent when contact.tangential is given",
+            ][..],
+        ),
+        (
+            // A linear k_t whose sticking half period π √(m_r/(3.5 k_t)) is shorter than
+            // 10 steps of 5e-5 s (while Hertz's contact is not).
+            "tangential = { model = \"linear\", stiffness = 4e4 }",
+            &["dt = 5e-5 s", "0.1 t_tangential"][..],
+        ),
     ] {
         let scene = tiny_under(&dir, normal);
-        let at = if normal.contains("2e5") || normal.contains("1e6") {
+        let at = if normal.contains("2e5") || normal.contains("1e6") || normal.contains("4e4") {
             "dt ="
         } else {
             normal.split_once(" =").unwrap().0

@@ -41,6 +41,7 @@ shear_modulus = 1e6
 restitution = 0.9
 friction = 0.5
 normal = { model = "hooke", stiffness = 2000.0, tangential_ratio = 0.25 }
+tangential = { model = "linear", stiffness = 500.0 }
 rolling = { model = "cdt", friction = 0.1 }
 cohesion = { model = "sjkr", energy_density = 1e4 }
 
@@ -180,6 +181,7 @@ fn full_mixed() -> String {
     format!(
         "{}[contact]\nmodel = \"mixed\"\nrestitution = [[0.9]]\nfriction = [[0.5]]\n\
          normal = {{ model = \"hooke\", stiffness = 2000.0, tangential_ratio = 0.5 }}\n\
+         tangential = {{ model = \"mindlin\", stiffness = 400.0 }}\n\
          rolling = {{ model = \"cdt\", friction = [[0.2]] }}\n\
          cohesion = {{ model = \"sjkr\", energy_density = [[2e4]] }}\n\n{}",
         &FULL_EFFECTIVE[..start],

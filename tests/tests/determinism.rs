@@ -6,7 +6,7 @@
 use silodem::validate::{gas_in_cylinder, paper_config, silo_walls, PAPER_RADIUS};
 use silodem_core::{
     CohesionModel, ContactLaw, ContactModel, FrequencySchedule, Material, NormalModel,
-    ParticleInit, Plan, RollingModel, World,
+    ParticleInit, Plan, RollingModel, TangentialModel, World,
 };
 
 fn small_silo(particles: &[ParticleInit]) -> World {
@@ -156,7 +156,7 @@ fn hooke_with(rolling: RollingModel) -> ContactLaw {
             tangential_ratio: 2.0 / 7.0,
         },
         rolling,
-        cohesion: CohesionModel::None,
+        ..ContactLaw::default()
     }
 }
 
@@ -170,10 +170,11 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
     // material (radius, constants and law the same in every lane) and two materials of
     // one size (the law per pair); the three sizes under the linear law with CDT rolling
     // resistance, whose couples are computed in the lanes, and with EPSD2's spring, whose
-    // torques are read and written there; and the three sizes under Hertz with SJKR
-    // cohesion, whose contact areas are.
+    // torques are read and written there; the three sizes under Hertz with SJKR
+    // cohesion, whose contact areas are; and under the two crossed tangential springs,
+    // Hertz with a linear k_t and Hooke with Mindlin's.
     type Build = fn() -> World;
-    let scenes: [(&str, Build); 6] = [
+    let scenes: [(&str, Build); 8] = [
         ("three sizes", || small_silo(&three_sizes())),
         ("one size", || small_silo(&one_size())),
         ("two materials", || two_material_silo(&one_size())),
@@ -197,6 +198,20 @@ fn the_pair_law_in_simd_lanes_or_one_contact_at_a_time_is_the_same_bits() {
                 &three_sizes(),
                 hooke_with(RollingModel::Epsd2 { friction: 0.2 }),
             )
+        }),
+        ("three sizes, Hertz + linear k_t", || {
+            let law = ContactLaw {
+                tangential: TangentialModel::Linear { stiffness: 1e4 },
+                ..ContactLaw::default()
+            };
+            small_silo_under(&three_sizes(), law)
+        }),
+        ("three sizes, Hooke + Mindlin + CDT", || {
+            let law = ContactLaw {
+                tangential: TangentialModel::Mindlin,
+                ..hooke_with(RollingModel::Cdt { friction: 0.2 })
+            };
+            small_silo_under(&three_sizes(), law)
         }),
     ];
     for (name, build) in scenes {

@@ -9,7 +9,7 @@ use silodem::validate::{
 };
 use silodem_core::{
     Config, ContactLaw, ContactModel, FrequencySchedule, NormalModel, ParticleInit, Plan,
-    StepError, World,
+    StepError, TangentialModel, World,
 };
 
 const R: f64 = PAPER_RADIUS;
@@ -193,6 +193,77 @@ fn rolling_resistance_from_zero_to_one() {
                 );
             }
         }
+    }
+}
+
+#[test]
+fn a_tangential_spring_from_one_newton_a_metre_to_the_one_that_bounds_the_step() {
+    // Hertz with a linear k_t of 1 N/m (a sticking sphere oscillates at 18 Hz) and of
+    // 1e6 N/m (whose half period π √(m_r/(3.5 k_t)) bounds the step, below Hertz's), and
+    // Hooke (k_n = 1e4 N/m) with Mindlin's: a pile falling into a box stays finite, and a
+    // sphere set down sliding at v₀ = 0.5 m/s without spin ends rolling at 5/7 v₀ whatever
+    // the spring (the angular momentum about the contact point is kept). At 1 N/m the
+    // damping γ_t = √(4G/Y) γ_n overdamps the spring 37 times (ζ = 3.5 γ_t/(2 m ω₀)): the
+    // slip creeps out at ω₀/(2ζ) = 1.5 /s, so that sphere is watched for 5 s.
+    let laws = [
+        (
+            "Hertz + linear k_t = 1 N/m",
+            TangentialModel::Linear { stiffness: 1.0 },
+            None,
+            5.0,
+        ),
+        (
+            "Hertz + linear k_t = 1e6 N/m",
+            TangentialModel::Linear { stiffness: 1e6 },
+            None,
+            0.5,
+        ),
+        ("Hooke + Mindlin", TangentialModel::Mindlin, Some(1e4), 0.5),
+    ];
+    for (name, tangential, hooke, watched) in laws {
+        let law = ContactLaw {
+            tangential,
+            normal: hooke.map_or(NormalModel::Hertz, |stiffness| NormalModel::Hooke {
+                stiffness,
+                tangential_ratio: 2.0 / 7.0,
+            }),
+            ..ContactLaw::default()
+        };
+        let parts = random_gas(60, 0.8 * R, R, 0.03, 1.0, 4);
+        let c = Config {
+            law,
+            ..paper_config(1.0, 0.5, 0.5, box_walls(0.03), 9.81, 2.0)
+        };
+        let mut w = world_at(c, &parts, 0.5);
+        let dt = w.plan().config.dt;
+        w.run((0.08 / dt) as u64).unwrap();
+        assert!(finite(&w), "{name}: pile");
+        let (v0, delta) = (
+            0.5,
+            if hooke.is_some() {
+                0.0
+            } else {
+                paper_rest_overlap()
+            },
+        );
+        let p = ParticleInit {
+            velocity: DVec3::new(v0, 0.0, 0.0),
+            ..ParticleInit::at_rest(0, R, DVec3::new(0.0, 0.0, R - delta))
+        };
+        let c = Config {
+            law,
+            ..paper_config(1.0, 0.5, 0.5, vec![floor(None)], 9.81, 1.0)
+        };
+        let mut w = world_at(c, &[p], 0.5);
+        let dt = w.plan().config.dt;
+        w.run((watched / dt) as u64).unwrap();
+        assert!(finite(&w), "{name}: sliding sphere");
+        let v = w.velocity(0).x;
+        eprintln!(
+            "{name}: dt = {dt:.3e} s, after {watched} s v = {v:.6} m/s (5/7 v₀ = {:.6})",
+            5.0 / 7.0 * v0
+        );
+        assert!((v / (5.0 / 7.0 * v0) - 1.0).abs() < 0.01, "{name}: v = {v}");
     }
 }
 

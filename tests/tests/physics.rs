@@ -40,6 +40,11 @@ fn the_linear_law_rebounds_at_e_n_in_its_closed_form_contact_time() {
 }
 
 #[test]
+fn each_tangential_spring_sticks_and_oscillates_at_its_closed_form_period_and_decay() {
+    assert_checks(&validate::tangential_checks());
+}
+
+#[test]
 fn rolling_resistance_stops_a_rolling_sphere_where_the_constant_couple_predicts() {
     assert_checks(&validate::rolling_checks());
 }

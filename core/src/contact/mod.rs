@@ -32,8 +32,11 @@ pub use normal::{
     Hooke, NormalLaw,
 };
 pub use rolling::{rolling_couple, rolling_spring};
-pub use spec::{CohesionModel, ContactLaw, NormalModel, RollingModel};
-pub use tangential::{coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane};
+pub use spec::{CohesionModel, ContactLaw, NormalModel, RollingModel, TangentialModel};
+pub use tangential::{
+    coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane, HertzLinear,
+    HookeMindlin,
+};
 
 use crate::lanes::{choose, Real, V3};
 use crate::material::PairLaw;
@@ -122,8 +125,12 @@ pub fn contact_parts_of<N: NormalLaw>(
 pub struct LawLanes<T> {
     /// Y*, Pa.
     pub youngs: T,
+    /// G*, Pa (read only by [`HookeMindlin`]).
+    pub shear: T,
     /// k_n of the linear law, N/m (read only by [`Hooke`]).
     pub stiffness: T,
+    /// k_t of the linear tangential spring under Hertz, N/m (read only by [`HertzLinear`]).
+    pub tangential_stiffness: T,
     /// μ_r of the rolling couple (read only by [`rolling_couple`]).
     pub rolling_friction: T,
     /// k_c of the cohesion, J/m³ (read only where cohesion is modelled).
@@ -150,7 +157,9 @@ impl<T: Real> LawLanes<T> {
         }
         Self {
             youngs: field!(youngs),
+            shear: field!(shear),
             stiffness: field!(stiffness),
+            tangential_stiffness: field!(tangential_stiffness),
             rolling_friction: field!(rolling_friction),
             cohesion: field!(cohesion),
             damping_factor: field!(damping_factor),
@@ -201,15 +210,15 @@ pub fn contact_parts<N: NormalLaw, T: Real>(
             normal: f_normal,
             tangential: V3::new(zero, zero, zero),
             normal_magnitude: fn_scalar,
-            tangential_stiffness: kn * law.stiffness_ratio,
+            tangential_stiffness: N::tangential(law, kn, gn, r_eff, overlap).0,
         };
     };
     let vt = relative_velocity - n.scale(vn);
     // Hertz: k_t = 8 G √(R_e δ) = k_n · 6G/Y and γ_t = 2√(5/6)(−β)√(S_t m_r) = γ_n · √(4G/Y):
     // the same quantities as `mindlin_tangential_stiffness` and `damping_coefficient`,
-    // without a second square root. Hooke: k_t = k_n · ratio, γ_t = γ_n · √ratio.
-    let kt = kn * law.stiffness_ratio;
-    let gt = gn * law.damping_ratio;
+    // without a second square root. Hooke: k_t = k_n · ratio, γ_t = γ_n · √ratio. The
+    // crossed laws: `tangential`.
+    let (kt, gt) = N::tangential(law, kn, gn, r_eff, overlap);
     let spring_now = tangential::rotate_in_plane(*xi, n) + vt.scale(dt);
     let trial = -spring_now.scale(kt) - vt.scale(gt);
     let (ft, slid) = tangential::coulomb_limit(trial, law.friction, fn_scalar.abs());

@@ -8,12 +8,20 @@ use crate::lanes::Real;
 use super::LawLanes;
 
 /// A normal law: k_n and the stiffness S the damping γ = factor·√(S m_r) is made from, for
-/// T::LANES contacts at once (R_e and δ per lane).
+/// T::LANES contacts at once (R_e and δ per lane), and the tangential spring compiled
+/// with it (its native one, unless the type crosses them: [`super::tangential`]).
 pub trait NormalLaw {
     /// Whether this is the linear spring (for the dispatch and reports).
     const LINEAR: bool;
     /// (k_n, S), N/m.
     fn springs<T: Real>(law: &LawLanes<T>, r_eff: T, overlap: T) -> (T, T);
+    /// (k_t, γ_t) from k_n and γ_n: the native spring's k_t = k_n · ratio and
+    /// γ_t = γ_n · ratio' (Mindlin's under Hertz: 6G/Y and √(4G/Y), the same √(R_e δ) in
+    /// both; the linear one under Hooke: k_t/k_n and √(k_t/k_n)).
+    #[inline(always)]
+    fn tangential<T: Real>(law: &LawLanes<T>, kn: T, gn: T, _r_eff: T, _overlap: T) -> (T, T) {
+        (kn * law.stiffness_ratio, gn * law.damping_ratio)
+    }
 }
 
 /// Hertz: k_n = 4/3 Y √(R_e δ), S = 2 Y √(R_e δ) (the seed paper, §II).

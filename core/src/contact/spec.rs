@@ -23,6 +23,27 @@ pub enum NormalModel {
     },
 }
 
+/// The tangential slot: the spring with history that F_t = −k_t ξ − γ_t v_t is made
+/// from, up to Coulomb's limit ([`super::tangential`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum TangentialModel {
+    /// The normal law's own (today's): Mindlin's spring under Hertz, the linear spring
+    /// k_t = ratio · k_n under Hooke.
+    #[default]
+    Native,
+    /// Mindlin's spring k_t = 8 G* √(R_e δ), with γ_t = √(4 G*/Y*) · γ_n, under either
+    /// normal law (under Hertz it is the native one).
+    Mindlin,
+    /// A linear spring: one k_t for every pair and wall. Under Hertz γ_t stays
+    /// √(4 G*/Y*) · γ_n (Hertz–Mindlin's tangential damping, LAMMPS' `linear_history`
+    /// with x_γt = √(4 G*/Y*)); under Hooke it is the native spring with
+    /// ratio = k_t / k_n (γ_t = √ratio · γ_n).
+    Linear {
+        /// k_t, N/m.
+        stiffness: f64,
+    },
+}
+
 /// The rolling slot.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum RollingModel {
@@ -93,8 +114,11 @@ pub(crate) fn energy_density_ok(field: &str, k_c: f64) -> Result<(), ConfigError
 /// The sub-models of the contact law, one per slot.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactLaw {
-    /// The normal spring (and with it the tangential one's form and the damping's).
+    /// The normal spring (and with it the damping's form, and the tangential spring's
+    /// where `tangential` is native).
     pub normal: NormalModel,
+    /// The tangential spring.
+    pub tangential: TangentialModel,
     /// Resistance to rolling.
     pub rolling: RollingModel,
     /// Attraction between touching surfaces.
@@ -109,6 +133,15 @@ impl ContactLaw {
         }
         if let CohesionModel::Sjkr { energy_density } = self.cohesion {
             energy_density_ok("contact.cohesion.energy_density", energy_density)?;
+        }
+        if let TangentialModel::Linear { stiffness } = self.tangential {
+            if !(stiffness.is_finite() && stiffness > 0.0) {
+                return Err(ConfigError::new(
+                    "contact.tangential.stiffness",
+                    format!("{stiffness:e} N/m"),
+                    "a finite k_t > 0 N/m",
+                ));
+            }
         }
         match self.normal {
             NormalModel::Hertz => Ok(()),
@@ -159,6 +192,17 @@ impl ContactLaw {
         matches!(self.normal, NormalModel::Hooke { .. })
     }
 
+    /// Whether the tangential spring is not the normal law's own: Hertz with a linear
+    /// k_t, or Hooke with Mindlin's (the force passes are then compiled for
+    /// [`super::HertzLinear`] or [`super::HookeMindlin`]).
+    pub fn tangential_crossed(&self) -> bool {
+        matches!(
+            (self.normal, self.tangential),
+            (NormalModel::Hertz, TangentialModel::Linear { .. })
+                | (NormalModel::Hooke { .. }, TangentialModel::Mindlin)
+        )
+    }
+
     /// The words the checkpoint fingerprint adds (none for the default law, so that the
     /// seed's checkpoints keep their bytes).
     pub fn fingerprint(&self, h: &mut crate::hash::StateHasher) {
@@ -170,6 +214,16 @@ impl ContactLaw {
             h.word(0x686f_6f6b_6500_0000);
             h.f64(stiffness);
             h.f64(tangential_ratio);
+        }
+        // Mindlin's spring under Hertz is the native one: the same words as without it.
+        match self.tangential {
+            TangentialModel::Native => {}
+            TangentialModel::Mindlin if !self.linear() => {}
+            TangentialModel::Mindlin => h.word(0x7461_6e6d_696e_646c),
+            TangentialModel::Linear { stiffness } => {
+                h.word(0x7461_6e6c_696e_6561);
+                h.f64(stiffness);
+            }
         }
         if let RollingModel::Cdt { friction } = self.rolling {
             h.word(0x726f_6c6c_6364_7400);

@@ -1,13 +1,54 @@
-//! The tangential part: Mindlin's spring, the spring's history carried in the contact
-//! plane, and Coulomb's limit.
+//! The tangential slot: the spring (Mindlin's or a linear one), its history carried in
+//! the contact plane, and Coulomb's limit. Each normal law has its native spring
+//! ([`NormalLaw::tangential`]); [`HertzLinear`] and [`HookeMindlin`] cross them.
 
+use super::{Hertz, Hooke, LawLanes, NormalLaw};
 use crate::lanes::{choose, Real, V3};
 use glam::DVec3;
 
 /// k_t = 8 · G · √(R_e δ_n), N/m.
 #[inline(always)]
-pub fn mindlin_tangential_stiffness(shear: f64, sqrt_rd: f64) -> f64 {
-    8.0 * shear * sqrt_rd
+pub fn mindlin_tangential_stiffness<T: Real>(shear: T, sqrt_rd: T) -> T {
+    T::splat(8.0) * shear * sqrt_rd
+}
+
+/// Hertz's normal spring with a linear tangential one: k_t the pair's constant
+/// ([`crate::material::PairLaw::tangential_stiffness`]), γ_t = √(4 G*/Y*) · γ_n as
+/// Hertz–Mindlin's (LAMMPS' `linear_history` with x_γt = √(4 G*/Y*)).
+#[derive(Clone, Copy, Debug)]
+pub struct HertzLinear;
+
+impl NormalLaw for HertzLinear {
+    const LINEAR: bool = false;
+    #[inline(always)]
+    fn springs<T: Real>(law: &LawLanes<T>, r_eff: T, overlap: T) -> (T, T) {
+        Hertz::springs(law, r_eff, overlap)
+    }
+    #[inline(always)]
+    fn tangential<T: Real>(law: &LawLanes<T>, _kn: T, gn: T, _r_eff: T, _overlap: T) -> (T, T) {
+        (law.tangential_stiffness, gn * law.damping_ratio)
+    }
+}
+
+/// Hooke's normal spring with Mindlin's tangential one: k_t = 8 G* √(R_e δ),
+/// γ_t = √(4 G*/Y*) · γ_n (the ratio of Mindlin's damping to Hertz's, kept with Hooke's
+/// γ_n).
+#[derive(Clone, Copy, Debug)]
+pub struct HookeMindlin;
+
+impl NormalLaw for HookeMindlin {
+    const LINEAR: bool = true;
+    #[inline(always)]
+    fn springs<T: Real>(law: &LawLanes<T>, r_eff: T, overlap: T) -> (T, T) {
+        Hooke::springs(law, r_eff, overlap)
+    }
+    #[inline(always)]
+    fn tangential<T: Real>(law: &LawLanes<T>, _kn: T, gn: T, r_eff: T, overlap: T) -> (T, T) {
+        (
+            mindlin_tangential_stiffness(law.shear, (r_eff * overlap).sqrt()),
+            gn * law.damping_ratio,
+        )
+    }
 }
 
 /// Turn the tangential spring ξ into the plane orthogonal to n̂, keeping |ξ|

@@ -6,8 +6,8 @@ use super::particles::PairTable;
 use super::{pair_computed, rel_metres, separation, World};
 use crate::contact::{
     contact_force, contact_parts, contact_parts_of, pair_contact_area, rolling_couple,
-    rolling_spring, sjkr_attraction, wall_contact_area, ContactPoint, Hertz, Hooke, LawLanes,
-    NormalLaw,
+    rolling_spring, sjkr_attraction, wall_contact_area, ContactPoint, Hertz, HertzLinear, Hooke,
+    HookeMindlin, LawLanes, NormalLaw,
 };
 use crate::error::StepError;
 use crate::history::WALL_KEY;
@@ -386,6 +386,7 @@ impl PairPass<'_> {
             law:
                 LawSlots {
                     linear,
+                    crossed,
                     rolling,
                     rolling_history,
                     cohesive,
@@ -393,7 +394,7 @@ impl PairPass<'_> {
             periodic,
             tangential,
         } = slots;
-        if !(linear || periodic || rolling || cohesive) && tangential {
+        if !(linear || crossed || periodic || rolling || cohesive) && tangential {
             return self.chunk_at::<Hertz, false, true, 0, false>(
                 lanes, chunk, outs, on, xis, rolls, couples,
             );
@@ -453,10 +454,23 @@ impl PairPass<'_> {
                 }
             };
         }
-        if linear {
-            by_periodic!(Hooke)
-        } else {
-            by_periodic!(Hertz)
+        // A crossed tangential spring is modelled only with its history (the plan sets
+        // `crossed` only with `tangential`): those instances alone exist.
+        macro_rules! crossed {
+            ($n:ty) => {{
+                debug_assert!(tangential, "a crossed tangential spring has history");
+                if periodic {
+                    by_rolling!($n, true, true)
+                } else {
+                    by_rolling!($n, false, true)
+                }
+            }};
+        }
+        match (linear, crossed) {
+            (false, false) => by_periodic!(Hertz),
+            (true, false) => by_periodic!(Hooke),
+            (false, true) => crossed!(HertzLinear),
+            (true, true) => crossed!(HookeMindlin),
         }
     }
 }
@@ -467,6 +481,8 @@ impl PairPass<'_> {
 struct LawSlots {
     /// Hooke's spring instead of Hertz's.
     linear: bool,
+    /// The tangential spring is not the normal law's own (with tangential history only).
+    crossed: bool,
     /// A rolling couple.
     rolling: bool,
     /// The couple is EPSD2's spring, with a torque per contact (with `rolling`).
@@ -478,7 +494,7 @@ struct LawSlots {
 impl LawSlots {
     /// Whether any slot is not the seed's (the wall path then takes the out-of-line law).
     fn any(self) -> bool {
-        self.linear || self.rolling || self.cohesive
+        self.linear || self.crossed || self.rolling || self.cohesive
     }
 }
 
@@ -833,10 +849,11 @@ fn other_wall_force(
         };
         (f, couple)
     }
-    if slots.linear {
-        with::<Hooke>(law, c, spring, roll, dt, slots, w_rel)
-    } else {
-        with::<Hertz>(law, c, spring, roll, dt, slots, w_rel)
+    match (slots.linear, slots.crossed) {
+        (false, false) => with::<Hertz>(law, c, spring, roll, dt, slots, w_rel),
+        (true, false) => with::<Hooke>(law, c, spring, roll, dt, slots, w_rel),
+        (false, true) => with::<HertzLinear>(law, c, spring, roll, dt, slots, w_rel),
+        (true, true) => with::<HookeMindlin>(law, c, spring, roll, dt, slots, w_rel),
     }
 }
 
@@ -1038,6 +1055,7 @@ impl World {
         let rolling = self.plan.models.rolling;
         let law_slots = LawSlots {
             linear: self.plan.models.linear,
+            crossed: self.plan.models.crossed,
             rolling,
             rolling_history: self.plan.models.rolling_history,
             cohesive: self.plan.models.cohesion,

@@ -125,14 +125,32 @@ fn describe_models(s: &mut String, scene: &Scene, plan: &Plan) {
     };
     let yes = |b: bool| if b { "yes" } else { "no" };
     s.push_str("modelled:\n");
+    // The normal spring, with the tangential spring it is compiled with (its own, or the
+    // tangential slot's).
+    use silodem_core::{NormalModel, TangentialModel};
+    let mindlin = "Mindlin's k_t = 8 G √(R_e δ)";
     s.push_str(&format!(
         "  normal spring: {}\n",
-        match plan.config.law.normal {
-            silodem_core::NormalModel::Hertz => "Hertz, k_n = 4/3 Y √(R_e δ) (Mindlin's k_t = 8 G √(R_e δ))".to_string(),
-            silodem_core::NormalModel::Hooke {
-                stiffness,
-                tangential_ratio,
-            } => format!(
+        match (plan.config.law.normal, plan.config.law.tangential) {
+            (NormalModel::Hertz, TangentialModel::Linear { stiffness }) => format!(
+                "Hertz, k_n = 4/3 Y √(R_e δ) (a linear k_t = {stiffness:e} N/m, γ_t = √(4G/Y) γ_n)"
+            ),
+            (NormalModel::Hertz, _) => format!("Hertz, k_n = 4/3 Y √(R_e δ) ({mindlin})"),
+            (NormalModel::Hooke { stiffness, .. }, TangentialModel::Mindlin) => format!(
+                "linear (Hooke), k_n = {stiffness:e} N/m for every pair and wall ({mindlin}, γ_t = √(4G/Y) γ_n)"
+            ),
+            (NormalModel::Hooke { stiffness, .. }, TangentialModel::Linear { stiffness: kt }) => {
+                format!(
+                    "linear (Hooke), k_n = {stiffness:e} N/m for every pair and wall, k_t = {kt:e} N/m"
+                )
+            }
+            (
+                NormalModel::Hooke {
+                    stiffness,
+                    tangential_ratio,
+                },
+                TangentialModel::Native,
+            ) => format!(
                 "linear (Hooke), k_n = {stiffness:e} N/m for every pair and wall, k_t = {tangential_ratio} k_n"
             ),
         }

@@ -1,10 +1,13 @@
-//! `contact.normal`, `contact.rolling` and `contact.cohesion`: which equations the contact law uses (the slots
-//! of docs/architecture.md, "Contact sub-models"), turned into the kernel's `ContactLaw`. A
-//! scene that leaves them out has the seed paper's Hertz–Mindlin law and its bits.
+//! `contact.normal`, `contact.tangential`, `contact.rolling` and `contact.cohesion`: which
+//! equations the contact law uses (the slots of docs/architecture.md, "Contact
+//! sub-models"), turned into the kernel's `ContactLaw`. A scene that leaves them out has the
+//! seed paper's Hertz–Mindlin law and its bits.
 
 use crate::ranges::check;
 use serde::{Deserialize, Serialize};
-use silodem_core::{CohesionModel, ConfigError, ContactLaw, NormalModel, RollingModel};
+use silodem_core::{
+    CohesionModel, ConfigError, ContactLaw, NormalModel, RollingModel, TangentialModel,
+};
 
 /// The normal spring's kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -75,6 +78,64 @@ impl NormalSpec {
         };
         Ok(normal)
     }
+}
+
+/// The tangential spring's kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TangentialKind {
+    /// Mindlin's k_t = 8 G* √(R_e δ) (Hertz's own).
+    Mindlin,
+    /// A linear spring, one k_t for every pair and wall (Hooke's own).
+    Linear,
+}
+
+/// `contact.tangential`; absent, the normal law's own spring (Mindlin's under Hertz, the
+/// linear k_t = `tangential_ratio` · k_n under Hooke).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TangentialSpec {
+    /// `"mindlin"` or `"linear"`.
+    pub model: TangentialKind,
+    /// k_t of the linear spring, N/m (required for linear, absent for mindlin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<f64>,
+}
+
+/// The kernel's tangential slot (`Native` where the scene gives none), or an error naming
+/// `contact.tangential.…` (or Hooke's `contact.normal.tangential_ratio`, which a
+/// tangential slot replaces).
+fn tangential_model(
+    tangential: Option<&TangentialSpec>,
+    normal: &NormalSpec,
+) -> Result<TangentialModel, ConfigError> {
+    let Some(t) = tangential else {
+        return Ok(TangentialModel::Native);
+    };
+    check(
+        normal.tangential_ratio.is_none(),
+        "contact.normal.tangential_ratio",
+        "set",
+        "absent when contact.tangential is given (its spring replaces the ratio's)",
+    )?;
+    Ok(match (t.model, t.stiffness) {
+        (TangentialKind::Mindlin, None) => TangentialModel::Mindlin,
+        (TangentialKind::Mindlin, Some(_)) => {
+            return Err(ConfigError::new(
+                "contact.tangential.stiffness",
+                "set",
+                "absent for model = \"mindlin\" (its k_t = 8 G √(R_e δ) comes from the moduli)",
+            ))
+        }
+        (TangentialKind::Linear, Some(stiffness)) => TangentialModel::Linear { stiffness },
+        (TangentialKind::Linear, None) => {
+            return Err(ConfigError::new(
+                "contact.tangential.stiffness",
+                "absent",
+                "a finite k_t > 0 N/m (required for model = \"linear\")",
+            ))
+        }
+    })
 }
 
 /// A slot's parameter: one value for every pair and wall, or, under `contact.model =
@@ -241,11 +302,13 @@ fn one_parameter_slot(
 /// entries go to `ContactModel::Mixed` (`Scene::to_config`), which the plan checks.
 pub fn contact_law(
     normal: &NormalSpec,
+    tangential: Option<&TangentialSpec>,
     rolling: &RollingSpec,
     cohesion: &CohesionSpec,
 ) -> Result<ContactLaw, ConfigError> {
     let law = ContactLaw {
         normal: normal.model()?,
+        tangential: tangential_model(tangential, normal)?,
         rolling: rolling.model()?,
         cohesion: cohesion.model()?,
     };

@@ -158,6 +158,9 @@ pub enum ContactSpec {
         /// The normal spring (Hertz's by default).
         #[serde(default, skip_serializing_if = "law::NormalSpec::is_hertz")]
         normal: law::NormalSpec,
+        /// The tangential spring (the normal law's own by default).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tangential: Option<law::TangentialSpec>,
         /// Rolling resistance (none by default).
         #[serde(default, skip_serializing_if = "law::RollingSpec::is_none")]
         rolling: law::RollingSpec,
@@ -174,6 +177,9 @@ pub enum ContactSpec {
         /// The normal spring (Hertz's by default).
         #[serde(default, skip_serializing_if = "law::NormalSpec::is_hertz")]
         normal: law::NormalSpec,
+        /// The tangential spring (the normal law's own by default).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tangential: Option<law::TangentialSpec>,
         /// Rolling resistance (none by default).
         #[serde(default, skip_serializing_if = "law::RollingSpec::is_none")]
         rolling: law::RollingSpec,
@@ -184,8 +190,8 @@ pub enum ContactSpec {
 }
 
 impl ContactSpec {
-    /// The kernel's contact description from `contact.normal`, `contact.rolling` and
-    /// `contact.cohesion`, whichever the model; a slot's table is refused under `model =
+    /// The kernel's contact description from `contact.normal`, `contact.tangential`,
+    /// `contact.rolling` and `contact.cohesion`, whichever the model; a slot's table is refused under `model =
     /// "effective"` (its one set of constants has no materials to index).
     pub fn law(&self) -> Result<silodem_core::ContactLaw, ConfigError> {
         if let ContactSpec::Effective { .. } = self {
@@ -201,16 +207,18 @@ impl ContactSpec {
         match self {
             ContactSpec::Effective {
                 normal,
+                tangential,
                 rolling,
                 cohesion,
                 ..
             }
             | ContactSpec::Mixed {
                 normal,
+                tangential,
                 rolling,
                 cohesion,
                 ..
-            } => law::contact_law(normal, rolling, cohesion),
+            } => law::contact_law(normal, tangential.as_ref(), rolling, cohesion),
         }
     }
 

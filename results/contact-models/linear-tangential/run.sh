@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# silodem against LAMMPS (Debian's 20220106 build, `pair_style granular`) on the same
+# settled bed, through the 40 mm orifice (README.md here). From the repository root:
+#   results/contact-models/linear-tangential/run.sh
+# LAW=mindlin (default): silodem's default law, Hertz-Mindlin, against LAMMPS' `tangential
+# mindlin`: the check of the geometry and of the damping mapping. LAW=linear: Hertz with
+# a linear tangential spring k_t = KT N/m (default below) in both: silodem's
+# discharge-linear*.toml (`[contact] tangential = { model = "linear", stiffness = KT }`,
+# the slot this comparison is for) against LAMMPS' `tangential linear_history KT`.
+# CASES="rest turning" by default; turning: the bottom turns at 1 Hz from t = 0.
+# Each run one after the other (run the script under `taskset -c N` for one core).
+# The bed comes from silodem (fill.toml), written for both codes by the hopper
+# comparison's bed.py; Q of both by its compare.py, on the same window. Needs
+# `apt-get install lammps` and `cargo build --release -p silodem`.
+set -euo pipefail
+cd "$(dirname "$0")"
+silodem=${SILODEM:-../../../target/release/silodem}
+peer=../../hopper/liggghts
+law=${LAW:-mindlin}
+# k_t of the linear case, N/m: Mindlin's 8 G* sqrt(R_e d) between two spheres at the
+# bed's median pair overlap at the opening (kt.py; README.md).
+kt=${KT:-1.5e4}
+mkdir -p work
+# 1. The bed: silodem pours and settles 3000 spheres behind the plugged orifice.
+[ -s work/fill/particles_opening.csv ] || "$silodem" run fill.toml --out work/fill --quiet
+python3 "$peer/bed.py" work/fill/particles_opening.csv bed -0.05,0.05,-0.05,0.05
+# The LAMMPS constants from silodem's law (mapping.py): EPRIME, XGT, MU, KNSIDE, ...
+eval "$(python3 mapping.py 2> /dev/null | awk '{print $1 "=" $2}')"
+case $law in
+    mindlin) tang=mindlin ktp=NULL kts=$KTSIDE ktb=$KTBOT tag="" ;;
+    # A constant k_t has no sqrt(R_e d), so no curvature to undo on the walls.
+    linear) tang=linear_history ktp=$kt kts=$kt ktb=$kt tag="-linear" ;;
+    *) echo "LAW is mindlin or linear, not $law" >&2; exit 1 ;;
+esac
+read -ra cases <<< "${CASES:-rest turning}"
+for c in "${cases[@]}"; do
+    case $c in rest) sfx="" turn=0 ;; turning) sfx="-turning" turn=1 ;;
+        *) echo "a case is rest or turning, not $c" >&2; exit 1 ;; esac
+    t=$tag$sfx
+    w=work/lammps$t
+    rm -rf "$w" "work/silodem$t" && mkdir -p "$w"
+    cp silo.lammps bed.data "$w/"
+    # 2. silodem and 3. LAMMPS (1 s = 200 000 steps of 5e-6 s) from the same bed, the
+    # orifice open at t = 0.
+    s0=$SECONDS
+    "$silodem" run "discharge$t.toml" --out "work/silodem$t" --quiet
+    s1=$SECONDS
+    (cd "$w" && lmp -var BED bed.data -var STEPS 200000 -var TURN "$turn" -var TANG "$tang" \
+        -var KTP "$ktp" -var KTS "$kts" -var KTB "$ktb" -var KNS "$KNSIDE" -var KNB "$KNBOT" \
+        -var EPRIME "$EPRIME" -var XGT "$XGT" -var MU "$MU" -in silo.lammps > log.txt 2>&1) \
+        || { tail -30 "$w/log.txt"; exit 1; }
+    s2=$SECONDS
+    echo "${t:-rest}: silodem $((s1 - s0)) s, LAMMPS $((s2 - s1)) s (wall clock)" | tee "$w/time.txt"
+    mkdir -p "outputs/silodem$t" "outputs/lammps$t"
+    cp "work/silodem$t/summary.json" "work/silodem$t/discharge.csv" "outputs/silodem$t/"
+    cp "$w/out.txt" "$w/log.txt" "$w/time.txt" "outputs/lammps$t/"
+done
+# 4. Q of both on the same window, from the kept outputs: compare.py reads
+# DIR/liggghtsCASE/out.txt, here LAMMPS' file of the same form (time, spheres out).
+q() {
+    local d
+    d=$(mktemp -d)
+    ln -s "$PWD/outputs/silodem$1" "$d/silodem$1"
+    ln -s "$PWD/outputs/lammps$1" "$d/liggghts$1"
+    python3 "$peer/compare.py" "$d" "$1" | sed 's/LIGGGHTS 3.8/LAMMPS 2022/'
+    rm -r "$d"
+}
+out=comparison$tag.md
+: > "$out"
+for c in rest turning; do
+    case $c in rest) sfx="" h="bottom at rest" ;; turning) sfx="-turning" h="bottom turning at 1 Hz" ;; esac
+    [ -f "outputs/lammps$tag$sfx/out.txt" ] || continue
+    { echo "## $law law, 40 mm orifice, $h"; echo; q "$tag$sfx"; echo; } | tee -a "$out"
+done

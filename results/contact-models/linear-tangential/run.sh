@@ -4,9 +4,9 @@
 #   results/contact-models/linear-tangential/run.sh
 # LAW=mindlin (default): silodem's default law, Hertz-Mindlin, against LAMMPS' `tangential
 # mindlin`: the check of the geometry and of the damping mapping. LAW=linear: Hertz with
-# a linear tangential spring k_t = KT N/m (default below) in both: silodem's
-# discharge-linear*.toml (`[contact] tangential = { model = "linear", stiffness = KT }`,
-# the slot this comparison is for) against LAMMPS' `tangential linear_history KT`.
+# a linear tangential spring in both: silodem's discharge-linear*.toml (`[contact]
+# tangential = { model = "linear", stiffness = K }`, the slot this comparison is for)
+# against LAMMPS' `tangential linear_history K`, K read from discharge-linear.toml.
 # CASES="rest turning" by default; turning: the bottom turns at 1 Hz from t = 0.
 # Each run one after the other (run the script under `taskset -c N` for one core).
 # The bed comes from silodem (fill.toml), written for both codes by the hopper
@@ -17,9 +17,8 @@ cd "$(dirname "$0")"
 silodem=${SILODEM:-../../../target/release/silodem}
 peer=../../hopper/liggghts
 law=${LAW:-mindlin}
-# k_t of the linear case, N/m: Mindlin's 8 G* sqrt(R_e d) between two spheres at the
-# bed's median pair overlap at the opening (kt.py; README.md).
-kt=${KT:-1.5e4}
+# k_t of the linear case, N/m: the one of discharge-linear.toml (README.md says why).
+kt=$(sed -n 's/^tangential = { model = "linear", stiffness = \([^ ]*\) }$/\1/p' discharge-linear.toml)
 mkdir -p work
 # 1. The bed: silodem pours and settles 3000 spheres behind the plugged orifice.
 [ -s work/fill/particles_opening.csv ] || "$silodem" run fill.toml --out work/fill --quiet
@@ -29,7 +28,8 @@ eval "$(python3 mapping.py 2> /dev/null | awk '{print $1 "=" $2}')"
 case $law in
     mindlin) tang=mindlin ktp=NULL kts=$KTSIDE ktb=$KTBOT tag="" ;;
     # A constant k_t has no sqrt(R_e d), so no curvature to undo on the walls.
-    linear) tang=linear_history ktp=$kt kts=$kt ktb=$kt tag="-linear" ;;
+    linear) [ -n "$kt" ] || { echo "no k_t in discharge-linear.toml" >&2; exit 1; }
+        tang=linear_history ktp=$kt kts=$kt ktb=$kt tag="-linear" ;;
     *) echo "LAW is mindlin or linear, not $law" >&2; exit 1 ;;
 esac
 read -ra cases <<< "${CASES:-rest turning}"

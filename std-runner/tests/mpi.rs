@@ -252,6 +252,35 @@ fn the_contact_law_slots_on_ranks_give_the_serial_bits() {
 }
 
 #[test]
+fn the_crossed_tangential_springs_on_ranks_give_the_serial_bits() {
+    // Hertz with a linear k_t, and Hooke with Mindlin's k_t under EPSD2 (whose rolling
+    // stiffness k_t R_e² is then Mindlin's): each rank compiles the crossed instance.
+    for (name, slots) in [
+        (
+            "Hertz + linear k_t",
+            "tangential = { model = \"linear\", stiffness = 500.0 }\n",
+        ),
+        (
+            "Hooke + Mindlin + EPSD2",
+            "normal = { model = \"hooke\", stiffness = 2000.0 }\n\
+             tangential = { model = \"mindlin\" }\n\
+             rolling = { model = \"epsd2\", friction = 0.3 }\n",
+        ),
+    ] {
+        let dir = scratch(if slots.contains("hooke") {
+            "hooke-mindlin"
+        } else {
+            "hertz-linear"
+        });
+        let scene = scene_with(
+            &dir,
+            &[("friction = 0.5\n", &format!("friction = 0.5\n{slots}"))],
+        );
+        ranks_give_the_serial_bits(scene.to_str().unwrap(), &dir, &[2, 3], name);
+    }
+}
+
+#[test]
 fn a_rolling_spring_on_ranks_gives_the_serial_bits() {
     // EPSD2's torques are contact history: they travel with their particles' springs
     // between ranks (the wire carries them only where some is not zero).

@@ -3,7 +3,8 @@
 //! between two step counts under `valgrind --tool=callgrind` is what those steps cost, free
 //! of the set-up, and its ratio to Hertz's is what a model costs on this machine or any:
 //! `cargo run --release -p silodem-benches --example law_steps -- LAW STEPS`, LAW one of
-//! `hertz`, `hooke`, `hertz_cdt`, `hertz_sjkr`, `hertz_epsd2` (`silodem_benches::contact_laws`).
+//! `hertz`, `hooke`, `hertz_cdt`, `hertz_sjkr`, `hertz_epsd2`, `hertz_linear`, `hooke_mindlin`
+//! (`silodem_benches::contact_laws`).
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -11,7 +12,8 @@ fn main() {
     let steps: u64 = args.get(2).map_or(100, |s| s.parse().unwrap());
     let laws = silodem_benches::contact_laws();
     let Some(&(_, law)) = laws.iter().find(|(n, _)| *n == name) else {
-        panic!("no law {name}: hertz, hooke, hertz_cdt, hertz_sjkr or hertz_epsd2");
+        let names: Vec<_> = laws.iter().map(|(n, _)| *n).collect();
+        panic!("no law {name}: one of {}", names.join(", "));
     };
     let mut w = silodem_benches::law_silo(law);
     w.run(steps).unwrap();

@@ -30,9 +30,10 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
 /// The contact laws whose cost the criterion `law` group and `examples/law_steps.rs`
 /// measure: the paper's Hertz–Mindlin, the linear spring (k_n = 5e4 N/m: at the lattice's
 /// 0.1 µm overlap about the Hertz force), Hertz with CDT rolling resistance (μ_r = 0.1),
-/// Hertz with SJKR cohesion (k_c = 1e5 J/m³) and Hertz with EPSD2's rolling spring
-/// (μ_r = 0.1).
-pub fn contact_laws() -> [(&'static str, ContactLaw); 5] {
+/// Hertz with SJKR cohesion (k_c = 1e5 J/m³), Hertz with EPSD2's rolling spring
+/// (μ_r = 0.1), and the crossed tangential springs: Hertz with a linear k_t (2e3 N/m) and
+/// the linear spring with Mindlin's k_t.
+pub fn contact_laws() -> [(&'static str, ContactLaw); 7] {
     let base = ContactLaw::default();
     [
         ("hertz", base),
@@ -66,6 +67,24 @@ pub fn contact_laws() -> [(&'static str, ContactLaw); 5] {
             "hertz_epsd2",
             ContactLaw {
                 rolling: silodem_core::RollingModel::Epsd2 { friction: 0.1 },
+                ..base
+            },
+        ),
+        (
+            "hertz_linear",
+            ContactLaw {
+                tangential: silodem_core::TangentialModel::Linear { stiffness: 2e3 },
+                ..base
+            },
+        ),
+        (
+            "hooke_mindlin",
+            ContactLaw {
+                normal: silodem_core::NormalModel::Hooke {
+                    stiffness: 5e4,
+                    tangential_ratio: 2.0 / 7.0,
+                },
+                tangential: silodem_core::TangentialModel::Mindlin,
                 ..base
             },
         ),

@@ -25,7 +25,15 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
     let names: Vec<_> = t.models.iter().map(|m| m.name).collect();
     assert_eq!(
         names,
-        ["hertz", "hooke", "hertz_cdt", "hertz_sjkr", "hertz_epsd2"]
+        [
+            "hertz",
+            "hooke",
+            "hertz_cdt",
+            "hertz_sjkr",
+            "hertz_epsd2",
+            "hertz_linear",
+            "hooke_mindlin"
+        ]
     );
     assert_eq!(t.models[0].time_ratio, 1.0);
     for m in &t.models {
@@ -39,7 +47,7 @@ fn errors_fall_with_the_step_and_too_large_a_step_is_refused() {
         md.contains("| hertz_sjkr | Hertz–Mindlin + SJKR cohesion"),
         "{md}"
     );
-    assert_eq!(t.models_csv().lines().count(), 6);
+    assert_eq!(t.models_csv().lines().count(), 8);
     // k = 10 exceeds 0.2 t_Rayleigh at 3e7 Pa: refused, and dt_max measured instead.
     let refused: Vec<_> = t.points.iter().filter(|p| p.refused.is_some()).collect();
     assert_eq!(refused.len(), 1, "{:?}", t.points);

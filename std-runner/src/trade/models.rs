@@ -10,7 +10,8 @@
 
 use crate::validate::{box_walls, glass_config, random_gas, PAPER_RADIUS};
 use silodem_core::{
-    CohesionModel, ConfigError, ContactLaw, NormalModel, ParticleInit, Plan, RollingModel, World,
+    CohesionModel, ConfigError, ContactLaw, NormalModel, ParticleInit, Plan, RollingModel,
+    TangentialModel, World,
 };
 use std::time::Instant;
 
@@ -77,6 +78,26 @@ fn laws() -> Vec<(&'static str, String, ContactLaw)> {
             "Hertz–Mindlin + EPSD2 rolling spring, μ_r = 0.1".into(),
             ContactLaw {
                 rolling: RollingModel::Epsd2 { friction: 0.1 },
+                ..base
+            },
+        ),
+        (
+            "hertz_linear",
+            "Hertz with a linear tangential spring, k_t = 2e3 N/m".into(),
+            ContactLaw {
+                tangential: TangentialModel::Linear { stiffness: 2e3 },
+                ..base
+            },
+        ),
+        (
+            "hooke_mindlin",
+            "linear spring, k_n = 2e4 N/m, with Mindlin's tangential spring".into(),
+            ContactLaw {
+                normal: NormalModel::Hooke {
+                    stiffness: 2e4,
+                    tangential_ratio: 2.0 / 7.0,
+                },
+                tangential: TangentialModel::Mindlin,
                 ..base
             },
         ),

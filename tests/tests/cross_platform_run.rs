@@ -5,7 +5,8 @@
 //! on a mesh hopper (the tiny preset in a 45° cone given as an STL mesh, hopper and
 //! bottom turning at 1 Hz from the opening, to its end), on a paddle turning about a
 //! horizontal shaft (the tiny preset with the stirred example's mesh, a wall in a frame
-//! of its own, to its end) and on the periodic slot bin
+//! of its own, to its end), on the tiny preset under Hooke with Mindlin's tangential spring
+//! (`contact.tangential = mindlin`) and on the periodic slot bin
 //! (`examples/slot-bin.toml`, past the opening into the discharge) must give, on an
 //! aarch64 Linux emulated by `qemu-aarch64`, the same `state_hash` and
 //! `run_hash`, the same `summary.json` (every field but the wall-clock ones), and
@@ -28,7 +29,8 @@
 //! installs them (Debian `qemu-user`, `gcc-aarch64-linux-gnu`, `libc6-dev-arm64-cross`;
 //! `rustup target add aarch64-unknown-linux-gnu`) so that in CI it really runs.
 //!
-//! It builds `silodem` for aarch64 and emulates four runs (about 10 min in all on 2 cores),
+//! It builds `silodem` for aarch64 and emulates seven runs, two at a time (each a process
+//! of its own; this one makes the host's runs beside them),
 //! so it is `#[ignore]`d in the README's quick `cargo test --workspace`; `.ci/run` runs it
 //! with `-- --ignored` (by hand: `cargo test -p silodem-tests --test cross_platform_run --
 //! --ignored`).
@@ -225,21 +227,51 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     let hooke_dir = out_dir("hooke-scene");
     let hooke = hooke_scene(&hooke_dir);
     let hooke = hooke.to_str().expect("a UTF-8 temporary path");
-    for (label, scene, steps) in [
-        ("tiny", "tiny", None),
-        ("hooke", hooke, None),
+    let crossed_dir = out_dir("crossed-scene");
+    let crossed = crossed_scene(&crossed_dir);
+    let crossed = crossed.to_str().expect("a UTF-8 temporary path");
+    // The longest emulations first.
+    let scenes = [
         ("default", "default", Some(DEFAULT_STEPS)),
+        ("slot-bin", slot_bin, Some(BIN_STEPS)),
         ("mesh-hopper", hopper, None),
         ("paddle", paddle, None),
-        ("slot-bin", slot_bin, Some(BIN_STEPS)),
-    ] {
-        let (host, arm) = (
-            out_dir(&format!("{label}-x86_64")),
-            out_dir(&format!("{label}-aarch64")),
-        );
-        run_host(scene, steps, &host);
-        let secs = run_aarch64(&bin, scene, steps, &arm);
-        let (state, run) = assert_same(label, &host, &arm);
+        ("hooke", hooke, None),
+        ("crossed", crossed, None),
+        ("tiny", "tiny", None),
+    ];
+    let dirs: Vec<(PathBuf, PathBuf)> = scenes
+        .iter()
+        .map(|(label, _, _)| {
+            (
+                out_dir(&format!("{label}-x86_64")),
+                out_dir(&format!("{label}-aarch64")),
+            )
+        })
+        .collect();
+    // The emulated runs are processes of their own: two at a time, one a core, while this
+    // process makes the host's runs beside them.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let secs: Vec<std::sync::Mutex<f64>> =
+        scenes.iter().map(|_| std::sync::Mutex::new(0.0)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some(&(_, scene, steps)) = scenes.get(k) else {
+                    break;
+                };
+                *secs[k].lock().unwrap() = run_aarch64(&bin, scene, steps, &dirs[k].1);
+            });
+        }
+        for (&(_, scene, steps), (host, _)) in scenes.iter().zip(&dirs) {
+            run_host(scene, steps, host);
+        }
+    });
+    for (k, &(label, _, _)) in scenes.iter().enumerate() {
+        let (host, arm) = &dirs[k];
+        let secs = *secs[k].lock().unwrap();
+        let (state, run) = assert_same(label, host, arm);
         let csv = std::fs::read_to_string(host.join("discharge.csv")).unwrap();
         assert!(
             csv.lines().count() > 10,
@@ -249,12 +281,35 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
             "{label}: state_hash {state}, run_hash {run} on x86_64 and aarch64 \
              ({secs:.0} s under qemu-aarch64)"
         );
-        let _ = std::fs::remove_dir_all(&host);
-        let _ = std::fs::remove_dir_all(&arm);
+        let _ = std::fs::remove_dir_all(host);
+        let _ = std::fs::remove_dir_all(arm);
     }
     let _ = std::fs::remove_dir_all(&hopper_dir);
     let _ = std::fs::remove_dir_all(&paddle_dir);
     let _ = std::fs::remove_dir_all(&hooke_dir);
+    let _ = std::fs::remove_dir_all(&crossed_dir);
+}
+
+/// The tiny preset under the crossed tangential springs' other half: Hooke (k_n =
+/// 2000 N/m) with Mindlin's k_t, which takes its own square root per contact, 0.4 s of
+/// discharge: the scene file in `dir`.
+fn crossed_scene(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let mut text = silodem::scene::TINY_SCENE.to_string();
+    for (from, to) in [
+        ("duration = 2.0", "duration = 0.4"),
+        (
+            "friction = 0.5\n",
+            "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n\
+             tangential = { model = \"mindlin\" }\n",
+        ),
+    ] {
+        assert!(text.contains(from), "the tiny scene has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
 }
 
 /// The tiny preset under the linear spring–dashpot (`contact.normal`, k_n = 2000 N/m) with

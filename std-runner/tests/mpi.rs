@@ -254,7 +254,9 @@ fn the_contact_law_slots_on_ranks_give_the_serial_bits() {
 #[test]
 fn the_crossed_tangential_springs_on_ranks_give_the_serial_bits() {
     // Hertz with a linear k_t, and Hooke with Mindlin's k_t under EPSD2 (whose rolling
-    // stiffness k_t R_e² is then Mindlin's): each rank compiles the crossed instance.
+    // stiffness k_t R_e² is then Mindlin's): each rank compiles the crossed instance. Two
+    // ranks (the pairs across their slabs are what the law could get wrong; 3 ranks run
+    // the same code for every other law above).
     for (name, slots) in [
         (
             "Hertz + linear k_t",
@@ -276,7 +278,7 @@ fn the_crossed_tangential_springs_on_ranks_give_the_serial_bits() {
             &dir,
             &[("friction = 0.5\n", &format!("friction = 0.5\n{slots}"))],
         );
-        ranks_give_the_serial_bits(scene.to_str().unwrap(), &dir, &[2, 3], name);
+        ranks_give_the_serial_bits(scene.to_str().unwrap(), &dir, &[2], name);
     }
 }
 

@@ -8,6 +8,10 @@
 # tangential = { model = "linear", stiffness = K }`, the slot this comparison is for)
 # against LAMMPS' `tangential linear_history K`, K read from discharge-linear.toml.
 # CASES="rest turning" by default; turning: the bottom turns at 1 Hz from t = 0.
+# SEED=N (default 1): the bed settled with the fill scene's top-level seed = N instead of
+# 1 (a second, independent bed), everything else the same; its scenes, bed and work in
+# work/seedN/, its outputs in outputs/seedN/ and comparison*-seedN.md. SEED=1 does what
+# the script did before.
 # Each run one after the other (run the script under `taskset -c N` for one core).
 # The bed comes from silodem (fill.toml), written for both codes by the hopper
 # comparison's bed.py; Q of both by its compare.py, on the same window. Needs
@@ -19,10 +23,22 @@ peer=../../hopper/liggghts
 law=${LAW:-mindlin}
 # k_t of the linear case, N/m: the one of discharge-linear.toml (README.md says why).
 kt=$(sed -n 's/^tangential = { model = "linear", stiffness = \([^ ]*\) }$/\1/p' discharge-linear.toml)
-mkdir -p work
+seed=${SEED:-1}
+[[ $seed =~ ^[0-9]+$ ]] || { echo "SEED must be a whole number" >&2; exit 2; }
+# Where this bed's scenes and bed are (here for seed 1), its work and its outputs.
+if [ "$seed" = 1 ]; then
+    at=. work=work outputs=outputs seedtag=""
+else
+    at=work/seed$seed work=work/seed$seed outputs=outputs/seed$seed seedtag=-seed$seed
+    mkdir -p "$at"
+    sed "s/^seed = 1$/seed = $seed/" fill.toml > "$at/fill.toml"
+    grep -q "^seed = $seed$" "$at/fill.toml" || { echo "fill.toml has no seed = 1 line" >&2; exit 1; }
+    cp discharge*.toml "$at/"
+fi
+mkdir -p "$work"
 # 1. The bed: silodem pours and settles 3000 spheres behind the plugged orifice.
-[ -s work/fill/particles_opening.csv ] || "$silodem" run fill.toml --out work/fill --quiet
-python3 "$peer/bed.py" work/fill/particles_opening.csv bed -0.05,0.05,-0.05,0.05
+[ -s "$work/fill/particles_opening.csv" ] || "$silodem" run "$at/fill.toml" --out "$work/fill" --quiet
+(cd "$at" && python3 "$OLDPWD/$peer/bed.py" "$OLDPWD/$work/fill/particles_opening.csv" bed -0.05,0.05,-0.05,0.05)
 # The LAMMPS constants from silodem's law (mapping.py): EPRIME, XGT, MU, KNSIDE, ...
 eval "$(python3 mapping.py 2> /dev/null | awk '{print $1 "=" $2}')"
 case $law in
@@ -37,13 +53,13 @@ for c in "${cases[@]}"; do
     case $c in rest) sfx="" turn=0 ;; turning) sfx="-turning" turn=1 ;;
         *) echo "a case is rest or turning, not $c" >&2; exit 1 ;; esac
     t=$tag$sfx
-    w=work/lammps$t
-    rm -rf "$w" "work/silodem$t" && mkdir -p "$w"
-    cp silo.lammps bed.data "$w/"
+    w=$work/lammps$t
+    rm -rf "$w" "$work/silodem$t" && mkdir -p "$w"
+    cp silo.lammps "$at/bed.data" "$w/"
     # 2. silodem and 3. LAMMPS (1 s = 200 000 steps of 5e-6 s) from the same bed, the
     # orifice open at t = 0.
     s0=$SECONDS
-    "$silodem" run "discharge$t.toml" --out "work/silodem$t" --quiet
+    "$silodem" run "$at/discharge$t.toml" --out "$work/silodem$t" --quiet
     s1=$SECONDS
     (cd "$w" && lmp -var BED bed.data -var STEPS 200000 -var TURN "$turn" -var TANG "$tang" \
         -var KTP "$ktp" -var KTS "$kts" -var KTB "$ktb" -var KNS "$KNSIDE" -var KNB "$KNBOT" \
@@ -51,24 +67,24 @@ for c in "${cases[@]}"; do
         || { tail -30 "$w/log.txt"; exit 1; }
     s2=$SECONDS
     echo "${t:-rest}: silodem $((s1 - s0)) s, LAMMPS $((s2 - s1)) s (wall clock)" | tee "$w/time.txt"
-    mkdir -p "outputs/silodem$t" "outputs/lammps$t"
-    cp "work/silodem$t/summary.json" "work/silodem$t/discharge.csv" "outputs/silodem$t/"
-    cp "$w/out.txt" "$w/log.txt" "$w/time.txt" "outputs/lammps$t/"
+    mkdir -p "$outputs/silodem$t" "$outputs/lammps$t"
+    cp "$work/silodem$t/summary.json" "$work/silodem$t/discharge.csv" "$outputs/silodem$t/"
+    cp "$w/out.txt" "$w/log.txt" "$w/time.txt" "$outputs/lammps$t/"
 done
 # 4. Q of both on the same window, from the kept outputs: compare.py reads
 # DIR/liggghtsCASE/out.txt, here LAMMPS' file of the same form (time, spheres out).
 q() {
     local d
     d=$(mktemp -d)
-    ln -s "$PWD/outputs/silodem$1" "$d/silodem$1"
-    ln -s "$PWD/outputs/lammps$1" "$d/liggghts$1"
+    ln -s "$PWD/$outputs/silodem$1" "$d/silodem$1"
+    ln -s "$PWD/$outputs/lammps$1" "$d/liggghts$1"
     python3 "$peer/compare.py" "$d" "$1" | sed 's/LIGGGHTS 3.8/LAMMPS 2022/'
     rm -r "$d"
 }
-out=comparison$tag.md
+out=comparison$tag$seedtag.md
 : > "$out"
 for c in rest turning; do
     case $c in rest) sfx="" h="bottom at rest" ;; turning) sfx="-turning" h="bottom turning at 1 Hz" ;; esac
-    [ -f "outputs/lammps$tag$sfx/out.txt" ] || continue
-    { echo "## $law law, 40 mm orifice, $h"; echo; q "$tag$sfx"; echo; } | tee -a "$out"
+    [ -f "$outputs/lammps$tag$sfx/out.txt" ] || continue
+    { echo "## $law law, 40 mm orifice, $h${seedtag:+, bed of seed $seed}"; echo; q "$tag$sfx"; echo; } | tee -a "$out"
 done

@@ -29,20 +29,32 @@ def rate(series):
     return mean, sd / math.sqrt(len(q))
 
 
-DIR = sys.argv[1] if len(sys.argv) > 1 else "work"
-CASE = sys.argv[2] if len(sys.argv) > 2 else ""  # "", "-turning", "60" or "60-turning"
-ours = [(float(r["time_since_opening_s"]), float(r["discharged_mass_kg"]))
-        for r in csv.DictReader(open(f"{DIR}/silodem{CASE}/discharge.csv"))]
-theirs = []
-for line in open(f"{DIR}/liggghts{CASE}/out.txt"):
-    w = line.split()
-    if len(w) == 2 and not line.startswith("#"):
-        theirs.append((float(w[0]), float(w[1]) * MASS))
-(qa, sa), (qb, sb) = rate(ours), rate(theirs)
-sigma = math.sqrt(sa * sa + sb * sb)
-print("| code | Q (kg/s) | standard error | 95 % interval |")
-print("|---|---|---|---|")
-for name, q, s in [("silodem", qa, sa), ("LIGGGHTS 3.8", qb, sb)]:
-    print(f"| {name} | {q:.4f} | {s:.4f} | ± {2.571 * s:.4f} |")
-print(f"\ndifference {qa - qb:+.4f} kg/s = {(qa - qb) / sigma:+.2f} combined sigma: "
-      + ("within 2 sigma" if abs(qa - qb) <= 2 * sigma else "NOT within 2 sigma"))
+def silodem_series(path):
+    """(t since the opening, M) from silodem's discharge.csv."""
+    return [(float(r["time_since_opening_s"]), float(r["discharged_mass_kg"]))
+            for r in csv.DictReader(open(path))]
+
+
+def peer_series(path):
+    """(t, M) from the peer's out.txt (time, spheres out)."""
+    out = []
+    for line in open(path):
+        w = line.split()
+        if len(w) == 2 and not line.startswith("#"):
+            out.append((float(w[0]), float(w[1]) * MASS))
+    return out
+
+
+if __name__ == "__main__":
+    DIR = sys.argv[1] if len(sys.argv) > 1 else "work"
+    CASE = sys.argv[2] if len(sys.argv) > 2 else ""  # "", "-turning", "60" or "60-turning"
+    ours = silodem_series(f"{DIR}/silodem{CASE}/discharge.csv")
+    theirs = peer_series(f"{DIR}/liggghts{CASE}/out.txt")
+    (qa, sa), (qb, sb) = rate(ours), rate(theirs)
+    sigma = math.sqrt(sa * sa + sb * sb)
+    print("| code | Q (kg/s) | standard error | 95 % interval |")
+    print("|---|---|---|---|")
+    for name, q, s in [("silodem", qa, sa), ("LIGGGHTS 3.8", qb, sb)]:
+        print(f"| {name} | {q:.4f} | {s:.4f} | ± {2.571 * s:.4f} |")
+    print(f"\ndifference {qa - qb:+.4f} kg/s = {(qa - qb) / sigma:+.2f} combined sigma: "
+          + ("within 2 sigma" if abs(qa - qb) <= 2 * sigma else "NOT within 2 sigma"))

@@ -4,11 +4,14 @@
 //! STEPS steps; one run per mode given (fixed: the deterministic accumulation, float:
 //! plain f64 sums; `fixed:W` or `float:W` evaluate at most W pair contacts at once, 1, 2
 //! or 4, instead of the widest the processor has); `law:NAME` first puts every run under
-//! that contact law (`hertz`, `cdt`, `sjkr`, `epsd2`: `peer::law_named`). Nothing is removed:
-//! particles below the orifice keep falling.
-//! Prints wall time and this thread's CPU time (`/proc/thread-self/schedstat`) of the
-//! timed steps, candidate pairs, pair contacts and wall contacts at the end.
-//! `cargo run --release -p silodem-benches --example peer_speed -- BED.data R_C STEPS WARMUP [law:NAME] [fixed[:W]] [float[:W]]`
+//! that contact law (`hertz`, `cdt`, `sjkr`, `epsd2`: `peer::law_named`); `domains:D` (after
+//! it, if both) times the steps in D domains, one thread each (`silodem::parallel::Decomposed`,
+//! whose state hash is checked against the serial run's after the timed steps). Nothing is
+//! removed: particles below the orifice keep falling.
+//! Prints wall time and this thread's CPU time (`/proc/thread-self/schedstat`; in domains,
+//! the whole process's, `/proc/self/stat`, in clock ticks) of the timed steps, candidate
+//! pairs, pair contacts and wall contacts at the end (in domains, the serial run's).
+//! `cargo run --release -p silodem-benches --example peer_speed -- BED.data R_C STEPS WARMUP [law:NAME] [domains:D] [fixed[:W]] [float[:W]]`
 
 use silodem_benches::peer;
 use silodem_core::Accumulation;
@@ -34,6 +37,14 @@ fn main() {
         }
         None => silodem_core::ContactLaw::default(),
     };
+    let domains = match rest.first().and_then(|s| s.strip_prefix("domains:")) {
+        Some(d) => {
+            let d: usize = d.parse().expect("domains:D with D a count");
+            rest.remove(0);
+            d
+        }
+        None => 1,
+    };
     let modes: Vec<&str> = if rest.is_empty() {
         vec!["fixed", "float"]
     } else {
@@ -57,11 +68,25 @@ fn main() {
         let lanes = w.pair_law_lanes(width.unwrap_or(usize::MAX));
         w.run(warmup).expect("warm-up");
         let b0 = w.neighbour_builds();
-        let c0 = thread_cpu();
-        let t0 = Instant::now();
-        w.run(steps).expect("timed steps");
-        let s = t0.elapsed().as_secs_f64();
-        let cpu = thread_cpu() - c0;
+        let (s, cpu) = if domains > 1 {
+            let mut par = silodem::parallel::Decomposed::new(&w, domains);
+            let c0 = process_cpu();
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                par.step().expect("timed steps");
+            }
+            let s = t0.elapsed().as_secs_f64();
+            let cpu = process_cpu() - c0;
+            // The serial run of the same steps, untimed: its counts below, and its hash.
+            w.run(steps).expect("serial steps");
+            assert_eq!(par.state_hash(), w.state_hash(), "domains differ from serial");
+            (s, cpu)
+        } else {
+            let c0 = thread_cpu();
+            let t0 = Instant::now();
+            w.run(steps).expect("timed steps");
+            (t0.elapsed().as_secs_f64(), thread_cpu() - c0)
+        };
         let n = w.len();
         let pairs = w.candidate_pairs().len();
         let pc = peer::pair_contacts(&w);
@@ -78,6 +103,21 @@ fn main() {
             w.state_bytes_per_particle()
         );
     }
+}
+
+/// This process's user + system time, s, every thread (Linux `/proc/self/stat`, in clock
+/// ticks of 1/100 s; NaN elsewhere).
+fn process_cpu() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // The fields after the command's closing parenthesis: utime and stime are the
+            // 12th and 13th of them.
+            let rest = s.rsplit_once(')')?.1;
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            Some((f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?) / 100.0)
+        })
+        .unwrap_or(f64::NAN)
 }
 
 /// This thread's time on a CPU, s (Linux `/proc/thread-self/schedstat`; NaN elsewhere).

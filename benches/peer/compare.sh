@@ -10,7 +10,7 @@
 # Usage (from the repository root):
 #   benches/peer/compare.sh [--steps N] [--warmup N] [--rounds N] [--scenes paper,small]
 #                           [--core C] [--rebuild-beds] [--baseline PEER_SPEED]
-#                           [--law hertz|cdt|sjkr|epsd2]
+#                           [--law hertz|cdt|sjkr|epsd2] [--cores 1|2]
 # Defaults: 2000 timed steps after 200 warm-up steps, 3 rounds, both scenes, core 0.
 # Scenes: paper = 30 144 spheres in R_c = 9.5 cm, small = 3 000 spheres in R_c = 4 cm.
 # --baseline: the peer_speed binary of another build (e.g. an older commit's
@@ -19,6 +19,12 @@
 # --law: both codes under Hertz-Mindlin (default) or with CDT rolling resistance (mu_r = 0.1),
 # SJKR cohesion (k_c = 1e5 J/m3) or EPSD2 rolling resistance (mu_r = 0.1) added, on the same (Hertz-settled) beds; not with
 # --baseline, whose build may not know the law.
+# --cores 2: silodem in 2 domains (threads, peer_speed domains:2, its hash checked against
+# the serial run's) against LIGGGHTS on 2 MPI ranks (mpirun; processors 2 1 1, the box
+# split in two along x), both pinned to cores 0 and 1 together (--core is then unused);
+# the wall-clock ratio is the measure (the CPU columns are then LIGGGHTS' rank 0 and
+# silodem's whole process, so their ratio is not printed); fixed sums only, not with
+# --baseline.
 # The beds are cached under target/peer-beds/ (made when absent: minutes for the paper's).
 #
 # Wall time is LIGGGHTS's "Loop time" and silodem's clock around its timed steps; CPU time
@@ -33,6 +39,7 @@ core=0
 rebuild=
 baseline=
 law=hertz
+cores=1
 while [ $# -gt 0 ]; do
     case "$1" in
         --steps) steps=$2; shift 2 ;;
@@ -43,6 +50,7 @@ while [ $# -gt 0 ]; do
         --rebuild-beds) rebuild=1; shift ;;
         --baseline) baseline=$(realpath "$2"); shift 2 ;;
         --law) law=$2; shift 2 ;;
+        --cores) cores=$2; shift 2 ;;
         *) sed -n '2,/^set -e/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 2 ;;
     esac
 done
@@ -54,7 +62,19 @@ target=${CARGO_TARGET_DIR:-target}
 beds=$target/peer-beds
 mkdir -p "$beds"
 pin=()
-command -v taskset >/dev/null && pin=(taskset -c "$core")
+mpi=()
+modes=(fixed float)
+domains=()
+case $cores in
+    1) command -v taskset >/dev/null && pin=(taskset -c "$core") ;;
+    2) [ -z "$baseline" ] || { echo "--cores 2: not with --baseline"; exit 2; }
+       command -v mpirun >/dev/null || { echo "--cores 2 needs mpirun (apt-get install -y openmpi-bin)"; exit 1; }
+       command -v taskset >/dev/null && pin=(taskset -c 0,1)
+       mpi=(mpirun --allow-run-as-root --oversubscribe -np 2)
+       modes=(fixed)
+       domains=(domains:2) ;;
+    *) echo "--cores is 1 or 2"; exit 2 ;;
+esac
 cargo build --release -q -p silodem-benches --example peer_bed --example peer_speed
 bin=$target/release/examples
 work=$(mktemp -d)
@@ -103,7 +123,7 @@ for s in "${list[@]}"; do
     annulus "$(awk -v r="$rc" 'BEGIN { print r + 0.005 }')" > "$work/annulus-$s.stl"
 done
 
-echo "timing: $warmup warm-up + $steps timed steps, $rounds rounds, ${pin[*]:-unpinned}; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "timing: $warmup warm-up + $steps timed steps, $rounds rounds, $cores core(s), ${pin[*]:-unpinned}; load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 [ -n "$baseline" ] && echo "baseline: another build's peer_speed (--baseline), fixed sums, run after this build's in every round"
 echo "each run: N, wall s, CPU s, candidate pairs, pair contacts, neighbour builds (timed steps)"
 results=$work/results.txt
@@ -116,8 +136,9 @@ for round in $(seq 1 "$rounds"); do
         cp "$work/silo.liggghts" "$work/cpu.sh" "$run/"
         cp "$work/annulus-$s.stl" "$run/annulus.stl"
         bedabs=$(realpath "$beds/$s.data")
-        (cd "$run" && "${pin[@]}" liggghts -var BED "$bedabs" -var RC "$rc" \
-            -var STEPS "$steps" -var WARMUP "$warmup" -var LAW "$law_n" -in silo.liggghts > log.txt 2>&1) \
+        (cd "$run" && "${pin[@]}" "${mpi[@]}" liggghts -var BED "$bedabs" -var RC "$rc" \
+            -var STEPS "$steps" -var WARMUP "$warmup" -var LAW "$law_n" -var PX "$cores" \
+            -in silo.liggghts > log.txt 2>&1) \
             || { tail -20 "$run/log.txt"; exit 1; }
         [ -n "${KEEP_LOG:-}" ] && cp "$run/log.txt" "$KEEP_LOG.$s.$round"
         awk -v s="$s" -v steps="$steps" '
@@ -130,7 +151,8 @@ for round in $(seq 1 "$rounds"); do
                 printf "%s LIGGGHTS %d %.6f %.6f %d %d %d\n", s, n, wall, (c1 - c0) * 1e-9, pairs, cs / 2, builds
             }' "$run/log.txt" >> "$results"
         echo "round $round $s LIGGGHTS: $(tail -n 1 "$results" | cut -d' ' -f3-)"
-        "${pin[@]}" "$bin/peer_speed" "$beds/$s.data" "$rc" "$steps" "$warmup" "law:$law" fixed float > "$run/silodem.txt"
+        "${pin[@]}" "$bin/peer_speed" "$beds/$s.data" "$rc" "$steps" "$warmup" "law:$law" \
+            "${domains[@]}" "${modes[@]}" > "$run/silodem.txt"
         awk -v s="$s" '{
             for (i = 1; i <= NF; i++) v[$i] = $(i + 2)
             printf "%s silodem-%s %d %s %s %d %d %d\n", s, substr($2, 1, length($2) - 1), v["N"], v["time"], v["cpu"], v["pairs"], v["contacts"], v["builds"]
@@ -151,7 +173,7 @@ echo
 echo "best of $rounds, $steps timed steps after $warmup warm-up; ns per candidate pair and per pair contact:"
 echo "time of a whole step / count at the end of the run; ratio = silodem / LIGGGHTS in particle-steps/s"
 echo
-awk -v steps="$steps" '
+awk -v steps="$steps" -v cores="$cores" '
     { k = $1 " " $2; if (!(k in wall) || $4 < wall[k]) wall[k] = $4; if (!(k in cpu) || $5 < cpu[k]) cpu[k] = $5
       n[k] = $3; pairs[k] = $6; cont[k] = $7; builds[k] = $8; if (!($1 in seen)) { seen[$1] = 1; order[++ns] = $1 } }
     END {
@@ -164,7 +186,7 @@ awk -v steps="$steps" '
             for (c = 1; c <= 4; c++) {
                 k = s " " codes[c]; if (!(k in wall)) continue
                 rw = (l in wall) ? sprintf("%.2f", wall[l] / wall[k]) : "-"
-                rc = (l in cpu) ? sprintf("%.2f", cpu[l] / cpu[k]) : "-"
+                rc = (l in cpu) && cores == 1 ? sprintf("%.2f", cpu[l] / cpu[k]) : "-"
                 printf "%-6s %-14s %6d %7d %7d %6d | %9.3e %7.1f %7.1f %5s | %9.3e %7.1f %7.1f %5s\n", s, codes[c], n[k],
                     pairs[k], cont[k], builds[k],
                     n[k] * steps / wall[k], wall[k] / steps / pairs[k] * 1e9, wall[k] / steps / cont[k] * 1e9, rw,

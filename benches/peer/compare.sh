@@ -157,7 +157,7 @@ for round in $(seq 1 "$rounds"); do
             for (i = 1; i <= NF; i++) v[$i] = $(i + 2)
             printf "%s silodem-%s %d %s %s %d %d %d\n", s, substr($2, 1, length($2) - 1), v["N"], v["time"], v["cpu"], v["pairs"], v["contacts"], v["builds"]
         }' "$run/silodem.txt" >> "$results"
-        echo "round $round $s silodem: $(tail -n 2 "$results" | cut -d' ' -f2- | tr '\n' ' ')"
+        echo "round $round $s silodem: $(tail -n "${#modes[@]}" "$results" | cut -d' ' -f2- | tr '\n' ' ')"
         if [ -n "$baseline" ]; then
             "${pin[@]}" "$baseline" "$beds/$s.data" "$rc" "$steps" "$warmup" fixed > "$run/base.txt"
             awk -v s="$s" '{

@@ -77,9 +77,38 @@ fn main() {
             }
             let s = t0.elapsed().as_secs_f64();
             let cpu = process_cpu() - c0;
+            let shares: Vec<String> = par
+                .times
+                .iter()
+                .map(|t| {
+                    let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / s;
+                    format!(
+                        "compute {:.1} %, exchange {:.1} % (wait {:.1} %)",
+                        share(t.compute),
+                        share(t.exchange),
+                        share(t.wait)
+                    )
+                })
+                .collect();
+            let costs: Vec<(usize, u64)> = (0..par.domain_count())
+                .map(|r| {
+                    let d = par.domain_world(r);
+                    (d.owned_count(), d.owned_cost())
+                })
+                .collect();
+            eprintln!(
+                "domains = {domains}: balance {:?}, (owned, cost) {costs:?}, refreshes {}, rebalances {}, {shares:?}",
+                par.balance(),
+                par.refreshes,
+                par.rebalances
+            );
             // The serial run of the same steps, untimed: its counts below, and its hash.
             w.run(steps).expect("serial steps");
-            assert_eq!(par.state_hash(), w.state_hash(), "domains differ from serial");
+            assert_eq!(
+                par.state_hash(),
+                w.state_hash(),
+                "domains differ from serial"
+            );
             (s, cpu)
         } else {
             let c0 = thread_cpu();

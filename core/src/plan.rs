@@ -3,7 +3,7 @@
 //! and the time-step bounds, and refuses what cannot run correctly.
 
 use crate::config::{Config, ParticleInit};
-use crate::contact::{hooke_contact_time, sjkr_hertz_rest_overlap};
+use crate::contact::{hooke_contact_time, sjkr_hertz_rest_overlap, ContactLaw, TangentialModel};
 use crate::error::ConfigError;
 use crate::fixed::{Units, POS_LIMIT_M, VELOCITY_HEADROOM, WEIGHT_RESOLUTION_BITS};
 use crate::material::{ContactModel, PairLaw};
@@ -222,22 +222,25 @@ pub fn hertz_contact_time(reduced_mass: f64, r_eff: f64, youngs: f64, impact_vel
 /// Half period π √(m_r / (3.5 k_t)) of a sticking tangential spring, s: a tangential
 /// force F moves the contact point of two solid spheres (or of a sphere on a wall) apart at
 /// F (1/m + r²/I) each, 3.5 F / m_r in all. k_t at its largest: a linear spring's constant,
-/// or Mindlin's 8 G* √(R_e δ) at a linear normal spring's largest overlap v √(m_r / k_n)
-/// (`linear`, impact velocity `v`).
+/// or (`Mindlin` under Hooke) Mindlin's 8 G* √(R_e δ) at the linear normal spring's largest
+/// overlap v √(m_r / k_n) (impact velocity `v`). `None` for the springs whose step the
+/// normal law's time already bounds (`Native`, Mindlin's under Hertz).
 pub fn tangential_half_period(
     reduced_mass: f64,
     r_eff: f64,
     law: &PairLaw,
-    linear: bool,
+    contact: &ContactLaw,
     impact_velocity: f64,
-) -> f64 {
-    let kt = if linear {
-        let overlap = impact_velocity * libm::sqrt(reduced_mass / law.stiffness);
-        crate::contact::mindlin_tangential_stiffness(law.shear, libm::sqrt(r_eff * overlap))
-    } else {
-        law.tangential_stiffness
+) -> Option<f64> {
+    let kt = match contact.tangential {
+        TangentialModel::Linear { stiffness } => stiffness,
+        TangentialModel::Mindlin if contact.linear() => {
+            let overlap = impact_velocity * libm::sqrt(reduced_mass / law.stiffness);
+            crate::contact::mindlin_tangential_stiffness(law.shear, libm::sqrt(r_eff * overlap))
+        }
+        _ => return None,
     };
-    PI * libm::sqrt(reduced_mass / (3.5 * kt))
+    Some(PI * libm::sqrt(reduced_mass / (3.5 * kt)))
 }
 
 /// Rayleigh time π r √(ρ/G_s)/(0.1631 ν + 0.8766), s.
@@ -496,38 +499,42 @@ impl Plan {
         // 2 Y √(R_e δ₀): its half period π √(m_r / (2 Y √(R_e δ₀))) bounds the step when it
         // is the shorter (strong attraction between soft spheres); `cohesive` says so.
         let mut cohesive = false;
-        // A crossed tangential spring (`Models::crossed`) also bounds the step by its own
-        // half period where that is the shorter; `sticking` says so.
-        let crossed = models.crossed;
+        // A tangential spring the scene gives (a linear one, or Mindlin's under Hooke), with
+        // friction modelled, also bounds the step by its own half period where that is
+        // the shorter; `sticking` says so.
+        let given = models.tangential.then_some(&c.law);
         let mut sticking = false;
         let mut contact_time = |m_r: f64, r_eff: f64, law: &PairLaw, rj: Option<f64>| {
-            if crossed {
-                let normal = if linear {
-                    hooke_contact_time(m_r, law.stiffness, law.restitution)
+            // The normal law's time, and whether the cohesive rest overlap gave it.
+            let (normal, held) = if linear {
+                (
+                    hooke_contact_time(m_r, law.stiffness, law.restitution),
+                    false,
+                )
+            } else {
+                let t = hertz_contact_time(m_r, r_eff, law.youngs, v);
+                let rest = sjkr_hertz_rest_overlap(law.cohesion, law.youngs, r_min, rj);
+                let held = if rest > 0.0 {
+                    PI * libm::sqrt(m_r / (2.0 * law.youngs * libm::sqrt(r_eff * rest)))
                 } else {
-                    hertz_contact_time(m_r, r_eff, law.youngs, v)
+                    f64::INFINITY
                 };
-                let t = tangential_half_period(m_r, r_eff, law, linear, v);
-                if t < normal {
-                    sticking = true;
-                    return t;
-                }
-                return normal;
-            }
-            if linear {
-                return hooke_contact_time(m_r, law.stiffness, law.restitution);
-            }
-            let t = hertz_contact_time(m_r, r_eff, law.youngs, v);
-            let rest = sjkr_hertz_rest_overlap(law.cohesion, law.youngs, r_min, rj);
-            if rest > 0.0 {
-                let stiffness = 2.0 * law.youngs * libm::sqrt(r_eff * rest);
-                let held = PI * libm::sqrt(m_r / stiffness);
                 if held < t {
-                    cohesive = true;
-                    return held;
+                    (held, true)
+                } else {
+                    (t, false)
+                }
+            };
+            match given.and_then(|l| tangential_half_period(m_r, r_eff, law, l, v)) {
+                Some(t) if t < normal => {
+                    sticking = true;
+                    t
+                }
+                _ => {
+                    cohesive |= held;
+                    normal
                 }
             }
-            t
         };
         for &a in &present {
             let ma = sphere_mass(r_min, c.materials[a].density);

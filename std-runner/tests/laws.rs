@@ -487,6 +487,12 @@ fn laws_that_cannot_be_are_refused_with_field_value_range_and_line() {
             "tangential = { model = \"linear\", stiffness = 4e4 }",
             &["dt = 5e-5 s", "0.1 t_tangential"][..],
         ),
+        (
+            // The same k_t under Hooke, where it is the native spring (ratio k_t/k_n = 20):
+            // bounded as well.
+            "normal = { model = \"hooke\", stiffness = 2000.0 }\ntangential = { model = \"linear\", stiffness = 4e4 }",
+            &["dt = 5e-5 s", "0.1 t_tangential"][..],
+        ),
     ] {
         let scene = tiny_under(&dir, normal);
         let at = if normal.contains("2e5") || normal.contains("1e6") || normal.contains("4e4") {

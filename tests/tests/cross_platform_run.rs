@@ -290,42 +290,38 @@ fn x86_64_and_aarch64_runs_give_the_same_bytes() {
     let _ = std::fs::remove_dir_all(&crossed_dir);
 }
 
-/// The tiny preset under the crossed tangential springs' other half: Hooke (k_n =
-/// 2000 N/m) with Mindlin's k_t, which takes its own square root per contact, 0.4 s of
-/// discharge: the scene file in `dir`.
-fn crossed_scene(dir: &Path) -> PathBuf {
-    std::fs::create_dir_all(dir).unwrap();
-    let mut text = silodem::scene::TINY_SCENE.to_string();
-    for (from, to) in [
-        ("duration = 2.0", "duration = 0.4"),
-        (
-            "friction = 0.5\n",
-            "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n\
-             tangential = { model = \"mindlin\" }\n",
-        ),
-    ] {
-        assert!(text.contains(from), "the tiny scene has no `{from}`");
-        text = text.replacen(from, to, 1);
-    }
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
 /// The tiny preset under the linear spring–dashpot (`contact.normal`, k_n = 2000 N/m) with
 /// CDT rolling resistance (`contact.rolling`, μ_r = 0.1) and SJKR cohesion
 /// (`contact.cohesion`, k_c = 2e4 J/m³), 0.4 s of discharge: the scene file in `dir`.
 fn hooke_scene(dir: &Path) -> PathBuf {
+    tiny_under(
+        dir,
+        "normal = { model = \"hooke\", stiffness = 2000.0 }\n\
+         rolling = { model = \"cdt\", friction = 0.1 }\n\
+         cohesion = { model = \"sjkr\", energy_density = 2e4 }\n",
+    )
+}
+
+/// The tiny preset under the crossed tangential springs' other half: Hooke (k_n =
+/// 2000 N/m) with Mindlin's k_t, which takes its own square root per contact, 0.4 s of
+/// discharge: the scene file in `dir`.
+fn crossed_scene(dir: &Path) -> PathBuf {
+    tiny_under(
+        dir,
+        "normal = { model = \"hooke\", stiffness = 2000.0 }\n\
+         tangential = { model = \"mindlin\" }\n",
+    )
+}
+
+/// The tiny preset with the `[contact]` lines `slots` added and 0.4 s of discharge: the
+/// scene file in `dir`.
+fn tiny_under(dir: &Path, slots: &str) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let mut text = silodem::scene::TINY_SCENE.to_string();
+    let contact = format!("friction = 0.5\n{slots}");
     for (from, to) in [
         ("duration = 2.0", "duration = 0.4"),
-        (
-            "friction = 0.5\n",
-            "friction = 0.5\nnormal = { model = \"hooke\", stiffness = 2000.0 }\n\
-             rolling = { model = \"cdt\", friction = 0.1 }\n\
-             cohesion = { model = \"sjkr\", energy_density = 2e4 }\n",
-        ),
+        ("friction = 0.5\n", contact.as_str()),
     ] {
         assert!(text.contains(from), "the tiny scene has no `{from}`");
         text = text.replacen(from, to, 1);

@@ -118,23 +118,20 @@ fn tangential_model(
         "set",
         "absent when contact.tangential is given (its spring replaces the ratio's)",
     )?;
-    Ok(match (t.model, t.stiffness) {
-        (TangentialKind::Mindlin, None) => TangentialModel::Mindlin,
-        (TangentialKind::Mindlin, Some(_)) => {
-            return Err(ConfigError::new(
-                "contact.tangential.stiffness",
-                "set",
-                "absent for model = \"mindlin\" (its k_t = 8 G √(R_e δ) comes from the moduli)",
-            ))
-        }
-        (TangentialKind::Linear, Some(stiffness)) => TangentialModel::Linear { stiffness },
-        (TangentialKind::Linear, None) => {
-            return Err(ConfigError::new(
-                "contact.tangential.stiffness",
-                "absent",
-                "a finite k_t > 0 N/m (required for model = \"linear\")",
-            ))
-        }
+    let kind = match t.model {
+        TangentialKind::Mindlin => None,
+        TangentialKind::Linear => Some("linear"),
+    };
+    let value = one_parameter_slot(
+        "contact.tangential.stiffness",
+        kind,
+        "mindlin",
+        t.stiffness,
+        "a finite k_t > 0 N/m",
+    )?;
+    Ok(match value {
+        Some(stiffness) => TangentialModel::Linear { stiffness },
+        None => TangentialModel::Mindlin,
     })
 }
 
@@ -211,7 +208,8 @@ impl RollingSpec {
         let value = one_parameter_slot(
             "contact.rolling.friction",
             kind,
-            self.friction.as_ref(),
+            "none",
+            self.friction.as_ref().map(PairValue::one),
             "0 <= μ_r <= 1",
         )?;
         Ok(match (self.model, value) {
@@ -261,7 +259,8 @@ impl CohesionSpec {
         let value = one_parameter_slot(
             "contact.cohesion.energy_density",
             kind,
-            self.energy_density.as_ref(),
+            "none",
+            self.energy_density.as_ref().map(PairValue::one),
             "a finite k_c >= 0 J/m³",
         )?;
         Ok(match value {
@@ -271,14 +270,16 @@ impl CohesionSpec {
     }
 }
 
-/// The one parameter of a slot whose models each take one (`field`, its range in
-/// `range`): the model's name `kind` (None for `"none"`) with the `value` given, read as
-/// its one value (a table's entries go to `ContactModel::Mixed`). `none` takes no value,
+/// The one parameter of a slot whose models take one or none (`field`, its range in
+/// `range`): the model's name `kind` (None for the slot's model without a parameter, named
+/// `bare`: `"none"`, or the tangential slot's `"mindlin"`) with the `value` given (a table's
+/// one value: its entries go to `ContactModel::Mixed`). The bare model takes no value,
 /// every other model requires it.
 fn one_parameter_slot(
     field: &str,
     kind: Option<&str>,
-    value: Option<&PairValue>,
+    bare: &str,
+    value: Option<f64>,
     range: &str,
 ) -> Result<Option<f64>, ConfigError> {
     match (kind, value) {
@@ -286,9 +287,9 @@ fn one_parameter_slot(
         (None, Some(_)) => Err(ConfigError::new(
             field,
             "set",
-            "absent for model = \"none\"",
+            format!("absent for model = \"{bare}\""),
         )),
-        (Some(_), Some(value)) => Ok(Some(value.one())),
+        (Some(_), Some(value)) => Ok(Some(value)),
         (Some(kind), None) => Err(ConfigError::new(
             field,
             "absent",

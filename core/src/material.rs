@@ -11,6 +11,7 @@ use crate::contact::damping::{hertz_damping_factor, hooke_damping_factor};
 use crate::contact::mixing::{effective_shear, effective_youngs};
 use crate::contact::normal::{hertz_elastic_energy, hooke_elastic_energy};
 use crate::contact::spec::{ContactLaw, NormalModel, TangentialModel};
+use crate::contact::tangential::mindlin_damping_ratio;
 use alloc::vec::Vec;
 
 /// A particle or wall material.
@@ -81,8 +82,9 @@ pub struct PairLaw {
     /// k_t/k_n: 6 G/Y under Hertz (the same √(R_e δ) in both), the scene's ratio under
     /// Hooke; so k_t is one multiply.
     pub stiffness_ratio: f64,
-    /// γ_t/γ_n: √(S_t/S_n) = √(4 G/Y) under Hertz, √(k_t/k_n) under Hooke; so γ_t needs
-    /// no second square root.
+    /// γ_t/γ_n: √(S_t/S_n) = √(4 G/Y) under Hertz and for Mindlin's spring under Hooke
+    /// ([`mindlin_damping_ratio`]), √(k_t/k_n) under Hooke's own; so γ_t needs no second
+    /// square root.
     pub damping_ratio: f64,
 }
 
@@ -100,7 +102,7 @@ impl PairLaw {
             friction,
             restitution,
             stiffness_ratio: 6.0 * shear / youngs,
-            damping_ratio: libm::sqrt(4.0 * shear / youngs),
+            damping_ratio: mindlin_damping_ratio(shear, youngs),
         }
     }
 
@@ -161,7 +163,7 @@ impl PairLaw {
                 };
                 match tangential {
                     TangentialModel::Mindlin => Self {
-                        damping_ratio: libm::sqrt(4.0 * self.shear / self.youngs),
+                        damping_ratio: mindlin_damping_ratio(self.shear, self.youngs),
                         ..hooke
                     },
                     _ => hooke,

@@ -34,8 +34,8 @@ pub use normal::{
 pub use rolling::{rolling_couple, rolling_spring};
 pub use spec::{CohesionModel, ContactLaw, NormalModel, RollingModel, TangentialModel};
 pub use tangential::{
-    coulomb_truncate, mindlin_tangential_stiffness, rotate_spring_to_plane, HertzLinear,
-    HookeMindlin,
+    coulomb_truncate, mindlin_damping_ratio, mindlin_tangential_stiffness, rotate_spring_to_plane,
+    HertzLinear, HookeMindlin,
 };
 
 use crate::lanes::{choose, Real, V3};

@@ -12,6 +12,13 @@ pub fn mindlin_tangential_stiffness<T: Real>(shear: T, sqrt_rd: T) -> T {
     T::splat(8.0) * shear * sqrt_rd
 }
 
+/// γ_t/γ_n of Mindlin's spring, √(4 G/Y) = √(S_t/S_n) with S_t = 8 G √(R_e δ) and
+/// S_n = 2 Y √(R_e δ) (the same √(R_e δ) in both, so γ_t needs no second square root).
+#[inline]
+pub fn mindlin_damping_ratio(shear: f64, youngs: f64) -> f64 {
+    libm::sqrt(4.0 * shear / youngs)
+}
+
 /// Hertz's normal spring with a linear tangential one: k_t the pair's constant
 /// ([`crate::material::PairLaw::tangential_stiffness`]), γ_t = √(4 G*/Y*) · γ_n as
 /// Hertz–Mindlin's (LAMMPS' `linear_history` with x_γt = √(4 G*/Y*)).

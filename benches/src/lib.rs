@@ -35,18 +35,16 @@ pub fn packed_cylinder(n: usize, rc: f64, f: f64, orifice: f64, mode: Accumulati
 /// the linear spring with Mindlin's k_t.
 pub fn contact_laws() -> [(&'static str, ContactLaw); 7] {
     let base = ContactLaw::default();
+    let hooke = ContactLaw {
+        normal: silodem_core::NormalModel::Hooke {
+            stiffness: 5e4,
+            tangential_ratio: 2.0 / 7.0,
+        },
+        ..base
+    };
     [
         ("hertz", base),
-        (
-            "hooke",
-            ContactLaw {
-                normal: silodem_core::NormalModel::Hooke {
-                    stiffness: 5e4,
-                    tangential_ratio: 2.0 / 7.0,
-                },
-                ..base
-            },
-        ),
+        ("hooke", hooke),
         (
             "hertz_cdt",
             ContactLaw {
@@ -80,15 +78,29 @@ pub fn contact_laws() -> [(&'static str, ContactLaw); 7] {
         (
             "hooke_mindlin",
             ContactLaw {
-                normal: silodem_core::NormalModel::Hooke {
-                    stiffness: 5e4,
-                    tangential_ratio: 2.0 / 7.0,
-                },
                 tangential: silodem_core::TangentialModel::Mindlin,
-                ..base
+                ..hooke
             },
         ),
     ]
+}
+
+/// Each rank's share of `wall_s` seconds of decomposed steps computing, exchanging, and of
+/// that waiting and refreshing (`par_speed`, `peer_speed domains:D`).
+pub fn rank_shares(times: &[silodem::parallel::RankTimes], wall_s: f64) -> Vec<String> {
+    times
+        .iter()
+        .map(|t| {
+            let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / wall_s;
+            format!(
+                "compute {:.1} %, exchange {:.1} % (wait {:.1} %, refresh {:.1} %)",
+                share(t.compute),
+                share(t.exchange),
+                share(t.wait),
+                share(t.refresh)
+            )
+        })
+        .collect()
 }
 
 /// The scene those laws are measured on: 3 000 spheres packed in R_c = 95 mm, the bottom

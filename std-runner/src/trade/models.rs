@@ -42,18 +42,19 @@ pub struct ModelCost {
 /// The laws measured, each with its description.
 fn laws() -> Vec<(&'static str, String, ContactLaw)> {
     let base = ContactLaw::default();
+    let hooke = ContactLaw {
+        normal: NormalModel::Hooke {
+            stiffness: 2e4,
+            tangential_ratio: 2.0 / 7.0,
+        },
+        ..base
+    };
     vec![
         ("hertz", "Hertz–Mindlin (the seed's)".into(), base),
         (
             "hooke",
             "linear spring, k_n = 2e4 N/m, k_t = 2/7 k_n".into(),
-            ContactLaw {
-                normal: NormalModel::Hooke {
-                    stiffness: 2e4,
-                    tangential_ratio: 2.0 / 7.0,
-                },
-                ..base
-            },
+            hooke,
         ),
         (
             "hertz_cdt",
@@ -93,12 +94,8 @@ fn laws() -> Vec<(&'static str, String, ContactLaw)> {
             "hooke_mindlin",
             "linear spring, k_n = 2e4 N/m, with Mindlin's tangential spring".into(),
             ContactLaw {
-                normal: NormalModel::Hooke {
-                    stiffness: 2e4,
-                    tangential_ratio: 2.0 / 7.0,
-                },
                 tangential: TangentialModel::Mindlin,
-                ..base
+                ..hooke
             },
         ),
     ]

@@ -49,20 +49,7 @@ fn main() {
             serial.state_hash(),
             "decomposed run differs from serial"
         );
-        let exch: Vec<String> = par
-            .times
-            .iter()
-            .map(|t| {
-                let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / tp;
-                format!(
-                    "compute {:.1} %, exchange {:.1} % (wait {:.1} %, refresh {:.1} %)",
-                    share(t.compute),
-                    share(t.exchange),
-                    share(t.wait),
-                    share(t.refresh)
-                )
-            })
-            .collect();
+        let exch = silodem_benches::rank_shares(&par.times, tp);
         println!(
             "domains = {d}: {tp:.3} s  {:.3e} particle-steps/s  speedup {:.2}x  balance {:?}  refreshes {} (rebalances {})  share of the time per rank {exch:?}  (hash equal to serial)",
             serial.len() as f64 * steps as f64 / tp,

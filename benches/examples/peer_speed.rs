@@ -77,19 +77,7 @@ fn main() {
             }
             let s = t0.elapsed().as_secs_f64();
             let cpu = process_cpu() - c0;
-            let shares: Vec<String> = par
-                .times
-                .iter()
-                .map(|t| {
-                    let share = |d: std::time::Duration| 100.0 * d.as_secs_f64() / s;
-                    format!(
-                        "compute {:.1} %, exchange {:.1} % (wait {:.1} %)",
-                        share(t.compute),
-                        share(t.exchange),
-                        share(t.wait)
-                    )
-                })
-                .collect();
+            let shares = silodem_benches::rank_shares(&par.times, s);
             let costs: Vec<(usize, u64)> = (0..par.domain_count())
                 .map(|r| {
                     let d = par.domain_world(r);

@@ -257,23 +257,21 @@ fn the_crossed_tangential_springs_on_ranks_give_the_serial_bits() {
     // stiffness k_t R_e² is then Mindlin's): each rank compiles the crossed instance. Two
     // ranks (the pairs across their slabs are what the law could get wrong; 3 ranks run
     // the same code for every other law above).
-    for (name, slots) in [
+    for (name, folder, slots) in [
         (
             "Hertz + linear k_t",
+            "hertz-linear",
             "tangential = { model = \"linear\", stiffness = 500.0 }\n",
         ),
         (
             "Hooke + Mindlin + EPSD2",
+            "hooke-mindlin",
             "normal = { model = \"hooke\", stiffness = 2000.0 }\n\
              tangential = { model = \"mindlin\" }\n\
              rolling = { model = \"epsd2\", friction = 0.3 }\n",
         ),
     ] {
-        let dir = scratch(if slots.contains("hooke") {
-            "hooke-mindlin"
-        } else {
-            "hertz-linear"
-        });
+        let dir = scratch(folder);
         let scene = scene_with(
             &dir,
             &[("friction = 0.5\n", &format!("friction = 0.5\n{slots}"))],

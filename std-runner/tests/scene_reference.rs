@@ -12,6 +12,9 @@
 //!   here instead of going unnoticed.
 //!
 //! The reference's fields are the first cells of its table rows, written as `` `path` ``.
+//! The shorthand wall tables (`[[planes]]`, `[[cones]]`, `[[meshes]]`) hold `[[walls]]`
+//! entries without `shape`: their fields are documented as `walls[].…`, and each of their
+//! entries sets only its shape's fields (a subset of what the type declares).
 
 use serde_json::Value;
 use silodem::scene::Scene;
@@ -93,6 +96,24 @@ vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0],
 translation = { velocity = [0.0, 0.0, 0.01], during_fill = true, duration = 0.5 }
 
 [[meshes]]
+stl = "roof.stl"
+scale = 0.001
+offset = [0.0, 0.0, 0.001]
+material = 0
+turning = true
+remove_after = 0.5
+rotation = { frequency = 2.0, ramp_time = 0.1, during_fill = true, axis = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.04] }
+vibration = { amplitude = 0.0005, frequency = 30.0, direction = [1.0, 0.0, 0.0], during_fill = true, duration = 1.0 }
+translation = { velocity = [0.0, 0.0, 0.01], during_fill = true, duration = 0.5 }
+
+[[walls]]
+shape = "mesh"
+point = [0.0, 0.0, 0.2]
+normal = [0.0, 0.0, -1.0]
+bottom_height = 0.02
+bottom_radius = 0.01
+top_height = 0.03
+top_radius = 0.0
 stl = "roof.stl"
 scale = 0.001
 offset = [0.0, 0.0, 0.001]
@@ -232,14 +253,22 @@ fn walk(root: &Value, node: &Value, path: &mut Vec<String>, out: &mut BTreeSet<S
         declared.insert("model".into());
     }
     let present: BTreeSet<String> = map.keys().cloned().collect();
-    assert_eq!(
-        present,
-        declared,
-        "the full scenes of this test must set every field of the table at {}",
-        dotted(path, "")
-    );
+    if shorthand(path) {
+        assert!(
+            present.is_subset(&declared),
+            "the table at {} sets fields its type does not declare",
+            dotted(path, "")
+        );
+    } else {
+        assert_eq!(
+            present,
+            declared,
+            "the full scenes of this test must set every field of the table at {}",
+            dotted(path, "")
+        );
+    }
     for (key, value) in map {
-        out.insert(dotted(path, key));
+        out.insert(dotted(&as_walls(path), key));
         path.push(key.clone());
         match value {
             Value::Object(_) => walk(root, value, path, out),
@@ -252,6 +281,26 @@ fn walk(root: &Value, node: &Value, path: &mut Vec<String>, out: &mut BTreeSet<S
         }
         path.pop();
     }
+}
+
+/// Whether `path` is an entry of a shorthand wall table (or a table inside one).
+fn shorthand(path: &[String]) -> bool {
+    path.first()
+        .is_some_and(|t| ["planes", "cones", "meshes"].contains(&t.as_str()))
+        && path.get(1).is_some_and(|s| s == "[]")
+        && path.len() == 2
+}
+
+/// `path` with a shorthand wall table named `walls`, the table its fields are documented
+/// under.
+fn as_walls(path: &[String]) -> Vec<String> {
+    let mut p = path.to_vec();
+    if p.first()
+        .is_some_and(|t| ["planes", "cones", "meshes"].contains(&t.as_str()))
+    {
+        p[0] = "walls".into();
+    }
+    p
 }
 
 fn dotted(path: &[String], key: &str) -> String {
@@ -322,7 +371,8 @@ fn the_schema_is_read_from_the_scene_types() {
         "contact.shear_modulus",
         "contact.restitution",
         "silo.orifice_offset",
-        "planes[].normal",
+        "walls[].normal",
+        "walls[].shape",
         "particles.list[].angular_velocity",
         "discharge.permanent_clog_time",
         "cg.profile_points",

@@ -139,7 +139,7 @@ pub fn fill_key(scene: &Scene) -> Result<u64, super::RunError> {
         super::hash_bytes(&mut h, text.as_bytes());
     }
     // A mesh's triangles, not only the name of its file.
-    if !fill.meshes.is_empty() {
+    if fill.walls_of(crate::scene::WallKind::Mesh).next().is_some() {
         let config = fill.config().map_err(SceneError::from)?;
         for w in &config.walls {
             w.fingerprint(&mut h);

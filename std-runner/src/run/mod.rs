@@ -264,15 +264,15 @@ fn mesh_copy(k: usize) -> String {
 /// at the copies of those files in the run folder (whatever the path they were read
 /// from).
 pub fn saved_scene(scene: &Scene, source: &str) -> String {
-    if scene.particles.csv.is_none() && scene.meshes.is_empty() {
+    if scene.particles.csv.is_none() && scene.mesh_files().next().is_none() {
         return source.to_string();
     }
     let mut saved = scene.clone();
     if saved.particles.csv.is_some() {
         saved.particles.csv = Some(PARTICLES_COPY.into());
     }
-    for (k, m) in saved.meshes.iter_mut().enumerate() {
-        m.stl = mesh_copy(k);
+    for (k, stl) in saved.mesh_files_mut().enumerate() {
+        *stl = mesh_copy(k);
     }
     saved.to_toml()
 }
@@ -289,10 +289,9 @@ fn save_scene(scene: &Scene, source: &str, dir: &Path) -> Result<(), RunError> {
         .map(|csv| (csv.clone(), PARTICLES_COPY.to_string()))
         .chain(
             scene
-                .meshes
-                .iter()
+                .mesh_files()
                 .enumerate()
-                .map(|(k, m)| (m.stl.clone(), mesh_copy(k))),
+                .map(|(k, stl)| (stl.clone(), mesh_copy(k))),
         );
     for (from, to) in copies {
         let copy = dir.join(to);
@@ -527,8 +526,8 @@ impl Run {
             fill.particles.csv = Some(PARTICLES_COPY.into());
         }
         // So do the meshes; the key hashed their triangles.
-        for (k, m) in fill.meshes.iter_mut().enumerate() {
-            m.stl = mesh_copy(k);
+        for (k, stl) in fill.mesh_files_mut().enumerate() {
+            *stl = mesh_copy(k);
         }
         let bed_scene_path = bed_dir.join("scene.toml");
         let bed_scene = Scene::parse(&read_to_string(&bed_scene_path)?).map_err(|source| {

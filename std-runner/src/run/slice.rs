@@ -8,7 +8,7 @@
 use super::{Observer, RunError, RunState};
 use crate::engine::Engine;
 use crate::plot::{slice_gif, slice_png, Disc, SlicePicture};
-use crate::scene::Scene;
+use crate::scene::{Scene, WallKind};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -106,8 +106,8 @@ impl View {
             speed_max: (2.0 * scene.gravity * (d + depth)).sqrt(),
             z_top: scene.fill_height()?,
             segments: scene
-                .cones
-                .iter()
+                .walls_of(WallKind::Cone)
+                .filter_map(|c| c.cone())
                 .flat_map(|c| {
                     [-1.0, 1.0].map(|side| {
                         [
@@ -118,10 +118,8 @@ impl View {
                 })
                 .chain(
                     scene
-                        .meshes
-                        .iter()
-                        .enumerate()
-                        .map(|(k, m)| m.triangles(k))
+                        .walls_of(WallKind::Mesh)
+                        .map(|m| m.triangles())
                         .collect::<Result<Vec<_>, _>>()
                         .map_err(crate::scene::SceneError::from)?
                         .iter()

@@ -18,15 +18,17 @@ pub mod motion;
 pub mod region;
 pub mod sizes;
 pub mod stl;
+pub mod walls;
 
 pub use motion::{LinearSpec, Moving, RotationSpec, VibrationSpec};
+pub use walls::{SceneWall, WallKind, WallSpec};
 
 /// The scene fields that name files, as dotted paths (the fields [`Scene::resolve_files`]
 /// resolves). A relative path in one is relative to the folder of the file that names it:
 /// the scene file, or the sweep file for a value of its grid. A new file field (a mesh, a
 /// table) is added here and in [`Scene::resolve_files`].
 /// A path through an array of tables (`meshes.stl`) names the field in each element.
-pub const FILE_FIELDS: [&str; 2] = ["particles.csv", "meshes.stl"];
+pub const FILE_FIELDS: [&str; 3] = ["particles.csv", "meshes.stl", "walls.stl"];
 
 /// `path` resolved against the folder `dir` when it is relative; as written when absolute.
 pub fn resolve_path(dir: &Path, path: &str) -> String {
@@ -80,15 +82,21 @@ pub struct Scene {
     /// Vibration of the bottom (none without the table).
     #[serde(default, skip_serializing_if = "VibrationSpec::is_off")]
     pub vibration: VibrationSpec,
-    /// Extra static planes.
+    /// Extra static planes (`[[walls]]` entries of `shape = "plane"`, the shape implied).
     #[serde(default)]
-    pub planes: Vec<PlaneSpec>,
-    /// Cones or frustums about the silo axis: a hopper, or an obstacle above the orifice.
+    pub planes: Vec<WallSpec>,
+    /// Cones or frustums about the silo axis: a hopper, or an obstacle above the orifice
+    /// (`[[walls]]` entries of `shape = "cone"`, the shape implied).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub cones: Vec<ConeSpec>,
-    /// Triangle meshes read from STL files (a hopper or an obstacle from CAD).
+    pub cones: Vec<WallSpec>,
+    /// Triangle meshes read from STL files, a hopper or an obstacle from CAD (`[[walls]]`
+    /// entries of `shape = "mesh"`, the shape implied).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub meshes: Vec<MeshSpec>,
+    pub meshes: Vec<WallSpec>,
+    /// Walls of any shape, each naming its `shape`: in the kernel's wall list after the
+    /// silo's own walls and those of `[[planes]]`, `[[cones]]` and `[[meshes]]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub walls: Vec<WallSpec>,
     /// The particles.
     pub particles: ParticleSpec,
     /// Fill and settle.
@@ -413,188 +421,8 @@ impl SiloWalls {
     }
 }
 
-/// `[[planes]]`: a static one-sided plane.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlaneSpec {
-    /// A point of the plane, m.
-    pub point: [f64; 3],
-    /// Unit normal into the free side.
-    pub normal: [f64; 3],
-    /// Material index.
-    #[serde(default)]
-    pub material: u16,
-    /// Its own rotation (`rotation = { frequency, ramp_time, during_fill, axis, point }`):
-    /// from the opening, or from t = 0 with `during_fill`, about its normal (`axis`, if
-    /// given, parallel to it) through `point` (default: the plane's point), a turntable
-    /// that drags what rests on it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotation: Option<RotationSpec>,
-    /// Its own vibration (`vibration = { amplitude, frequency, direction, during_fill,
-    /// duration }`, as the bottom's `[vibration]`): from the opening, or from t = 0 with
-    /// `during_fill`; with a rotation it turns and moves at once.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vibration: Option<VibrationSpec>,
-    /// Its own constant velocity (`translation = { velocity, during_fill, duration }`),
-    /// instead of a vibration.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub translation: Option<LinearSpec>,
-    /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
-    /// a gate that holds the bed a while, a wall removed during the discharge.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub remove_after: Option<f64>,
-}
-
-impl PlaneSpec {
-    /// The kernel's plane, and its pose when it turns about a line off the silo axis:
-    /// then the plane is given in the frame of that line (its normal ±z there, through
-    /// the line's point's height along it).
-    pub fn placed(&self) -> (Plane, Option<silodem_core::Pose>) {
-        let plane = Plane {
-            point: self.point,
-            normal: self.normal,
-        };
-        let Some(r) = &self.rotation else {
-            return (plane, None);
-        };
-        let n = DVec3::from_array(self.normal);
-        let n = n / n.length();
-        let line = RotationSpec {
-            axis: Some(r.axis.unwrap_or(n.to_array())),
-            point: Some(r.point.unwrap_or(self.point)),
-            ..r.clone()
-        };
-        let Some(pose) = line.pose() else {
-            return (plane, None);
-        };
-        let up = if pose.local_vector(n).z > 0.0 {
-            1.0
-        } else {
-            -1.0
-        };
-        let height = pose.local(DVec3::from_array(self.point)).z;
-        let plane = Plane {
-            point: [0.0, 0.0, height],
-            normal: [0.0, 0.0, up],
-        };
-        (plane, Some(pose))
-    }
-}
-
-/// `[[cones]]`: a static cone or frustum about the silo axis, a shell with two faces
-/// (`silodem_core::Cone`): the surface of revolution of the segment from
-/// (`bottom_radius`, `bottom_height`) to (`top_radius`, `top_height`). A hopper widens
-/// upwards; a cone that narrows upwards (`top_radius` < `bottom_radius`, down to 0: a
-/// roof) is an obstacle that particles flow around.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ConeSpec {
-    /// Height of the lower circle above the bottom plate, m.
-    pub bottom_height: f64,
-    /// Radius of the lower circle, m.
-    pub bottom_radius: f64,
-    /// Height of the upper circle, m (at least `bottom_height`).
-    pub top_height: f64,
-    /// Radius of the upper circle, m.
-    pub top_radius: f64,
-    /// Material index.
-    #[serde(default)]
-    pub material: u16,
-    /// Turn with the bottom (`[rotation]`, from the opening or during the fill) about
-    /// the silo axis.
-    #[serde(default, skip_serializing_if = "is_false")]
-    pub turning: bool,
-    /// Its own rotation (`rotation = { frequency, ramp_time, during_fill, axis, point }`):
-    /// from the opening, or from t = 0 with `during_fill`, about the line through `point`
-    /// along `axis` (only the silo axis: the cone's own); not with `turning`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotation: Option<RotationSpec>,
-    /// Its own vibration (`vibration = { amplitude, frequency, direction, during_fill,
-    /// duration }`, as the bottom's `[vibration]`): from the opening, or from t = 0 with
-    /// `during_fill`; with a rotation it turns and moves at once.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vibration: Option<VibrationSpec>,
-    /// Its own constant velocity (`translation = { velocity, during_fill, duration }`),
-    /// instead of a vibration.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub translation: Option<LinearSpec>,
-    /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
-    /// a gate that holds the bed a while, a wall removed during the discharge.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub remove_after: Option<f64>,
-}
-
-impl ConeSpec {
-    /// The kernel's shape.
-    pub fn shape(&self) -> silodem_core::Cone {
-        silodem_core::Cone {
-            bottom_height: self.bottom_height,
-            bottom_radius: self.bottom_radius,
-            top_height: self.top_height,
-            top_radius: self.top_radius,
-        }
-    }
-}
-
-/// `[[meshes]]`: a static triangle mesh read from an STL file (ASCII or binary), a shell
-/// with two faces (`silodem_core::Mesh`); each corner is `scale` × (the file's value) +
-/// `offset`, in the silo's frame (z up from the bottom plate, the axis at x = y = 0).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MeshSpec {
-    /// The STL file, relative to the scene file.
-    pub stl: String,
-    /// Factor from the file's unit to metres (0.001 for a file in mm).
-    #[serde(default = "unit_scale")]
-    pub scale: f64,
-    /// Added to every corner after scaling, m.
-    #[serde(default)]
-    pub offset: [f64; 3],
-    /// Material index.
-    #[serde(default)]
-    pub material: u16,
-    /// Turn with the bottom (`[rotation]`, from the opening or during the fill) about
-    /// the silo axis.
-    #[serde(default, skip_serializing_if = "is_false")]
-    pub turning: bool,
-    /// Its own rotation (`rotation = { frequency, ramp_time, during_fill, axis, point }`):
-    /// from the opening, or from t = 0 with `during_fill`, about the line through `point`
-    /// along `axis` (default: the silo axis); not with `turning`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotation: Option<RotationSpec>,
-    /// Its own vibration (`vibration = { amplitude, frequency, direction, during_fill,
-    /// duration }`, as the bottom's `[vibration]`): from the opening, or from t = 0 with
-    /// `during_fill`; with a rotation it turns and moves at once.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vibration: Option<VibrationSpec>,
-    /// Its own constant velocity (`translation = { velocity, during_fill, duration }`),
-    /// instead of a vibration.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub translation: Option<LinearSpec>,
-    /// Taken out this long after the opening, s (0: at the opening; absent: it stays):
-    /// a gate that holds the bed a while, a wall removed during the discharge.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub remove_after: Option<f64>,
-}
-
 fn is_false(b: &bool) -> bool {
     !*b
-}
-
-fn unit_scale() -> f64 {
-    1.0
-}
-
-impl MeshSpec {
-    /// The triangles, m; `k`: the mesh's index in the scene (for errors).
-    pub fn triangles(&self, k: usize) -> Result<Vec<stl::Triangle>, ConfigError> {
-        stl::read(
-            &self.stl,
-            self.scale,
-            self.offset,
-            &format!("meshes[{k}].stl"),
-        )
-    }
 }
 
 /// `[particles]`: a fill recipe (count and size distribution) or an explicit list.
@@ -865,14 +693,13 @@ pub fn locate(source: &str, table: &str, occurrence: usize, key: &str) -> Option
     None
 }
 
-/// Line of a field named as in error messages — `contact.friction`,
-/// `materials[1].density`, the kernel's `walls[1].orifice_diameter` (the scene's
-/// `[silo]`) or `dt` (the scene's `[time]`).
+/// Line of a field named as the scene names it ([`Scene::scene_field`]) —
+/// `contact.friction`, `materials[1].density`, `walls[0].top_radius` (an entry of
+/// `[[walls]]`; a field it lacks: the entry's header) — or `dt` (the scene's `[time]`).
 pub fn locate_field(source: &str, field: &str) -> Option<usize> {
-    let field = match field.strip_prefix("walls[") {
-        Some(rest) => format!("silo.{}", rest.split_once("].").map_or(rest, |(_, k)| k)),
-        None if matches!(field, "dt" | "impact_velocity" | "skin") => format!("time.{field}"),
-        None => field.to_string(),
+    let field = match field {
+        "dt" | "impact_velocity" | "skin" => format!("time.{field}"),
+        _ => field.to_string(),
     };
     let (table, key) = field.rsplit_once('.').unwrap_or(("", &field));
     let key = key.split('[').next().unwrap_or(key);
@@ -898,6 +725,25 @@ pub fn locate_field(source: &str, field: &str) -> Option<usize> {
             locate(source, parent, 0, sub)
         })
         .or_else(|| locate(source, "", 0, key))
+        // A field an element of an array of tables lacks: the element's header.
+        .or_else(|| {
+            table
+                .contains('[')
+                .then(|| header(source, name, occurrence))?
+        })
+}
+
+/// Line of the header of the `occurrence`-th `[[name]]` table of a TOML text.
+fn header(source: &str, name: &str, occurrence: usize) -> Option<usize> {
+    source
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| {
+            let t = l.trim();
+            t.starts_with("[[") && t.trim_matches(|c| c == '[' || c == ']').trim() == name
+        })
+        .nth(occurrence)
+        .map(|(k, _)| k + 1)
 }
 
 impl Scene {
@@ -939,11 +785,11 @@ impl Scene {
     /// Resolve every relative path of a file field ([`FILE_FIELDS`]) against `dir`, the
     /// folder of the file that names it (an absolute path stays as it is).
     pub fn resolve_files(&mut self, dir: &Path) {
-        let meshes = self.meshes.iter_mut().map(|m| &mut m.stl);
+        let meshes = self.meshes.iter_mut().chain(&mut self.walls);
         for path in [self.particles.csv.as_mut()]
             .into_iter()
+            .chain(meshes.map(|m| m.stl.as_mut()))
             .flatten()
-            .chain(meshes)
         {
             *path = resolve_path(dir, path);
         }
@@ -1046,14 +892,8 @@ impl Scene {
         self.check_discharge()?;
         self.check_output()?;
         self.check_time()?;
-        self.check_meshes()?;
-        for (field, after) in self.removals_by_field() {
-            check(
-                after.is_finite() && after >= 0.0,
-                &field,
-                after,
-                "a finite time >= 0 s after the opening",
-            )?;
+        for wall in self.scene_walls() {
+            wall.check()?;
         }
         if let Some(cg) = &self.cg {
             cg.check_ranges(self.silo.half_width())?;
@@ -1174,42 +1014,6 @@ impl Scene {
                 "absent: the bottom turns about the silo axis (a wall's own rotation may name a line)",
             )?;
         }
-        for (k, p) in self.planes.iter().enumerate() {
-            motion::check_own(&p.rotation, false, &format!("planes[{k}]"))?;
-            if let Some(a) = p.rotation.as_ref().and_then(|r| r.axis) {
-                let (a, n) = (DVec3::from_array(a), DVec3::from_array(p.normal));
-                check(
-                    a.cross(n).length() <= 1e-9 * a.length() * n.length(),
-                    &format!("planes[{k}].rotation.axis"),
-                    format!("{:?}", a.to_array()),
-                    &format!(
-                        "parallel to the plane's normal {:?} (a plane turns about its normal)",
-                        p.normal
-                    ),
-                )?;
-            }
-        }
-        for (k, c) in self.cones.iter().enumerate() {
-            motion::check_own(&c.rotation, c.turning, &format!("cones[{k}]"))?;
-            if let Some(r) = &c.rotation {
-                // Name what takes the line off the axis: the axis's direction, or the point.
-                let a = r.unit_axis();
-                let (key, value) = if a.x != 0.0 || a.y != 0.0 || a.z < 0.0 {
-                    ("axis", format!("{:?}", r.axis.unwrap_or_default()))
-                } else {
-                    ("point", format!("{:?}", r.point.unwrap_or_default()))
-                };
-                check(
-                    !r.off_axis(),
-                    &format!("cones[{k}].rotation.{key}"),
-                    value,
-                    "the silo axis, +z through x = y = 0 (a cone turns about its own axis)",
-                )?;
-            }
-        }
-        for (k, m) in self.meshes.iter().enumerate() {
-            motion::check_own(&m.rotation, m.turning, &format!("meshes[{k}]"))?;
-        }
         check(
             self.gravity.is_finite() && self.gravity >= 0.0,
             "gravity",
@@ -1219,53 +1023,9 @@ impl Scene {
         Ok(())
     }
 
-    /// The ranges of `[[meshes]]` (the triangles themselves are the kernel's to check).
-    fn check_meshes(&self) -> Result<(), ConfigError> {
-        for (k, m) in self.meshes.iter().enumerate() {
-            check(
-                m.scale.is_finite() && m.scale > 0.0,
-                &format!("meshes[{k}].scale"),
-                m.scale,
-                "a finite factor > 0",
-            )?;
-            check(
-                m.offset.iter().all(|x| x.is_finite()),
-                &format!("meshes[{k}].offset"),
-                format!("{:?}", m.offset),
-                "finite coordinates, m",
-            )?;
-        }
-        Ok(())
-    }
-
     /// The ranges of `[vibration]`: a vibration's own, and a stroke that keeps the plate
     /// above the removal depth.
     fn check_vibration(&self) -> Result<(), ConfigError> {
-        let own = (self
-            .planes
-            .iter()
-            .map(|p| (&p.vibration, &p.translation))
-            .enumerate())
-        .map(|(k, v)| (format!("planes[{k}]"), v))
-        .chain(
-            (self
-                .cones
-                .iter()
-                .map(|c| (&c.vibration, &c.translation))
-                .enumerate())
-            .map(|(k, v)| (format!("cones[{k}]"), v)),
-        )
-        .chain(
-            (self
-                .meshes
-                .iter()
-                .map(|m| (&m.vibration, &m.translation))
-                .enumerate())
-            .map(|(k, v)| (format!("meshes[{k}]"), v)),
-        );
-        for (wall, (v, l)) in own {
-            motion::check_moving(v, l, &wall)?;
-        }
         let v = &self.vibration;
         v.check("vibration")?;
         if v.is_off() {
@@ -1573,43 +1333,8 @@ impl Scene {
             removal: None,
             material: s.wall_material,
         }]);
-        for p in &self.planes {
-            let (plane, pose) = p.placed();
-            walls.push(Wall {
-                shape: WallShape::Plane(plane),
-                rotation: None,
-                translation: None,
-                pose,
-                removal: None,
-                material: p.material,
-            });
-        }
-        for c in &self.cones {
-            walls.push(Wall {
-                shape: WallShape::Cone(c.shape()),
-                rotation: None,
-                translation: None,
-                pose: None,
-                removal: None,
-                material: c.material,
-            });
-        }
-        for (k, m) in self.meshes.iter().enumerate() {
-            let triangles = m.triangles(k)?;
-            // A mesh turning about a line of its own is given in that line's frame.
-            let pose = m.rotation.as_ref().and_then(RotationSpec::pose);
-            let triangles = match &pose {
-                Some(pose) => motion::triangles_in(pose, &triangles),
-                None => triangles,
-            };
-            walls.push(Wall {
-                shape: WallShape::Mesh(silodem_core::Mesh::new(&triangles)),
-                rotation: None,
-                translation: None,
-                pose,
-                removal: None,
-                material: m.material,
-            });
+        for wall in self.scene_walls() {
+            walls.push(wall.wall()?);
         }
         // What turns during the fill turns from t = 0 (the rest from the opening:
         // `run::fill`).
@@ -1671,41 +1396,10 @@ impl Scene {
         if !s.vibration.during_fill {
             s.vibration = VibrationSpec::default();
         }
-        // Removals act from the opening on, and so do the walls' own rotations unless
-        // they run during the fill (their line stays: it is the wall's pose).
-        let still = |r: &mut Option<RotationSpec>| {
-            if let Some(r) = r.as_mut().filter(|r| !r.during_fill) {
-                r.frequency = 0.0;
-                r.ramp_time = 0.0;
-            }
-        };
-        let rest = |v: &mut Option<VibrationSpec>| {
-            if v.as_ref().is_some_and(|v| !v.during_fill) {
-                *v = None;
-            }
-        };
-        let stay = |l: &mut Option<LinearSpec>| {
-            if l.as_ref().is_some_and(|l| !l.during_fill) {
-                *l = None;
-            }
-        };
-        for p in &mut s.planes {
-            p.remove_after = None;
-            still(&mut p.rotation);
-            rest(&mut p.vibration);
-            stay(&mut p.translation);
-        }
-        for c in &mut s.cones {
-            c.remove_after = None;
-            still(&mut c.rotation);
-            rest(&mut c.vibration);
-            stay(&mut c.translation);
-        }
-        for m in &mut s.meshes {
-            m.remove_after = None;
-            still(&mut m.rotation);
-            rest(&mut m.vibration);
-            stay(&mut m.translation);
+        // Removals act from the opening on, and so do the walls' own motions unless they
+        // run during the fill.
+        for w in [&mut s.planes, &mut s.cones, &mut s.meshes, &mut s.walls] {
+            w.iter_mut().for_each(WallSpec::for_fill);
         }
         s.discharge = DischargeSpec {
             duration: 0.0,
@@ -1797,46 +1491,83 @@ impl Scene {
         self.silo_walls() - 1
     }
 
-    /// Where each kind of wall starts in the kernel's wall list (`Scene::config`'s order:
-    /// the silo's walls, then the planes, the cones and the meshes), and its end.
-    fn wall_layout(&self) -> [usize; 4] {
-        let planes = self.silo_walls();
-        let cones = planes + self.planes.len();
-        let meshes = cones + self.cones.len();
-        [planes, cones, meshes, meshes + self.meshes.len()]
+    /// The scene's walls after the silo's own, in the kernel's wall list's order
+    /// (`Scene::config`'s): `[[planes]]`, `[[cones]]`, `[[meshes]]`, then `[[walls]]`.
+    pub fn scene_walls(&self) -> impl Iterator<Item = SceneWall<'_>> {
+        let short = [
+            (&self.planes, WallKind::Plane),
+            (&self.cones, WallKind::Cone),
+            (&self.meshes, WallKind::Mesh),
+        ];
+        short
+            .into_iter()
+            .flat_map(|(list, kind)| {
+                list.iter().enumerate().map(move |(index, spec)| SceneWall {
+                    table: kind.table(),
+                    index,
+                    kind: Some(kind),
+                    spec,
+                })
+            })
+            .chain(
+                self.walls
+                    .iter()
+                    .enumerate()
+                    .map(|(index, spec)| SceneWall {
+                        table: "walls",
+                        index,
+                        kind: spec.shape,
+                        spec,
+                    }),
+            )
+    }
+
+    /// The scene's walls of `kind`, in the kernel's wall list's order.
+    pub fn walls_of(&self, kind: WallKind) -> impl Iterator<Item = SceneWall<'_>> {
+        self.scene_walls().filter(move |w| w.kind == Some(kind))
+    }
+
+    /// The STL files of the mesh walls (`[[meshes]]`, then `[[walls]]` of `shape =
+    /// "mesh"`), in the kernel's wall list's order: what a run folder copies.
+    pub fn mesh_files(&self) -> impl Iterator<Item = &String> {
+        let walls = self
+            .walls
+            .iter()
+            .filter(|w| w.shape == Some(WallKind::Mesh));
+        self.meshes
+            .iter()
+            .chain(walls)
+            .filter_map(|w| w.stl.as_ref())
+    }
+
+    /// [`Scene::mesh_files`], to change.
+    pub fn mesh_files_mut(&mut self) -> impl Iterator<Item = &mut String> {
+        let walls = self
+            .walls
+            .iter_mut()
+            .filter(|w| w.shape == Some(WallKind::Mesh));
+        self.meshes
+            .iter_mut()
+            .chain(walls)
+            .filter_map(|w| w.stl.as_mut())
+    }
+
+    /// The scene's walls with their index in the kernel's wall list.
+    fn indexed_walls(&self) -> impl Iterator<Item = (usize, SceneWall<'_>)> {
+        (self.silo_walls()..).zip(self.scene_walls())
     }
 
     /// The walls that turn, with their rotation, in the kernel's wall list's order
-    /// (`Scene::config`'s: the silo's walls, the planes, the cones, the meshes): the bottom
+    /// (`Scene::config`'s: the silo's walls, then [`Scene::scene_walls`]): the bottom
     /// and the cones and meshes `turning` with it (`[rotation]`), and each wall with a
     /// rotation of its own; none whose frequency is 0.
     pub fn wall_rotations(&self) -> Vec<(usize, &RotationSpec)> {
-        let [planes, cones, meshes, _] = self.wall_layout();
         let bottom = &self.rotation;
-        fn own<'a>(
-            bottom: &'a RotationSpec,
-            r: &'a Option<RotationSpec>,
-            turning: bool,
-        ) -> Option<&'a RotationSpec> {
-            if turning {
-                Some(bottom)
-            } else {
-                r.as_ref()
-            }
-        }
-        let p = self.planes.iter().map(|p| own(bottom, &p.rotation, false));
-        let c = self
-            .cones
-            .iter()
-            .map(|c| own(bottom, &c.rotation, c.turning));
-        let m = self
-            .meshes
-            .iter()
-            .map(|m| own(bottom, &m.rotation, m.turning));
         std::iter::once((self.bottom_wall(), Some(bottom)))
-            .chain(p.enumerate().map(|(k, r)| (planes + k, r)))
-            .chain(c.enumerate().map(|(k, r)| (cones + k, r)))
-            .chain(m.enumerate().map(|(k, r)| (meshes + k, r)))
+            .chain(
+                self.indexed_walls()
+                    .map(|(w, wall)| (w, wall.rotation(bottom))),
+            )
             .filter_map(|(w, r)| Some((w, r?)).filter(|(_, r)| r.turns()))
             .collect()
     }
@@ -1845,27 +1576,11 @@ impl Scene {
     /// bottom (`[vibration]`) and each wall with a vibration or a velocity of its own;
     /// none whose amplitude is 0.
     pub fn wall_translations(&self) -> Vec<(usize, Moving<'_>)> {
-        let [planes, cones, meshes, _] = self.wall_layout();
-        fn own<'a>(v: &'a Option<VibrationSpec>, l: &'a Option<LinearSpec>) -> Option<Moving<'a>> {
-            match (v, l) {
-                (Some(v), _) => Some(Moving::Vibration(v)),
-                (None, Some(l)) => Some(Moving::Linear(l)),
-                (None, None) => None,
-            }
-        }
-        let p = self
-            .planes
-            .iter()
-            .map(|p| own(&p.vibration, &p.translation));
-        let c = self.cones.iter().map(|c| own(&c.vibration, &c.translation));
-        let m = self
-            .meshes
-            .iter()
-            .map(|m| own(&m.vibration, &m.translation));
         std::iter::once((self.bottom_wall(), Some(Moving::Vibration(&self.vibration))))
-            .chain(p.enumerate().map(|(k, v)| (planes + k, v)))
-            .chain(c.enumerate().map(|(k, v)| (cones + k, v)))
-            .chain(m.enumerate().map(|(k, v)| (meshes + k, v)))
+            .chain(
+                self.indexed_walls()
+                    .map(|(w, wall)| (w, wall.spec.moving())),
+            )
             .filter_map(|(w, v)| Some((w, v?)))
             .filter(|(_, v)| !matches!(v, Moving::Vibration(v) if v.is_off()))
             .collect()
@@ -1874,22 +1589,8 @@ impl Scene {
     /// The walls taken out after the opening: (index in the kernel's wall list, seconds
     /// after the opening), in wall order.
     pub fn removals(&self) -> Vec<(usize, f64)> {
-        let [planes, cones, meshes, _] = self.wall_layout();
-        let p = self.planes.iter().map(|p| p.remove_after).enumerate();
-        let c = self.cones.iter().map(|c| c.remove_after).enumerate();
-        let m = self.meshes.iter().map(|m| m.remove_after).enumerate();
-        p.map(|(k, a)| (planes + k, a))
-            .chain(c.map(|(k, a)| (cones + k, a)))
-            .chain(m.map(|(k, a)| (meshes + k, a)))
-            .filter_map(|(w, a)| Some((w, a?)))
-            .collect()
-    }
-
-    /// Every `remove_after` the scene gives, with its field's name.
-    fn removals_by_field(&self) -> Vec<(String, f64)> {
-        self.removals()
-            .into_iter()
-            .map(|(w, a)| (self.scene_field(&format!("walls[{w}].remove_after")), a))
+        self.indexed_walls()
+            .filter_map(|(w, wall)| Some((w, wall.spec.remove_after?)))
             .collect()
     }
 
@@ -1908,34 +1609,36 @@ impl Scene {
         else {
             return field.to_string();
         };
-        let [planes, cones, meshes, end] = self.wall_layout();
         let bottom = self.bottom_wall();
         // A wall's translation is its vibration (the bottom's: the scene's `[vibration]`).
         let vibration = key
             .strip_prefix("translation.")
             .map(|k| format!("vibration.{k}"));
-        let key = vibration.as_deref().unwrap_or(key);
-        match w {
-            w if w == bottom && vibration.is_some() => key.to_string(),
-            w if w < planes => format!("silo.{key}"),
-            w if w < cones => format!("planes[{}].{key}", w - planes),
-            w if w < meshes => format!("cones[{}].{key}", w - cones),
-            w if w < end => format!("meshes[{}].{key}", w - meshes),
-            _ => field.to_string(),
+        if w == bottom && vibration.is_some() {
+            return vibration.unwrap_or_default();
+        }
+        if w < self.silo_walls() {
+            return format!("silo.{}", vibration.as_deref().unwrap_or(key));
+        }
+        match self.indexed_walls().find(|(i, _)| *i == w) {
+            Some((_, wall)) => {
+                let key = match &vibration {
+                    Some(v) if wall.spec.vibration.is_some() => v.as_str(),
+                    _ => key,
+                };
+                wall.field(key)
+            }
+            None => field.to_string(),
         }
     }
 
     /// Full validation with the line of the offending field.
     pub fn compile_checked(&self, source: &str) -> Result<Config, SceneError> {
-        let located = |e: ConfigError| {
-            let e = ConfigError {
-                field: self.scene_field(&e.field),
-                ..e
-            };
-            SceneError {
-                line: locate_field(source, &e.field),
-                message: e.to_string(),
-            }
+        // These errors name the scene's own fields (`walls[0]` is the first `[[walls]]`
+        // entry, not the kernel's wall 0: the kernel's names are mapped by `plan_scene`).
+        let located = |e: ConfigError| SceneError {
+            line: locate_field(source, &e.field),
+            message: e.to_string(),
         };
         self.check_ranges().map_err(located)?;
         self.radius_range().map_err(located)?;

@@ -170,6 +170,12 @@ min_remaining_fraction = 0.1
 until_end = true
 permanent_clog_time = 1.0
 
+[[discharge.outlets]]
+shape = "box"
+height = -0.02
+min = [-0.01, -0.01, -0.05]
+max = [0.01, 0.01, -0.01]
+
 [output]
 sample_interval = 0.01
 dump_interval = 0.1

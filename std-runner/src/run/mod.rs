@@ -355,6 +355,8 @@ pub struct Run {
     /// Record contact forces in every step, whatever the observers want
     /// ([`Run::keep_contact_records`]).
     keep_contacts: bool,
+    /// Where the discharge takes particles out (`Scene::outlets`).
+    outlets: Vec<crate::scene::OutletRegion>,
 }
 
 impl Run {
@@ -494,7 +496,9 @@ impl Run {
         for o in &observers {
             o.attach(&mut state);
         }
+        let outlets = scene.outlets()?;
         Ok(Run {
+            outlets,
             scene,
             dir: dir.to_path_buf(),
             engine: Engine::Serial(world),

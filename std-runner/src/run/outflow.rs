@@ -8,18 +8,24 @@ use silodem_core::world::Removed;
 use silodem_core::ParticleInit;
 
 impl Run {
-    /// Stage 3 of the after-step order (`outflow`): remove every particle more than
-    /// `discharge.removal_depth` below the orifice, log its exit, put it back at the top
-    /// when recycling, else stop measuring Q once too few are left.
+    /// Stage 3 of the after-step order (`outflow`): remove every particle whose centre is
+    /// in an outlet (`Scene::outlets`: below `discharge.removal_depth` for the shorthand),
+    /// log its exit, put it back at the top when recycling, else stop measuring Q once
+    /// too few are left.
     pub(super) fn outflow_stage(
         &mut self,
         t: f64,
         removed: &mut Vec<Removed>,
     ) -> Result<(), RunError> {
-        let depth = self.scene.discharge.removal_depth;
         removed.clear();
-        self.engine
-            .remove_where(|w, k| w.relative_position(k).z < -depth, removed);
+        let outlets = &self.outlets;
+        self.engine.remove_where(
+            |w, k| {
+                let p = w.relative_position(k);
+                outlets.iter().any(|o| o.contains(p))
+            },
+            removed,
+        );
         for r in removed.iter() {
             self.state.exits.push(Exit {
                 time: t,

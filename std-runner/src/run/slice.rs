@@ -89,7 +89,7 @@ fn cut(t: &crate::scene::stl::Triangle) -> Option<[(f64, f64); 2]> {
 impl View {
     fn of(scene: &Scene) -> Result<View, RunError> {
         let d = scene.silo.orifice_diameter;
-        let depth = scene.discharge.removal_depth;
+        let depth = scene.removal_depth()?;
         Ok(View {
             caption: format!(
                 "{}: D = {} mm, f = {} Hz",

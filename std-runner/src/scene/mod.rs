@@ -15,12 +15,14 @@ use std::path::Path;
 
 pub mod law;
 pub mod motion;
+pub mod outlet;
 pub mod region;
 pub mod sizes;
 pub mod stl;
 pub mod walls;
 
 pub use motion::{LinearSpec, Moving, RotationSpec, VibrationSpec};
+pub use outlet::{OutletRegion, OutletShape, OutletSpec};
 pub use walls::{SceneWall, WallKind, WallSpec};
 
 /// The scene fields that name files, as dotted paths (the fields [`Scene::resolve_files`]
@@ -516,8 +518,13 @@ fn default_check() -> f64 {
 pub struct DischargeSpec {
     /// Simulated time after the opening, s.
     pub duration: f64,
-    /// A particle is removed (counted) when its centre is this far below the bottom, m.
-    pub removal_depth: f64,
+    /// A particle is removed (counted) when its centre is this far below the bottom, m:
+    /// the shorthand for one outlet below the bottom plate (`outlets`; one or the other).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub removal_depth: Option<f64>,
+    /// Where particles leave the run, each counted as an exit (`[[discharge.outlets]]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outlets: Vec<OutletSpec>,
     /// Put removed particles back at the top (steady state).
     #[serde(default)]
     pub recycle: bool,
@@ -725,22 +732,20 @@ pub fn locate_field(source: &str, field: &str) -> Option<usize> {
             locate(source, parent, 0, sub)
         })
         .or_else(|| locate(source, "", 0, key))
-        // A field an element of an array of tables lacks: the element's header.
-        .or_else(|| {
-            table
-                .contains('[')
-                .then(|| header(source, name, occurrence))?
-        })
+        // A field a table lacks: its header (an element of an array of tables: the
+        // element's).
+        .or_else(|| (!name.is_empty()).then(|| header(source, name, occurrence))?)
 }
 
-/// Line of the header of the `occurrence`-th `[[name]]` table of a TOML text.
+/// Line of the header of the `occurrence`-th `[[name]]` table of a TOML text, or of its
+/// `[name]` table.
 fn header(source: &str, name: &str, occurrence: usize) -> Option<usize> {
     source
         .lines()
         .enumerate()
         .filter(|(_, l)| {
-            let t = l.trim();
-            t.starts_with("[[") && t.trim_matches(|c| c == '[' || c == ']').trim() == name
+            let t = l.split('#').next().unwrap_or_default().trim();
+            t.starts_with('[') && t.trim_matches(|c| c == '[' || c == ']').trim() == name
         })
         .nth(occurrence)
         .map(|(k, _)| k + 1)
@@ -1035,14 +1040,17 @@ impl Scene {
         // lowest point of the stroke would otherwise be taken for an exit.
         let d = glam::DVec3::from_array(v.direction);
         let down = v.amplitude * (d.z / d.length()).abs();
+        let depth = self.removal_depth()?;
+        let name = if self.discharge.outlets.is_empty() {
+            "discharge.removal_depth"
+        } else {
+            "the highest outlet's depth"
+        };
         check(
-            down < self.discharge.removal_depth,
+            down < depth,
             "vibration.amplitude",
             v.amplitude,
-            &format!(
-                "a vertical stroke A |d_z| below discharge.removal_depth = {} m",
-                self.discharge.removal_depth
-            ),
+            &format!("a vertical stroke A |d_z| below {name} = {depth} m"),
         )?;
         Ok(())
     }
@@ -1110,12 +1118,30 @@ impl Scene {
             d.duration,
             "a finite time >= 0 s",
         )?;
-        check(
-            d.removal_depth.is_finite() && d.removal_depth > 0.0,
-            "discharge.removal_depth",
-            d.removal_depth,
-            "a finite depth > 0 m",
-        )?;
+        match (d.removal_depth, d.outlets.is_empty()) {
+            (Some(depth), true) => check(
+                depth.is_finite() && depth > 0.0,
+                "discharge.removal_depth",
+                depth,
+                "a finite depth > 0 m",
+            )?,
+            (None, false) => {
+                self.outlets()?;
+            }
+            (Some(depth), false) => check(
+                false,
+                "discharge.removal_depth",
+                depth,
+                "absent with [[discharge.outlets]] (one outlet below the bottom plate: \
+                 shape = \"below\", height = -removal_depth)",
+            )?,
+            (None, true) => check(
+                false,
+                "discharge.removal_depth",
+                "absent",
+                "a finite depth > 0 m, or [[discharge.outlets]]",
+            )?,
+        }
         check(
             d.clog_time.is_finite() && d.clog_time > 0.0,
             "discharge.clog_time",
@@ -1403,7 +1429,8 @@ impl Scene {
         }
         s.discharge = DischargeSpec {
             duration: 0.0,
-            removal_depth: 1.0,
+            removal_depth: Some(1.0),
+            outlets: Vec::new(),
             recycle: false,
             clog_time: default_clog(),
             stop_at_clog: true,
@@ -1592,6 +1619,29 @@ impl Scene {
         self.indexed_walls()
             .filter_map(|(w, wall)| Some((w, wall.spec.remove_after?)))
             .collect()
+    }
+
+    /// Where the discharge takes particles out: `[[discharge.outlets]]`, or one outlet
+    /// below the bottom plate at `discharge.removal_depth`.
+    pub fn outlets(&self) -> Result<Vec<OutletRegion>, ConfigError> {
+        let d = &self.discharge;
+        if d.outlets.is_empty() {
+            let depth = d.removal_depth.ok_or_else(|| {
+                ConfigError::new("discharge.removal_depth", "absent", "a finite depth > 0 m")
+            })?;
+            return Ok(vec![OutletRegion::Below(-depth)]);
+        }
+        (d.outlets.iter().enumerate())
+            .map(|(k, o)| o.outlet(k, &self.silo))
+            .collect()
+    }
+
+    /// How far below the bottom plate the first outlet begins, m: the depth particles
+    /// fall to before any is taken out (`discharge.removal_depth` for the shorthand).
+    pub fn removal_depth(&self) -> Result<f64, ConfigError> {
+        let top = (self.outlets()?.iter().map(OutletRegion::top))
+            .fold(f64::NEG_INFINITY, crate::maths::max);
+        Ok(-top)
     }
 
     /// The scene's name for a field of the kernel's wall list, `walls[w].key`: the silo's

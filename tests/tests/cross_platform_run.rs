@@ -93,6 +93,9 @@ fn build_aarch64() -> PathBuf {
             "CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER",
             "aarch64-linux-gnu-gcc",
         )
+        // The release profile's debug info serves profilers; the emulated runs need none
+        // (the bits do not depend on it), and the build is shorter without.
+        .env("CARGO_PROFILE_RELEASE_DEBUG", "0")
         .current_dir(workspace())
         .output()
         .expect("cargo runs");

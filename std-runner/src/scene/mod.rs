@@ -1645,8 +1645,10 @@ impl Scene {
     }
 
     /// The scene's name for a field of the kernel's wall list, `walls[w].key`: the silo's
-    /// two walls are `silo.key`, then come the planes, the cones and the meshes in their order
-    /// (`Scene::config`); any other field is itself.
+    /// walls are `silo.key`, then come the planes, the cones, the meshes and the
+    /// `[[walls]]` entries in their order (`Scene::scene_walls`, `Scene::config`), each
+    /// named in its table (`cones[1].top_radius`, `walls[0].stl`); any other field is
+    /// itself.
     pub fn scene_field(&self, field: &str) -> String {
         // The kernel's periodic box is a bin's depth.
         if field == "periodic.y" || field.starts_with("periodic.y.") {

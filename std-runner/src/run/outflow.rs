@@ -4,6 +4,7 @@
 
 use super::{MassSample, Phase, Run, RunError};
 use crate::flow::{measure, Exit, FlowRate};
+use crate::scene::OutletRegion;
 use silodem_core::world::Removed;
 use silodem_core::ParticleInit;
 
@@ -19,13 +20,19 @@ impl Run {
     ) -> Result<(), RunError> {
         removed.clear();
         let outlets = &self.outlets;
-        self.engine.remove_where(
-            |w, k| {
-                let p = w.relative_position(k);
-                outlets.iter().any(|o| o.contains(p))
-            },
-            removed,
-        );
+        match OutletRegion::below_only(outlets) {
+            // Below heights only (the shorthand among them): z alone decides.
+            Some(height) => self
+                .engine
+                .remove_where(|w, k| w.relative_position(k).z < height, removed),
+            None => self.engine.remove_where(
+                |w, k| {
+                    let p = w.relative_position(k);
+                    outlets.iter().any(|o| o.contains(p))
+                },
+                removed,
+            ),
+        }
         for r in removed.iter() {
             self.state.exits.push(Exit {
                 time: t,

@@ -57,6 +57,16 @@ impl OutletRegion {
         }
     }
 
+    /// When every outlet of `outlets` is a half-space below a height, the highest height:
+    /// a centre is then out exactly when its z is below it (the outflow's test of z alone,
+    /// as fast as the shorthand's single comparison).
+    pub fn below_only(outlets: &[OutletRegion]) -> Option<f64> {
+        outlets.iter().try_fold(f64::NEG_INFINITY, |h, o| match *o {
+            OutletRegion::Below(z) => Some(crate::maths::max(h, z)),
+            OutletRegion::Box(..) => None,
+        })
+    }
+
     /// Its highest point, m above the bottom plate.
     pub fn top(&self) -> f64 {
         match *self {

@@ -17,3 +17,23 @@ pub fn check(
         Err(ConfigError::new(field, value, allowed))
     }
 }
+
+/// A field of a table whose `shape` decides its fields: given when the shape `needs` it,
+/// absent when it does not (`fill.region`, `[[discharge.outlets]]`).
+pub fn shape_field(field: &str, given: bool, needs: bool, shape: &str) -> Result<(), ConfigError> {
+    if needs {
+        check(
+            given,
+            field,
+            "missing",
+            &format!("required for shape = \"{shape}\""),
+        )
+    } else {
+        check(
+            !given,
+            field,
+            "given",
+            &format!("absent for shape = \"{shape}\""),
+        )
+    }
+}

@@ -423,7 +423,7 @@ impl SiloWalls {
     }
 }
 
-fn is_false(b: &bool) -> bool {
+pub(super) fn is_false(b: &bool) -> bool {
     !*b
 }
 
@@ -1557,14 +1557,8 @@ impl Scene {
     /// The STL files of the mesh walls (`[[meshes]]`, then `[[walls]]` of `shape =
     /// "mesh"`), in the kernel's wall list's order: what a run folder copies.
     pub fn mesh_files(&self) -> impl Iterator<Item = &String> {
-        let walls = self
-            .walls
-            .iter()
-            .filter(|w| w.shape == Some(WallKind::Mesh));
-        self.meshes
-            .iter()
-            .chain(walls)
-            .filter_map(|w| w.stl.as_ref())
+        self.walls_of(WallKind::Mesh)
+            .filter_map(|w| w.spec.stl.as_ref())
     }
 
     /// [`Scene::mesh_files`], to change.
@@ -1672,8 +1666,8 @@ impl Scene {
         if w < self.silo_walls() {
             return format!("silo.{}", vibration.as_deref().unwrap_or(key));
         }
-        match self.indexed_walls().find(|(i, _)| *i == w) {
-            Some((_, wall)) => {
+        match self.scene_walls().nth(w - self.silo_walls()) {
+            Some(wall) => {
                 let key = match &vibration {
                     Some(v) if wall.spec.vibration.is_some() => v.as_str(),
                     _ => key,

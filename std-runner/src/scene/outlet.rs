@@ -6,7 +6,7 @@
 //! under the orifice, so that the particles that leave through it can reach it.
 
 use super::{SiloShape, SiloSpec};
-use crate::ranges::check;
+use crate::ranges::{check, shape_field};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use silodem_core::ConfigError;
@@ -81,22 +81,8 @@ impl OutletSpec {
     /// under the orifice), as an [`OutletRegion`].
     pub fn outlet(&self, k: usize, silo: &SiloSpec) -> Result<OutletRegion, ConfigError> {
         let field = |name: &str| format!("discharge.outlets[{k}].{name}");
-        let unused = |name: &str, given: bool| {
-            check(
-                !given,
-                &field(name),
-                "given",
-                &format!("absent for shape = \"{}\"", self.word()),
-            )
-        };
-        let need = |name: &str, given: bool| {
-            check(
-                given,
-                &field(name),
-                "absent",
-                &format!("required for shape = \"{}\"", self.word()),
-            )
-        };
+        let unused = |name: &str, given: bool| shape_field(&field(name), given, false, self.word());
+        let need = |name: &str, given: bool| shape_field(&field(name), given, true, self.word());
         match self.shape {
             OutletShape::Below => {
                 unused("min", self.min.is_some())?;

@@ -5,7 +5,7 @@
 //! silo's walls and above its bottom.
 
 use super::{SiloShape, SiloSpec};
-use crate::ranges::check;
+use crate::ranges::{check, shape_field};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use silodem_core::ConfigError;
@@ -52,20 +52,10 @@ impl FillRegion {
     /// bottom.
     pub fn check(&self, silo: &SiloSpec, r_max: f64) -> Result<(), ConfigError> {
         let unused = |name: &str, given: bool, shape: &str| {
-            check(
-                !given,
-                &format!("{FIELD}.{name}"),
-                "given",
-                &format!("absent for shape = \"{shape}\""),
-            )
+            shape_field(&format!("{FIELD}.{name}"), given, false, shape)
         };
         let need = |name: &str, given: bool, shape: &str| {
-            check(
-                given,
-                &format!("{FIELD}.{name}"),
-                "missing",
-                &format!("required for shape = \"{shape}\""),
-            )
+            shape_field(&format!("{FIELD}.{name}"), given, true, shape)
         };
         check(
             self.bottom.is_finite() && self.bottom >= 0.0,

@@ -117,7 +117,7 @@ pub struct WallSpec {
     pub material: u16,
     /// Cone or mesh: turn with the bottom (`[rotation]`, from the opening or during the
     /// fill) about the silo axis.
-    #[serde(default, skip_serializing_if = "is_false")]
+    #[serde(default, skip_serializing_if = "super::is_false")]
     pub turning: bool,
     /// Its own rotation (`rotation = { frequency, ramp_time, during_fill, axis, point }`):
     /// from the opening, or from t = 0 with `during_fill`, about the line through `point`
@@ -139,10 +139,6 @@ pub struct WallSpec {
     /// a gate that holds the bed a while, a wall removed during the discharge.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub remove_after: Option<f64>,
-}
-
-fn is_false(b: &bool) -> bool {
-    !*b
 }
 
 impl WallSpec {

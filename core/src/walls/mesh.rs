@@ -58,6 +58,8 @@ struct Edge {
     /// Range into `MeshData::edge_normals`: the in-plane outward normal of each triangle
     /// sharing the edge.
     normals: (u32, u32),
+    /// Where its direction away from a, and away from b, is in `MeshData::vertex_dirs`.
+    dirs: (u32, u32),
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -69,6 +71,12 @@ struct Triangle {
     edges: [u32; 3],
     /// In-plane outward unit normal at edge k.
     m: [DVec3; 3],
+    /// The position of edge k's canonical first vertex (`Edge::a`, the point its side
+    /// tests are measured from), kept here to spare the contact test two lookups.
+    edge_start: [DVec3; 3],
+    /// Per corner, where the directions of its two edges away from it are in
+    /// `MeshData::vertex_dirs` (the vertex-cone test tries them first).
+    corner_dirs: [[u32; 2]; 3],
     owns_edge: [bool; 3],
     owns_vertex: [bool; 3],
     /// Grid cells overlapped by the bounding box, inclusive.
@@ -137,6 +145,24 @@ fn into_mesh(p: DVec3, frame: &WallFrame) -> DVec3 {
         )
     } else {
         p
+    }
+}
+
+/// A contact found in the mesh's own frame, its normal turned forward by the wall's angle
+/// into the frame about the world's axis.
+fn out_of_mesh(c: WallContact, frame: &WallFrame) -> WallContact {
+    if turned(frame) {
+        let n = c.normal;
+        WallContact {
+            normal: DVec3::new(
+                frame.cos * n.x - frame.sin * n.y,
+                frame.sin * n.x + frame.cos * n.y,
+                n.z,
+            ),
+            ..c
+        }
+    } else {
+        c
     }
 }
 
@@ -277,6 +303,8 @@ impl MeshData {
                 normal,
                 edges: [0; 3],
                 m,
+                edge_start: [DVec3::ZERO; 3],
+                corner_dirs: [[0; 2]; 3],
                 owns_edge: [false; 3],
                 owns_vertex: [false; 3],
                 cells: ([0; 3], [0; 3]),
@@ -330,6 +358,7 @@ impl MeshData {
                 a,
                 b,
                 normals: (start, edge_normals.len() as u32),
+                dirs: (0, 0),
             });
             k = j;
         }
@@ -355,13 +384,30 @@ impl MeshData {
         }
         let mut vertex_dirs = alloc::vec![DVec3::ZERO; count[nv] as usize];
         let mut fill = count.clone();
-        for e in &edges {
+        for e in &mut edges {
             let (pa, pb) = (vertices[e.a as usize], vertices[e.b as usize]);
             let u = (pb - pa).normalize_or_zero();
+            e.dirs = (fill[e.a as usize], fill[e.b as usize]);
             vertex_dirs[fill[e.a as usize] as usize] = u;
             fill[e.a as usize] += 1;
             vertex_dirs[fill[e.b as usize] as usize] = -u;
             fill[e.b as usize] += 1;
+        }
+        for tri in &mut triangles {
+            tri.edge_start = tri.edges.map(|e| vertices[edges[e as usize].a as usize]);
+            // Corner c meets edges c and c + 2.
+            let away = |e: u32, v: u32| {
+                let e = &edges[e as usize];
+                if e.a == v {
+                    e.dirs.0
+                } else {
+                    e.dirs.1
+                }
+            };
+            for c in 0..3 {
+                let v = tri.v[c];
+                tri.corner_dirs[c] = [away(tri.edges[c], v), away(tri.edges[(c + 2) % 3], v)];
+            }
         }
         let vertex_dirs_at = (0..nv).map(|v| (count[v], count[v + 1])).collect();
         let mut data = MeshData {
@@ -510,16 +556,40 @@ impl MeshData {
     /// vertex of a tilted plane projects onto it only to within rounding); faces and edges
     /// give way to it, so it adds no second contact, and it moves the normal by at most
     /// the slack.
-    fn in_vertex_cone(&self, v: u32, x: DVec3) -> bool {
+    ///
+    /// Most centres lie far outside the cone, so a bound without the square root decides
+    /// them first: |w| ≤ |w|₁, so fl(2 · slack · |w|₁) exceeds fl(slack · √|w|²) for any
+    /// w ≠ 0 (the roundings of either are a few ulps, not a factor of 2), and a direction
+    /// beyond it is beyond the exact test's limit too. The directions `first` (indices
+    /// into `vertex_dirs`, of the edges the caller stands by) are tried first, as the
+    /// likeliest to decide. The answer is the exact test's.
+    #[inline(always)]
+    fn in_vertex_cone(&self, v: u32, x: DVec3, first: &[u32]) -> bool {
         let w = x - self.vertices[v as usize];
-        let slack = VERTEX_SLACK * sqrt(w.length_squared());
+        let bound = 2.0 * VERTEX_SLACK * (w.x.abs() + w.y.abs() + w.z.abs());
+        for &d in first {
+            if w.dot(self.vertex_dirs[d as usize]) > bound {
+                return false;
+            }
+        }
+        self.in_vertex_cone_rest(v, w, bound)
+    }
+
+    /// [`MeshData::in_vertex_cone`] once the caller's directions have not decided: every
+    /// direction against the bound, then the exact test.
+    #[inline(never)]
+    fn in_vertex_cone_rest(&self, v: u32, w: DVec3, bound: f64) -> bool {
         let (i, j) = self.vertex_dirs_at[v as usize];
-        self.vertex_dirs[i as usize..j as usize]
-            .iter()
-            .all(|u| w.dot(*u) <= slack)
+        let dirs = &self.vertex_dirs[i as usize..j as usize];
+        if dirs.iter().any(|u| w.dot(*u) > bound) {
+            return false;
+        }
+        let slack = VERTEX_SLACK * sqrt(w.length_squared());
+        dirs.iter().all(|u| w.dot(*u) <= slack)
     }
 
     /// The contact of triangle k's face or of a feature it owns with a sphere.
+    #[inline(always)]
     fn touch(&self, k: usize, x: DVec3, r: f64) -> Option<WallContact> {
         let t = &self.triangles[k];
         // Every point of the triangle (face, edges, corners) is at least |h| from the
@@ -531,10 +601,11 @@ impl MeshData {
         if !(h.abs() < r * (1.0 + 1e-9)) {
             return None;
         }
-        let s = [0, 1, 2].map(|e| {
-            let a = self.vertices[self.edges[t.edges[e] as usize].a as usize];
-            (x - a).dot(t.m[e])
-        });
+        let s = [
+            (x - t.edge_start[0]).dot(t.m[0]),
+            (x - t.edge_start[1]).dot(t.m[1]),
+            (x - t.edge_start[2]).dot(t.m[2]),
+        ];
         let to = |c: DVec3| {
             let w = x - c;
             let d2 = w.length_squared();
@@ -551,7 +622,7 @@ impl MeshData {
             // Inside the face, unless on the normal line of a corner (then the corner's
             // owner reports it, and no face of its fan does).
             for c in 0..3 {
-                if self.in_vertex_cone(t.v[c], x) {
+                if self.in_vertex_cone(t.v[c], x, &t.corner_dirs[c]) {
                     return if t.owns_vertex[c] {
                         to(self.vertices[t.v[c] as usize]).map(contact)
                     } else {
@@ -583,16 +654,13 @@ impl MeshData {
                 continue;
             }
             let edge = &self.edges[t.edges[e] as usize];
-            let (a, b) = (
-                self.vertices[edge.a as usize],
-                self.vertices[edge.b as usize],
-            );
+            let (a, b) = (t.edge_start[e], self.vertices[edge.b as usize]);
             let d = b - a;
             // Between the ends, and over neither end's corner (which wins).
             let along = (x - a).dot(d);
             if !(along > 0.0 && (x - b).dot(d) < 0.0)
-                || self.in_vertex_cone(edge.a, x)
-                || self.in_vertex_cone(edge.b, x)
+                || self.in_vertex_cone(edge.a, x, &[edge.dirs.0])
+                || self.in_vertex_cone(edge.b, x, &[edge.dirs.1])
             {
                 continue;
             }
@@ -605,7 +673,7 @@ impl MeshData {
             }
         }
         for c in 0..3 {
-            if t.owns_vertex[c] && self.in_vertex_cone(t.v[c], x) {
+            if t.owns_vertex[c] && self.in_vertex_cone(t.v[c], x, &t.corner_dirs[c]) {
                 consider(self.vertices[t.v[c] as usize]);
             }
         }
@@ -702,18 +770,28 @@ impl Shape for Mesh {
         let c = self
             .data
             .touch(feature as usize, into_mesh(rel, frame), r)?;
-        if turned(frame) {
-            let n = c.normal;
-            Some(WallContact {
-                normal: DVec3::new(
-                    frame.cos * n.x - frame.sin * n.y,
-                    frame.sin * n.x + frame.cos * n.y,
-                    n.z,
-                ),
-                ..c
-            })
-        } else {
-            Some(c)
+        Some(out_of_mesh(c, frame))
+    }
+
+    /// The group's centre turned into the mesh's frame once, and the triangle tests
+    /// inlined into the loop (a contact returned through memory from a call per
+    /// triangle stalled the wall loop on reading it back).
+    #[inline(never)]
+    fn touch_each(
+        &self,
+        rel: DVec3,
+        r: f64,
+        features: &[u32],
+        frame: &WallFrame,
+        mut each: impl FnMut(Option<WallContact>),
+    ) {
+        let x = into_mesh(rel, frame);
+        for &f in features {
+            each(
+                self.data
+                    .touch(f as usize, x, r)
+                    .map(|c| out_of_mesh(c, frame)),
+            );
         }
     }
 

@@ -109,6 +109,23 @@ pub trait Shape {
     }
     /// The contact of a sphere (centre `rel`, radius r) with one feature at `frame`.
     fn touch(&self, rel: DVec3, r: f64, feature: u32, frame: &WallFrame) -> Option<WallContact>;
+    /// [`Shape::touch`] of each of `features` in turn, each answer given to `each`: the
+    /// form the wall loop asks a group of one sphere's candidates in. A shape may write
+    /// its own to keep what the features share in registers across the group (a mesh's
+    /// centre in its own frame); the answers must be `touch`'s, bit for bit.
+    #[inline]
+    fn touch_each(
+        &self,
+        rel: DVec3,
+        r: f64,
+        features: &[u32],
+        frame: &WallFrame,
+        mut each: impl FnMut(Option<WallContact>),
+    ) {
+        for &f in features {
+            each(self.touch(rel, r, f, frame));
+        }
+    }
     /// Whether the wall is the same all along horizontal axis `axis` (0: x, 1: y) for
     /// every sphere whose centre's coordinate on it lies in `span` (m, relative to the
     /// axis point): it names the same features and gives the same contacts at x and at
@@ -203,6 +220,20 @@ macro_rules! walls {
                 frame: &WallFrame,
             ) -> Option<WallContact> {
                 match self { $(WallShape::$variant(s) => s.touch(rel, r, feature, frame),)* }
+            }
+            /// [`Shape::touch_each`].
+            #[inline]
+            pub fn touch_each(
+                &self,
+                rel: DVec3,
+                r: f64,
+                features: &[u32],
+                frame: &WallFrame,
+                each: impl FnMut(Option<WallContact>),
+            ) {
+                match self {
+                    $(WallShape::$variant(s) => s.touch_each(rel, r, features, frame, each),)*
+                }
             }
             /// Whether the wall is a plugged bottom or plate with holes (its runtime
             /// plug, which the checkpoint and the run hash carry).
@@ -443,6 +474,20 @@ impl Wall {
         frame: &WallFrame,
     ) -> Option<WallContact> {
         self.shape.touch(rel, r, feature, frame)
+    }
+
+    /// [`Wall::touch`] of each of `features` in turn (a group of one sphere's candidates),
+    /// each answer given to `each`.
+    #[inline]
+    pub fn touch_each(
+        &self,
+        rel: DVec3,
+        r: f64,
+        features: &[u32],
+        frame: &WallFrame,
+        each: impl FnMut(Option<WallContact>),
+    ) {
+        self.shape.touch_each(rel, r, features, frame, each)
     }
 
     /// Every contact of a sphere (centre `rel` relative to the world's axis point) with

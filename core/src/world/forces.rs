@@ -1174,21 +1174,21 @@ impl World {
                 } else {
                     placed(rel, frame)
                 };
-                let wall_gone = gone(w);
-                for g in group.clone() {
-                    let c = if wall_gone {
-                        None
-                    } else if frames {
-                        // Found in a posed wall's own frame: normal and torque arm back
-                        // in the world's.
-                        wall.touch(at, r, features[g], frame)
-                            .map(|c| wall.to_world(c))
-                    } else {
-                        wall.touch(at, r, features[g], frame)
-                    };
+                let mut push = |c: Option<WallContact>| {
                     if touches.push(c).is_err() {
                         unreachable!("a wall names at most {MANIFOLD} features for one sphere");
                     }
+                };
+                if gone(w) {
+                    group.clone().for_each(|_| push(None));
+                } else if frames {
+                    // Found in a posed wall's own frame: normal and torque arm back in
+                    // the world's.
+                    wall.touch_each(at, r, &features[group.clone()], frame, |c| {
+                        push(c.map(|c| wall.to_world(c)))
+                    });
+                } else {
+                    wall.touch_each(at, r, &features[group.clone()], frame, push);
                 }
                 // A spring passes only between two features of a group.
                 if tangential && group.len() > 1 {

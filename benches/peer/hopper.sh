@@ -8,10 +8,14 @@
 #
 # Usage (from the repository root):
 #   benches/peer/hopper.sh [--steps N] [--rounds N] [--core C] [--cases LIST] [--cores 2]
+#                          [--baseline SILODEM]
 # Defaults: 20000 steps (0.1 s after the opening), 3 rounds, core 0, cases "rest,turning"
 # (45°, the hopper at rest and turning at 1 Hz); also 60 and 60-turning (the 60° hopper).
 # --cores 2: silodem on 2 domains (threads) against LIGGGHTS on 2 MPI ranks (mpirun,
 # the box split in two along x), pinned to cores 0 and 1 together.
+# --baseline: the silodem binary of another build (an older commit's release build), run
+# on the same inputs after this build in every round; its time and the ratio of the two
+# builds' times are reported beside LIGGGHTS'.
 #
 # Each process is timed whole (/usr/bin/time: elapsed and user + system CPU), start-up
 # included for both (reading the bed and the meshes: well under a second of either); the
@@ -22,6 +26,7 @@ rounds=3
 core=0
 cases=rest,turning
 cores=1
+baseline=
 while [ $# -gt 0 ]; do
     case "$1" in
         --steps) steps=$2; shift 2 ;;
@@ -29,6 +34,7 @@ while [ $# -gt 0 ]; do
         --core) core=$2; shift 2 ;;
         --cases) cases=$2; shift 2 ;;
         --cores) cores=$2; shift 2 ;;
+        --baseline) baseline=$(realpath "$2"); shift 2 ;;
         *) sed -n '2,/^set -e/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 2 ;;
     esac
 done
@@ -76,7 +82,7 @@ for case in ${cases//,/ }; do
         60-turning) scene=discharge60-turning.toml; g=60; turn=1 ;;
         *) echo "unknown case $case (rest, turning, 60, 60-turning)"; exit 2 ;;
     esac
-    best_l=; best_lc=; best_s=; best_sc=
+    best_l=; best_lc=; best_s=; best_sc=; best_b=; best_bc=
     for r in $(seq "$rounds"); do
         read -r lw lc < <(timed "liggghts-$case-$r" "${mpi[@]}" liggghts -var BED "bed$g.data" \
             -var HOPPER "hopper$g.stl" -var STEPS "$steps" -var TURN "$turn" -var PX "$cores" \
@@ -86,6 +92,14 @@ for case in ${cases//,/ }; do
             --max-steps "$steps" --domains "$cores" --out "out-$case")
         printf '%-12s %-9s %10s %10s   (round %s)\n' "$case" LIGGGHTS "$lw" "$lc" "$r"
         printf '%-12s %-9s %10s %10s   (round %s)\n' "$case" silodem "$sw" "$sc" "$r"
+        if [ -n "$baseline" ]; then
+            rm -rf "base-$case"
+            read -r bw bc < <(timed "baseline-$case-$r" "$baseline" run "$scene" --quiet \
+                --max-steps "$steps" --domains "$cores" --out "base-$case")
+            printf '%-12s %-9s %10s %10s   (round %s)\n' "$case" baseline "$bw" "$bc" "$r"
+            best_b=$(python3 -c "print(min(x for x in [$bw, ${best_b:-$bw}]))")
+            best_bc=$(python3 -c "print(min(x for x in [$bc, ${best_bc:-$bc}]))")
+        fi
         best_l=$(python3 -c "print(min(x for x in [$lw, ${best_l:-$lw}]))")
         best_lc=$(python3 -c "print(min(x for x in [$lc, ${best_lc:-$lc}]))")
         best_s=$(python3 -c "print(min(x for x in [$sw, ${best_s:-$sw}]))")
@@ -94,6 +108,10 @@ for case in ${cases//,/ }; do
     grep -q '"steps": '"$steps" "out-$case/summary.json" \
         || { echo "silodem did not run $steps steps"; exit 1; }
     results+=("$(python3 -c "print(f'$case: best of $rounds, LIGGGHTS {$best_l:.2f} s ({$best_lc:.2f} s CPU), silodem {$best_s:.2f} s ({$best_sc:.2f} s CPU): ratio {$best_l / $best_s:.2f} (wall), {$best_lc / $best_sc:.2f} (CPU)')")")
+    if [ -n "$baseline" ]; then
+        same=$(python3 -c "import json; h = [json.load(open(f'{d}/summary.json'))['state_hash'] for d in ('out-$case', 'base-$case')]; print('the same state hash' if h[0] == h[1] else f'state hashes differ: {h[0]} / {h[1]}')")
+        results+=("$(python3 -c "print(f'$case: baseline {$best_b:.2f} s ({$best_bc:.2f} s CPU); this build / baseline time {$best_s / $best_b:.3f} (wall), {$best_sc / $best_bc:.3f} (CPU); LIGGGHTS / baseline {$best_l / $best_b:.2f} (wall), {$best_lc / $best_bc:.2f} (CPU); $same')")")
+    fi
 done
 echo
 printf '%s\n' "${results[@]}"

@@ -4,8 +4,10 @@
 //! wall surface (on the plate outside its holes, on a rim or a slot's edge, on the cone's
 //! face or one of its circles), or a triangle mesh of up to eight triangles on a coarse
 //! grid of corners (shared corners, edges and flat or folded neighbours occur): its
-//! candidates come in increasing order and each of its contacts lies on one of its
-//! triangles (that a flat tessellation gives one contact is a proptest in the core).
+//! candidates come in increasing order, each of its contacts lies on one of its
+//! triangles, and its deepest contact is the nearest point of a brute-force search over
+//! the triangles, within 1e-12 m, none where that point is out of reach (that a flat
+//! tessellation gives one contact is a proptest in the core).
 #![no_main]
 
 mod common;
@@ -195,6 +197,30 @@ fuzz_target!(|data: &[u8]| {
         let mut features = Vec::new();
         mesh.near(centre, r, 0.0, &Kinematics::REST, |f| features.push(f));
         assert!(features.windows(2).all(|w| w[0] < w[1]), "{features:?}");
+        // The nearest point of the mesh, by brute force over every triangle: the deepest
+        // contact reported is that point's, within 1e-12 m, and a sphere clear of the
+        // mesh by more than that gets none (the mesh's rejects say None only where its
+        // full tests would). A centre on the shell itself (distance 0: it has passed
+        // through it) has no normal there, and that triangle reports nothing.
+        let nearest = (tris.iter())
+            .map(|t| nearest_on_triangle(centre, t.map(DVec3::from_array)))
+            .fold(f64::INFINITY, f64::min);
+        let deepest = (features.iter())
+            .filter_map(|&f| mesh.touch(centre, r, f, &Kinematics::REST))
+            .map(|c| c.overlap)
+            .fold(None, |m: Option<f64>, o| Some(m.map_or(o, |m| m.max(o))));
+        match deepest {
+            _ if nearest <= 1e-12 => {}
+            Some(o) => assert!(
+                ((r - o) - nearest).abs() < 1e-12,
+                "deepest overlap {o}, brute force {}: r {r}, centre {centre:?}, {tris:?}",
+                r - nearest
+            ),
+            None => assert!(
+                nearest > r - 1e-12,
+                "no contact at distance {nearest} < r = {r}: centre {centre:?}, {tris:?}"
+            ),
+        }
         for f in features {
             let Some(c) = mesh.touch(centre, r, f, &Kinematics::REST) else {
                 continue;
@@ -212,3 +238,19 @@ fuzz_target!(|data: &[u8]| {
         }
     }
 });
+
+/// The distance from p to the triangle (a, b, c): to its plane where p projects inside
+/// it, else to the nearest of its three edges (the reference the mesh is checked against).
+fn nearest_on_triangle(p: DVec3, [a, b, c]: [DVec3; 3]) -> f64 {
+    let n = (b - a).cross(c - a).normalize();
+    let inside = |u: DVec3, v: DVec3| (v - u).cross(p - u).dot(n) >= 0.0;
+    if inside(a, b) && inside(b, c) && inside(c, a) {
+        return (p - a).dot(n).abs();
+    }
+    let segment = |u: DVec3, v: DVec3| {
+        let d = v - u;
+        let t = ((p - u).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+        (p - (u + d * t)).length()
+    };
+    segment(a, b).min(segment(b, c)).min(segment(c, a))
+}

@@ -601,11 +601,22 @@ impl MeshData {
         if !(h.abs() < r * (1.0 + 1e-9)) {
             return None;
         }
-        let s = [
-            (x - t.edge_start[0]).dot(t.m[0]),
-            (x - t.edge_start[1]).dot(t.m[1]),
-            (x - t.edge_start[2]).dot(t.m[2]),
-        ];
+        // Every point of the triangle lies on the inner side of each edge's line, so a
+        // centre s[e] > 0 outside edge e is at least s[e] from it in the plane and
+        // √(h² + s[e]²) in all: on a surface of many triangles a touching sphere dips into
+        // the plane by little, so its neighbours' triangles end at their first such edge.
+        // The margin (r² (1 + 1e-8)) is far above the rounding of either side, as the
+        // reject above's: None only where the edge and corner tests would say None.
+        let (h2, reach2) = (h * h, r * r * (1.0 + 1e-8));
+        let side = |e: usize| {
+            let s = (x - t.edge_start[e]).dot(t.m[e]);
+            if s > 0.0 && h2 + s * s >= reach2 {
+                None
+            } else {
+                Some(s)
+            }
+        };
+        let s = [side(0)?, side(1)?, side(2)?];
         let to = |c: DVec3| {
             let w = x - c;
             let d2 = w.length_squared();
@@ -1033,5 +1044,70 @@ mod tests {
             proptest::prop_assert!((wc.normal - n * side).length() < 1e-9, "{:?}", wc);
             proptest::prop_assert!((wc.overlap - overlap).abs() < 1e-12, "{:?}", wc);
         }
+
+        /// Small meshes with shared corners, flat and folded neighbours, crossing
+        /// triangles (corners on a 3 × 3 × 2 grid in a 2 cm box): the deepest contact is
+        /// the nearest point of a brute-force search over the triangles, within 1e-12 m,
+        /// and a sphere out of reach of every triangle has none, so no reject of the
+        /// triangle test drops a contact the full test would find. (A centre on a
+        /// triangle itself has no normal there and is left out.)
+        #[test]
+        fn the_deepest_contact_is_the_nearest_point_of_the_mesh(
+            corners in proptest::collection::vec(0u8..18, 3..25),
+            x in -0.015f64..0.015,
+            y in -0.015f64..0.015,
+            z in -0.01f64..0.015,
+            r in 1e-3f64..1e-2,
+        ) {
+            let corner = |k: u8| {
+                DVec3::new(
+                    0.01 * (k % 3) as f64 - 0.01,
+                    0.01 * ((k / 3) % 3) as f64 - 0.01,
+                    0.005 * (k / 9) as f64,
+                )
+            };
+            let tris: Vec<[DVec3; 3]> = corners
+                .chunks_exact(3)
+                .map(|c| [corner(c[0]), corner(c[1]), corner(c[2])])
+                .collect();
+            let m = Mesh::new(&tris.iter().map(|t| t.map(|c| c.to_array())).collect::<Vec<_>>());
+            proptest::prop_assume!(m.data.defect.is_none());
+            let centre = DVec3::new(x, y, z);
+            let nearest = tris
+                .iter()
+                .map(|t| brute_distance(centre, *t))
+                .fold(f64::INFINITY, fmin);
+            proptest::prop_assume!(nearest > 1e-12);
+            let deepest = contacts(&m, centre, r)
+                .iter()
+                .map(|(_, c)| c.overlap)
+                .fold(None, |d: Option<f64>, o| Some(d.map_or(o, |d| fmax(d, o))));
+            match deepest {
+                Some(o) => proptest::prop_assert!(
+                    ((r - o) - nearest).abs() < 1e-12,
+                    "deepest overlap {}, brute force {}", o, r - nearest
+                ),
+                None => proptest::prop_assert!(
+                    nearest > r - 1e-12,
+                    "no contact at {} < r = {}", nearest, r
+                ),
+            }
+        }
+    }
+
+    /// The distance from p to triangle (a, b, c) the plain way: to the plane where p
+    /// projects inside, else to the nearest edge.
+    fn brute_distance(p: DVec3, [a, b, c]: [DVec3; 3]) -> f64 {
+        let n = (b - a).cross(c - a).normalize();
+        let inside = |u: DVec3, v: DVec3| (v - u).cross(p - u).dot(n) >= 0.0;
+        if inside(a, b) && inside(b, c) && inside(c, a) {
+            return (p - a).dot(n).abs();
+        }
+        let segment = |u: DVec3, v: DVec3| {
+            let d = v - u;
+            let t = fmin(fmax((p - u).dot(d) / d.length_squared(), 0.0), 1.0);
+            (p - (u + d * t)).length()
+        };
+        fmin(fmin(segment(a, b), segment(b, c)), segment(c, a))
     }
 }

@@ -1,6 +1,7 @@
 //! Criterion benchmarks: the pair kernel, the neighbour build and whole steps of the
-//! packed paper silo (3 000 and 30 000 spheres, bottom rotating at 1 Hz), and what each
-//! contact model costs a step of the 3 000-sphere silo.
+//! packed paper silo (3 000 and 30 000 spheres, bottom rotating at 1 Hz), what each
+//! contact model costs a step of the 3 000-sphere silo, and what a wall contact costs on
+//! a mesh against the analytic shape of the same surface.
 //! `cargo bench -p silodem-benches --bench step`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -57,6 +58,37 @@ fn contact_models(c: &mut Criterion) {
     group.finish();
 }
 
+/// Ten steps of spheres that each touch one wall and nothing else
+/// ([`silodem_benches::wall_layer`]): the plane and the 45° hopper, analytic and as a
+/// mesh, and the same spheres with no wall. A wall contact's cost is (time − time with no
+/// wall) / (10 × contacts); `results/mesh-cost/` has the measured ratios.
+fn wall_contacts(c: &mut Criterion) {
+    use silodem_benches::LayerWall;
+    let mut group = c.benchmark_group("walls");
+    group.sample_size(20);
+    for (name, wall) in [
+        ("plane", LayerWall::Plane),
+        ("plane_mesh", LayerWall::PlaneMesh),
+        ("plane_none", LayerWall::NoPlane),
+        ("cone", LayerWall::Cone),
+        ("cone_mesh", LayerWall::ConeMesh),
+        ("cone_none", LayerWall::NoCone),
+    ] {
+        let world = silodem_benches::wall_layer(wall);
+        group.bench_function(format!("layer_10_steps_{name}"), |b| {
+            b.iter_batched(
+                || world.clone(),
+                |mut w| {
+                    w.run(10).unwrap();
+                    w
+                },
+                criterion::BatchSize::SmallInput,
+            )
+        });
+    }
+    group.finish();
+}
+
 fn neighbour_build(c: &mut Criterion) {
     let mut group = c.benchmark_group("neighbours");
     group.sample_size(10);
@@ -79,6 +111,7 @@ criterion_group!(
     pair_kernel,
     whole_steps,
     contact_models,
+    wall_contacts,
     neighbour_build
 );
 criterion_main!(benches);

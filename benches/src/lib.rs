@@ -1,12 +1,13 @@
-//! Scenes shared by the benchmarks: a packed silo of the seed paper's particles, and the
-//! settled random beds of the peer comparison with LIGGGHTS (`peer` module).
+//! Scenes shared by the benchmarks: a packed silo of the seed paper's particles, layers of
+//! spheres each resting on a wall (analytic or mesh), and the settled random beds of the
+//! peer comparison with LIGGGHTS (`peer` module).
 
 pub mod peer;
 
 use glam::DVec3;
 use silodem_core::{
-    Accumulation, BottomPlate, Config, ContactLaw, ContactModel, Cylinder, FrequencySchedule,
-    Material, ParticleInit, Plan, Plane, Wall, WallShape, World,
+    Accumulation, BottomPlate, Cone, Config, ContactLaw, ContactModel, Cylinder, FrequencySchedule,
+    Material, Mesh, ParticleInit, Plan, Plane, Wall, WallShape, World,
 };
 
 /// The seed paper's silo (R_c = 9.5 cm, d = 5.8 mm, Y = 3 GPa, G = Y/30, e_n = 0.9,
@@ -257,4 +258,169 @@ fn lattice_world(
         .expect("benchmark scene is valid")
         .with_accumulation(mode);
     World::new(plan, particles).expect("benchmark scene is valid")
+}
+
+/// The wall of [`wall_layer`]: an analytic shape, the same surface as a triangle mesh, or
+/// none (the same spheres in free fall, for the cost of a step without wall contacts).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LayerWall {
+    /// The plane z = 0 (normal +z).
+    Plane,
+    /// The square |x|, |y| ≤ 0.11 m of that plane as 22 × 22 squares of 1 cm, two
+    /// triangles each (968 triangles).
+    PlaneMesh,
+    /// The 45° hopper of `results/hopper/` (radius 20 mm at z = 0 to 100 mm at 80 mm).
+    Cone,
+    /// That hopper as its STL has it: 64 sectors × 8 rings, 1024 triangles.
+    ConeMesh,
+    /// No wall under the plane's spheres.
+    NoPlane,
+    /// No wall under the cone's spheres.
+    NoCone,
+}
+
+/// The paper's spheres (d = 5.8 mm, Y = 3 GPa, dt = 1e-6 s) resting one by one on a wall,
+/// 3 r apart so that no two touch: every contact of a step is a wall contact, one per
+/// sphere (484 on the plane, 408 in the hopper). Each sphere is placed at 0.05 µm overlap
+/// with its own wall (the mesh's spheres moved along the contact normal from the analytic
+/// placement, so both walls carry the same number of contacts at the same overlap).
+/// The criterion `walls` group times steps of these; what a wall contact costs is the
+/// step's time less the same spheres' step without a wall, over the contacts.
+pub fn wall_layer(wall: LayerWall) -> World {
+    let r = 0.0029;
+    let overlap = 5e-8;
+    let spacing = 3.0 * r;
+    let mut centres = Vec::new();
+    let plane = matches!(
+        wall,
+        LayerWall::Plane | LayerWall::PlaneMesh | LayerWall::NoPlane
+    );
+    if plane {
+        for i in 0..22 {
+            for j in 0..22 {
+                let at = |k: i32| (k as f64 - 10.5) * spacing;
+                centres.push(DVec3::new(at(i), at(j), r - overlap));
+            }
+        }
+    } else {
+        // Rows along the generatrix from (ρ, z) = (0.02, 0) to (0.1, 0.08), the centres
+        // r − δ inside the face along its normal (towards the axis and up).
+        let len = (0.08f64 * 0.08 * 2.0).sqrt();
+        let normal = DVec3::new(-1.0, 0.0, 1.0) / 2f64.sqrt();
+        let mut s = 1.5 * r;
+        while s < len - 1.5 * r {
+            let (rho, z) = (0.02 + s / 2f64.sqrt(), s / 2f64.sqrt());
+            let (rho_c, z_c) = (rho + normal.x * (r - overlap), z + normal.z * (r - overlap));
+            // At the middle of every m-th of the mesh's 64 sectors (each sector is one
+            // flat strip of triangles, so a sphere there touches one face), m the
+            // smallest power of 2 that keeps the spheres 3 r apart.
+            let fits = (2.0 * std::f64::consts::PI * rho_c / spacing) as usize;
+            let mut m = 1;
+            while 64 / m > fits {
+                m *= 2;
+            }
+            for k in (0..64).step_by(m) {
+                let phi = 2.0 * std::f64::consts::PI * (k as f64 + 0.5) / 64.0;
+                centres.push(DVec3::new(rho_c * phi.cos(), rho_c * phi.sin(), z_c));
+            }
+            s += spacing;
+        }
+    }
+    let shape = match wall {
+        LayerWall::Plane => Some(WallShape::Plane(Plane {
+            point: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+        })),
+        LayerWall::Cone => Some(WallShape::Cone(Cone {
+            bottom_height: 0.0,
+            bottom_radius: 0.02,
+            top_height: 0.08,
+            top_radius: 0.1,
+        })),
+        LayerWall::PlaneMesh => Some(WallShape::Mesh(Mesh::new(&square_mesh(22, 0.01)))),
+        LayerWall::ConeMesh => Some(WallShape::Mesh(Mesh::new(&hopper_mesh(64, 8)))),
+        LayerWall::NoPlane | LayerWall::NoCone => None,
+    };
+    let walls: Vec<Wall> = shape.into_iter().map(Wall::fixed).collect();
+    if let Some(w) = walls.first() {
+        for c in &mut centres {
+            let mut moved = None;
+            w.contacts(*c, r, &silodem_core::walls::WallFrame::REST, |_, wc| {
+                moved.get_or_insert(*c + wc.normal * (wc.overlap - overlap));
+            });
+            *c = moved.expect("each sphere of the layer touches its wall");
+        }
+    }
+    let particles: Vec<ParticleInit> = (centres.iter().enumerate())
+        .map(|(k, c)| ParticleInit::at_rest(k as u32, r, *c))
+        .collect();
+    lattice_world(
+        &particles,
+        walls,
+        Accumulation::Fixed,
+        ContactLaw::default(),
+    )
+}
+
+/// The square |x|, |y| ≤ n c / 2 of the plane z = 0 as n × n squares of side c, two
+/// triangles each.
+fn square_mesh(n: usize, c: f64) -> Vec<[[f64; 3]; 3]> {
+    let at = |k: usize| k as f64 * c - 0.5 * n as f64 * c;
+    let mut triangles = Vec::with_capacity(2 * n * n);
+    for i in 0..n {
+        for j in 0..n {
+            let p = |a: usize, b: usize| [at(i + a), at(j + b), 0.0];
+            triangles.push([p(0, 0), p(1, 0), p(1, 1)]);
+            triangles.push([p(0, 0), p(1, 1), p(0, 1)]);
+        }
+    }
+    triangles
+}
+
+/// The 45° hopper (radius 20 mm at z = 0 to 100 mm at z = 80 mm) as `sectors` × `rings`
+/// bands of two triangles, vertices on the cone (as `results/hopper/liggghts/make_stl.py`
+/// writes it).
+fn hopper_mesh(sectors: usize, rings: usize) -> Vec<[[f64; 3]; 3]> {
+    let point = |k: usize, i: usize| {
+        let phi = 2.0 * std::f64::consts::PI * (k % sectors) as f64 / sectors as f64;
+        let rho = 0.02 + 0.08 * i as f64 / rings as f64;
+        [
+            rho * phi.cos(),
+            rho * phi.sin(),
+            0.08 * i as f64 / rings as f64,
+        ]
+    };
+    let mut triangles = Vec::with_capacity(2 * sectors * rings);
+    for i in 0..rings {
+        for k in 0..sectors {
+            triangles.push([point(k, i), point(k + 1, i), point(k + 1, i + 1)]);
+            triangles.push([point(k, i), point(k + 1, i + 1), point(k, i + 1)]);
+        }
+    }
+    triangles
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The layers are what the wall benchmark divides by: one wall contact per sphere on
+    /// every wall, none without one, and the same count on the mesh as on its analytic
+    /// shape.
+    #[test]
+    fn each_layer_sphere_touches_its_wall_once_and_nothing_else() {
+        for (wall, mesh, none) in [
+            (LayerWall::Plane, LayerWall::PlaneMesh, LayerWall::NoPlane),
+            (LayerWall::Cone, LayerWall::ConeMesh, LayerWall::NoCone),
+        ] {
+            let counts = [wall, mesh, none].map(|w| {
+                let mut world = wall_layer(w);
+                world.step().unwrap();
+                (world.len(), world.contact_count())
+            });
+            let n = counts[0].0;
+            assert!(n > 400, "{wall:?}: {n} spheres");
+            assert_eq!(counts, [(n, n), (n, n), (n, 0)], "{wall:?}");
+        }
+    }
 }

@@ -9,6 +9,9 @@ use super::{Observer, RunError, RunState};
 use crate::engine::Engine;
 use crate::plot::{slice_gif, slice_png, Disc, SlicePicture};
 use crate::scene::{Scene, WallKind};
+use glam::DVec3;
+use silodem_core::walls::{Wall, WallFrame, WallShape};
+use silodem_core::World;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -23,11 +26,15 @@ pub struct Frame {
     pub orifice: Option<(f64, f64)>,
     /// Whether the plug is in.
     pub plugged: bool,
+    /// The walls the plane cuts, as segments ((x, z), (x, z)), m: the cones' (the same in
+    /// every frame) and the meshes' where each mesh is at this time (a turning or moving
+    /// mesh is drawn where it has gone).
+    pub segments: Vec<[(f64, f64); 2]>,
 }
 
-/// The slice of the engine's state now; `bottom` is the bottom plate's index in the
-/// wall list (`Scene::bottom_wall`).
-pub fn capture(engine: &Engine, orifice_diameter: f64, bottom: usize) -> Frame {
+/// The slice of the engine's state now, in the frame of `view`.
+fn capture(engine: &Engine, view: &View) -> Frame {
+    let (orifice_diameter, bottom) = (view.orifice_diameter, view.bottom_wall);
     let world = engine.snapshot();
     let mut discs = Vec::new();
     for k in 0..world.len() {
@@ -48,12 +55,46 @@ pub fn capture(engine: &Engine, orifice_diameter: f64, bottom: usize) -> Frame {
     let orifice =
         super::outflow::Outlet::of(&world, bottom).and_then(|o| o.chord(orifice_diameter));
     let plugged = world.walls()[bottom].shape.plugged();
+    let mut segments = view.segments.clone();
+    segments.extend(mesh_cuts(&world));
     Frame {
         time: engine.time(),
         discs,
         orifice,
         plugged,
+        segments,
     }
+}
+
+/// A point q of a mesh wall's triangles (the mesh's own frame, at angle 0) where `frame`
+/// has put it, relative to the world's axis point: turned by the wall's angle about its
+/// own axis, placed by its pose, moved by its translation (the inverse of the kernel's
+/// `Wall::own` and the mesh's turn back).
+fn placed(wall: &Wall, frame: &WallFrame, q: DVec3) -> DVec3 {
+    let p = DVec3::new(
+        frame.cos * q.x - frame.sin * q.y,
+        frame.sin * q.x + frame.cos * q.y,
+        q.z,
+    );
+    wall.pose.as_ref().map_or(p, |pose| pose.world(p)) + frame.offset
+}
+
+/// Where the plane y = 0 cuts the world's mesh walls as they are now.
+fn mesh_cuts(world: &World) -> Vec<[(f64, f64); 2]> {
+    let mut out = Vec::new();
+    for (wall, frame) in world.walls().iter().zip(world.wall_frames()) {
+        let WallShape::Mesh(mesh) = &wall.shape else {
+            continue;
+        };
+        let v = mesh.vertices();
+        for k in 0..mesh.len() {
+            let t = mesh
+                .triangle(k)
+                .map(|i| placed(wall, frame, v[i as usize]).to_array());
+            out.extend(cut(&t));
+        }
+    }
+    out
 }
 
 /// What every picture of one run shares: the frame of the scene.
@@ -67,8 +108,8 @@ struct View {
     removal_depth: f64,
     speed_max: f64,
     z_top: f64,
-    /// The cones (`[[cones]]`) where the plane y = 0 cuts them, two segments each, and
-    /// the meshes (`[[meshes]]`), a segment per triangle the plane crosses.
+    /// The cones where the plane y = 0 cuts them, two segments each (the meshes are cut
+    /// in each frame, where they are then: [`mesh_cuts`]).
     segments: Vec<[(f64, f64); 2]>,
 }
 
@@ -116,16 +157,6 @@ impl View {
                         ]
                     })
                 })
-                .chain(
-                    scene
-                        .walls_of(WallKind::Mesh)
-                        .map(|m| m.triangles())
-                        .collect::<Result<Vec<_>, _>>()
-                        .map_err(crate::scene::SceneError::from)?
-                        .iter()
-                        .flatten()
-                        .filter_map(cut),
-                )
                 .collect(),
         })
     }
@@ -146,7 +177,7 @@ impl View {
             silo_radius: self.silo_radius,
             orifice: frame.orifice,
             plugged: frame.plugged,
-            segments: &self.segments,
+            segments: &frame.segments,
             z_range: (-self.removal_depth, z_top),
             speed_max: self.speed_max,
         }
@@ -215,7 +246,7 @@ impl Observer for Snapshots {
         ] {
             if !taken[k] && due {
                 taken[k] = true;
-                let frame = capture(engine, self.view.orifice_diameter, self.view.bottom_wall);
+                let frame = capture(engine, &self.view);
                 self.pending
                     .lock()
                     .expect("snapshots")
@@ -226,7 +257,7 @@ impl Observer for Snapshots {
 
     fn session_end(&self, state: &RunState, engine: &Engine) {
         if state.phase == super::Phase::Done && state.fill.is_some() {
-            let frame = capture(engine, self.view.orifice_diameter, self.view.bottom_wall);
+            let frame = capture(engine, &self.view);
             self.pending
                 .lock()
                 .expect("snapshots")
@@ -278,11 +309,7 @@ impl Observer for Animation {
         let mut frames = self.frames.lock().expect("frames");
         let since = engine.time() - fill.opening_time_s;
         if since >= frames.1 as f64 * self.frame_interval {
-            frames.0.push(capture(
-                engine,
-                self.view.orifice_diameter,
-                self.view.bottom_wall,
-            ));
+            frames.0.push(capture(engine, &self.view));
             frames.1 = (since / self.frame_interval).floor() as u64 + 1;
         }
     }
@@ -314,5 +341,67 @@ impl Observer for Animation {
         let delay =
             crate::maths::clamp((2000.0 * self.frame_interval).round(), 40.0, 1000.0) as u32;
         Ok(slice_gif(&plots.join("slice.gif"), &pics, delay)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use silodem_core::walls::{FrequencySchedule, Mesh, Pose};
+
+    /// A mesh drawn where [`placed`] puts it is where the kernel finds it: a sphere just
+    /// off each placed triangle's centre, along its placed normal, touches the wall at that
+    /// overlap, for a mesh turned about a shaft of its own and translated.
+    #[test]
+    fn a_turned_and_moved_mesh_is_drawn_where_the_kernel_touches_it() {
+        let tris = [
+            [
+                [0.01, -0.005, 0.0],
+                [0.03, -0.005, 0.0],
+                [0.03, 0.005, 0.02],
+            ],
+            [
+                [0.01, -0.005, 0.0],
+                [0.03, 0.005, 0.02],
+                [0.01, 0.005, 0.02],
+            ],
+        ];
+        let wall = Wall {
+            pose: Some(Pose::new([0.0, 0.0, 0.04], [1.0, 0.0, 0.0])),
+            ..Wall::turning(
+                WallShape::Mesh(Mesh::new(&tris)),
+                Some(FrequencySchedule::Constant(1.0)),
+            )
+        };
+        let WallShape::Mesh(mesh) = &wall.shape else {
+            unreachable!()
+        };
+        let angle = 2.1f64;
+        let frame = WallFrame {
+            cos: libm::cos(angle),
+            sin: libm::sin(angle),
+            offset: DVec3::new(0.002, -0.001, 0.003),
+            ..WallFrame::REST
+        };
+        let (r, overlap) = (0.003, 1e-5);
+        let v = mesh.vertices();
+        for k in 0..mesh.len() {
+            let [a, b, c] = mesh.triangle(k).map(|i| v[i as usize]);
+            let centre = (a + b + c) / 3.0;
+            let normal = (b - a).cross(c - a).normalize();
+            let at = placed(&wall, &frame, centre);
+            let n = placed(&wall, &frame, centre + normal) - at;
+            let x = at + n * (r - overlap);
+            let mut found = Vec::new();
+            wall.contacts(x, r, &frame, |_, c| found.push(c));
+            assert_eq!(found.len(), 1, "triangle {k}: {found:?}");
+            assert!((found[0].overlap - overlap).abs() < 1e-12, "{found:?}");
+            assert!((found[0].normal - n).length() < 1e-9, "{found:?}");
+        }
+        // A mesh without a pose, at rest, is drawn as its triangles are.
+        let still = Wall::fixed(wall.shape.clone());
+        for q in v {
+            assert_eq!(placed(&still, &WallFrame::REST, *q), *q);
+        }
     }
 }

@@ -79,7 +79,9 @@ fn placed(wall: &Wall, frame: &WallFrame, q: DVec3) -> DVec3 {
     wall.pose.as_ref().map_or(p, |pose| pose.world(p)) + frame.offset
 }
 
-/// Where the plane y = 0 cuts the world's mesh walls as they are now.
+/// Where the plane y = 0 cuts the world's mesh walls as they are now. A corner within
+/// 1e-12 m of the plane counts as on it, as the scene's own zeros do: a blade that lies in
+/// the plane (the stirred example's at rest) is not cut by the rounding of its pose.
 fn mesh_cuts(world: &World) -> Vec<[(f64, f64); 2]> {
     let mut out = Vec::new();
     for (wall, frame) in world.walls().iter().zip(world.wall_frames()) {
@@ -88,9 +90,10 @@ fn mesh_cuts(world: &World) -> Vec<[(f64, f64); 2]> {
         };
         let v = mesh.vertices();
         for k in 0..mesh.len() {
-            let t = mesh
-                .triangle(k)
-                .map(|i| placed(wall, frame, v[i as usize]).to_array());
+            let t = mesh.triangle(k).map(|i| {
+                let [x, y, z] = placed(wall, frame, v[i as usize]).to_array();
+                [x, if y.abs() < 1e-12 { 0.0 } else { y }, z]
+            });
             out.extend(cut(&t));
         }
     }

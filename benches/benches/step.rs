@@ -63,17 +63,9 @@ fn contact_models(c: &mut Criterion) {
 /// mesh, and the same spheres with no wall. A wall contact's cost is (time − time with no
 /// wall) / (10 × contacts); `results/mesh-cost/` has the measured ratios.
 fn wall_contacts(c: &mut Criterion) {
-    use silodem_benches::LayerWall;
     let mut group = c.benchmark_group("walls");
     group.sample_size(20);
-    for (name, wall) in [
-        ("plane", LayerWall::Plane),
-        ("plane_mesh", LayerWall::PlaneMesh),
-        ("plane_none", LayerWall::NoPlane),
-        ("cone", LayerWall::Cone),
-        ("cone_mesh", LayerWall::ConeMesh),
-        ("cone_none", LayerWall::NoCone),
-    ] {
+    for (name, wall) in silodem_benches::wall_layers() {
         let world = silodem_benches::wall_layer(wall);
         group.bench_function(format!("layer_10_steps_{name}"), |b| {
             b.iter_batched(

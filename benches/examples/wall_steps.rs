@@ -6,20 +6,11 @@
 //! `cargo run --release -p silodem-benches --example wall_steps -- LAYER STEPS`, LAYER one
 //! of `plane`, `plane_mesh`, `plane_none`, `cone`, `cone_mesh`, `cone_none`.
 
-use silodem_benches::LayerWall;
-
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let name = args.get(1).map_or("plane", String::as_str);
     let steps: u64 = args.get(2).map_or(100, |s| s.parse().unwrap());
-    let layers = [
-        ("plane", LayerWall::Plane),
-        ("plane_mesh", LayerWall::PlaneMesh),
-        ("plane_none", LayerWall::NoPlane),
-        ("cone", LayerWall::Cone),
-        ("cone_mesh", LayerWall::ConeMesh),
-        ("cone_none", LayerWall::NoCone),
-    ];
+    let layers = silodem_benches::wall_layers();
     let Some(&(_, layer)) = layers.iter().find(|(n, _)| *n == name) else {
         let names: Vec<_> = layers.iter().map(|(n, _)| *n).collect();
         panic!("no layer {name}: one of {}", names.join(", "));

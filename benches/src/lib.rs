@@ -279,6 +279,19 @@ pub enum LayerWall {
     NoCone,
 }
 
+/// Every [`LayerWall`] with its name: the criterion `walls` group's and
+/// `examples/wall_steps.rs`'s table.
+pub fn wall_layers() -> [(&'static str, LayerWall); 6] {
+    [
+        ("plane", LayerWall::Plane),
+        ("plane_mesh", LayerWall::PlaneMesh),
+        ("plane_none", LayerWall::NoPlane),
+        ("cone", LayerWall::Cone),
+        ("cone_mesh", LayerWall::ConeMesh),
+        ("cone_none", LayerWall::NoCone),
+    ]
+}
+
 /// The paper's spheres (d = 5.8 mm, Y = 3 GPa, dt = 1e-6 s) resting one by one on a wall,
 /// 3 r apart so that no two touch: every contact of a step is a wall contact, one per
 /// sphere (484 on the plane, 408 in the hopper). Each sphere is placed at 0.05 µm overlap

@@ -152,13 +152,8 @@ fn into_mesh(p: DVec3, frame: &WallFrame) -> DVec3 {
 /// into the frame about the world's axis.
 fn out_of_mesh(c: WallContact, frame: &WallFrame) -> WallContact {
     if turned(frame) {
-        let n = c.normal;
         WallContact {
-            normal: DVec3::new(
-                frame.cos * n.x - frame.sin * n.y,
-                frame.sin * n.x + frame.cos * n.y,
-                n.z,
-            ),
+            normal: super::turn_forward(c.normal, frame),
             ..c
         }
     } else {

@@ -405,6 +405,19 @@ impl Wall {
         }
     }
 
+    /// The point q of the wall's own frame at angle 0 where `frame` has put it, relative
+    /// to the world's axis point: turned by the wall's angle about its own z axis, placed
+    /// by its pose, moved by its translation (the inverse of [`Wall::own`] and of the turn
+    /// back a mesh makes; for drawing a wall where it is).
+    pub fn placed(&self, q: DVec3, frame: &WallFrame) -> DVec3 {
+        let p = turn_forward(q, frame);
+        let x = match &self.pose {
+            None => p,
+            Some(pose) => pose.world(p),
+        };
+        x + frame.offset
+    }
+
     /// A contact found in the own frame, in the world's.
     #[inline]
     pub fn to_world(&self, c: WallContact) -> WallContact {
@@ -520,6 +533,17 @@ impl Wall {
     pub fn kind_name(&self) -> &'static str {
         self.shape.name()
     }
+}
+
+/// The vector v turned by `frame`'s angle about z: (cos v.x − sin v.y, sin v.x + cos v.y,
+/// v.z).
+#[inline]
+pub(crate) fn turn_forward(v: DVec3, frame: &WallFrame) -> DVec3 {
+    DVec3::new(
+        frame.cos * v.x - frame.sin * v.y,
+        frame.sin * v.x + frame.cos * v.y,
+        v.z,
+    )
 }
 
 /// Check the removal time `at` of wall `w`: finite and ≥ 0 s.

@@ -9,8 +9,7 @@ use super::{Observer, RunError, RunState};
 use crate::engine::Engine;
 use crate::plot::{slice_gif, slice_png, Disc, SlicePicture};
 use crate::scene::{Scene, WallKind};
-use glam::DVec3;
-use silodem_core::walls::{Wall, WallFrame, WallShape};
+use silodem_core::walls::WallShape;
 use silodem_core::World;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -66,19 +65,6 @@ fn capture(engine: &Engine, view: &View) -> Frame {
     }
 }
 
-/// A point q of a mesh wall's triangles (the mesh's own frame, at angle 0) where `frame`
-/// has put it, relative to the world's axis point: turned by the wall's angle about its
-/// own axis, placed by its pose, moved by its translation (the inverse of the kernel's
-/// `Wall::own` and the mesh's turn back).
-fn placed(wall: &Wall, frame: &WallFrame, q: DVec3) -> DVec3 {
-    let p = DVec3::new(
-        frame.cos * q.x - frame.sin * q.y,
-        frame.sin * q.x + frame.cos * q.y,
-        q.z,
-    );
-    wall.pose.as_ref().map_or(p, |pose| pose.world(p)) + frame.offset
-}
-
 /// Where the plane y = 0 cuts the world's mesh walls as they are now. A corner within
 /// 1e-12 m of the plane counts as on it, as the scene's own zeros do: a blade that lies in
 /// the plane (the stirred example's at rest) is not cut by the rounding of its pose.
@@ -91,7 +77,7 @@ fn mesh_cuts(world: &World) -> Vec<[(f64, f64); 2]> {
         let v = mesh.vertices();
         for k in 0..mesh.len() {
             let t = mesh.triangle(k).map(|i| {
-                let [x, y, z] = placed(wall, frame, v[i as usize]).to_array();
+                let [x, y, z] = wall.placed(v[i as usize], frame).to_array();
                 [x, if y.abs() < 1e-12 { 0.0 } else { y }, z]
             });
             out.extend(cut(&t));
@@ -350,9 +336,10 @@ impl Observer for Animation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use silodem_core::walls::{FrequencySchedule, Mesh, Pose};
+    use glam::DVec3;
+    use silodem_core::walls::{FrequencySchedule, Mesh, Pose, Wall, WallFrame};
 
-    /// A mesh drawn where [`placed`] puts it is where the kernel finds it: a sphere just
+    /// A mesh drawn where `Wall::placed` puts it is where the kernel finds it: a sphere just
     /// off each placed triangle's centre, along its placed normal, touches the wall at that
     /// overlap, for a mesh turned about a shaft of its own and translated.
     #[test]
@@ -392,8 +379,8 @@ mod tests {
             let [a, b, c] = mesh.triangle(k).map(|i| v[i as usize]);
             let centre = (a + b + c) / 3.0;
             let normal = (b - a).cross(c - a).normalize();
-            let at = placed(&wall, &frame, centre);
-            let n = placed(&wall, &frame, centre + normal) - at;
+            let at = wall.placed(centre, &frame);
+            let n = wall.placed(centre + normal, &frame) - at;
             let x = at + n * (r - overlap);
             let mut found = Vec::new();
             wall.contacts(x, r, &frame, |_, c| found.push(c));
@@ -404,7 +391,7 @@ mod tests {
         // A mesh without a pose, at rest, is drawn as its triangles are.
         let still = Wall::fixed(wall.shape.clone());
         for q in v {
-            assert_eq!(placed(&still, &WallFrame::REST, *q), *q);
+            assert_eq!(still.placed(*q, &WallFrame::REST), *q);
         }
     }
 }
